@@ -1,0 +1,46 @@
+# softcrystal: from materials to granular-crystal behaviour in one staged
+# pipeline (FE contact curves -> fitted contact table -> DEM / energy
+# minimisation -> FE of the whole crystal).  See README.md and DESIGN.md.
+cmake_minimum_required(VERSION 3.18)
+project(softcrystal LANGUAGES CXX C)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra)
+
+# fit/ and dem/ build and test without deal.II (fast tests); the FE stages,
+# the meshes and the command line need it.
+option(SOFTCRYSTAL_WITH_FEM "Build the deal.II parts (fem, meshes, pipeline)" ON)
+
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE SOFTCRYSTAL_GIT OUTPUT_STRIP_TRAILING_WHITESPACE
+  ERROR_QUIET)
+if(NOT SOFTCRYSTAL_GIT)
+  set(SOFTCRYSTAL_GIT "nogit")
+endif()
+set(SOFTCRYSTAL_VERSION "0.1.0-${SOFTCRYSTAL_GIT}")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(fit)
+add_subdirectory(dem)
+if(SOFTCRYSTAL_WITH_FEM)
+  find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(meshes)
+  add_subdirectory(fem)
+  add_subdirectory(pipeline)
+endif()
+
+enable_testing()
+add_subdirectory(tests)

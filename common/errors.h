@@ -1,0 +1,67 @@
+// Error types shared by every stage.
+//
+// The command line maps them to exit codes: InputError -> 2 (bad input, a
+// one-line "error: <where>: <what> (allowed: <range>)"), NumericalError -> 1
+// (the computation itself failed: Newton, DEM blow-up, non-converged
+// minimisation).  Messages are single lines so that scripts can grep them.
+#pragma once
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace softcrystal
+{
+  /// Bad input: a value out of range, a malformed file, a missing table row.
+  class InputError : public std::runtime_error
+  {
+  public:
+    InputError(const std::string &where,
+               const std::string &what,
+               const std::string &allowed = "")
+      : std::runtime_error(compose(where, what, allowed))
+      , where_(where)
+    {}
+
+    const std::string &where() const { return where_; }
+
+  private:
+    static std::string compose(const std::string &where,
+                               const std::string &what,
+                               const std::string &allowed)
+    {
+      std::string message = where.empty() ? what : where + ": " + what;
+      if (!allowed.empty())
+        message += " (allowed: " + allowed + ")";
+      return message;
+    }
+    std::string where_;
+  };
+
+  /// The numerics failed (never silently returned as NaN).
+  class NumericalError : public std::runtime_error
+  {
+  public:
+    explicit NumericalError(const std::string &what)
+      : std::runtime_error(what)
+    {}
+  };
+
+  /// Formats a double with enough digits to read back bit for bit.
+  inline std::string exact_string(const double value)
+  {
+    std::ostringstream out;
+    out.precision(17);
+    out << value;
+    return out.str();
+  }
+
+  /// Formats a double compactly for messages.
+  inline std::string short_string(const double value)
+  {
+    std::ostringstream out;
+    out.precision(6);
+    out << value;
+    return out.str();
+  }
+} // namespace softcrystal

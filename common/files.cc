@@ -1,0 +1,156 @@
+// Implementation of the shared file helpers (see files.h).
+#include "files.h"
+
+#include "errors.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+
+#ifndef SOFTCRYSTAL_VERSION
+#  define SOFTCRYSTAL_VERSION "unknown"
+#endif
+
+namespace softcrystal
+{
+  void write_file_atomically(const std::filesystem::path &path,
+                             const std::string_view       content)
+  {
+    namespace fs = std::filesystem;
+    const fs::path folder =
+      path.has_parent_path() ? path.parent_path() : fs::path(".");
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec)
+      throw InputError(folder.string(),
+                       "cannot create output folder: " + ec.message(),
+                       "a writable folder");
+
+    // A unique temp name in the same folder keeps the rename atomic.
+    std::string temp = (folder / ("." + path.filename().string() +
+                                  ".tmp.XXXXXX"))
+                         .string();
+    const int fd = mkstemp(temp.data());
+    if (fd < 0)
+      throw InputError(folder.string(),
+                       std::string("cannot write: ") + std::strerror(errno),
+                       "a writable folder");
+    std::size_t written = 0;
+    while (written < content.size())
+      {
+        const ssize_t n =
+          ::write(fd, content.data() + written, content.size() - written);
+        if (n < 0)
+          {
+            const std::string reason = std::strerror(errno);
+            ::close(fd);
+            ::unlink(temp.c_str());
+            throw InputError(path.string(), "write failed: " + reason);
+          }
+        written += static_cast<std::size_t>(n);
+      }
+    ::fsync(fd);
+    ::fchmod(fd, 0644);
+    ::close(fd);
+    if (std::rename(temp.c_str(), path.c_str()) != 0)
+      {
+        const std::string reason = std::strerror(errno);
+        ::unlink(temp.c_str());
+        throw InputError(path.string(), "rename failed: " + reason);
+      }
+  }
+
+  std::string read_file(const std::filesystem::path &path)
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+      throw InputError(path.string(), "cannot open file", "a readable file");
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    return buffer.str();
+  }
+
+  Hasher &Hasher::add(const std::string_view bytes)
+  {
+    for (const unsigned char c : bytes)
+      {
+        state_ ^= c;
+        state_ *= 1099511628211ULL;
+      }
+    // A separator so that ("ab","c") and ("a","bc") differ.
+    state_ ^= 0xff;
+    state_ *= 1099511628211ULL;
+    return *this;
+  }
+
+  Hasher &Hasher::add(const double value)
+  {
+    return add(exact_string(value));
+  }
+
+  std::string Hasher::hex() const
+  {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx",
+                  static_cast<unsigned long long>(state_));
+    return text;
+  }
+
+  std::string content_hash(const std::string_view bytes)
+  {
+    return Hasher().add(bytes).hex();
+  }
+
+  std::vector<std::string> split_csv_line(const std::string &line)
+  {
+    std::vector<std::string> fields;
+    std::string              field;
+    for (const char c : line)
+      {
+        if (c == ',')
+          {
+            fields.push_back(trim(field));
+            field.clear();
+          }
+        else if (c != '\r')
+          field += c;
+      }
+    fields.push_back(trim(field));
+    return fields;
+  }
+
+  std::string trim(const std::string_view text)
+  {
+    const auto first = text.find_first_not_of(" \t\r\n");
+    if (first == std::string_view::npos)
+      return "";
+    const auto last = text.find_last_not_of(" \t\r\n");
+    return std::string(text.substr(first, last - first + 1));
+  }
+
+  double parse_double(const std::string &field,
+                      const std::string &where,
+                      const std::string &name)
+  {
+    double      value = 0;
+    const char *begin = field.data();
+    const char *end   = field.data() + field.size();
+    if (!field.empty() && *begin == '+')
+      ++begin;
+    const auto result = std::from_chars(begin, end, value);
+    if (field.empty() || result.ec != std::errc() || result.ptr != end)
+      throw InputError(where,
+                       name + " = '" + field + "' is not a number",
+                       "a decimal number");
+    return value;
+  }
+
+  std::string code_version() { return SOFTCRYSTAL_VERSION; }
+} // namespace softcrystal

@@ -1,0 +1,1 @@
+# dem/ (filled by the DEM issue)

@@ -1,0 +1,93 @@
+// The normal contact law of the DEM, fitted to FE force-overlap curves:
+//
+//   energy    phi(d) = k1 d^2 / 2 + k2 d^(alpha+1) / (alpha+1)     [N mm]
+//   force     f(d)   = dphi/dd = k1 d + k2 d^alpha                  [N]
+//   stiffness kn(d)  = df/dd   = k1 + alpha k2 d^(alpha-1)          [N/mm]
+//
+// for overlap d >= 0 in mm (all three are exactly zero for d <= 0).  k1 in
+// N/mm, k2 in N/mm^alpha, alpha >= 1.  Energy is the primitive: force and
+// stiffness are its derivatives, written out here once, and the DEM, the
+// minimiser, the fit and the analyses all call this one type.
+#pragma once
+
+#include "../common/errors.h"
+
+#include <cmath>
+#include <string>
+
+namespace softcrystal
+{
+  /// Force and tangent stiffness together (one pow() for both).
+  struct ForceAndStiffness
+  {
+    double force     = 0; ///< N
+    double stiffness = 0; ///< N/mm
+  };
+
+  class PowerLawContact
+  {
+  public:
+    PowerLawContact(const double k1, const double k2, const double alpha)
+      : k1_(k1)
+      , k2_(k2)
+      , alpha_(alpha)
+    {
+      require(k1, "k1", k1 >= 0, ">= 0 and finite");
+      require(k2, "k2", k2 >= 0, ">= 0 and finite");
+      require(alpha, "alpha", alpha >= 1, ">= 1 and finite");
+    }
+
+    double k1() const { return k1_; }
+    double k2() const { return k2_; }
+    double alpha() const { return alpha_; }
+
+    /// phi(d) [N mm]: the elastic energy stored in the contact.
+    double energy(const double overlap) const
+    {
+      if (!(overlap > 0))
+        return 0;
+      return 0.5 * k1_ * overlap * overlap +
+             k2_ * std::pow(overlap, alpha_ + 1) / (alpha_ + 1);
+    }
+
+    /// f(d) = dphi/dd [N], repulsive for d > 0.
+    double force(const double overlap) const
+    {
+      if (!(overlap > 0))
+        return 0;
+      return k1_ * overlap + k2_ * std::pow(overlap, alpha_);
+    }
+
+    /// kn(d) = df/dd [N/mm]: sets the time step and the tangential spring.
+    double stiffness(const double overlap) const
+    {
+      if (!(overlap > 0))
+        return 0;
+      return k1_ + alpha_ * k2_ * std::pow(overlap, alpha_ - 1);
+    }
+
+    /// force() and stiffness() with one pow(), for the DEM's inner loop.
+    ForceAndStiffness force_and_stiffness(const double overlap) const
+    {
+      if (!(overlap > 0))
+        return {};
+      const double power = k2_ * std::pow(overlap, alpha_ - 1);
+      return {k1_ * overlap + power * overlap, k1_ + alpha_ * power};
+    }
+
+  private:
+    static void require(const double       value,
+                        const std::string &name,
+                        const bool         ok,
+                        const std::string &allowed)
+    {
+      if (!ok || !std::isfinite(value))
+        throw InputError("contact law", name + " = " + short_string(value),
+                         allowed);
+    }
+
+    double k1_;
+    double k2_;
+    double alpha_;
+  };
+} // namespace softcrystal

@@ -1,0 +1,346 @@
+// Reading, writing and looking up contact tables (see contact_table.h).
+#include "contact_table.h"
+
+#include "../common/files.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace softcrystal
+{
+  std::string to_string(const Plane plane)
+  {
+    return plane == Plane::stress ? "stress" : "strain";
+  }
+
+  Plane plane_from_string(const std::string &text, const std::string &where)
+  {
+    if (text == "stress")
+      return Plane::stress;
+    if (text == "strain")
+      return Plane::strain;
+    throw InputError(where, "plane = '" + text + "'", "stress|strain");
+  }
+
+  bool same_radius(const double a, const double b)
+  {
+    if (std::isinf(a) || std::isinf(b))
+      return a == b;
+    return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
+  }
+
+  ContactKind ContactKind::wall(const std::string &material, const double radius)
+  {
+    return {material, radius, wall_name,
+            std::numeric_limits<double>::infinity()};
+  }
+
+  ContactKind ContactKind::pair(const std::string &material_a,
+                                const double       radius_a,
+                                const std::string &material_b,
+                                const double       radius_b)
+  {
+    return ContactKind{material_a, radius_a, material_b, radius_b}.normalised();
+  }
+
+  ContactKind ContactKind::normalised() const
+  {
+    const bool a_is_wall = material_a == wall_name;
+    const bool swap =
+      a_is_wall ||
+      (!is_wall() && (material_a > material_b ||
+                      (material_a == material_b && radius_a > radius_b &&
+                       !same_radius(radius_a, radius_b))));
+    if (!swap)
+      return *this;
+    return {material_b, radius_b, material_a, radius_a};
+  }
+
+  bool ContactKind::same_as(const ContactKind &other) const
+  {
+    const ContactKind a = normalised();
+    const ContactKind b = other.normalised();
+    return a.material_a == b.material_a && a.material_b == b.material_b &&
+           same_radius(a.radius_a, b.radius_a) &&
+           same_radius(a.radius_b, b.radius_b);
+  }
+
+  std::string ContactKind::label() const
+  {
+    const ContactKind k = normalised();
+    std::ostringstream out;
+    out << k.material_a << ':' << k.radius_a << '-' << k.material_b;
+    if (!k.is_wall())
+      out << ':' << k.radius_b;
+    return out.str();
+  }
+
+  bool ContactRow::fits(const Plane  wanted_plane,
+                        const double wanted_thickness_mm) const
+  {
+    if (plane && *plane != wanted_plane)
+      return false;
+    if (thickness_mm && !same_radius(*thickness_mm, wanted_thickness_mm))
+      return false;
+    return true;
+  }
+
+  const char *ContactTable::header_line()
+  {
+    return "# softcrystal contact table, schema 1";
+  }
+
+  const char *ContactTable::column_line()
+  {
+    return "material_a,radius_a_mm,material_b,radius_b_mm,k1,k2,alpha,"
+           "delta_min_mm,delta_max_mm,rms_rel_error,plane,thickness_mm,source";
+  }
+
+  namespace
+  {
+    std::optional<double> optional_number(const std::string &field,
+                                          const std::string &where,
+                                          const std::string &name)
+    {
+      if (field.empty())
+        return std::nullopt;
+      return parse_double(field, where, name);
+    }
+
+    std::string optional_text(const std::optional<double> &value)
+    {
+      return value ? exact_string(*value) : "";
+    }
+
+    bool same_key(const ContactRow &a, const ContactRow &b)
+    {
+      const auto same_optional = [](const auto &x, const auto &y) {
+        return x.has_value() == y.has_value() && (!x || *x == *y);
+      };
+      return a.kind.same_as(b.kind) && same_optional(a.plane, b.plane) &&
+             same_optional(a.thickness_mm, b.thickness_mm);
+    }
+
+    ContactRow parse_row(const std::string &line, const std::string &where)
+    {
+      const auto fields = split_csv_line(line);
+      if (fields.size() != 13)
+        throw InputError(where,
+                         "expected 13 columns, found " +
+                           std::to_string(fields.size()),
+                         ContactTable::column_line());
+      ContactRow row;
+      row.kind.material_a = fields[0];
+      row.kind.radius_a   = parse_double(fields[1], where, "radius_a_mm");
+      row.kind.material_b = fields[2];
+      row.kind.radius_b   = parse_double(fields[3], where, "radius_b_mm");
+      if (row.kind.material_a.empty() || row.kind.material_b.empty())
+        throw InputError(where, "empty material name", "a material or 'wall'");
+      if (row.kind.material_a == ContactKind::wall_name)
+        throw InputError(where, "material_a = wall",
+                         "a wall only as material_b");
+      if (!(row.kind.radius_a > 0) || std::isinf(row.kind.radius_a))
+        throw InputError(where,
+                         "radius_a_mm = " + fields[1], "> 0 and finite");
+      if (row.kind.is_wall() != std::isinf(row.kind.radius_b) ||
+          !(row.kind.radius_b > 0))
+        throw InputError(where,
+                         "radius_b_mm = " + fields[3],
+                         "> 0 for a disk, inf for material_b = wall");
+      const double k1    = parse_double(fields[4], where, "k1");
+      const double k2    = parse_double(fields[5], where, "k2");
+      const double alpha = parse_double(fields[6], where, "alpha");
+      try
+        {
+          row.law = PowerLawContact(k1, k2, alpha);
+        }
+      catch (const InputError &e)
+        {
+          // Re-anchor the law's message at the file and line.
+          throw InputError(where, e.what());
+        }
+      row.delta_min_mm  = optional_number(fields[7], where, "delta_min_mm");
+      row.delta_max_mm  = optional_number(fields[8], where, "delta_max_mm");
+      row.rms_rel_error = optional_number(fields[9], where, "rms_rel_error");
+      if (!fields[10].empty())
+        row.plane = plane_from_string(fields[10], where);
+      row.thickness_mm = optional_number(fields[11], where, "thickness_mm");
+      if (row.thickness_mm && !(*row.thickness_mm > 0))
+        throw InputError(where, "thickness_mm = " + fields[11], "> 0");
+      if (row.delta_min_mm && row.delta_max_mm &&
+          !(*row.delta_min_mm >= 0 && *row.delta_max_mm > *row.delta_min_mm))
+        throw InputError(where,
+                         "delta range [" + fields[7] + ", " + fields[8] + "]",
+                         "0 <= delta_min_mm < delta_max_mm");
+      if (row.rms_rel_error && !(*row.rms_rel_error >= 0))
+        throw InputError(where, "rms_rel_error = " + fields[9], ">= 0");
+      row.source = fields[12];
+      row.kind   = row.kind.normalised();
+      return row;
+    }
+  } // namespace
+
+  ContactTable ContactTable::read(const std::filesystem::path &path)
+  {
+    return parse(read_file(path), path.string());
+  }
+
+  ContactTable ContactTable::parse(const std::string &text,
+                                   const std::string &where)
+  {
+    ContactTable       table;
+    std::istringstream in(text);
+    std::string        line;
+    int                line_number = 0;
+    bool               seen_header = false;
+    bool               seen_columns = false;
+    while (std::getline(in, line))
+      {
+        ++line_number;
+        const std::string here = where + ":" + std::to_string(line_number);
+        const std::string content = trim(line);
+        if (!seen_header)
+          {
+            if (content != header_line())
+              throw InputError(here,
+                               "first line '" + content +
+                                 "' is not the schema line",
+                               header_line());
+            seen_header = true;
+            continue;
+          }
+        if (content.empty() || content[0] == '#')
+          continue;
+        if (!seen_columns)
+          {
+            if (content != column_line())
+              throw InputError(here, "unexpected column header",
+                               column_line());
+            seen_columns = true;
+            continue;
+          }
+        ContactRow row = parse_row(content, here);
+        for (const auto &existing : table.rows_)
+          if (same_key(existing, row))
+            throw InputError(here,
+                             "duplicate row for " + row.kind.label(),
+                             "one row per contact kind, plane and thickness");
+        table.rows_.push_back(std::move(row));
+      }
+    if (!seen_header)
+      throw InputError(where, "empty table file", header_line());
+    if (!seen_columns)
+      throw InputError(where, "no column header", column_line());
+    table.origin_ = where;
+    return table;
+  }
+
+  std::string ContactTable::to_csv() const
+  {
+    std::ostringstream out;
+    out << header_line() << '\n' << column_line() << '\n';
+    for (const auto &row : rows_)
+      {
+        const ContactKind &k = row.kind;
+        out << k.material_a << ',' << exact_string(k.radius_a) << ','
+            << k.material_b << ',' << exact_string(k.radius_b) << ','
+            << exact_string(row.law.k1()) << ',' << exact_string(row.law.k2())
+            << ',' << exact_string(row.law.alpha()) << ','
+            << optional_text(row.delta_min_mm) << ','
+            << optional_text(row.delta_max_mm) << ','
+            << optional_text(row.rms_rel_error) << ','
+            << (row.plane ? to_string(*row.plane) : "") << ','
+            << optional_text(row.thickness_mm) << ',' << row.source << '\n';
+      }
+    return out.str();
+  }
+
+  void ContactTable::write(const std::filesystem::path &path) const
+  {
+    write_file_atomically(path, to_csv());
+  }
+
+  void ContactTable::add(const ContactRow &row)
+  {
+    ContactRow normal = row;
+    normal.kind       = row.kind.normalised();
+    for (const auto &existing : rows_)
+      if (same_key(existing, normal))
+        throw InputError(origin_, "duplicate row for " + normal.kind.label(),
+                         "one row per contact kind, plane and thickness");
+    rows_.push_back(normal);
+  }
+
+  void ContactTable::add_or_replace(const ContactRow &row)
+  {
+    ContactRow normal = row;
+    normal.kind       = row.kind.normalised();
+    for (auto &existing : rows_)
+      if (same_key(existing, normal))
+        {
+          existing = normal;
+          return;
+        }
+    rows_.push_back(normal);
+  }
+
+  std::optional<ContactRow> ContactTable::find(const ContactKind &kind,
+                                               const Plane        plane,
+                                               const double thickness_mm) const
+  {
+    for (const auto &row : rows_)
+      if (row.kind.same_as(kind) && row.fits(plane, thickness_mm))
+        return row;
+    return std::nullopt;
+  }
+
+  ContactRow ContactTable::lookup(const ContactKind &kind,
+                                  const Plane        plane,
+                                  const double       thickness_mm) const
+  {
+    if (auto row = find(kind, plane, thickness_mm))
+      return *row;
+    for (const auto &rule : rules_)
+      if (auto row = rule(*this, kind, plane, thickness_mm))
+        return *row;
+    // Say why a same-kind row did not serve, if there is one.
+    std::string reason = "no row for " + kind.label();
+    for (const auto &row : rows_)
+      if (row.kind.same_as(kind))
+        reason = "row for " + kind.label() + " is for plane " +
+                 (row.plane ? to_string(*row.plane) : "?") + ", thickness " +
+                 (row.thickness_mm ? short_string(*row.thickness_mm) : "?") +
+                 " mm";
+    throw InputError(origin_, reason,
+                     "a row with plane " + to_string(plane) + ", thickness " +
+                       short_string(thickness_mm) +
+                       " mm, or one a scaling rule can serve");
+  }
+
+  std::optional<ContactRow> wall_from_identical_pair(const ContactTable &table,
+                                                     const ContactKind  &kind,
+                                                     const Plane         plane,
+                                                     const double thickness_mm)
+  {
+    if (!kind.is_wall())
+      return std::nullopt;
+    const ContactKind pair_kind = ContactKind::pair(
+      kind.material_a, kind.radius_a, kind.material_a, kind.radius_a);
+    const auto pair = table.find(pair_kind, plane, thickness_mm);
+    if (!pair)
+      return std::nullopt;
+    ContactRow row = *pair;
+    row.kind       = kind.normalised();
+    const double alpha = pair->law.alpha();
+    row.law = PowerLawContact(2 * pair->law.k1(),
+                              std::pow(2.0, alpha) * pair->law.k2(), alpha);
+    if (pair->delta_min_mm)
+      row.delta_min_mm = *pair->delta_min_mm / 2;
+    if (pair->delta_max_mm)
+      row.delta_max_mm = *pair->delta_max_mm / 2;
+    row.source = "derived:wall(d)=pair(2d) from " + pair_kind.label() + " [" +
+                 pair->source + "]";
+    return row;
+  }
+} // namespace softcrystal

@@ -1,0 +1,18 @@
+# Unit, verification and regression tests (GoogleTest + CTest).
+# fast_tests need no deal.II; fem_tests and pipeline_tests do.
+include(GoogleTest)
+
+function(softcrystal_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    SOFTCRYSTAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SOFTCRYSTAL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+softcrystal_test(fit_tests
+  unit/test_contact_law.cc
+  unit/test_contact_table.cc)
+target_link_libraries(fit_tests PRIVATE sc_fit)
