@@ -16,3 +16,7 @@ softcrystal_test(fit_tests
   unit/test_contact_law.cc
   unit/test_contact_table.cc)
 target_link_libraries(fit_tests PRIVATE sc_fit)
+target_sources(fit_tests PRIVATE unit/test_contact_fit.cc unit/test_material_fit.cc)
+
+softcrystal_test(dem_tests unit/test_lattice.cc)
+target_link_libraries(dem_tests PRIVATE sc_dem)

@@ -1,0 +1,189 @@
+// The contact-law fit (see contact_fit.h).
+#include "contact_fit.h"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace softcrystal
+{
+  std::string to_string(const FitWeights weights)
+  {
+    return weights == FitWeights::relative ? "relative" : "absolute";
+  }
+
+  LinearCoefficients best_coefficients(const std::vector<double> &d,
+                                       const std::vector<double> &f,
+                                       const std::vector<double> &w,
+                                       const double               alpha)
+  {
+    // Normal equations of min |W (A k - f)|^2, A = [d, d^alpha].
+    double aa = 0, ab = 0, bb = 0, ay = 0, by = 0, yy = 0;
+    for (std::size_t i = 0; i < d.size(); ++i)
+      {
+        const double a = w[i] * d[i];
+        const double b = w[i] * std::pow(d[i], alpha);
+        const double y = w[i] * f[i];
+        aa += a * a;
+        ab += a * b;
+        bb += b * b;
+        ay += a * y;
+        by += b * y;
+        yy += y * y;
+      }
+    const auto residual = [&](double k1, double k2) {
+      // |A k - y|^2 expanded; clipped at 0 against round-off.
+      return std::max(0.0, yy - 2 * (k1 * ay + k2 * by) + k1 * k1 * aa +
+                             2 * k1 * k2 * ab + k2 * k2 * bb);
+    };
+    LinearCoefficients best{0, 0, yy};
+    const auto consider = [&](double k1, double k2) {
+      const double r = residual(k1, k2);
+      if (r < best.residual)
+        best = {k1, k2, r};
+    };
+    const double det = aa * bb - ab * ab;
+    if (det > 1e-14 * aa * bb)
+      {
+        const double k1 = (bb * ay - ab * by) / det;
+        const double k2 = (aa * by - ab * ay) / det;
+        if (k1 >= 0 && k2 >= 0)
+          consider(k1, k2);
+      }
+    // Boundary solutions of the NNLS problem (one coefficient zero).
+    if (aa > 0)
+      consider(std::max(0.0, ay / aa), 0);
+    if (bb > 0)
+      consider(0, std::max(0.0, by / bb));
+    return best;
+  }
+
+  namespace
+  {
+    struct FitData
+    {
+      std::vector<double> d, f, w;
+      int                 evaluations = 0;
+    };
+
+    double objective(const std::vector<double> &x,
+                     std::vector<double>       &gradient,
+                     void                      *data)
+    {
+      (void)gradient; // derivative-free algorithms only
+      auto &fit = *static_cast<FitData *>(data);
+      ++fit.evaluations;
+      return best_coefficients(fit.d, fit.f, fit.w, x[0]).residual;
+    }
+  } // namespace
+
+  ContactFit fit_contact_law(const ForceOverlapCurve &curve,
+                             const ContactFitOptions &options)
+  {
+    validate(curve);
+    const std::string where = curve.origin;
+    if (curve.overlap_mm.empty())
+      throw InputError(where, "no points", "at least 4 points");
+    const double lo = options.delta_min_mm.value_or(curve.overlap_mm.front());
+    const double hi = options.delta_max_mm.value_or(curve.overlap_mm.back());
+    if (!(hi > lo))
+      throw InputError(where,
+                       "fit range [" + short_string(lo) + ", " + short_string(hi) + "] mm",
+                       "delta-min < delta-max");
+    if (!(options.alpha_min >= 1 && options.alpha_max > options.alpha_min))
+      throw InputError(where, "alpha bounds", "1 <= alpha_min < alpha_max");
+
+    FitData data;
+    for (std::size_t i = 0; i < curve.overlap_mm.size(); ++i)
+      {
+        const double d = curve.overlap_mm[i], f = curve.force_N[i];
+        if (d < lo || d > hi || d <= 0)
+          continue;
+        if (options.weights == FitWeights::relative && !(f > 0))
+          continue;
+        data.d.push_back(d);
+        data.f.push_back(f);
+        data.w.push_back(options.weights == FitWeights::relative ? 1.0 / f : 1.0);
+      }
+    if (data.d.size() < 4)
+      throw InputError(where,
+                       std::to_string(data.d.size()) +
+                         " usable points in the fit range [" + short_string(lo) +
+                         ", " + short_string(hi) + "] mm",
+                       "at least 4 points with overlap > 0 (and force > 0 for "
+                       "relative weights)");
+    // Absolute weights: scale to O(1) so that tolerances mean the same.
+    if (options.weights == FitWeights::absolute)
+      {
+        const double scale = *std::max_element(data.f.begin(), data.f.end());
+        for (auto &w : data.w)
+          w = scale > 0 ? 1.0 / scale : 1.0;
+      }
+
+    std::vector<double> alpha = {0.5 * (options.alpha_min + options.alpha_max)};
+    double              best  = 0;
+    {
+      nlopt::opt global(nlopt::GN_DIRECT_L, 1);
+      global.set_lower_bounds(options.alpha_min);
+      global.set_upper_bounds(options.alpha_max);
+      global.set_min_objective(objective, &data);
+      global.set_maxeval(300);
+      global.set_xtol_abs(1e-6);
+      global.optimize(alpha, best);
+    }
+    {
+      nlopt::opt local(nlopt::LN_NELDERMEAD, 1);
+      local.set_lower_bounds(options.alpha_min);
+      local.set_upper_bounds(options.alpha_max);
+      local.set_min_objective(objective, &data);
+      local.set_xtol_rel(1e-13);
+      local.set_ftol_abs(0);
+      local.set_maxeval(2000);
+      local.set_initial_step(std::max(1e-4, 1e-3 * alpha[0]));
+      try
+        {
+          local.optimize(alpha, best);
+        }
+      catch (const nlopt::roundoff_limited &)
+        {
+          // The polish reached the round-off floor: alpha is as good as it gets.
+        }
+    }
+    const LinearCoefficients k =
+      best_coefficients(data.d, data.f, data.w, alpha[0]);
+    ContactFit fit;
+    // alpha is irrelevant when k2 = 0 (a linear curve): report it as 1.
+    fit.law = PowerLawContact(k.k1, k.k2, k.k2 > 0 ? alpha[0] : 1.0);
+    double sum = 0;
+    for (std::size_t i = 0; i < data.d.size(); ++i)
+      if (data.f[i] > 0)
+        {
+          const double e = std::abs(fit.law.force(data.d[i]) - data.f[i]) / data.f[i];
+          sum += e * e;
+          fit.max_rel_error = std::max(fit.max_rel_error, e);
+        }
+    fit.rms_rel_error = std::sqrt(sum / data.d.size());
+    fit.delta_min_mm  = data.d.front();
+    fit.delta_max_mm  = data.d.back();
+    fit.points        = data.d.size();
+    fit.evaluations   = data.evaluations;
+    fit.weights       = options.weights;
+    return fit;
+  }
+
+  std::string summary_line(const ContactFit &fit)
+  {
+    std::ostringstream out;
+    out.precision(8);
+    out << "k1=" << fit.law.k1() << " k2=" << fit.law.k2()
+        << " alpha=" << fit.law.alpha() << " rms_rel_error=" << fit.rms_rel_error
+        << " max_rel_error=" << fit.max_rel_error
+        << " delta_min_mm=" << fit.delta_min_mm
+        << " delta_max_mm=" << fit.delta_max_mm << " points=" << fit.points
+        << " weights=" << to_string(fit.weights)
+        << " evaluations=" << fit.evaluations;
+    return out.str();
+  }
+} // namespace softcrystal

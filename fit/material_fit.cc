@@ -1,0 +1,216 @@
+// Calibration of the neo-Hookean law to a uniaxial test (see material_fit.h).
+#include "material_fit.h"
+
+#include "common/files.h"
+#include "uniaxial_neo_hookean.h"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace softcrystal
+{
+  UniaxialTest parse_uniaxial_test(const std::string &text,
+                                   const std::string &where,
+                                   const bool         compression_positive)
+  {
+    UniaxialTest       test;
+    test.origin = where;
+    std::istringstream in(text);
+    std::string        line;
+    int                line_number = 0;
+    long               strain_column = -1, stress_column = -1;
+    double             strain_scale = 1, stress_scale = 1;
+    std::size_t        columns = 0;
+    while (std::getline(in, line))
+      {
+        ++line_number;
+        const std::string content = trim(line);
+        if (content.empty() || content[0] == '#')
+          continue;
+        const auto        fields = split_csv_line(content);
+        const std::string here   = where + ":" + std::to_string(line_number);
+        if (strain_column < 0)
+          {
+            int stress_columns = 0, strain_columns = 0;
+            for (std::size_t i = 0; i < fields.size(); ++i)
+              {
+                const long c = static_cast<long>(i);
+                if (fields[i] == "strain" || fields[i] == "strain_percent")
+                  {
+                    strain_column = c;
+                    strain_scale  = fields[i] == "strain" ? 1 : 0.01;
+                    ++strain_columns;
+                  }
+                const std::vector<std::pair<std::string, double>> units = {
+                  {"stress_kPa", 1e-3}, {"stress_MPa", 1}, {"stress_Pa", 1e-6}};
+                for (const auto &[name, scale] : units)
+                  if (fields[i] == name)
+                    {
+                      stress_column = c;
+                      stress_scale  = scale;
+                      ++stress_columns;
+                    }
+              }
+            if (stress_columns > 1 || strain_columns > 1)
+              throw InputError(here, "mixed units in header '" + content + "'",
+                               "one strain column and one of stress_kPa, "
+                               "stress_MPa, stress_Pa");
+            if (strain_column < 0 || stress_column < 0)
+              throw InputError(here, "header '" + content +
+                                       "' lacks a strain or stress column",
+                               "strain (or strain_percent) and stress_kPa "
+                               "(or stress_MPa, stress_Pa)");
+            columns = fields.size();
+            continue;
+          }
+        if (fields.size() != columns)
+          throw InputError(here, std::to_string(fields.size()) +
+                                   " columns, header has " + std::to_string(columns));
+        const double sign = compression_positive ? -1 : 1;
+        const double e =
+          sign * strain_scale * parse_double(fields[strain_column], here, "strain");
+        const double s =
+          sign * stress_scale * parse_double(fields[stress_column], here, "stress");
+        if (!std::isfinite(e) || !std::isfinite(s))
+          throw InputError(here, "non-finite value", "finite numbers");
+        if (std::abs(e) >= 1)
+          throw InputError(here,
+                           "strain = " + short_string(e) + " is not a fraction",
+                           "|strain| < 1; use a strain_percent column for percent");
+        if (e * s < 0)
+          throw InputError(here,
+                           "strain and stress have opposite signs (mixed sign "
+                           "convention)",
+                           "the same sign; see --compression");
+        test.strain.push_back(e);
+        test.stress_MPa.push_back(s);
+      }
+    if (strain_column < 0)
+      throw InputError(where, "no header line", "strain,stress_kPa");
+    if (test.strain.size() < 3)
+      throw InputError(where, std::to_string(test.strain.size()) + " points",
+                       "at least 3 points");
+    return test;
+  }
+
+  UniaxialTest read_uniaxial_test(const std::filesystem::path &file,
+                                  const bool compression_positive)
+  {
+    return parse_uniaxial_test(read_file(file), file.string(), compression_positive);
+  }
+
+  namespace
+  {
+    struct CalibrationData
+    {
+      const UniaxialTest   *test;
+      std::optional<double> ratio;
+      double                scale; ///< max |stress|, makes the objective O(1)
+      int                   evaluations = 0;
+    };
+
+    std::pair<double, double> moduli(const std::vector<double> &x,
+                                     const CalibrationData     &data)
+    {
+      const double c1 = std::exp(x[0]);
+      const double K  = data.ratio ? *data.ratio * c1 : std::exp(x[1]);
+      return {c1, K};
+    }
+
+    double misfit(const std::vector<double> &x, std::vector<double> &, void *raw)
+    {
+      auto &data = *static_cast<CalibrationData *>(raw);
+      ++data.evaluations;
+      const auto [c1, K] = moduli(x, data);
+      double sum = 0;
+      for (std::size_t i = 0; i < data.test->strain.size(); ++i)
+        {
+          const double model =
+            uniaxial_stress_state(c1, K, 1 + data.test->strain[i]).nominal_stress;
+          const double r = (model - data.test->stress_MPa[i]) / data.scale;
+          sum += r * r;
+        }
+      return sum;
+    }
+  } // namespace
+
+  MaterialFit fit_neo_hookean(const UniaxialTest &test, const std::optional<double> ratio)
+  {
+    if (ratio && !(*ratio > 0))
+      throw InputError("calibrate", "--ratio = " + short_string(*ratio), "> 0");
+    CalibrationData data{&test, ratio, 0};
+    for (const double s : test.stress_MPa)
+      data.scale = std::max(data.scale, std::abs(s));
+    if (!(data.scale > 0))
+      throw InputError(test.origin, "all stresses are zero", "a loaded test");
+
+    // Start from the small-strain slope: E ~ secant at the smallest strain,
+    // c1 ~ E / 6 (incompressible), K/c1 ~ 100 (the brief's rubber).
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < test.strain.size(); ++i)
+      if (test.strain[i] != 0 &&
+          (test.strain[first] == 0 || std::abs(test.strain[i]) < std::abs(test.strain[first])))
+        first = i;
+    const double E0 = std::abs(test.stress_MPa[first] / test.strain[first]);
+    std::vector<double> x = {std::log(std::max(E0 / 6, 1e-12))};
+    if (!ratio)
+      x.push_back(x[0] + std::log(100.0));
+
+    double best = 0;
+    if (ratio)
+      {
+        nlopt::opt opt(nlopt::LN_NELDERMEAD, 1);
+        opt.set_min_objective(misfit, &data);
+        opt.set_xtol_rel(1e-14);
+        opt.set_maxeval(4000);
+        opt.set_initial_step(0.1);
+        try { opt.optimize(x, best); } catch (const nlopt::roundoff_limited &) {}
+      }
+    else
+      {
+        nlopt::opt opt(nlopt::LN_BOBYQA, 2);
+        opt.set_lower_bounds({x[0] - 10, x[0] - 5});
+        opt.set_upper_bounds({x[0] + 10, x[0] + 20});
+        opt.set_min_objective(misfit, &data);
+        opt.set_xtol_rel(1e-14);
+        opt.set_maxeval(20000);
+        try { opt.optimize(x, best); } catch (const nlopt::roundoff_limited &) {}
+      }
+    const auto [c1, K] = moduli(x, data);
+    MaterialFit fit;
+    fit.c1           = c1;
+    fit.bulk_modulus = K;
+    fit.ratio_fixed  = ratio.has_value();
+    fit.evaluations  = data.evaluations;
+    double sum = 0;
+    for (std::size_t i = 0; i < test.strain.size(); ++i)
+      {
+        const double e = std::abs(
+          uniaxial_stress_state(c1, K, 1 + test.strain[i]).nominal_stress -
+          test.stress_MPa[i]);
+        sum += e * e;
+        fit.max_error_kPa = std::max(fit.max_error_kPa, 1e3 * e);
+      }
+    fit.rms_error_kPa = 1e3 * std::sqrt(sum / test.strain.size());
+    fit.rms_rel_error = fit.rms_error_kPa / (1e3 * data.scale);
+    return fit;
+  }
+
+  std::string materials_subsection(const std::string &name,
+                                   const MaterialFit &fit,
+                                   const double       density)
+  {
+    std::ostringstream out;
+    out.precision(8);
+    out << "  subsection " << name << "   # calibrated: rms error "
+        << fit.rms_error_kPa << " kPa\n"
+        << "    set c1      = " << fit.c1 << "   # MPa\n"
+        << "    set K       = " << fit.bulk_modulus << "   # MPa\n"
+        << "    set density = " << density << "   # t/mm^3\n"
+        << "  end\n";
+    return out.str();
+  }
+} // namespace softcrystal

@@ -1,0 +1,6 @@
+# The scene reader (deal.II ParameterHandler) and the softcrystal command.
+add_library(sc_pipeline STATIC scene.cc)
+target_link_libraries(sc_pipeline PUBLIC sc_dem sc_fit sc_dealii)
+
+add_executable(softcrystal main.cc check_command.cc fit_command.cc)
+target_link_libraries(softcrystal PRIVATE sc_pipeline CLI11::CLI11)

@@ -1,0 +1,346 @@
+// Reading scene files with deal.II's ParameterHandler (see scene.h).
+//
+// Material names are not known in advance, so the Materials subsection is
+// pre-scanned for the names of its subsections; they are then declared like
+// every other entry, and the file is parsed strictly (unknown keys refused).
+#include "scene.h"
+
+#include "common/files.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <cctype>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace softcrystal
+{
+  using dealii::ParameterHandler;
+  namespace Patterns = dealii::Patterns;
+
+  const Material &Scene::material(const std::string &material_name) const
+  {
+    const auto it = materials.find(material_name);
+    if (it == materials.end())
+      {
+        std::string known;
+        for (const auto &[name, m] : materials)
+          known += (known.empty() ? "" : ", ") + name;
+        throw InputError(file.string(),
+                         "material '" + material_name + "' is not defined",
+                         known.empty() ? "none defined" : known);
+      }
+    return it->second;
+  }
+
+  namespace
+  {
+    /// Names of the subsections directly inside "subsection Materials".
+    std::set<std::string> material_names_in(const std::string &text)
+    {
+      std::set<std::string> names;
+      std::istringstream    in(text);
+      std::string           line;
+      std::vector<std::string> stack;
+      while (std::getline(in, line))
+        {
+          const auto hash = line.find('#');
+          const std::string content =
+            trim(hash == std::string::npos ? line : line.substr(0, hash));
+          if (content.rfind("subsection ", 0) == 0)
+            {
+              const std::string name = trim(content.substr(11));
+              if (stack.size() == 1 && stack[0] == "Materials")
+                names.insert(name);
+              stack.push_back(name);
+            }
+          else if (content == "end" && !stack.empty())
+            stack.pop_back();
+        }
+      return names;
+    }
+
+    void declare_material(ParameterHandler &prm)
+    {
+      prm.declare_entry("c1", "0", Patterns::Double(0),
+                        "neo-Hookean c1 [MPa] (G = 2 c1); must be set");
+      prm.declare_entry("K", "0", Patterns::Double(0),
+                        "bulk modulus K [MPa]; must be set");
+      prm.declare_entry("density", "0", Patterns::Double(0),
+                        "density [t/mm^3] (1050 kg/m^3 = 1.05e-9); must be set");
+    }
+
+    void declare(ParameterHandler &prm, const std::set<std::string> &materials)
+    {
+      const CrystalSettings c;
+      const LoadingSettings l;
+      const ContactSettings k;
+      prm.enter_subsection("Materials");
+      prm.declare_entry("library", "materials.prm", Patterns::Anything(),
+                        "a .prm file with more material subsections, read "
+                        "first (relative to the scene file; empty: none)");
+      for (const auto &name : materials)
+        {
+          prm.enter_subsection(name);
+          declare_material(prm);
+          prm.leave_subsection();
+        }
+      prm.leave_subsection();
+
+      prm.enter_subsection("Crystal");
+      prm.declare_entry("nx", std::to_string(c.nx_large),
+                        Patterns::Integer(1, 100000),
+                        "large disks per row");
+      prm.declare_entry("ny", std::to_string(c.ny_large),
+                        Patterns::Integer(1, 100000),
+                        "large disks per column");
+      prm.declare_entry("R", exact_string(c.radius_large), Patterns::Double(0),
+                        "large radius [mm]");
+      prm.declare_entry("r", exact_string(c.radius_small), Patterns::Double(0),
+                        "small radius [mm] (ignored when chi is set)");
+      prm.declare_entry("chi", "", Patterns::Anything(),
+                        "size ratio r/R in (0, 1]; empty: use r");
+      prm.declare_entry("large material", c.large_material,
+                        Patterns::Anything(), "material of the large disks");
+      prm.declare_entry("small material", c.small_material,
+                        Patterns::Anything(), "material of the small disks");
+      prm.declare_entry("thickness", exact_string(c.thickness),
+                        Patterns::Double(0), "cylinder length [mm]");
+      prm.declare_entry("imperfection", exact_string(c.imperfection),
+                        Patterns::Double(0, 0.1),
+                        "position jitter amplitude / R (uniform, fixed seed)");
+      prm.declare_entry("seed", std::to_string(c.seed),
+                        Patterns::Integer(0), "seed of the jitter");
+      prm.leave_subsection();
+
+      prm.enter_subsection("Loading");
+      prm.declare_entry("wall speed", exact_string(l.wall_speed),
+                        Patterns::Double(0), "top-wall speed [mm/s]");
+      prm.declare_entry("max strain", exact_string(l.max_strain),
+                        Patterns::Double(0, 0.6), "nominal strain to reach");
+      prm.declare_entry("unload", l.unload ? "true" : "false",
+                        Patterns::Bool(), "move back up to zero strain");
+      prm.leave_subsection();
+
+      prm.enter_subsection("Contact");
+      prm.declare_entry("table", k.table.string(), Patterns::Anything(),
+                        "contact table CSV (relative to the scene file)");
+      prm.declare_entry("friction", exact_string(k.friction),
+                        Patterns::Double(0, 10), "Coulomb coefficient mu");
+      prm.declare_entry("tangential ratio", exact_string(k.tangential_ratio),
+                        Patterns::Double(0, 10), "kt / kn");
+      prm.declare_entry("plane", to_string(k.plane),
+                        Patterns::Selection("stress|strain"),
+                        "2D model of the FE contacts");
+      prm.leave_subsection();
+
+      prm.enter_subsection("Output");
+      prm.declare_entry("folder", "", Patterns::Anything(),
+                        "output folder; empty: results/<scene name>");
+      prm.leave_subsection();
+    }
+
+    /// print_info() text of a deal.II exception, on one line.
+    std::string one_line(const dealii::ExceptionBase &e)
+    {
+      std::ostringstream info;
+      e.print_info(info);
+      std::string text;
+      for (const char ch : info.str())
+        if (!(std::isspace(static_cast<unsigned char>(ch)) && !text.empty() &&
+              text.back() == ' '))
+          text += std::isspace(static_cast<unsigned char>(ch)) ? ' ' : ch;
+      return trim(text);
+    }
+
+    /// One-line message from a ParameterHandler exception (whose fields are
+    /// private: the text of print_info() is taken apart instead).
+    [[noreturn]] void rethrow_parameter_error(const std::string &file)
+    {
+      try
+        {
+          throw;
+        }
+      catch (const ParameterHandler::ExcInvalidEntryForPattern &e)
+        {
+          static const std::regex form(
+            "Line <(\\d+)> of file <([^>]*)>: The entry value (.*) for the "
+            "entry named (.*) does not match the given pattern: (.*)");
+          const std::string text = one_line(e);
+          std::smatch       m;
+          if (std::regex_match(text, m, form))
+            throw InputError(m[2].str() + ":" + m[1].str(),
+                             m[4].str() + " = '" + m[3].str() + "'", m[5].str());
+          throw InputError(file, text);
+        }
+      catch (const ParameterHandler::ExcCannotParseLine &e)
+        {
+          static const std::regex form("Line <(\\d+)> of file <([^>]*)>: (.*)");
+          const std::string text = one_line(e);
+          std::smatch       m;
+          if (std::regex_match(text, m, form))
+            throw InputError(m[2].str() + ":" + m[1].str(), m[3].str(),
+                             "the parameters of `softcrystal check --print-parameters`");
+          throw InputError(file, text);
+        }
+      catch (const ParameterHandler::ExcNoSubsection &e)
+        {
+          static const std::regex form(
+            "Line <(\\d+)> of file <([^>]*): There is no such subsection to be entered: (.*)");
+          const std::string text = one_line(e);
+          std::smatch       m;
+          if (std::regex_match(text, m, form))
+            throw InputError(m[2].str() + ":" + m[1].str(),
+                             "unknown subsection '" + m[3].str() + "'",
+                             "the subsections of `softcrystal check --print-parameters`");
+          throw InputError(file, text);
+        }
+      catch (const dealii::ExceptionBase &e)
+        {
+          throw InputError(file, one_line(e));
+        }
+    }
+
+    void parse_file(ParameterHandler &prm, const std::filesystem::path &file)
+    {
+      try
+        {
+          prm.parse_input(file.string(), "", false, false);
+        }
+      catch (...)
+        {
+          rethrow_parameter_error(file.string());
+        }
+    }
+
+    std::filesystem::path resolve(const std::filesystem::path &base_folder,
+                                  const std::string           &name)
+    {
+      const std::filesystem::path p(name);
+      return p.is_absolute() ? p : base_folder / p;
+    }
+  } // namespace
+
+  Scene read_scene(const std::filesystem::path &file)
+  {
+    const std::string text   = read_file(file);
+    const auto        folder = file.has_parent_path() ? file.parent_path()
+                                                       : std::filesystem::path(".");
+    // Pass 1: which library file, and which material names exist.
+    ParameterHandler probe;
+    probe.enter_subsection("Materials");
+    probe.declare_entry("library", "materials.prm", Patterns::Anything());
+    probe.leave_subsection();
+    try
+      {
+        probe.parse_input(file.string(), "", true, false);
+      }
+    catch (...)
+      {
+        rethrow_parameter_error(file.string());
+      }
+    probe.enter_subsection("Materials");
+    const std::string library_name = trim(probe.get("library"));
+    probe.leave_subsection();
+
+    std::set<std::string>  names = material_names_in(text);
+    std::filesystem::path  library;
+    if (!library_name.empty())
+      {
+        library = resolve(folder, library_name);
+        for (const auto &name : material_names_in(read_file(library)))
+          names.insert(name);
+      }
+
+    // Pass 2: everything declared, strict parse (library first).
+    ParameterHandler prm;
+    declare(prm, names);
+    if (!library.empty())
+      parse_file(prm, library);
+    parse_file(prm, file);
+
+    Scene scene;
+    scene.file = file;
+    scene.name = file.stem().string();
+
+    prm.enter_subsection("Materials");
+    for (const auto &name : names)
+      {
+        prm.enter_subsection(name);
+        Material m{name, prm.get_double("c1"), prm.get_double("K"),
+                   prm.get_double("density")};
+        prm.leave_subsection();
+        m.validate("Materials/" + name);
+        scene.materials.emplace(name, m);
+      }
+    prm.leave_subsection();
+
+    prm.enter_subsection("Crystal");
+    CrystalSettings &c = scene.crystal;
+    c.nx_large         = prm.get_integer("nx");
+    c.ny_large         = prm.get_integer("ny");
+    c.radius_large     = prm.get_double("R");
+    c.radius_small     = prm.get_double("r");
+    const std::string chi = trim(prm.get("chi"));
+    if (!chi.empty())
+      {
+        const double value = parse_double(chi, file.string(), "Crystal/chi");
+        if (!(value > 0 && value <= 1))
+          throw InputError(file.string(), "Crystal/chi = " + chi, "(0, 1]");
+        c.radius_small = value * c.radius_large;
+      }
+    c.large_material = trim(prm.get("large material"));
+    c.small_material = trim(prm.get("small material"));
+    c.thickness      = prm.get_double("thickness");
+    c.imperfection   = prm.get_double("imperfection");
+    c.seed           = static_cast<unsigned>(prm.get_integer("seed"));
+    prm.leave_subsection();
+    try
+      {
+        validate(c);
+      }
+    catch (const InputError &e)
+      {
+        throw InputError(file.string(), e.what());
+      }
+    for (const auto &name : {c.large_material, c.small_material})
+      if (name != "rigid")
+        scene.material(name);
+
+    prm.enter_subsection("Loading");
+    scene.loading.wall_speed = prm.get_double("wall speed");
+    scene.loading.max_strain = prm.get_double("max strain");
+    scene.loading.unload     = prm.get_bool("unload");
+    prm.leave_subsection();
+    if (!(scene.loading.wall_speed > 0))
+      throw InputError(file.string(), "Loading/wall speed = 0", "> 0 mm/s");
+    if (!(scene.loading.max_strain > 0))
+      throw InputError(file.string(), "Loading/max strain = 0", "(0, 0.6]");
+
+    prm.enter_subsection("Contact");
+    scene.contact.table = resolve(folder, trim(prm.get("table")));
+    scene.contact.friction         = prm.get_double("friction");
+    scene.contact.tangential_ratio = prm.get_double("tangential ratio");
+    scene.contact.plane = plane_from_string(prm.get("plane"), file.string());
+    prm.leave_subsection();
+
+    prm.enter_subsection("Output");
+    const std::string folder_name = trim(prm.get("folder"));
+    scene.output.folder = folder_name.empty()
+                            ? std::filesystem::path("results") / scene.name
+                            : std::filesystem::path(folder_name);
+    prm.leave_subsection();
+    return scene;
+  }
+
+  std::string describe_scene_parameters()
+  {
+    ParameterHandler prm;
+    declare(prm, {"<name>"});
+    std::ostringstream out;
+    prm.print_parameters(out, ParameterHandler::OutputStyle::PRM);
+    return out.str();
+  }
+} // namespace softcrystal

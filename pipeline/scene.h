@@ -1,0 +1,45 @@
+// Scene files: everything one crystal study needs, read from a deal.II
+// ParameterHandler .prm file into the plain settings structs of fit/ and
+// dem/ (which know nothing of deal.II).
+//
+// Subsections: Materials (a library file plus per-material subsections with
+// c1 [MPa], K [MPa], density [t/mm^3]), Crystal, Loading, Contact, Output.
+// Every entry has a documented default and a Patterns range; a bad value or
+// an unknown key is refused with file, line, parameter and allowed range.
+#pragma once
+
+#include "common/material.h"
+#include "dem/lattice.h"
+#include "dem/settings.h"
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+namespace softcrystal
+{
+  struct OutputSettings
+  {
+    std::filesystem::path folder; ///< results/<scene name> unless set
+  };
+
+  struct Scene
+  {
+    std::string                     name; ///< the file's stem
+    std::filesystem::path           file;
+    std::map<std::string, Material> materials;
+    CrystalSettings                 crystal;
+    LoadingSettings                 loading;
+    ContactSettings                 contact;
+    OutputSettings                  output;
+
+    const Material &material(const std::string &name) const;
+  };
+
+  /// Reads, validates and resolves a scene (paths relative to its folder).
+  Scene read_scene(const std::filesystem::path &file);
+
+  /// The scene's parameters with their defaults, ranges and documentation,
+  /// as a .prm text (for `softcrystal check --print-parameters`).
+  std::string describe_scene_parameters();
+} // namespace softcrystal
