@@ -20,3 +20,9 @@ target_sources(fit_tests PRIVATE unit/test_contact_fit.cc unit/test_material_fit
 
 softcrystal_test(dem_tests unit/test_lattice.cc)
 target_link_libraries(dem_tests PRIVATE sc_dem)
+
+if(SOFTCRYSTAL_WITH_FEM)
+  softcrystal_test(pipeline_tests pipeline/test_bad_input.cc)
+  target_link_libraries(pipeline_tests PRIVATE sc_common)
+  add_dependencies(pipeline_tests softcrystal)
+endif()

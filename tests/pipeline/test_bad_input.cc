@@ -1,0 +1,142 @@
+// Generic driver for bad-input cases (tests/data/bad_input.csv): each case
+// edits one shipped file (scene, materials or table) in a temporary copy of
+// scenes/, runs `softcrystal check`, and expects exit code 2 and a single
+// line "error: ..." on stderr containing the expected text.
+#include "common/files.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace softcrystal;
+
+namespace
+{
+  struct Case
+  {
+    std::string name, file, find, replace, expect;
+  };
+
+  void PrintTo(const Case &c, std::ostream *os) { *os << c.name; }
+
+  std::string unpipe(std::string text)
+  {
+    // '|' stands for ',' inside a field (the CSV has no quoting).
+    for (char &c : text)
+      if (c == '|')
+        c = ',';
+    return text;
+  }
+
+  std::vector<Case> cases()
+  {
+    std::vector<Case>  result;
+    std::istringstream in(read_file(source_path("tests/data/bad_input.csv")));
+    std::string        line;
+    bool               header = true;
+    while (std::getline(in, line))
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        if (header)
+          {
+            header = false;
+            continue;
+          }
+        const auto f = split_csv_line(line);
+        if (f.size() == 5)
+          result.push_back({f[0], f[1], unpipe(f[2]), unpipe(f[3]), unpipe(f[4])});
+      }
+    return result;
+  }
+
+  struct CommandResult
+  {
+    int         exit_code;
+    std::string stderr_text;
+  };
+
+  CommandResult run_softcrystal(const std::string &arguments, const fs::path &folder)
+  {
+    const fs::path err = folder / "stderr.txt";
+    const std::string command = "cd '" + folder.string() + "' && '" +
+                                SOFTCRYSTAL_BINARY_DIR + "/pipeline/softcrystal' " +
+                                arguments + " > /dev/null 2> '" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    return {WEXITSTATUS(status), read_file(err)};
+  }
+} // namespace
+
+class BadInput : public ::testing::TestWithParam<Case>
+{};
+
+TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
+{
+  const Case    &c      = GetParam();
+  const fs::path folder = fs::temp_directory_path() / ("softcrystal_bad_" + c.name);
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::map<std::string, std::string> files = {
+    {"scene", "chi053.prm"}, {"materials", "materials.prm"}, {"table", "published-table.csv"}};
+  for (const auto &[kind, name] : files)
+    {
+      std::string text = read_file(source_path("scenes/" + name));
+      if (kind == c.file)
+        {
+          const auto at = text.find(c.find);
+          ASSERT_NE(at, std::string::npos) << c.name << ": '" << c.find << "' not in " << name;
+          text.replace(at, c.find.size(), c.replace);
+        }
+      std::ofstream(folder / name) << text;
+    }
+  const CommandResult run = run_softcrystal("check chi053.prm", folder);
+  EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
+  EXPECT_EQ(run.stderr_text.rfind("error: ", 0), 0u) << run.stderr_text;
+  EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1)
+    << run.stderr_text;
+  EXPECT_NE(run.stderr_text.find(c.expect), std::string::npos)
+    << c.name << ": got " << run.stderr_text << " expected " << c.expect;
+  fs::remove_all(folder);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadInput, ::testing::ValuesIn(cases()),
+                         [](const auto &info) { return info.param.name; });
+
+TEST(CheckCommand, Chi053Summary)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_check";
+  fs::create_directories(folder);
+  const std::string out = (folder / "out.txt").string();
+  const std::string command = std::string("'") + SOFTCRYSTAL_BINARY_DIR +
+                              "/pipeline/softcrystal' check '" +
+                              source_path("scenes/chi053.prm").string() + "' > " + out;
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string text = read_file(out);
+  EXPECT_NE(text.find("particles: 143"), std::string::npos) << text;
+  EXPECT_NE(text.find("box_mm: 87.42 x 109.48"), std::string::npos) << text;
+  EXPECT_NE(text.find("chi: 0.5294"), std::string::npos) << text;
+  EXPECT_NE(text.find("contact kinds: 5"), std::string::npos) << text;
+  for (const std::string kind : {"rubber:5.1-rubber:5.1", "ptfe:2.7-rubber:5.1",
+                                 "ptfe:2.7-ptfe:2.7", "rubber:5.1-wall", "ptfe:2.7-wall"})
+    EXPECT_NE(text.find("contact " + kind + ": "), std::string::npos) << kind;
+  EXPECT_NE(text.find("missing rows: 0"), std::string::npos) << text;
+  fs::remove_all(folder);
+}
+
+TEST(CheckCommand, EveryShippedSceneIsValid)
+{
+  for (const auto &entry : fs::directory_iterator(source_path("scenes")))
+    {
+      if (entry.path().extension() != ".prm" || entry.path().filename() == "materials.prm")
+        continue;
+      const std::string command = std::string("'") + SOFTCRYSTAL_BINARY_DIR +
+                                  "/pipeline/softcrystal' check '" +
+                                  entry.path().string() + "' > /dev/null";
+      EXPECT_EQ(std::system(command.c_str()), 0) << entry.path();
+    }
+}
