@@ -31,6 +31,9 @@ namespace softcrystal
     if (!(s.thickness > 0))
       throw InputError(where + "/thickness", "= " + short_string(s.thickness),
                        "> 0 mm");
+    if (!(s.initial_overlap >= 0 && s.initial_overlap < 0.5 * s.radius_small))
+      throw InputError(where + "/initial overlap", "= " + short_string(s.initial_overlap),
+                       "[0, r/2) mm");
     if (!(s.imperfection >= 0 && s.imperfection < 0.1))
       throw InputError(where + "/imperfection",
                        "= " + short_string(s.imperfection), "[0, 0.1)");
@@ -52,7 +55,8 @@ namespace softcrystal
     Crystal crystal;
     const double R = s.radius_large;
     const double r = s.radius_small;
-    const double a = std::max(2 * R, std::sqrt(2.0) * (R + r));
+    const double a =
+      std::max(2 * R, std::sqrt(2.0) * (R + r)) - std::sqrt(2.0) * s.initial_overlap;
     crystal.lattice_constant = a;
     crystal.box   = {(s.nx_large - 1) * a + 2 * R, (s.ny_large - 1) * a + 2 * R};
     crystal.material = {s.large_material, s.small_material};

@@ -1,7 +1,7 @@
 // Lattice builder: the bidisperse square crystal of a scene, touching but
 // not compressed (physics brief, section 1).
 //
-//   lattice constant a = max(2R, sqrt(2)(R + r))
+//   lattice constant a = max(2R, sqrt(2)(R + r))  (- sqrt(2) d0, see settings.h)
 //   box W = (nx - 1) a + 2R,  H = (ny - 1) a + 2R, origin at its lower left
 //   large disk (i, j) at (R + i a, R + j a),           i < nx, j < ny
 //   small disk (i, j) at (R + (i + 1/2) a, R + (j + 1/2) a), i < nx-1, j < ny-1

@@ -24,6 +24,10 @@ namespace softcrystal
     std::string small_material  = "ptfe";
     double      thickness       = 9.0;  ///< cylinder length, mm
     double      imperfection    = 1e-3; ///< position jitter / R (0: perfect)
+    /// Pre-compression for benchmarks and studies: the lattice constant is
+    /// shrunk by sqrt(2) * initial_overlap (the large-small overlap when
+    /// sqrt(2)(R + r) > 2R), the walls still touch the outer large disks.
+    double      initial_overlap = 0;    ///< mm
     unsigned    seed            = 12345;
 
     double chi() const { return radius_small / radius_large; }
@@ -44,5 +48,22 @@ namespace softcrystal
     double                friction         = 0.01;   ///< Coulomb mu
     double                tangential_ratio = 0.1481; ///< kt / kn
     Plane                 plane            = Plane::stress;
+  };
+} // namespace softcrystal
+
+namespace softcrystal
+{
+  /// Numerical settings of the DEM run (scene subsection `DEM`).
+  struct DemSettings
+  {
+    double time_step          = 0;     ///< s; 0: adaptive from the contacts
+    double safety             = 0.4;   ///< adaptive dt = safety * critical dt
+    double max_time_step      = 1e-4;  ///< s, cap of the adaptive step
+    double damping_ratio      = 0.1;   ///< normal damping / critical
+    double background_damping = 5;     ///< c [1/s]: force -m c v
+    double skin               = 0.1;   ///< neighbour skin / smallest radius
+    double overlap_limit      = 0.5;   ///< blow-up: overlap / smaller radius
+    double energy_tolerance   = 0.02;  ///< blow-up: energy created / energy scale
+    double output_interval    = 0.001; ///< strain between rows of stress_strain.csv
   };
 } // namespace softcrystal

@@ -17,6 +17,7 @@ int main(int argc, char **argv)
   softcrystal::add_check_command(app, action);
   softcrystal::add_fit_command(app, action);
   softcrystal::add_calibrate_command(app, action);
+  softcrystal::add_dem_command(app, action);
   softcrystal::add_pending_commands(app, action);
   try
     {

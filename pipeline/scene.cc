@@ -111,6 +111,9 @@ namespace softcrystal
       prm.declare_entry("imperfection", exact_string(c.imperfection),
                         Patterns::Double(0, 0.1),
                         "position jitter amplitude / R (uniform, fixed seed)");
+      prm.declare_entry("initial overlap", exact_string(c.initial_overlap),
+                        Patterns::Double(0),
+                        "pre-compression [mm]: lattice constant shrunk by sqrt(2) times it");
       prm.declare_entry("seed", std::to_string(c.seed),
                         Patterns::Integer(0), "seed of the jitter");
       prm.leave_subsection();
@@ -134,6 +137,33 @@ namespace softcrystal
       prm.declare_entry("plane", to_string(k.plane),
                         Patterns::Selection("stress|strain"),
                         "2D model of the FE contacts");
+      prm.leave_subsection();
+
+      const DemSettings d;
+      prm.enter_subsection("DEM");
+      prm.declare_entry("time step", exact_string(d.time_step), Patterns::Double(0),
+                        "fixed time step [s]; 0: adaptive from the contacts present");
+      prm.declare_entry("safety", exact_string(d.safety), Patterns::Double(1e-3, 1),
+                        "adaptive step = safety * critical step of the stiffest contact");
+      prm.declare_entry("max time step", exact_string(d.max_time_step),
+                        Patterns::Double(1e-12), "cap of the adaptive step [s]");
+      prm.declare_entry("damping ratio", exact_string(d.damping_ratio),
+                        Patterns::Double(0, 10),
+                        "normal viscous damping as a ratio to critical, zeta: "
+                        "force 2 zeta sqrt(kn m_eff) * approach speed");
+      prm.declare_entry("background damping", exact_string(d.background_damping),
+                        Patterns::Double(0), "c [1/s]: force -m c v on every particle");
+      prm.declare_entry("skin", exact_string(d.skin), Patterns::Double(1e-3, 10),
+                        "neighbour-list skin / smallest radius");
+      prm.declare_entry("overlap limit", exact_string(d.overlap_limit),
+                        Patterns::Double(1e-3, 2),
+                        "blow-up if an overlap exceeds this fraction of the smaller radius");
+      prm.declare_entry("energy tolerance", exact_string(d.energy_tolerance),
+                        Patterns::Double(1e-9, 1),
+                        "blow-up if energy created (stored + dissipated - work) "
+                        "exceeds this fraction of the energy scale");
+      prm.declare_entry("output interval", exact_string(d.output_interval),
+                        Patterns::Double(1e-6, 1), "strain between stress-strain rows");
       prm.leave_subsection();
 
       prm.enter_subsection("Output");
@@ -296,6 +326,7 @@ namespace softcrystal
     c.thickness      = prm.get_double("thickness");
     c.imperfection   = prm.get_double("imperfection");
     c.seed           = static_cast<unsigned>(prm.get_integer("seed"));
+    c.initial_overlap = prm.get_double("initial overlap");
     prm.leave_subsection();
     try
       {
@@ -326,6 +357,19 @@ namespace softcrystal
     scene.contact.plane = plane_from_string(prm.get("plane"), file.string());
     prm.leave_subsection();
 
+    prm.enter_subsection("DEM");
+    DemSettings &d       = scene.dem;
+    d.time_step          = prm.get_double("time step");
+    d.safety             = prm.get_double("safety");
+    d.max_time_step      = prm.get_double("max time step");
+    d.damping_ratio      = prm.get_double("damping ratio");
+    d.background_damping = prm.get_double("background damping");
+    d.skin               = prm.get_double("skin");
+    d.overlap_limit      = prm.get_double("overlap limit");
+    d.energy_tolerance   = prm.get_double("energy tolerance");
+    d.output_interval    = prm.get_double("output interval");
+    prm.leave_subsection();
+
     prm.enter_subsection("Output");
     const std::string folder_name = trim(prm.get("folder"));
     scene.output.folder = folder_name.empty()
@@ -333,6 +377,15 @@ namespace softcrystal
                             : std::filesystem::path(folder_name);
     prm.leave_subsection();
     return scene;
+  }
+
+  std::array<double, 2> Scene::densities() const
+  {
+    std::array<double, 2> density{0, 0};
+    const std::array<std::string, 2> names = {crystal.large_material, crystal.small_material};
+    for (int s = 0; s < 2; ++s)
+      density[s] = material(names[s]).density;
+    return density;
   }
 
   std::string describe_scene_parameters()

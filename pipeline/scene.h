@@ -31,7 +31,11 @@ namespace softcrystal
     CrystalSettings                 crystal;
     LoadingSettings                 loading;
     ContactSettings                 contact;
+    DemSettings                     dem;
     OutputSettings                  output;
+
+    /// Density per species of the crystal [t/mm^3].
+    std::array<double, 2> densities() const;
 
     const Material &material(const std::string &name) const;
   };

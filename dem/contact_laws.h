@@ -1,0 +1,34 @@
+// The contact laws a crystal uses, looked up once from the contact table:
+// one law per pair of species present and one per species against a wall.
+// Only the kinds the crystal can have are looked up, so a table needs no
+// rows for materials the scene does not use.
+#pragma once
+
+#include "fit/contact_table.h"
+#include "lattice.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace softcrystal
+{
+  struct LawSet
+  {
+    std::vector<PowerLawContact> laws;
+    std::vector<std::string>     labels;   ///< contact kind per law
+    std::vector<std::string>     sources;  ///< the table row's source
+    std::array<std::array<int, 2>, 2> pair_law{{{0, 0}, {0, 0}}};
+    std::array<int, 2>                wall_law{{0, 0}};
+
+    static LawSet from_table(const ContactTable &table,
+                             const Crystal      &crystal,
+                             Plane               plane);
+
+    const PowerLawContact &pair(int species_a, int species_b) const
+    {
+      return laws[pair_law[species_a][species_b]];
+    }
+    const PowerLawContact &wall(int species) const { return laws[wall_law[species]]; }
+  };
+} // namespace softcrystal

@@ -1,0 +1,348 @@
+// The DEM run (see dem_run.h).
+#include "dem_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace softcrystal
+{
+  namespace
+  {
+    using Clock = std::chrono::steady_clock;
+    double seconds_since(const Clock::time_point start)
+    {
+      return std::chrono::duration<double>(Clock::now() - start).count();
+    }
+  } // namespace
+
+  DemSystem::DemSystem(Particles particles, WallSet walls, LawSet laws,
+                       const ForceSettings &forces, const double skin)
+    : particles_(std::move(particles))
+    , walls_(walls)
+    , list_(skin)
+    , forces_(std::move(laws), forces, particles_)
+    , rotation_(forces.friction > 0 && forces.tangential_ratio > 0)
+  {
+    list_.build(particles_);
+    summary_ = forces_.compute(particles_, list_, walls_, 0, true);
+  }
+
+  void DemSystem::set_wall_speed(const double speed)
+  {
+    speed_      = speed;
+    Wall &wall  = walls_.walls[walls_.driven];
+    wall.vx     = speed * wall.nx;
+    wall.vy     = speed * wall.ny;
+  }
+
+  double DemSystem::wall_power() const
+  {
+    // Power the walls deliver to the particles: -(force on wall) . v_wall.
+    double power = 0;
+    for (int w = 0; w < 4; ++w)
+      power -= summary_.wall_force_x[w] * walls_.walls[w].vx +
+               summary_.wall_force_y[w] * walls_.walls[w].vy;
+    return power;
+  }
+
+  const ForceSummary &DemSystem::step(const double dt)
+  {
+    const double power_before   = wall_power();
+    const double damping_before = summary_.damping_power;
+    Particles   &p              = particles_;
+    const std::size_t n         = p.size();
+    const double half = 0.5 * dt;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        p.vx[i] += half * p.fx[i] * p.inv_mass[i];
+        p.vy[i] += half * p.fy[i] * p.inv_mass[i];
+        p.x[i] += dt * p.vx[i];
+        p.y[i] += dt * p.vy[i];
+      }
+    if (rotation_)
+      for (std::size_t i = 0; i < n; ++i)
+        p.omega[i] += half * p.torque[i] * p.inv_inertia[i];
+    Wall &wall = walls_.walls[walls_.driven];
+    wall.px += dt * wall.vx;
+    wall.py += dt * wall.vy;
+    displacement_ += dt * speed_;
+    if (list_.needs_rebuild(p))
+      list_.build(p);
+    summary_ = forces_.compute(p, list_, walls_, dt, false);
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        p.vx[i] += half * p.fx[i] * p.inv_mass[i];
+        p.vy[i] += half * p.fy[i] * p.inv_mass[i];
+      }
+    if (rotation_)
+      for (std::size_t i = 0; i < n; ++i)
+        p.omega[i] += half * p.torque[i] * p.inv_inertia[i];
+    time_ += dt;
+    work_ += half * (power_before + wall_power());
+    dissipated_ += half * (damping_before + summary_.damping_power) + summary_.slip_dissipation;
+    return summary_;
+  }
+
+  const ForceSummary &DemSystem::measure()
+  {
+    summary_ = forces_.compute(particles_, list_, walls_, 0, true);
+    return summary_;
+  }
+
+  double DemSystem::kinetic_energy() const
+  {
+    const Particles &p = particles_;
+    double           k = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        k += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
+        if (rotation_)
+          k += 0.5 * p.omega[i] * p.omega[i] / p.inv_inertia[i];
+      }
+    return k;
+  }
+
+  double DemSystem::pair_fraction() const
+  {
+    long small = 0, paired = 0;
+    for (std::size_t i = 0; i < particles_.size(); ++i)
+      if (particles_.species[i] == static_cast<int>(Species::small))
+        {
+          ++small;
+          paired += forces_.small_pairs()[i] ? 1 : 0;
+        }
+    return small > 0 ? static_cast<double>(paired) / small : 0.0;
+  }
+
+  std::array<double, 3> DemSystem::micro_stress() const
+  {
+    const double area = walls_.gap() * walls_.width() * thickness;
+    return {summary_.stress_sum[0] / area, summary_.stress_sum[1] / area,
+            summary_.stress_sum[2] / area};
+  }
+
+  double DemSystem::driven_wall_force() const
+  {
+    const Wall &wall = walls_.walls[walls_.driven];
+    return -(summary_.wall_force_x[walls_.driven] * wall.nx +
+             summary_.wall_force_y[walls_.driven] * wall.ny);
+  }
+
+  double DemSystem::critical_step() const
+  {
+    return critical_time_step(summary_.max_omega, forces_.settings().damping_ratio);
+  }
+
+  DemRow DemSystem::row(const double initial_gap) const
+  {
+    const Wall  &wall = walls_.walls[walls_.driven];
+    const auto   s    = micro_stress();
+    DemRow       r;
+    r.time_s           = time_;
+    r.strain           = displacement_ / initial_gap;
+    r.stress_kPa       = 1e3 * driven_wall_force() / (walls_.width() * thickness);
+    r.stress_micro_kPa = 1e3 * (s[0] * wall.nx * wall.nx + s[1] * wall.ny * wall.ny +
+                                2 * s[2] * wall.nx * wall.ny);
+    r.kinetic_J    = 1e-3 * kinetic_energy();
+    r.elastic_J    = 1e-3 * summary_.elastic_energy;
+    r.dissipated_J = 1e-3 * dissipated_;
+    r.work_J       = 1e-3 * work_;
+    r.pair_fraction = pair_fraction();
+    r.loading       = speed_ >= 0;
+    return r;
+  }
+
+  DemSystem make_dem_system(const Crystal &crystal, const std::array<double, 2> &density,
+                            const LawSet &laws, const ContactSettings &contact,
+                            const DemSettings &settings)
+  {
+    ForceSettings forces;
+    forces.friction           = contact.friction;
+    forces.tangential_ratio   = contact.tangential_ratio;
+    forces.damping_ratio      = settings.damping_ratio;
+    forces.background_damping = settings.background_damping;
+    const double smallest = std::min(crystal.radius[0], crystal.count(Species::small) > 0
+                                                          ? crystal.radius[1]
+                                                          : crystal.radius[0]);
+    DemSystem system(Particles::from_crystal(crystal, density), WallSet::box(crystal.box),
+                     laws, forces, settings.skin * smallest);
+    system.thickness = crystal.thickness;
+    return system;
+  }
+
+  namespace
+  {
+    std::string describe_contact(const ForceSummary &s)
+    {
+      std::ostringstream out;
+      if (s.worst_j >= 0)
+        out << "particles " << s.worst_i << " and " << s.worst_j;
+      else
+        out << "particle " << s.worst_i << " and wall " << (-1 - s.worst_j);
+      return out.str();
+    }
+
+    void check_overlap(const DemSystem &system, const DemSettings &settings, double dt)
+    {
+      const ForceSummary &s = system.summary();
+      const double force = system.driven_wall_force();
+      if (s.worst_overlap_ratio > settings.overlap_limit || !std::isfinite(force) ||
+          !std::isfinite(s.worst_overlap_ratio))
+        {
+          std::ostringstream out;
+          out << "DEM blow-up at t = " << system.time() << " s: overlap "
+              << s.worst_overlap_ratio << " of the smaller radius between "
+              << describe_contact(s) << " exceeds the limit " << settings.overlap_limit
+              << "; likely cause: time step too large (dt = " << dt
+              << " s, safety = " << settings.safety << ") or a load beyond the "
+              << "contact law's range";
+          throw NumericalError(out.str());
+        }
+    }
+  } // namespace
+
+  DemRunStats run_compression(DemSystem &system, const LoadingSettings &loading,
+                              const DemSettings &settings, const DemObserver &observer)
+  {
+    if (!(settings.time_step >= 0) || !(settings.safety > 0 && settings.safety <= 1) ||
+        !(settings.max_time_step > 0) || !(settings.output_interval > 0))
+      throw InputError("DEM", "time step, safety, max time step or output interval",
+                       "time step >= 0, 0 < safety <= 1, others > 0");
+    DemRunStats  stats;
+    const auto   start   = Clock::now();
+    const double gap0    = system.walls().gap();
+    const double target  = loading.max_strain * gap0;
+    const double speed   = loading.wall_speed;
+    const double energy0 = system.kinetic_energy() + system.elastic_energy();
+
+    const auto emit_row = [&](double dt) {
+      const auto t0 = Clock::now();
+      system.measure();
+      DemRow r = system.row(gap0);
+      r.dt_s   = dt;
+      // Energy book-keeping: what the walls put in must be accounted for.
+      const double stored  = system.kinetic_energy() + system.elastic_energy() - energy0;
+      const double created = stored + system.dissipated() - system.work();
+      const double scale   = std::max({std::abs(system.work()), std::abs(stored) + system.dissipated(),
+                                     1e-9});
+      if (created > settings.energy_tolerance * scale && scale > 1e-6)
+        {
+          std::ostringstream out;
+          out << "DEM blow-up at t = " << system.time() << " s: energy grows without "
+              << "work input (" << 1e-3 * created << " J created, "
+              << 100 * created / scale << " % of the energy scale); likely cause: time "
+              << "step too large (dt = " << dt << " s, safety = " << settings.safety
+              << "); stiffest contact now: " << describe_contact(system.summary());
+          throw NumericalError(out.str());
+        }
+      if (observer.row)
+        observer.row(r);
+      stats.output_seconds += seconds_since(t0);
+      return r;
+    };
+
+    system.set_wall_speed(speed);
+    emit_row(0);
+    if (observer.snapshot)
+      observer.snapshot("initial", system);
+    std::vector<std::pair<double, std::string>> labels;
+    for (int k = 1; k <= 5; ++k)
+      if (0.05 * k <= loading.max_strain + 1e-12)
+        labels.push_back({0.05 * k, "eps" + std::string(k < 2 ? "05" : std::to_string(5 * k))});
+    std::size_t next_label = 0;
+    bool        loading_phase = true;
+    double      last_row_strain = 0;
+    double      dt = settings.time_step > 0
+                       ? settings.time_step
+                       : std::min(settings.max_time_step, settings.safety * system.critical_step());
+    const double total_path = loading.unload ? 2 * target : target;
+
+    while (true)
+      {
+        const double remaining = loading_phase ? target - system.wall_displacement()
+                                               : system.wall_displacement();
+        double step_dt = dt;
+        bool   last    = false;
+        if (speed * step_dt >= remaining)
+          {
+            step_dt = std::max(remaining / speed, 0.0);
+            last    = true;
+          }
+        if (step_dt > 0)
+          {
+            system.step(step_dt);
+            ++stats.steps;
+            stats.min_dt = std::min(stats.min_dt, step_dt);
+            stats.max_dt = std::max(stats.max_dt, step_dt);
+            check_overlap(system, settings, step_dt);
+          }
+        if (last)
+          {
+            // Land exactly on the turning point (no round-off drift).
+            system.set_wall_speed(loading_phase ? speed : -speed);
+          }
+        const double strain = system.wall_displacement() / gap0;
+        if (std::abs(strain - last_row_strain) >= settings.output_interval * (1 - 1e-9) || last)
+          {
+            emit_row(step_dt);
+            last_row_strain = strain;
+          }
+        if (loading_phase && next_label < labels.size() &&
+            strain >= labels[next_label].first - 1e-12)
+          {
+            if (observer.snapshot)
+              {
+                system.measure();
+                observer.snapshot(labels[next_label].second, system);
+              }
+            ++next_label;
+          }
+        if (observer.progress && stats.steps % 2000 == 0)
+          {
+            const double done = (loading_phase ? system.wall_displacement()
+                                               : 2 * target - system.wall_displacement()) /
+                                total_path;
+            observer.progress(system.row(gap0), done);
+          }
+        if (last)
+          {
+            if (loading_phase && loading.unload)
+              {
+                loading_phase = false;
+                system.set_wall_speed(-speed);
+              }
+            else
+              break;
+          }
+        if (settings.time_step > 0)
+          dt = settings.time_step;
+        else
+          dt = std::min({settings.max_time_step, settings.safety * system.critical_step(),
+                         1.05 * dt});
+      }
+    if (loading.unload && observer.snapshot)
+      {
+        system.measure();
+        observer.snapshot("unloaded", system);
+      }
+    stats.neighbour_builds = system.neighbours().builds();
+    stats.wall_seconds     = seconds_since(start);
+    return stats;
+  }
+
+  double run_fixed_steps(DemSystem &system, const long steps, const double dt,
+                         const double speed)
+  {
+    system.set_wall_speed(speed);
+    const auto start = Clock::now();
+    for (long s = 0; s < steps; ++s)
+      system.step(dt);
+    const double seconds = seconds_since(start);
+    const double force   = system.driven_wall_force();
+    if (!std::isfinite(force))
+      throw NumericalError("fixed-step DEM run blew up (non-finite wall force)");
+    return static_cast<double>(steps) * system.particles().size() / seconds;
+  }
+} // namespace softcrystal

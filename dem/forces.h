@@ -1,0 +1,93 @@
+// Contact forces of the DEM (and, frictionless and undamped, the gradient of
+// the energy the minimiser minimises).  For a pair i, j (n from j to i):
+//
+//   overlap  d = R_i + R_j - |x_i - x_j|,  normal speed  d' = -(v_i - v_j).n
+//   normal   f_n = max(0, f(d) + 2 zeta sqrt(kn(d) m_eff) d')   (law from the table)
+//   tangent  spring s += v_t dt,  f_t = -kt s,  kt = (kt/kn) kn(d),
+//            |f_t| <= mu f_n (s truncated when sliding, see coulomb_spring), v_t = (v_i - v_j).t - (a_i w_i + a_j w_j),
+//            a = R - d/2 the branch length, t = (-n_y, n_x)
+//   torque   -a f_t on each body
+// Walls are planes with their own laws (a = R - d, the wall surface).
+// Background damping adds -m c v to every particle.
+//
+// The pass also bounds the highest frequency for the time step, from the
+// contacts present and those that close within two steps (Gershgorin
+// on M^-1 K: w_p^2 <= sum_c kn_c (1/m_p + 1/sqrt(m_p m_q))) and, when asked
+// (measure), the elastic energy, the micromechanical stress sum
+// (sum_c branch (x) force, compressive positive) and the small-small contacts.
+#pragma once
+
+#include "contact_laws.h"
+#include "neighbour_list.h"
+#include "particles.h"
+
+#include <array>
+#include <vector>
+
+namespace softcrystal
+{
+  struct ForceSettings
+  {
+    double friction           = 0.01;   ///< Coulomb mu (0: no tangential forces)
+    double tangential_ratio   = 0.1481; ///< kt / kn
+    double damping_ratio      = 0.0;    ///< zeta, normal damping / critical
+    double background_damping = 0.0;    ///< c [1/s]: force -m c v
+  };
+
+  struct ForceSummary
+  {
+    std::array<double, 4> wall_force_x{}, wall_force_y{}; ///< on each wall [N]
+    double damping_power    = 0; ///< normal + background dissipation rate [N mm/s]
+    double slip_dissipation = 0; ///< energy lost by sliding this pass [N mm]
+    double max_omega        = 0; ///< highest frequency bound [1/s]
+    double worst_overlap_ratio = 0; ///< max over contacts of d / min(R)
+    int    worst_i = -1, worst_j = -1; ///< that contact (j = -1 - wall for walls)
+    long   contacts = 0;
+    // measure = true only:
+    double elastic_energy = 0;      ///< sum phi(d) + kt s^2 / 2 [N mm]
+    std::array<double, 3> stress_sum{}; ///< sum branch (x) force: xx, yy, xy [N mm]
+  };
+
+  class ForceField
+  {
+  public:
+    ForceField(LawSet laws, const ForceSettings &settings, const Particles &particles);
+
+    const ForceSettings &settings() const { return settings_; }
+    const LawSet        &laws() const { return laws_; }
+
+    /// Zeroes and recomputes forces and torques; dt advances the tangential
+    /// springs (0 leaves them as they are).  measure: energy, stress, pairs.
+    ForceSummary compute(Particles &particles, NeighbourList &list,
+                         const WallSet &walls, double dt, bool measure);
+
+    /// Small particles touching another small one (set by a measure pass).
+    const std::vector<char> &small_pairs() const { return touches_small_; }
+
+    /// Wall tangential springs, per particle and wall.
+    std::vector<std::array<double, 4>> wall_history;
+
+  private:
+    template <bool friction, bool measure>
+    ForceSummary compute_impl(Particles &particles, NeighbourList &list,
+                              const WallSet &walls, double dt);
+
+    LawSet                laws_;
+    ForceSettings         settings_;
+    std::vector<double>   omega2_; ///< per-particle frequency bound
+    std::vector<char>     touches_small_;
+    std::array<std::array<double, 2>, 2> coupling_{}; ///< 1/m_a + 1/sqrt(m_a m_b)
+  };
+
+  /// One Coulomb-limited spring update: previous + increment, truncated to
+  /// |s| <= limit; adds the energy dissipated by sliding (the work of the
+  /// capped force along the path minus the change of stored energy, so
+  /// steady sliding dissipates mu f_n |increment| whatever the step) to
+  /// `dissipated` [N mm].  Returns the new spring displacement.
+  double coulomb_spring(double previous, double increment, double kt, double limit,
+                        double &dissipated);
+
+  /// Critical velocity-Verlet step for the highest frequency w and damping
+  /// ratio zeta: (2 / w) (sqrt(1 + zeta^2) - zeta).
+  double critical_time_step(double omega, double damping_ratio);
+} // namespace softcrystal

@@ -1,0 +1,37 @@
+// Verlet neighbour list with a skin, built from a cell list in O(N), with
+// per-pair tangential history carried across rebuilds.
+//
+// Pairs (i < j) closer than R_i + R_j + skin are listed in CSR form by i.
+// The list stays valid while no particle has moved more than skin/2 since
+// the build (then no pair outside it can have come into contact).
+#pragma once
+
+#include "particles.h"
+
+#include <vector>
+
+namespace softcrystal
+{
+  class NeighbourList
+  {
+  public:
+    explicit NeighbourList(double skin = 0.1);
+
+    double skin() const { return skin_; }
+    bool   needs_rebuild(const Particles &particles) const;
+    /// Rebuilds; the history of pairs in both lists is kept, others start at 0.
+    void build(const Particles &particles);
+
+    std::size_t pairs() const { return partner.size(); }
+    long        builds() const { return builds_; }
+
+    std::vector<int>    first;   ///< CSR row starts, size N + 1
+    std::vector<int>    partner; ///< j of each pair
+    std::vector<double> history; ///< tangential spring displacement per pair [mm]
+
+  private:
+    double              skin_;
+    long                builds_ = 0;
+    std::vector<double> x0_, y0_; ///< positions at the last build
+  };
+} // namespace softcrystal

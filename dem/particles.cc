@@ -1,0 +1,65 @@
+// Particles and walls from a crystal (see particles.h).
+#include "particles.h"
+
+#include <cmath>
+
+namespace softcrystal
+{
+  Particles Particles::from_crystal(const Crystal &crystal,
+                                    const std::array<double, 2> &density)
+  {
+    Particles p;
+    const std::size_t n = crystal.disks.size();
+    for (auto *v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque,
+                    &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
+      v->assign(n, 0.0);
+    p.species.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        const Disk  &d       = crystal.disks[i];
+        const int    species = static_cast<int>(d.species);
+        const double m = density[species] * M_PI * d.radius * d.radius * crystal.thickness;
+        if (!(m > 0))
+          throw InputError("particles", "mass of particle " + std::to_string(i) +
+                                          " = " + short_string(m),
+                           "> 0 (density and radius must be > 0)");
+        p.x[i]           = d.x;
+        p.y[i]           = d.y;
+        p.radius[i]      = d.radius;
+        p.mass[i]        = m;
+        p.inv_mass[i]    = 1 / m;
+        p.inv_inertia[i] = 2 / (m * d.radius * d.radius);
+        p.species[i]     = species;
+      }
+    return p;
+  }
+
+  WallSet WallSet::box(const Box &box)
+  {
+    WallSet set;
+    set.walls[0] = {0, 0, 1, 0};
+    set.walls[1] = {box.width, 0, -1, 0};
+    set.walls[2] = {0, 0, 0, 1};
+    set.walls[3] = {0, box.height, 0, -1};
+    return set;
+  }
+
+  namespace
+  {
+    double distance(const Wall &a, const Wall &b)
+    {
+      return std::abs((b.px - a.px) * a.nx + (b.py - a.py) * a.ny);
+    }
+  } // namespace
+
+  double WallSet::gap() const { return distance(walls[driven], walls[opposite]); }
+
+  double WallSet::width() const
+  {
+    int others[2], k = 0;
+    for (int w = 0; w < 4; ++w)
+      if (w != driven && w != opposite)
+        others[k++] = w;
+    return distance(walls[others[0]], walls[others[1]]);
+  }
+} // namespace softcrystal

@@ -1,0 +1,132 @@
+// `softcrystal dem SCENE.prm [--out DIR]`: the DEM compression run of a
+// scene, writing stress_strain.csv, snapshots (CSV, VTU, PNG) and a timing
+// summary; with --steps N --dt DT --no-output it runs exactly N fixed steps
+// and prints particle_steps_per_s (for benchmarks).
+#include "commands.h"
+#include "common/files.h"
+#include "dem/contact_laws.h"
+#include "dem/dem_run.h"
+#include "dem/output.h"
+#include "progress.h"
+#include "scene.h"
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace softcrystal
+{
+  namespace
+  {
+    std::string provenance(const Scene &scene, const LawSet &laws)
+    {
+      std::ostringstream out;
+      out << "scene: " << scene.file.string() << " #" << content_hash(read_file(scene.file))
+          << "\ntable: " << scene.contact.table.string() << " #"
+          << content_hash(read_file(scene.contact.table)) << "\ncode: " << code_version()
+          << '\n';
+      for (std::size_t i = 0; i < laws.laws.size(); ++i)
+        out << "law " << laws.labels[i] << ": k1=" << laws.laws[i].k1()
+            << " k2=" << laws.laws[i].k2() << " alpha=" << laws.laws[i].alpha() << " ("
+            << laws.sources[i] << ")\n";
+      return out.str();
+    }
+  } // namespace
+
+  int run_dem(const Scene &scene, const std::filesystem::path &out, const bool pictures,
+              const bool quiet)
+  {
+    const Crystal      crystal = build_crystal(scene.crystal);
+    const ContactTable table   = ContactTable::read(scene.contact.table);
+    const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+    DemSystem system = make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
+
+    std::string         rows = dem_row_header() + "\n";
+    std::vector<std::string> labels;
+    Progress            progress("dem " + scene.name);
+    DemObserver         observer;
+    observer.row = [&](const DemRow &r) { rows += dem_row_line(r) + "\n"; };
+    observer.snapshot = [&](const std::string &label, const DemSystem &s) {
+      write_snapshot(out, label, snapshot_of(s.particles(), s.walls(), crystal.material),
+                     pictures);
+      labels.push_back(label);
+    };
+    observer.progress = [&](const DemRow &r, double done) {
+      char text[160];
+      std::snprintf(text, sizeof text, "t=%.3f s strain=%.4f (%s) dt=%.2e s", r.time_s,
+                    r.strain, r.loading ? "loading" : "unloading", system.critical_step());
+      progress.update(done, text);
+    };
+    DemRunStats stats;
+    try
+      {
+        stats = run_compression(system, scene.loading, scene.dem, observer);
+      }
+    catch (const NumericalError &)
+      {
+        // Keep what was computed, under a name no later stage takes as done.
+        write_file_atomically(out / "stress_strain.partial.csv", rows);
+        throw;
+      }
+    if (pictures)
+      write_snapshot_collection(out, labels);
+    std::ostringstream timing;
+    timing << "steps: " << stats.steps << "\nparticles: " << system.particles().size()
+           << "\nwall_seconds: " << stats.wall_seconds
+           << "\noutput_seconds: " << stats.output_seconds
+           << "\nneighbour_builds: " << stats.neighbour_builds << "\ndt_min_s: " << stats.min_dt
+           << "\ndt_max_s: " << stats.max_dt << "\nparticle_steps_per_s: "
+           << stats.steps * static_cast<double>(system.particles().size()) /
+                std::max(1e-9, stats.wall_seconds - stats.output_seconds)
+           << '\n';
+    write_file_atomically(out / "provenance.txt", provenance(scene, laws));
+    write_file_atomically(out / "timing.txt", timing.str());
+    write_file_atomically(out / "stress_strain.csv", rows);
+    if (!quiet)
+      std::cout << "dem: " << scene.name << " -> " << out.string() << "\n" << timing.str();
+    return 0;
+  }
+
+  void add_dem_command(CLI::App &app, Action &action)
+  {
+    struct Options
+    {
+      std::string scene, out;
+      long        steps = 0;
+      double      dt    = 0;
+      bool        no_output = false, no_pictures = false;
+    };
+    auto  o   = std::make_shared<Options>();
+    auto *cmd = app.add_subcommand("dem", "DEM compression run of a scene");
+    cmd->add_option("scene", o->scene, "scene .prm file")->required();
+    cmd->add_option("--out", o->out, "output folder (default: the scene's)");
+    cmd->add_option("--steps", o->steps, "run exactly N fixed steps (benchmark)");
+    cmd->add_option("--dt", o->dt, "fixed time step [s] for --steps");
+    cmd->add_flag("--no-output", o->no_output, "write nothing (benchmark)");
+    cmd->add_flag("--no-pictures", o->no_pictures, "snapshots as CSV only");
+    cmd->callback([&action, o] {
+      action = [o] {
+        const Scene scene = read_scene(o->scene);
+        if (o->steps > 0 || o->dt > 0)
+          {
+            if (!(o->steps > 0) || !(o->dt > 0))
+              throw InputError("dem", "--steps and --dt go together",
+                               "--steps N > 0 --dt DT > 0");
+            const Crystal      crystal = build_crystal(scene.crystal);
+            const ContactTable table   = ContactTable::read(scene.contact.table);
+            const LawSet laws = LawSet::from_table(table, crystal, scene.contact.plane);
+            DemSystem    system =
+              make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
+            const double rate =
+              run_fixed_steps(system, o->steps, o->dt, scene.loading.wall_speed);
+            std::cout << "particles: " << system.particles().size() << "\nsteps: " << o->steps
+                      << "\nparticle_steps_per_s: " << rate << '\n';
+            return 0;
+          }
+        const std::filesystem::path out =
+          o->out.empty() ? scene.output.folder : std::filesystem::path(o->out);
+        return run_dem(scene, out, !o->no_pictures, false);
+      };
+    });
+  }
+} // namespace softcrystal
