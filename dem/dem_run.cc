@@ -37,10 +37,11 @@ namespace softcrystal
     wall.vy     = speed * wall.ny;
   }
 
-  double DemSystem::wall_power() const
+  double DemSystem::external_power() const
   {
-    // Power the walls deliver to the particles: -(force on wall) . v_wall.
-    double power = 0;
+    // Power the walls deliver to the particles: -(force on wall) . v_wall,
+    // and that of gravity (tests only).
+    double power = summary_.body_power;
     for (int w = 0; w < 4; ++w)
       power -= summary_.wall_force_x[w] * walls_.walls[w].vx +
                summary_.wall_force_y[w] * walls_.walls[w].vy;
@@ -49,7 +50,7 @@ namespace softcrystal
 
   const ForceSummary &DemSystem::step(const double dt)
   {
-    const double power_before   = wall_power();
+    const double power_before   = external_power();
     const double damping_before = summary_.damping_power;
     Particles   &p              = particles_;
     const std::size_t n         = p.size();
@@ -80,7 +81,7 @@ namespace softcrystal
       for (std::size_t i = 0; i < n; ++i)
         p.omega[i] += half * p.torque[i] * p.inv_inertia[i];
     time_ += dt;
-    work_ += half * (power_before + wall_power());
+    work_ += half * (power_before + external_power());
     dissipated_ += half * (damping_before + summary_.damping_power) + summary_.slip_dissipation;
     return summary_;
   }

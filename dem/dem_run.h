@@ -75,7 +75,7 @@ namespace softcrystal
     double               thickness = 9;
 
   private:
-    double wall_power() const;
+    double external_power() const;
 
     Particles     particles_;
     WallSet       walls_;

@@ -117,10 +117,10 @@ namespace softcrystal
                 // A pair about to touch within two steps sets the time step
                 // already: a stiff contact must not open with a step that
                 // is too long for it (hard disks pairing up during a snap).
-                const double gap      = std::sqrt(dist2) - reach;
-                const double approach = -((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy) /
-                                        std::sqrt(dist2);
-                if (approach * 2 * dt > gap)
+                // gap ~ (dist^2 - reach^2) / (2 reach), approach ~ -(dv.d) / reach:
+                // no square root on this path, which most pairs take.
+                const double approach = -((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy);
+                if (approach > 0 && 4 * dt * approach > dist2 - reach * reach)
                   {
                     const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].stiffness(1e-12);
                     om2[i] += k1 * coupling_[si][sp[j]];
@@ -276,6 +276,15 @@ namespace softcrystal
           fx[i] -= m * c * vx[i];
           fy[i] -= m * c * vy[i];
           damping_power += m * c * (vx[i] * vx[i] + vy[i] * vy[i]);
+        }
+
+    if (settings_.gravity_x != 0 || settings_.gravity_y != 0)
+      for (int i = 0; i < n; ++i)
+        {
+          const double m = p.mass[i];
+          fx[i] += m * settings_.gravity_x;
+          fy[i] += m * settings_.gravity_y;
+          s.body_power += m * (settings_.gravity_x * vx[i] + settings_.gravity_y * vy[i]);
         }
 
     double max_omega2 = 0;

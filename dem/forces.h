@@ -32,12 +32,14 @@ namespace softcrystal
     double tangential_ratio   = 0.1481; ///< kt / kn
     double damping_ratio      = 0.0;    ///< zeta, normal damping / critical
     double background_damping = 0.0;    ///< c [1/s]: force -m c v
+    double gravity_x = 0, gravity_y = 0; ///< body acceleration [mm/s^2] (tests)
   };
 
   struct ForceSummary
   {
     std::array<double, 4> wall_force_x{}, wall_force_y{}; ///< on each wall [N]
     double damping_power    = 0; ///< normal + background dissipation rate [N mm/s]
+    double body_power       = 0; ///< power of gravity on the particles [N mm/s]
     double slip_dissipation = 0; ///< energy lost by sliding this pass [N mm]
     double max_omega        = 0; ///< highest frequency bound [1/s]
     double worst_overlap_ratio = 0; ///< max over contacts of d / min(R)

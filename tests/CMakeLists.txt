@@ -26,3 +26,6 @@ if(SOFTCRYSTAL_WITH_FEM)
   target_link_libraries(pipeline_tests PRIVATE sc_common)
   add_dependencies(pipeline_tests softcrystal)
 endif()
+
+softcrystal_test(dem_verification_tests unit/test_dem_verification.cc)
+target_link_libraries(dem_verification_tests PRIVATE sc_dem)

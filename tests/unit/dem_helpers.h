@@ -1,0 +1,76 @@
+// Small systems for the DEM verification tests: laws, particle sets and
+// walls built directly (no scene), so each test states its physics.
+#pragma once
+
+#include "dem/contact_laws.h"
+#include "dem/dem_run.h"
+#include "fit/contact_table.h"
+#include "test_paths.h"
+
+#include <cmath>
+#include <random>
+
+namespace softcrystal::testing
+{
+  /// One law for every pair and wall.
+  inline LawSet uniform_laws(const PowerLawContact &law)
+  {
+    LawSet set;
+    set.laws     = {law};
+    set.labels   = {"test"};
+    set.sources  = {"test"};
+    return set;
+  }
+
+  /// Particles of given radii at given positions, density 1e-9 t/mm^3.
+  inline Particles disks(const std::vector<std::array<double, 3>> &xyr, int species = 0)
+  {
+    Crystal c;
+    c.thickness = 1;
+    for (const auto &d : xyr)
+      c.disks.push_back({d[0], d[1], d[2], static_cast<Species>(species)});
+    return Particles::from_crystal(c, {1e-9, 1e-9});
+  }
+
+  /// Walls far away from everything (free space).
+  inline WallSet far_walls()
+  {
+    WallSet w = WallSet::box({2e6, 2e6});
+    for (auto &wall : w.walls)
+      {
+        wall.px -= 1e6;
+        wall.py -= 1e6;
+      }
+    return w;
+  }
+
+  /// The chi = 0.53 crystal of the published table, nx x ny, pre-compressed.
+  inline Crystal published_crystal(int nx, int ny, double initial_overlap,
+                                   double imperfection = 0)
+  {
+    CrystalSettings s;
+    s.nx_large        = nx;
+    s.ny_large        = ny;
+    s.initial_overlap = initial_overlap;
+    s.imperfection    = imperfection;
+    return build_crystal(s);
+  }
+
+  inline LawSet published_laws(const Crystal &crystal)
+  {
+    const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
+    return LawSet::from_table(table, crystal, Plane::stress);
+  }
+
+  inline void random_velocities(Particles &p, double speed, unsigned seed)
+  {
+    std::mt19937_64                  g(seed);
+    std::normal_distribution<double> n(0, 1);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        p.vx[i]    = speed * n(g);
+        p.vy[i]    = speed * n(g);
+        p.omega[i] = speed / p.radius[i] * n(g);
+      }
+  }
+} // namespace softcrystal::testing
