@@ -1,6 +1,8 @@
 // The DEM run (see dem_run.h).
 #include "dem_run.h"
 
+#include "analysis.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -105,17 +107,12 @@ namespace softcrystal
     return k;
   }
 
-  double DemSystem::pair_fraction() const
+  Configuration DemSystem::configuration() const
   {
-    long small = 0, paired = 0;
-    for (std::size_t i = 0; i < particles_.size(); ++i)
-      if (particles_.species[i] == static_cast<int>(Species::small))
-        {
-          ++small;
-          paired += forces_.small_pairs()[i] ? 1 : 0;
-        }
-    return small > 0 ? static_cast<double>(paired) / small : 0.0;
+    return {particles_.x, particles_.y, particles_.radius, particles_.species};
   }
+
+  double DemSystem::pair_fraction() const { return softcrystal::pair_fraction(configuration()); }
 
   std::array<double, 3> DemSystem::micro_stress() const
   {

@@ -15,6 +15,7 @@
 // nominal strain = wall displacement / initial gap.  kPa, J in the rows.
 #pragma once
 
+#include "analysis.h"
 #include "forces.h"
 #include "neighbour_list.h"
 #include "particles.h"
@@ -58,7 +59,8 @@ namespace softcrystal
     double dissipated() const { return dissipated_; } ///< N mm
     double time() const { return time_; }
     double wall_displacement() const { return displacement_; }
-    double pair_fraction() const;
+    double pair_fraction() const; ///< analysis.h, from the positions
+    Configuration configuration() const;
     /// Micromechanical stress, compressive positive [MPa]: xx, yy, xy.
     std::array<double, 3> micro_stress() const;
     /// Normal force on the driven wall [N].

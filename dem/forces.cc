@@ -24,25 +24,6 @@ namespace softcrystal
         coupling_[a][b] = inv_mass[a] + std::sqrt(inv_mass[a] * inv_mass[b]);
     wall_history.assign(particles.size(), {0, 0, 0, 0});
     omega2_.assign(particles.size(), 0);
-    touches_small_.assign(particles.size(), 0);
-  }
-
-  double coulomb_spring(const double previous, const double increment, const double kt,
-                        const double limit, double &dissipated)
-  {
-    const double trial = previous + increment;
-    if (std::abs(trial) <= limit && std::abs(previous) <= limit)
-      return trial;
-    // Work of the capped spring force along the path previous -> trial,
-    // minus the change of stored energy: exact for a straight path.
-    const auto work = [limit](double s) {
-      const double a = std::abs(s);
-      return a <= limit ? 0.5 * s * s : limit * a - 0.5 * limit * limit;
-    };
-    const double kept = std::clamp(trial, -limit, limit);
-    dissipated += kt * (work(trial) - work(previous)) +
-                  0.5 * kt * (previous * previous - kept * kept);
-    return kept;
   }
 
   double critical_time_step(const double omega, const double damping_ratio)
@@ -87,8 +68,6 @@ namespace softcrystal
     if (friction)
       std::fill(p.torque.begin(), p.torque.end(), 0.0);
     std::fill(omega2_.begin(), omega2_.end(), 0.0);
-    if (measure)
-      std::fill(touches_small_.begin(), touches_small_.end(), 0);
 
     const double zeta  = settings_.damping_ratio;
     const double mu    = settings_.friction;
@@ -184,8 +163,6 @@ namespace softcrystal
                 s.stress_sum[0] += dx * fxk;
                 s.stress_sum[1] += dy * fyk;
                 s.stress_sum[2] += dx * fyk;
-                if (si == 1 && sj == 1)
-                  touches_small_[i] = touches_small_[j] = 1;
               }
           }
         fx[i] += fxi;

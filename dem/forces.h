@@ -13,15 +13,17 @@
 // The pass also bounds the highest frequency for the time step, from the
 // contacts present and those that close within two steps (Gershgorin
 // on M^-1 K: w_p^2 <= sum_c kn_c (1/m_p + 1/sqrt(m_p m_q))) and, when asked
-// (measure), the elastic energy, the micromechanical stress sum
-// (sum_c branch (x) force, compressive positive) and the small-small contacts.
+// (measure), the elastic energy and the micromechanical stress sum
+// (sum_c branch (x) force, compressive positive).
 #pragma once
 
 #include "contact_laws.h"
 #include "neighbour_list.h"
 #include "particles.h"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 namespace softcrystal
@@ -63,9 +65,6 @@ namespace softcrystal
     ForceSummary compute(Particles &particles, NeighbourList &list,
                          const WallSet &walls, double dt, bool measure);
 
-    /// Small particles touching another small one (set by a measure pass).
-    const std::vector<char> &small_pairs() const { return touches_small_; }
-
     /// Wall tangential springs, per particle and wall.
     std::vector<std::array<double, 4>> wall_history;
 
@@ -77,7 +76,6 @@ namespace softcrystal
     LawSet                laws_;
     ForceSettings         settings_;
     std::vector<double>   omega2_; ///< per-particle frequency bound
-    std::vector<char>     touches_small_;
     std::array<std::array<double, 2>, 2> coupling_{}; ///< 1/m_a + 1/sqrt(m_a m_b)
   };
 
@@ -86,8 +84,24 @@ namespace softcrystal
   /// capped force along the path minus the change of stored energy, so
   /// steady sliding dissipates mu f_n |increment| whatever the step) to
   /// `dissipated` [N mm].  Returns the new spring displacement.
-  double coulomb_spring(double previous, double increment, double kt, double limit,
-                        double &dissipated);
+  inline double coulomb_spring(const double previous, const double increment, const double kt,
+                        const double limit, double &dissipated)
+  {
+    const double trial = previous + increment;
+    if (std::abs(trial) <= limit && std::abs(previous) <= limit)
+      return trial;
+    // Work of the capped spring force along the path previous -> trial,
+    // minus the change of stored energy: exact for a straight path.
+    const auto work = [limit](double s) {
+      const double a = std::abs(s);
+      return a <= limit ? 0.5 * s * s : limit * a - 0.5 * limit * limit;
+    };
+    const double kept = std::clamp(trial, -limit, limit);
+    dissipated += kt * (work(trial) - work(previous)) +
+                  0.5 * kt * (previous * previous - kept * kept);
+    return kept;
+  }
+
 
   /// Critical velocity-Verlet step for the highest frequency w and damping
   /// ratio zeta: (2 / w) (sqrt(1 + zeta^2) - zeta).

@@ -29,3 +29,9 @@ endif()
 
 softcrystal_test(dem_verification_tests unit/test_dem_verification.cc)
 target_link_libraries(dem_verification_tests PRIVATE sc_dem)
+
+if(SOFTCRYSTAL_WITH_FEM)
+  softcrystal_test(dem_scene_tests pipeline/test_dem_scenes.cc)
+  target_link_libraries(dem_scene_tests PRIVATE sc_dem)
+  add_dependencies(dem_scene_tests softcrystal)
+endif()

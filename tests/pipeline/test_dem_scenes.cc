@@ -1,0 +1,185 @@
+// Generic driver of DEM scene cases (tests/data/dem_scenes.csv): each case
+// runs `softcrystal dem` on a shipped scene with overrides, then checks the
+// exit code and metrics of stress_strain.csv (pattern formation, stress
+// drops, reversibility) -- the physics targets of the brief, section 7.
+#include "common/files.h"
+#include "dem/analysis.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace softcrystal;
+
+namespace
+{
+  struct Case
+  {
+    std::string name, scene, overrides, hard_ratio, expect, checks;
+  };
+  void PrintTo(const Case &c, std::ostream *os) { *os << c.name; }
+
+  std::vector<Case> cases()
+  {
+    std::vector<Case>  result;
+    std::istringstream in(read_file(source_path("tests/data/dem_scenes.csv")));
+    std::string        line;
+    bool               header = true;
+    while (std::getline(in, line))
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        if (header)
+          {
+            header = false;
+            continue;
+          }
+        auto f = split_csv_line(line);
+        f.resize(6);
+        result.push_back({f[0], f[1], f[2], f[3], f[4], f[5]});
+      }
+    return result;
+  }
+
+  std::string replace_all(std::string text, const std::string &from, const std::string &to)
+  {
+    for (std::size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size())
+      text.replace(at, from.size(), to);
+    return text;
+  }
+
+  int run(const std::string &command)
+  {
+    const int status = std::system(command.c_str());
+    return WEXITSTATUS(status);
+  }
+
+  /// Rows of a stress_strain.csv as columns by name.
+  std::map<std::string, std::vector<std::string>> read_columns(const fs::path &file)
+  {
+    std::istringstream in(read_file(file));
+    std::string        line;
+    std::getline(in, line);
+    const auto names = split_csv_line(line);
+    std::map<std::string, std::vector<std::string>> columns;
+    while (std::getline(in, line))
+      {
+        const auto f = split_csv_line(line);
+        for (std::size_t i = 0; i < names.size() && i < f.size(); ++i)
+          columns[names[i]].push_back(f[i]);
+      }
+    return columns;
+  }
+
+  /// A table for the scene's radii from the published soft-soft law and a
+  /// hard/soft stiffness ratio (test data, see the CSV's header).
+  void write_generated_table(const fs::path &folder, const std::string &scene,
+                             const double ratio)
+  {
+    const std::string listing = (folder / "check.txt").string();
+    run("cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR +
+        "/pipeline/softcrystal' check " + scene + " > " + listing);
+    const double k1 = 1.3458, k2 = 0.1264, alpha = 2.9792; // published soft-soft
+    std::ostringstream table;
+    table << "# softcrystal contact table, schema 1\n"
+          << "material_a,radius_a_mm,material_b,radius_b_mm,k1,k2,alpha,delta_min_mm,"
+             "delta_max_mm,rms_rel_error,plane,thickness_mm,source\n";
+    const std::regex pair("contact (\\w+):([0-9.]+)-(\\w+):([0-9.]+): ");
+    std::istringstream in(read_file(listing));
+    std::string        line;
+    while (std::getline(in, line))
+      {
+        std::smatch m;
+        if (!std::regex_search(line, m, pair))
+          continue;
+        const int hard = (m[1] == "ptfe") + (m[3] == "ptfe");
+        const double factor = hard == 0 ? 1 : hard == 2 ? ratio : 2 * ratio / (1 + ratio);
+        table << m[1] << ',' << m[2] << ',' << m[3] << ',' << m[4] << ',' << factor * k1 << ','
+              << factor * k2 << ',' << alpha << ",,,,stress,9,test:series-spring ratio "
+              << ratio << '\n';
+      }
+    std::ofstream(folder / "generated-table.csv") << table.str();
+  }
+} // namespace
+
+class DemScene : public ::testing::TestWithParam<Case>
+{};
+
+TEST_P(DemScene, RunsAndMeetsItsTargets)
+{
+  const Case    &c      = GetParam();
+  const fs::path folder = fs::temp_directory_path() / ("softcrystal_dem_" + c.name);
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  for (const std::string name : {"materials.prm", "published-table.csv"})
+    fs::copy_file(source_path("scenes/" + name), folder / name);
+  std::string scene = read_file(source_path("scenes/" + c.scene)) + "\n" +
+                      replace_all(c.overrides, ";", "\n") + "\n";
+  if (!c.hard_ratio.empty())
+    {
+      std::ofstream(folder / "scene.prm") << scene;
+      write_generated_table(folder, "scene.prm", std::stod(c.hard_ratio));
+      scene += "subsection Contact\nset table = generated-table.csv\nend\n";
+    }
+  std::ofstream(folder / "scene.prm") << scene;
+  const std::string err = (folder / "stderr.txt").string();
+  const int code = run("cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR +
+                       "/pipeline/softcrystal' dem scene.prm --out out --no-pictures > /dev/null 2> " +
+                       err);
+  const std::string message = read_file(err);
+  if (c.expect == "blowup")
+    {
+      EXPECT_EQ(code, 1) << message;
+      EXPECT_NE(message.find("error: numerical failure: DEM blow-up at t = "), std::string::npos)
+        << message;
+      EXPECT_NE(message.find("likely cause: time step too large"), std::string::npos) << message;
+      EXPECT_FALSE(fs::exists(folder / "out" / "stress_strain.csv"));
+      EXPECT_TRUE(fs::exists(folder / "out" / "stress_strain.partial.csv"));
+      return;
+    }
+  ASSERT_EQ(code, 0) << message;
+  auto columns = read_columns(folder / "out" / "stress_strain.csv");
+  std::vector<double> stress, strain, pairs;
+  std::vector<double> loading_stress;
+  for (std::size_t k = 0; k < columns["strain"].size(); ++k)
+    {
+      strain.push_back(std::stod(columns["strain"][k]));
+      stress.push_back(std::stod(columns["stress_kPa"][k]));
+      pairs.push_back(std::stod(columns["pair_fraction"][k]));
+      ASSERT_TRUE(std::isfinite(stress.back()));
+      if (columns["phase"][k] == "loading")
+        loading_stress.push_back(stress.back());
+    }
+  const std::size_t at_max = std::max_element(strain.begin(), strain.end()) - strain.begin();
+  std::map<std::string, double> metric = {
+    {"max_pair", pairs[at_max]},
+    {"final_pair", pairs.back()},
+    {"drops", static_cast<double>(count_stress_drops(loading_stress))},
+    {"peak_kPa", *std::max_element(stress.begin(), stress.end())}};
+  std::istringstream checks(c.checks);
+  std::string        check;
+  const std::regex   form("(\\w+)(>=|<=|<|>)([-0-9.e]+)");
+  while (std::getline(checks, check, ';'))
+    {
+      std::smatch m;
+      ASSERT_TRUE(std::regex_match(check, m, form)) << "bad check " << check;
+      ASSERT_TRUE(metric.count(m[1])) << "unknown metric " << m[1];
+      const double value = metric[m[1]], bound = std::stod(m[3]);
+      const std::string op = m[2];
+      const bool ok = op == ">=" ? value >= bound : op == "<=" ? value <= bound
+                      : op == "<" ? value < bound : value > bound;
+      EXPECT_TRUE(ok) << c.name << ": " << m[1] << " = " << value << ", wanted " << op << bound;
+    }
+  fs::remove_all(folder);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, DemScene, ::testing::ValuesIn(cases()),
+                         [](const auto &info) { return info.param.name; });
