@@ -29,9 +29,11 @@ namespace softcrystal
         ymax = std::max(ymax, y[i]);
         rmax = std::max(rmax, radius[i]);
       }
-    const double cell = 2 * rmax + margin;
-    const int    cx   = std::max(1, static_cast<int>((xmax - xmin) / cell) + 1);
-    const int    cy   = std::max(1, static_cast<int>((ymax - ymin) / cell) + 1);
+    // At most ~4 cells a disk: a far outlier must not make the grid huge.
+    const double extent = std::max(xmax - xmin, ymax - ymin);
+    const double cell   = std::max(2 * rmax + margin, extent / (2 * std::sqrt(n) + 1));
+    const int    cx     = std::max(1, static_cast<int>((xmax - xmin) / cell) + 1);
+    const int    cy     = std::max(1, static_cast<int>((ymax - ymin) / cell) + 1);
     std::vector<int> cell_of(n), start(static_cast<std::size_t>(cx) * cy + 1, 0), order(n);
     for (int i = 0; i < n; ++i)
       {

@@ -88,10 +88,22 @@ namespace softcrystal
     return summary_;
   }
 
-  const ForceSummary &DemSystem::measure()
+  const ForceSummary &DemSystem::measure() { return relax_forces(true); }
+
+  const ForceSummary &DemSystem::relax_forces(const bool with_energy)
   {
-    summary_ = forces_.compute(particles_, list_, walls_, 0, true);
+    if (list_.needs_rebuild(particles_))
+      list_.build(particles_);
+    summary_ = forces_.compute(particles_, list_, walls_, 0, with_energy);
     return summary_;
+  }
+
+  void DemSystem::move_driven_wall(const double distance)
+  {
+    Wall &wall = walls_.walls[walls_.driven];
+    wall.px += distance * wall.nx;
+    wall.py += distance * wall.ny;
+    displacement_ += distance;
   }
 
   double DemSystem::kinetic_energy() const
@@ -236,7 +248,7 @@ namespace softcrystal
           throw NumericalError(out.str());
         }
       if (observer.row)
-        observer.row(r);
+        observer.row(r, system);
       stats.output_seconds += seconds_since(t0);
       return r;
     };

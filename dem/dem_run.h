@@ -32,6 +32,7 @@ namespace softcrystal
     double time_s = 0, strain = 0, stress_kPa = 0, stress_micro_kPa = 0;
     double kinetic_J = 0, elastic_J = 0, dissipated_J = 0, work_J = 0;
     double pair_fraction = 0, dt_s = 0;
+    double zeta_small_mean = 0, zeta_large_mean = 0; ///< set by the observer (structure.h)
     bool   loading = true;
   };
 
@@ -49,6 +50,11 @@ namespace softcrystal
     const ForceSummary &step(double dt);
     /// Re-evaluates forces without advancing anything; energy and stress.
     const ForceSummary &measure();
+    /// Forces (and energy, if asked) after the positions changed outside
+    /// step(): rebuilds the neighbour list when needed (minimisers).
+    const ForceSummary &relax_forces(bool with_energy = false);
+    /// Moves the driven wall along its inward normal by `distance` [mm].
+    void move_driven_wall(double distance);
 
     /// Current state as a row (measure() first for energy and stress).
     DemRow row(double initial_gap) const;
@@ -92,7 +98,7 @@ namespace softcrystal
   /// Callbacks of a run: rows of stress_strain.csv and labelled snapshots.
   struct DemObserver
   {
-    std::function<void(const DemRow &)>                        row;
+    std::function<void(DemRow &, const DemSystem &)>            row;
     std::function<void(const std::string &, const DemSystem &)> snapshot;
     std::function<void(const DemRow &, double fraction_done)>  progress;
   };

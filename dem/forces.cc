@@ -14,17 +14,15 @@ namespace softcrystal
     if (!(settings.friction >= 0) || !(settings.tangential_ratio >= 0) ||
         !(settings.damping_ratio >= 0) || !(settings.background_damping >= 0))
       throw InputError("DEM", "friction, tangential ratio and damping", ">= 0");
-    // Masses per species (the Gershgorin bound needs 1/sqrt(m_a m_b)).
-    std::array<double, 2> inv_mass{0, 0};
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      inv_mass[particles.species[i]] =
-        std::max(inv_mass[particles.species[i]], particles.inv_mass[i]);
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        coupling_[a][b] = inv_mass[a] + std::sqrt(inv_mass[a] * inv_mass[b]);
     wall_history.assign(particles.size(), {0, 0, 0, 0});
     omega2_.assign(particles.size(), 0);
+    stiffness_.assign(particles.size(), 0);
   }
+
+  namespace
+  {
+    ContactResponse as_response(const ForceAndStiffness &fs) { return {0, fs.force, fs.stiffness}; }
+  } // namespace
 
   double critical_time_step(const double omega, const double damping_ratio)
   {
@@ -61,6 +59,8 @@ namespace softcrystal
     const double *const w  = p.omega.data();
     const double *const R  = p.radius.data();
     const double *const im = p.inv_mass.data();
+    const double *const rim = p.root_inv_mass.data();
+    double *const       ks  = stiffness_.data();
     const int *const    sp = p.species.data();
     double *const       om2 = omega2_.data();
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
@@ -68,11 +68,12 @@ namespace softcrystal
     if (friction)
       std::fill(p.torque.begin(), p.torque.end(), 0.0);
     std::fill(omega2_.begin(), omega2_.end(), 0.0);
+    std::fill(stiffness_.begin(), stiffness_.end(), 0.0);
 
     const double zeta  = settings_.damping_ratio;
     const double mu    = settings_.friction;
     const double ratio = settings_.tangential_ratio;
-    double       damping_power = 0, slip = 0, worst = 0;
+    double       damping_power = 0, slip = 0, worst = 0, normal_sum = 0;
     long         contacts = 0;
     const int   *first   = list.first.data();
     const int   *partner = list.partner.data();
@@ -93,6 +94,15 @@ namespace softcrystal
               {
                 if (friction)
                   hist[k] = 0;
+                if (measure)
+                  {
+                    // Anticipated stiffness of listed pairs (within the
+                    // skin): the minimiser's masses must not be caught out
+                    // by a contact that forms during an increment.
+                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].stiffness(1e-12);
+                    ks[i] += k1;
+                    ks[j] += k1;
+                  }
                 // A pair about to touch within two steps sets the time step
                 // already: a stiff contact must not open with a step that
                 // is too long for it (hard disks pairing up during a snap).
@@ -102,8 +112,9 @@ namespace softcrystal
                 if (approach > 0 && 4 * dt * approach > dist2 - reach * reach)
                   {
                     const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].stiffness(1e-12);
-                    om2[i] += k1 * coupling_[si][sp[j]];
-                    om2[j] += k1 * coupling_[sp[j]][si];
+                    const double cross = rim[i] * rim[j];
+                    om2[i] += k1 * (im[i] + cross);
+                    om2[j] += k1 * (im[j] + cross);
                   }
                 continue;
               }
@@ -112,7 +123,8 @@ namespace softcrystal
             const double nx = dx / dist, ny = dy / dist;
             const int    sj = sp[j];
             const PowerLawContact &law = laws_.laws[laws_.pair_law[si][sj]];
-            const ForceAndStiffness elastic = law.force_and_stiffness(overlap);
+            const ContactResponse elastic =
+              measure ? law.response(overlap) : as_response(law.force_and_stiffness(overlap));
             double fn = elastic.force;
             const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
             if (zeta > 0)
@@ -146,9 +158,12 @@ namespace softcrystal
             fyi += fyk;
             fx[j] -= fxk;
             fy[j] -= fyk;
-            const double bound = elastic.stiffness;
-            om2[i] += bound * coupling_[si][sj];
-            om2[j] += bound * coupling_[sj][si];
+            const double cross = rim[i] * rim[j];
+            om2[i] += elastic.stiffness * (im[i] + cross);
+            om2[j] += elastic.stiffness * (im[j] + cross);
+            ks[i] += elastic.stiffness;
+            ks[j] += elastic.stiffness;
+            normal_sum += fn;
             ++contacts;
             const double ratio_overlap = overlap / std::min(Ri, R[j]);
             if (ratio_overlap > worst)
@@ -159,7 +174,7 @@ namespace softcrystal
               }
             if (measure)
               {
-                s.elastic_energy += law.energy(overlap);
+                s.elastic_energy += elastic.energy;
                 s.stress_sum[0] += dx * fxk;
                 s.stress_sum[1] += dy * fyk;
                 s.stress_sum[2] += dx * fyk;
@@ -190,8 +205,9 @@ namespace softcrystal
                 continue;
               }
             const PowerLawContact  &law     = laws_.laws[laws_.wall_law[sp[i]]];
-            const ForceAndStiffness elastic = law.force_and_stiffness(overlap);
-            double                  fn      = elastic.force;
+            const ContactResponse elastic =
+              measure ? law.response(overlap) : as_response(law.force_and_stiffness(overlap));
+            double fn = elastic.force;
             const double dvx = vx[i] - wall.vx, dvy = vy[i] - wall.vy;
             if (zeta > 0)
               {
@@ -224,6 +240,8 @@ namespace softcrystal
             wfx -= fxk;
             wfy -= fyk;
             om2[i] += elastic.stiffness * im[i];
+            ks[i] += elastic.stiffness;
+            normal_sum += fn;
             ++contacts;
             const double ratio_overlap = overlap / R[i];
             if (ratio_overlap > worst)
@@ -234,7 +252,7 @@ namespace softcrystal
               }
             if (measure)
               {
-                s.elastic_energy += law.energy(overlap);
+                s.elastic_energy += elastic.energy;
                 // Branch from the centre to the contact on the wall: -a n.
                 s.stress_sum[0] += a * wall.nx * fxk;
                 s.stress_sum[1] += a * wall.ny * fyk;
@@ -272,6 +290,7 @@ namespace softcrystal
     s.slip_dissipation    = slip;
     s.worst_overlap_ratio = worst;
     s.contacts            = contacts;
+    s.normal_force_sum    = normal_sum;
     return s;
   }
 } // namespace softcrystal

@@ -47,6 +47,7 @@ namespace softcrystal
     double worst_overlap_ratio = 0; ///< max over contacts of d / min(R)
     int    worst_i = -1, worst_j = -1; ///< that contact (j = -1 - wall for walls)
     long   contacts = 0;
+    double normal_force_sum = 0; ///< sum of normal forces over contacts [N]
     // measure = true only:
     double elastic_energy = 0;      ///< sum phi(d) + kt s^2 / 2 [N mm]
     std::array<double, 3> stress_sum{}; ///< sum branch (x) force: xx, yy, xy [N mm]
@@ -65,6 +66,11 @@ namespace softcrystal
     ForceSummary compute(Particles &particles, NeighbourList &list,
                          const WallSet &walls, double dt, bool measure);
 
+    /// Sum of the contact tangent stiffnesses of each particle [N/mm]
+    /// (last pass; a measure pass adds k1 of listed pairs not yet touching),
+    /// for the minimiser's preconditioning masses.
+    const std::vector<double> &contact_stiffness() const { return stiffness_; }
+
     /// Wall tangential springs, per particle and wall.
     std::vector<std::array<double, 4>> wall_history;
 
@@ -75,8 +81,8 @@ namespace softcrystal
 
     LawSet                laws_;
     ForceSettings         settings_;
-    std::vector<double>   omega2_; ///< per-particle frequency bound
-    std::array<std::array<double, 2>, 2> coupling_{}; ///< 1/m_a + 1/sqrt(m_a m_b)
+    std::vector<double>   omega2_;    ///< per-particle frequency bound
+    std::vector<double>   stiffness_; ///< per-particle sum of kn
   };
 
   /// One Coulomb-limited spring update: previous + increment, truncated to

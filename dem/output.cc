@@ -15,16 +15,17 @@ namespace softcrystal
   std::string dem_row_header()
   {
     return "time_s,strain,stress_kPa,stress_micro_kPa,kinetic_J,elastic_J,"
-           "dissipated_J,work_J,pair_fraction,dt_s,phase";
+           "dissipated_J,work_J,pair_fraction,dt_s,zeta_small_mean,zeta_large_mean,phase";
   }
 
   std::string dem_row_line(const DemRow &r)
   {
     char line[512];
-    std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%s",
-                  r.time_s, r.strain, r.stress_kPa, r.stress_micro_kPa, r.kinetic_J,
-                  r.elastic_J, r.dissipated_J, r.work_J, r.pair_fraction, r.dt_s,
-                  r.loading ? "loading" : "unloading");
+    std::snprintf(line, sizeof line,
+                  "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%s", r.time_s,
+                  r.strain, r.stress_kPa, r.stress_micro_kPa, r.kinetic_J, r.elastic_J,
+                  r.dissipated_J, r.work_J, r.pair_fraction, r.dt_s, r.zeta_small_mean,
+                  r.zeta_large_mean, r.loading ? "loading" : "unloading");
     return line;
   }
 

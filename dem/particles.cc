@@ -11,7 +11,7 @@ namespace softcrystal
     Particles p;
     const std::size_t n = crystal.disks.size();
     for (auto *v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque,
-                    &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
+                    &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.root_inv_mass})
       v->assign(n, 0.0);
     p.species.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i)
@@ -28,10 +28,24 @@ namespace softcrystal
         p.radius[i]      = d.radius;
         p.mass[i]        = m;
         p.inv_mass[i]    = 1 / m;
+        p.root_inv_mass[i] = std::sqrt(1 / m);
         p.inv_inertia[i] = 2 / (m * d.radius * d.radius);
         p.species[i]     = species;
       }
     return p;
+  }
+
+  void Particles::set_masses(const std::vector<double> &masses)
+  {
+    for (std::size_t i = 0; i < size(); ++i)
+      {
+        if (!(masses[i] > 0) || !std::isfinite(masses[i]))
+          throw NumericalError("mass of particle " + std::to_string(i) + " = " +
+                               short_string(masses[i]) + " (must be > 0)");
+        mass[i]          = masses[i];
+        inv_mass[i]      = 1 / masses[i];
+        root_inv_mass[i] = std::sqrt(inv_mass[i]);
+      }
   }
 
   WallSet WallSet::box(const Box &box)

@@ -18,6 +18,7 @@ namespace softcrystal
     std::vector<double> x, y, vx, vy, omega;
     std::vector<double> fx, fy, torque;
     std::vector<double> radius, mass, inv_mass, inv_inertia;
+    std::vector<double> root_inv_mass; ///< sqrt(1/m), for the frequency bound
     std::vector<int>    species;
 
     std::size_t size() const { return x.size(); }
@@ -25,6 +26,10 @@ namespace softcrystal
     /// Disks of the crystal; density per Species [t/mm^3].
     static Particles from_crystal(const Crystal &crystal,
                                   const std::array<double, 2> &density);
+
+    /// Replaces the masses (the minimiser's fictitious masses), keeping
+    /// inv_mass and root_inv_mass consistent.
+    void set_masses(const std::vector<double> &masses);
   };
 
   /// A rigid plane wall: point p on it, unit normal n into the box, velocity.

@@ -67,3 +67,35 @@ namespace softcrystal
     double output_interval    = 0.001; ///< strain between rows of stress_strain.csv
   };
 } // namespace softcrystal
+
+namespace softcrystal
+{
+  enum class MinimiserMethod
+  {
+    fire,
+    lbfgs
+  };
+
+  /// Quasi-static compression by energy minimisation (scene subsection
+  /// `Minimiser`).  FIRE times are fractions of the critical step of the
+  /// masses in use (real, or preconditioning masses ~ contact stiffness).
+  struct MinimiserSettings
+  {
+    MinimiserMethod method          = MinimiserMethod::fire;
+    double          increment       = 0.001; ///< strain per wall step
+    double          tolerance       = 1e-4;  ///< max |F| / mean contact force
+    long            max_iterations  = 200000; ///< per increment
+    bool            continue_unconverged = false;
+    bool            preconditioned  = true;  ///< masses ~ contact stiffness
+    // FIRE 2.0 (Guenole et al. 2020)
+    double dt_start  = 0.1;  ///< x critical step
+    double dt_max    = 1.0;  ///< x critical step
+    double dt_min    = 0.002; ///< x critical step
+    int    n_delay   = 20;
+    double f_inc     = 1.1;
+    double f_dec     = 0.5;
+    double alpha_start = 0.25;
+    double f_alpha   = 0.99;
+    int    max_uphill = 2000; ///< consecutive P <= 0 steps before giving up
+  };
+} // namespace softcrystal

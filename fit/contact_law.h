@@ -24,6 +24,14 @@ namespace softcrystal
     double stiffness = 0; ///< N/mm
   };
 
+  /// Energy, force and stiffness together (one pow() for all three).
+  struct ContactResponse
+  {
+    double energy    = 0; ///< N mm
+    double force     = 0; ///< N
+    double stiffness = 0; ///< N/mm
+  };
+
   class PowerLawContact
   {
   public:
@@ -73,6 +81,17 @@ namespace softcrystal
         return {};
       const double power = k2_ * std::pow(overlap, alpha_ - 1);
       return {k1_ * overlap + power * overlap, k1_ + alpha_ * power};
+    }
+
+    /// energy(), force() and stiffness() with one pow().
+    ContactResponse response(const double overlap) const
+    {
+      if (!(overlap > 0))
+        return {};
+      const double power = k2_ * std::pow(overlap, alpha_ - 1);
+      const double d2    = overlap * overlap;
+      return {0.5 * k1_ * d2 + power * d2 / (alpha_ + 1), k1_ * overlap + power * overlap,
+              k1_ + alpha_ * power};
     }
 
   private:

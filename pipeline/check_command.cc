@@ -95,7 +95,6 @@ namespace softcrystal
       {"run", "the whole pipeline for one scene"},
       {"contact", "one FE force-overlap curve and its fit"},
       {"table", "(re)generate the contact table a scene needs"},
-      {"em", "energy-minimisation run"},
       {"fe-crystal", "FE of the whole crystal"},
       {"study", "a parameter study of scenes"}};
     for (const auto &[name, help] : pending)

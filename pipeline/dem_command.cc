@@ -7,6 +7,8 @@
 #include "dem/contact_laws.h"
 #include "dem/dem_run.h"
 #include "dem/output.h"
+#include "dem/structure.h"
+#include "figures.h"
 #include "progress.h"
 #include "scene.h"
 
@@ -45,7 +47,13 @@ namespace softcrystal
     std::vector<std::string> labels;
     Progress            progress("dem " + scene.name);
     DemObserver         observer;
-    observer.row = [&](const DemRow &r) { rows += dem_row_line(r) + "\n"; };
+    StructureRecorder structure(scene.structure);
+    observer.row = [&](DemRow &r, const DemSystem &s) {
+      const ShapeFactors zeta = structure.record(s.configuration(), s.walls(), r.strain, r.loading);
+      r.zeta_small_mean = zeta.mean_small;
+      r.zeta_large_mean = zeta.mean_large;
+      rows += dem_row_line(r) + "\n";
+    };
     observer.snapshot = [&](const std::string &label, const DemSystem &s) {
       write_snapshot(out, label, snapshot_of(s.particles(), s.walls(), crystal.material),
                      pictures);
@@ -81,7 +89,9 @@ namespace softcrystal
            << '\n';
     write_file_atomically(out / "provenance.txt", provenance(scene, laws));
     write_file_atomically(out / "timing.txt", timing.str());
+    write_file_atomically(out / "shape_factor.csv", structure.csv());
     write_file_atomically(out / "stress_strain.csv", rows);
+    make_figures("dem", out, pictures);
     if (!quiet)
       std::cout << "dem: " << scene.name << " -> " << out.string() << "\n" << timing.str();
     return 0;
@@ -124,7 +134,7 @@ namespace softcrystal
             return 0;
           }
         const std::filesystem::path out =
-          o->out.empty() ? scene.output.folder : std::filesystem::path(o->out);
+          o->out.empty() ? scene.output.folder / "dem" : std::filesystem::path(o->out);
         return run_dem(scene, out, !o->no_pictures, false);
       };
     });

@@ -18,6 +18,7 @@ int main(int argc, char **argv)
   softcrystal::add_fit_command(app, action);
   softcrystal::add_calibrate_command(app, action);
   softcrystal::add_dem_command(app, action);
+  softcrystal::add_em_command(app, action);
   softcrystal::add_pending_commands(app, action);
   try
     {

@@ -166,6 +166,49 @@ namespace softcrystal
                         Patterns::Double(1e-6, 1), "strain between stress-strain rows");
       prm.leave_subsection();
 
+      const MinimiserSettings m;
+      prm.enter_subsection("Minimiser");
+      prm.declare_entry("method", "fire", Patterns::Selection("fire|lbfgs"),
+                        "FIRE 2.0 (default) or L-BFGS (NLopt LD_LBFGS)");
+      prm.declare_entry("increment", exact_string(m.increment), Patterns::Double(1e-6, 0.1),
+                        "strain per wall step");
+      prm.declare_entry("tolerance", exact_string(m.tolerance), Patterns::Double(1e-14, 1),
+                        "converged when max |F| < tolerance * mean contact force");
+      prm.declare_entry("max iterations", std::to_string(m.max_iterations),
+                        Patterns::Integer(1), "force evaluations allowed per increment");
+      prm.declare_entry("continue unconverged", m.continue_unconverged ? "true" : "false",
+                        Patterns::Bool(),
+                        "go on after an unconverged increment (marked in the output)");
+      prm.declare_entry("preconditioned", m.preconditioned ? "true" : "false", Patterns::Bool(),
+                        "FIRE masses proportional to each particle's contact stiffness");
+      prm.declare_entry("dt start", exact_string(m.dt_start), Patterns::Double(1e-6, 10),
+                        "FIRE initial step, x critical step");
+      prm.declare_entry("dt max", exact_string(m.dt_max), Patterns::Double(1e-6, 10),
+                        "FIRE largest step, x critical step");
+      prm.declare_entry("dt min", exact_string(m.dt_min), Patterns::Double(1e-9, 10),
+                        "FIRE smallest step, x critical step");
+      prm.declare_entry("delay steps", std::to_string(m.n_delay), Patterns::Integer(0),
+                        "FIRE N_delay");
+      prm.declare_entry("f inc", exact_string(m.f_inc), Patterns::Double(1, 2), "FIRE dt growth");
+      prm.declare_entry("f dec", exact_string(m.f_dec), Patterns::Double(0.01, 1), "FIRE dt cut");
+      prm.declare_entry("alpha start", exact_string(m.alpha_start), Patterns::Double(0, 1),
+                        "FIRE mixing at (re)start");
+      prm.declare_entry("f alpha", exact_string(m.f_alpha), Patterns::Double(0, 1),
+                        "FIRE mixing decay");
+      prm.leave_subsection();
+
+      const StructureSettings a;
+      prm.enter_subsection("Analysis");
+      prm.declare_entry("shape factor bins", std::to_string(a.bins), Patterns::Integer(1, 10000),
+                        "histogram bins of the Voronoi shape factor");
+      prm.declare_entry("shape factor min", exact_string(a.zeta_min), Patterns::Double(0),
+                        "histogram range, lower end");
+      prm.declare_entry("shape factor max", exact_string(a.zeta_max), Patterns::Double(0),
+                        "histogram range, upper end");
+      prm.declare_entry("all cells", a.interior_only ? "false" : "true", Patterns::Bool(),
+                        "count cells clipped by the box too (default: interior cells only)");
+      prm.leave_subsection();
+
       prm.enter_subsection("Output");
       prm.declare_entry("folder", "", Patterns::Anything(),
                         "output folder; empty: results/<scene name>");
@@ -369,6 +412,35 @@ namespace softcrystal
     d.energy_tolerance   = prm.get_double("energy tolerance");
     d.output_interval    = prm.get_double("output interval");
     prm.leave_subsection();
+
+    prm.enter_subsection("Minimiser");
+    MinimiserSettings &m = scene.minimiser;
+    m.method = prm.get("method") == "lbfgs" ? MinimiserMethod::lbfgs : MinimiserMethod::fire;
+    m.increment            = prm.get_double("increment");
+    m.tolerance            = prm.get_double("tolerance");
+    m.max_iterations       = prm.get_integer("max iterations");
+    m.continue_unconverged = prm.get_bool("continue unconverged");
+    m.preconditioned       = prm.get_bool("preconditioned");
+    m.dt_start             = prm.get_double("dt start");
+    m.dt_max               = prm.get_double("dt max");
+    m.dt_min               = prm.get_double("dt min");
+    m.n_delay              = prm.get_integer("delay steps");
+    m.f_inc                = prm.get_double("f inc");
+    m.f_dec                = prm.get_double("f dec");
+    m.alpha_start          = prm.get_double("alpha start");
+    m.f_alpha              = prm.get_double("f alpha");
+    prm.leave_subsection();
+    if (!(m.dt_min <= m.dt_start && m.dt_start <= m.dt_max))
+      throw InputError(file.string(), "Minimiser dt min/start/max", "dt min <= dt start <= dt max");
+
+    prm.enter_subsection("Analysis");
+    scene.structure.bins          = prm.get_integer("shape factor bins");
+    scene.structure.zeta_min      = prm.get_double("shape factor min");
+    scene.structure.zeta_max      = prm.get_double("shape factor max");
+    scene.structure.interior_only = !prm.get_bool("all cells");
+    prm.leave_subsection();
+    if (!(scene.structure.zeta_max > scene.structure.zeta_min))
+      throw InputError(file.string(), "Analysis shape factor range", "min < max");
 
     prm.enter_subsection("Output");
     const std::string folder_name = trim(prm.get("folder"));

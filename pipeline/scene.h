@@ -11,6 +11,7 @@
 #include "common/material.h"
 #include "dem/lattice.h"
 #include "dem/settings.h"
+#include "dem/structure.h"
 
 #include <filesystem>
 #include <map>
@@ -32,6 +33,8 @@ namespace softcrystal
     LoadingSettings                 loading;
     ContactSettings                 contact;
     DemSettings                     dem;
+    MinimiserSettings               minimiser;
+    StructureSettings               structure;
     OutputSettings                  output;
 
     /// Density per species of the crystal [t/mm^3].

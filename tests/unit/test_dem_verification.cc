@@ -257,7 +257,7 @@ TEST(DemStress, QuasiStaticWallStressEqualsMicroStress)
                                      contact, dem);
   std::vector<DemRow> rows;
   DemObserver         observer;
-  observer.row = [&](const DemRow &r) { rows.push_back(r); };
+  observer.row = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
   run_compression(system, loading, dem, observer);
   ASSERT_GE(rows.size(), 6u);
   for (const auto &r : rows)
@@ -304,7 +304,7 @@ namespace
     dem.output_interval = 0.005;
     std::vector<DemRow> rows;
     DemObserver         observer;
-    observer.row = [&](const DemRow &r) { rows.push_back(r); };
+    observer.row = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
     run_compression(system, loading, dem, observer);
     return rows;
   }

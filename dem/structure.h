@@ -1,0 +1,43 @@
+// Per-step structure record shared by the DEM, the minimiser and the FE
+// crystal: the shape-factor distribution (rows of shape_factor.csv:
+// step,phase,strain,zeta,probability) and the mean zeta of small and large
+// cells, from the Voronoi tessellation of the centres clipped to the box.
+#pragma once
+
+#include "analysis.h"
+#include "particles.h"
+#include "voronoi.h"
+
+#include <string>
+
+namespace softcrystal
+{
+  struct StructureSettings
+  {
+    int    bins          = 60;
+    double zeta_min      = 1.0;
+    double zeta_max      = 1.3;
+    bool   interior_only = true; ///< cells not clipped by the box
+  };
+
+  /// Box of the walls as [xmin, xmax, ymin, ymax] (axis-aligned walls).
+  std::array<double, 4> wall_box(const WallSet &walls);
+
+  class StructureRecorder
+  {
+  public:
+    explicit StructureRecorder(const StructureSettings &settings);
+
+    /// Records one step; returns its shape factors (means for the rows).
+    ShapeFactors record(const Configuration &configuration, const WallSet &walls,
+                        double strain, bool loading);
+
+    static std::string header() { return "step,phase,strain,zeta,probability"; }
+    const std::string &csv() const { return csv_; }
+
+  private:
+    StructureSettings settings_;
+    std::string       csv_;
+    int               step_ = 0;
+  };
+} // namespace softcrystal

@@ -1,0 +1,113 @@
+// `softcrystal em SCENE.prm [--out DIR]`: quasi-static compression of the
+// scene's crystal by energy minimisation (dem/minimiser.h): stress_strain.csv
+// (strain,stress_kPa,iterations,residual,pair_fraction,zeta_small_mean,
+// zeta_large_mean,...), shape_factor.csv, snapshots (CSV, VTU, PNG) and
+// figures (stress-strain, shape-factor contour map, pair fraction).
+#include "commands.h"
+#include "common/files.h"
+#include "dem/analysis.h"
+#include "dem/contact_laws.h"
+#include "dem/minimiser.h"
+#include "dem/output.h"
+#include "dem/structure.h"
+#include "figures.h"
+#include "progress.h"
+#include "scene.h"
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace softcrystal
+{
+  int run_em(const Scene &scene, const std::filesystem::path &out, const bool pictures)
+  {
+    const Crystal      crystal = build_crystal(scene.crystal);
+    const ContactTable table   = ContactTable::read(scene.contact.table);
+    const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+    const double smallest = std::min(crystal.radius[0], crystal.radius[1]);
+    DemSystem    system   = make_em_system(crystal, scene.densities(), laws, scene.dem.skin * smallest);
+
+    std::string rows =
+      "strain,stress_kPa,iterations,residual,pair_fraction,zeta_small_mean,zeta_large_mean,"
+      "converged,stress_micro_kPa,energy_J,phase\n";
+    StructureRecorder        structure(scene.structure);
+    std::vector<std::string> labels;
+    Configuration            initial, unloaded;
+    Progress                 progress("em " + scene.name);
+    EmObserver               observer;
+    observer.row = [&](const EmRow &r, const DemSystem &s) {
+      const Configuration c    = s.configuration();
+      const ShapeFactors  zeta = structure.record(c, s.walls(), r.strain, r.loading);
+      char                line[400];
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%ld,%.4g,%.6g,%.6g,%.6g,%d,%.9g,%.9g,%s\n",
+                    r.strain, r.stress_kPa, r.iterations, r.residual, pair_fraction(c),
+                    zeta.mean_small, zeta.mean_large, r.converged ? 1 : 0, r.stress_micro_kPa,
+                    r.energy_J, r.loading ? "loading" : "unloading");
+      rows += line;
+    };
+    observer.snapshot = [&](const std::string &label, const DemSystem &s) {
+      write_snapshot(out, label, snapshot_of(s.particles(), s.walls(), crystal.material), pictures);
+      labels.push_back(label);
+      if (label == "initial")
+        initial = s.configuration();
+      if (label == "unloaded")
+        unloaded = s.configuration();
+    };
+    observer.progress = [&](double done, const EmRow &r) {
+      char text[160];
+      std::snprintf(text, sizeof text, "strain=%.4f iterations=%ld residual=%.2e", r.strain,
+                    r.iterations, r.residual);
+      progress.update(done, text);
+    };
+    EmRunStats stats;
+    try
+      {
+        stats = run_quasi_static(system, scene.loading, scene.minimiser, observer);
+      }
+    catch (const NumericalError &)
+      {
+        write_file_atomically(out / "stress_strain.partial.csv", rows);
+        throw;
+      }
+    if (pictures)
+      write_snapshot_collection(out, labels);
+    std::ostringstream timing;
+    timing << "method: " << (scene.minimiser.method == MinimiserMethod::fire ? "fire" : "lbfgs")
+           << (scene.minimiser.preconditioned ? " (preconditioned)" : "")
+           << "\nincrements: " << stats.increments << "\niterations: " << stats.iterations
+           << "\nunconverged: " << stats.unconverged << "\nwall_seconds: " << stats.wall_seconds
+           << '\n';
+    if (scene.loading.unload)
+      timing << "reversibility_rms_per_lattice_constant: "
+             << rms_displacement(unloaded, initial, crystal.lattice_constant) << '\n';
+    write_file_atomically(out / "timing.txt", timing.str());
+    write_file_atomically(out / "shape_factor.csv", structure.csv());
+    write_file_atomically(out / "stress_strain.csv", rows);
+    make_figures("em", out, pictures);
+    std::cout << "em: " << scene.name << " -> " << out.string() << "\n" << timing.str();
+    return 0;
+  }
+
+  void add_em_command(CLI::App &app, Action &action)
+  {
+    struct Options
+    {
+      std::string scene, out;
+      bool        no_pictures = false;
+    };
+    auto  o   = std::make_shared<Options>();
+    auto *cmd = app.add_subcommand("em", "quasi-static compression by energy minimisation");
+    cmd->add_option("scene", o->scene, "scene .prm file")->required();
+    cmd->add_option("--out", o->out, "output folder (default: the scene's)");
+    cmd->add_flag("--no-pictures", o->no_pictures, "CSV only: no VTU, PNG");
+    cmd->callback([&action, o] {
+      action = [o] {
+        const Scene scene = read_scene(o->scene);
+        const std::filesystem::path out =
+          o->out.empty() ? scene.output.folder / "em" : std::filesystem::path(o->out);
+        return run_em(scene, out, !o->no_pictures);
+      };
+    });
+  }
+} // namespace softcrystal

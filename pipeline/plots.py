@@ -1,0 +1,56 @@
+#!/usr/bin/python3
+"""Figures of a softcrystal run folder (PNG beside the CSV files).
+
+  plots.py dem|em FOLDER
+writes stress_strain.png (loading and unloading), shape_factor.png (the
+probability density of the Voronoi shape factor against the loading step,
+like the thesis's figure 5.4, with the square/pentagon/hexagon values) and
+pair_fraction.png."""
+import csv, sys
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+kind, folder = sys.argv[1], Path(sys.argv[2])
+rows = list(csv.DictReader(open(folder / "stress_strain.csv")))
+
+def column(name, phase=None):
+    return [float(r[name]) for r in rows if phase is None or r["phase"] == phase]
+
+fig, ax = plt.subplots(figsize=(5.5, 4))
+for phase, style in (("loading", "-"), ("unloading", "--")):
+    if any(r["phase"] == phase for r in rows):
+        ax.plot(column("strain", phase), column("stress_kPa", phase), style, label=phase)
+ax.set_xlabel("nominal strain"); ax.set_ylabel("nominal stress [kPa]")
+ax.set_title(f"{kind.upper()}: {folder.name}"); ax.grid(alpha=0.3); ax.legend()
+fig.tight_layout(); fig.savefig(folder / "stress_strain.png", dpi=110); plt.close(fig)
+
+fig, ax = plt.subplots(figsize=(5.5, 3.5))
+ax.plot(range(len(rows)), column("pair_fraction"))
+ax.set_xlabel("output step (loading, then unloading)"); ax.set_ylabel("pair fraction")
+ax.set_ylim(-0.02, 1.02); ax.grid(alpha=0.3)
+fig.tight_layout(); fig.savefig(folder / "pair_fraction.png", dpi=110); plt.close(fig)
+
+shape = folder / "shape_factor.csv"
+if shape.exists():
+    data = list(csv.DictReader(open(shape)))
+    steps = sorted({int(r["step"]) for r in data})
+    zetas = sorted({float(r["zeta"]) for r in data})
+    grid = [[0.0] * len(steps) for _ in zetas]
+    strain_of = {}
+    index = {z: k for k, z in enumerate(zetas)}
+    for r in data:
+        grid[index[float(r["zeta"])]][int(r["step"])] = float(r["probability"])
+        strain_of[int(r["step"])] = float(r["strain"])
+    fig, ax = plt.subplots(figsize=(6, 4))
+    cs = ax.contourf(steps, zetas, grid, levels=20, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label="probability density")
+    for value, name in ((1.273, "square"), (1.156, "pentagon"), (1.103, "hexagon")):
+        ax.axhline(value, color="w", lw=0.8, ls=":")
+        ax.text(steps[-1], value, " " + name, fontsize=7, va="center")
+    ticks = steps[:: max(1, len(steps) // 6)]
+    ax.set_xticks(ticks); ax.set_xticklabels([f"{strain_of[s]:.2f}" for s in ticks])
+    ax.set_xlabel("strain (loading, then unloading)"); ax.set_ylabel("shape factor zeta")
+    fig.tight_layout(); fig.savefig(folder / "shape_factor.png", dpi=110); plt.close(fig)
