@@ -67,7 +67,12 @@ namespace softcrystal
       p.set_masses(k);
     }
 
-    MinimiserResult fire(DemSystem &system, const MinimiserSettings &s)
+    /// Energy changes below this are round-off in a sum of many contact
+    /// energies: they neither accept nor reject a step.
+    double round_off(const double energy) { return 1e-12 * std::abs(energy) + 1e-300; }
+
+    MinimiserResult fire(DemSystem &system, const MinimiserSettings &s,
+                         const std::function<void(double)> &on_accept)
     {
       Particles   &p = system.particles();
       const std::size_t n = p.size();
@@ -81,6 +86,17 @@ namespace softcrystal
       MinimiserResult result;
       const double    floor = force_floor(system);
       result.residual = residual_of(system, floor);
+      double              energy = system.summary().elastic_energy;
+      std::vector<double> x_before(n), y_before(n);
+      const auto uphill = [&](long it) {
+        positive = 0;
+        if (it >= s.n_delay)
+          {
+            if (dt * s.f_dec >= dt_min)
+              dt *= s.f_dec;
+            alpha = s.alpha_start;
+          }
+      };
       for (long it = 0; it < s.max_iterations; ++it)
         {
           if (result.residual < s.tolerance)
@@ -102,22 +118,30 @@ namespace softcrystal
             }
           else
             {
-              positive = 0;
               if (++negative > s.max_uphill)
                 break;
-              if (it >= s.n_delay)
-                {
-                  if (dt * s.f_dec >= dt_min)
-                    dt *= s.f_dec;
-                  alpha = s.alpha_start;
-                }
+              uphill(it);
               // Half a step back along the uphill velocity, then stop.
-              for (std::size_t i = 0; i < n; ++i)
+              if (power != 0)
                 {
-                  p.x[i] -= 0.5 * dt * p.vx[i];
-                  p.y[i] -= 0.5 * dt * p.vy[i];
-                  p.vx[i] = p.vy[i] = 0;
+                  x_before = p.x;
+                  y_before = p.y;
+                  for (std::size_t i = 0; i < n; ++i)
+                    {
+                      p.x[i] -= 0.5 * dt * p.vx[i];
+                      p.y[i] -= 0.5 * dt * p.vy[i];
+                    }
+                  system.relax_forces(true);
+                  if (system.summary().elastic_energy > energy + round_off(energy))
+                    {
+                      p.x = x_before; // the half step back went uphill: keep the point
+                      p.y = y_before;
+                      system.relax_forces(true);
+                    }
+                  energy = std::min(energy, system.summary().elastic_energy);
                 }
+              std::fill(p.vx.begin(), p.vx.end(), 0.0);
+              std::fill(p.vy.begin(), p.vy.end(), 0.0);
             }
           // Semi-implicit Euler with FIRE mixing.
           double vnorm2 = 0, fnorm2 = 0;
@@ -137,13 +161,35 @@ namespace softcrystal
                   p.vy[i] = (1 - alpha) * p.vy[i] + scale * p.fy[i];
                 }
             }
+          x_before = p.x;
+          y_before = p.y;
           for (std::size_t i = 0; i < n; ++i)
             {
               p.x[i] += dt * p.vx[i];
               p.y[i] += dt * p.vy[i];
             }
-          system.relax_forces();
+          // The energy comes with the forces (one pow per contact): a step
+          // that raises it is rejected, so accepted steps never go uphill.
+          system.relax_forces(true);
           ++result.iterations;
+          const double trial = system.summary().elastic_energy;
+          if (trial > energy + round_off(energy))
+            {
+              p.x = x_before;
+              p.y = y_before;
+              std::fill(p.vx.begin(), p.vx.end(), 0.0);
+              std::fill(p.vy.begin(), p.vy.end(), 0.0);
+              uphill(it);
+              system.relax_forces(true);
+              if (++negative > s.max_uphill)
+                break;
+            }
+          else
+            {
+              energy = trial;
+              if (on_accept)
+                on_accept(energy);
+            }
           result.residual = residual_of(system, floor);
         }
       if (result.residual < s.tolerance)
@@ -241,9 +287,10 @@ namespace softcrystal
     }
   } // namespace
 
-  MinimiserResult minimise(DemSystem &system, const MinimiserSettings &settings)
+  MinimiserResult minimise(DemSystem &system, const MinimiserSettings &settings,
+                           const std::function<void(double)> &on_accept)
   {
-    return settings.method == MinimiserMethod::fire ? fire(system, settings)
+    return settings.method == MinimiserMethod::fire ? fire(system, settings, on_accept)
                                                     : lbfgs(system, settings);
   }
 

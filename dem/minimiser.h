@@ -10,6 +10,8 @@
 //   semi-implicit Euler  v += dt F/m,  v = (1 - a) v + a |v| F/|F|,  x += dt v
 //   P = F.v > 0 for n_delay steps: dt = min(f_inc dt, dt_max), a *= f_alpha
 //   P <= 0: x -= dt v / 2, v = 0, dt *= f_dec, a = a_start (after the delay)
+//   and a step that would raise U (beyond round-off, 1e-12 U) is undone the
+//   same way: accepted steps never go uphill
 // The 2800x stiffness contrast makes plain FIRE slow: preconditioning uses
 // fictitious masses m_i = sum_c kn_c (tau = 1), so that every particle has
 // a natural frequency near 1 and one dt serves them all.
@@ -31,8 +33,11 @@ namespace softcrystal
     bool   converged  = false;
   };
 
-  /// Minimises U over the positions of `system` (walls fixed).
-  MinimiserResult minimise(DemSystem &system, const MinimiserSettings &settings);
+  /// Minimises U over the positions of `system` (walls fixed).  FIRE calls
+  /// on_accept(U) after every accepted step (a step that would raise U is
+  /// rejected and treated like P <= 0).
+  MinimiserResult minimise(DemSystem &system, const MinimiserSettings &settings,
+                           const std::function<void(double)> &on_accept = {});
 
   struct EmRow
   {

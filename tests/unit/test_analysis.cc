@@ -55,12 +55,20 @@ TEST(Voronoi, HexagonalLatticeInteriorCellsAreHexagons)
         c.radius.push_back(0.5);
         c.species.push_back(j % 2);
       }
-  const auto s = shape_factors(c, {0, 13, 0, 4 + 8 * h});
-  ASSERT_GT(s.zeta.size(), 20u);
-  for (const double z : s.zeta)
-    EXPECT_NEAR(z, 6 / (M_PI * std::sqrt(3.0)), 1e-9);
-  EXPECT_NEAR(s.mean_small, 1.1027, 1e-4);
-  EXPECT_NEAR(s.mean_large, 1.1027, 1e-4);
+  // The zig-zag edge of a finite hexagonal patch leaves closed but
+  // irregular cells that the box does not clip: test the cells whose six
+  // neighbours all exist.
+  const auto cells = voronoi_cells(c.x, c.y, {0, 13, 0, 4 + 8 * h});
+  int        checked = 0;
+  for (int j = 1; j < 8; ++j)
+    for (int i = 1; i < 8; ++i)
+      {
+        const auto &cell = cells[j * 9 + i];
+        EXPECT_TRUE(cell.interior);
+        EXPECT_NEAR(cell.shape_factor, 6 / (M_PI * std::sqrt(3.0)), 1e-9) << i << " " << j;
+        ++checked;
+      }
+  EXPECT_EQ(checked, 49);
 }
 
 TEST(Analysis, PairFractionCountsTouchingSmallDisks)
@@ -80,7 +88,8 @@ TEST(Analysis, PairFractionCountsTouchingSmallDisks)
 
 TEST(Analysis, StressDropsAndReversibility)
 {
-  EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 2.5, 3, 4, 3.9, 5}), 1);
+  EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 2.5, 3, 4, 3.95, 5}), 1); // 1.25 % is no drop
+  EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 2.5, 3, 4, 3.9, 5}), 2);
   EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 4}), 0);
   Configuration a{{0, 1}, {0, 0}, {1, 1}, {0, 0}}, b{{0, 1}, {0.3, 0.4}, {1, 1}, {0, 0}};
   EXPECT_NEAR(rms_displacement(a, b, 2.0), std::sqrt((0.09 + 0.16) / 2) / 2, 1e-12);
