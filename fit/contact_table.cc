@@ -327,9 +327,15 @@ namespace softcrystal
       return std::nullopt;
     const ContactKind pair_kind = ContactKind::pair(
       kind.material_a, kind.radius_a, kind.material_a, kind.radius_a);
-    const auto pair = table.find(pair_kind, plane, thickness_mm);
-    if (!pair)
-      return std::nullopt;
+    std::optional<ContactRow> pair;
+    try
+      {
+        pair = table.lookup(pair_kind, plane, thickness_mm); // may itself be scaled
+      }
+    catch (const InputError &)
+      {
+        return std::nullopt;
+      }
     ContactRow row = *pair;
     row.kind       = kind.normalised();
     const double alpha = pair->law.alpha();
@@ -341,6 +347,124 @@ namespace softcrystal
       row.delta_max_mm = *pair->delta_max_mm / 2;
     row.source = "derived:wall(d)=pair(2d) from " + pair_kind.label() + " [" +
                  pair->source + "]";
+    return row;
+  }
+} // namespace softcrystal
+
+namespace softcrystal
+{
+  namespace
+  {
+    /// The row scaled by s in size (F_new(d) = s F(d / s)).
+    ContactRow scaled(const ContactRow &row, const ContactKind &kind, const double s)
+    {
+      ContactRow out = row;
+      out.kind       = kind.normalised();
+      out.law = PowerLawContact(row.law.k1(), row.law.k2() * std::pow(s, 1 - row.law.alpha()),
+                                row.law.alpha());
+      if (row.delta_min_mm)
+        out.delta_min_mm = *row.delta_min_mm * s;
+      if (row.delta_max_mm)
+        out.delta_max_mm = *row.delta_max_mm * s;
+      return out;
+    }
+
+    /// Radius of material_a's body over that of material_b's body, with
+    /// both bodies named in a fixed order (a row may store them swapped).
+    double ratio_in(const ContactKind &row, const ContactKind &wanted, double &radius_a)
+    {
+      const bool same_order = row.material_a == wanted.material_a &&
+                              (row.material_a != row.material_b ||
+                               row.radius_a <= row.radius_b);
+      radius_a = same_order ? row.radius_a : row.radius_b;
+      const double radius_b = same_order ? row.radius_b : row.radius_a;
+      return radius_b / radius_a;
+    }
+
+    bool same_materials(const ContactKind &a, const ContactKind &b)
+    {
+      return !a.is_wall() && !b.is_wall() &&
+             ((a.material_a == b.material_a && a.material_b == b.material_b) ||
+              (a.material_a == b.material_b && a.material_b == b.material_a));
+    }
+  } // namespace
+
+  std::optional<ContactRow> similar_pair(const ContactTable &table, const ContactKind &kind,
+                                         const Plane plane, const double thickness_mm)
+  {
+    if (kind.is_wall())
+      return std::nullopt;
+    const ContactKind wanted = kind.normalised();
+    double            wanted_a = 0;
+    const double      wanted_ratio = ratio_in(wanted, wanted, wanted_a);
+    std::optional<ContactRow> best;
+    double                    best_change = INFINITY;
+    for (const auto &row : table.rows())
+      {
+        if (!same_materials(row.kind, wanted) || !row.fits(plane, thickness_mm))
+          continue;
+        double       row_a = 0;
+        const double ratio = ratio_in(row.kind, wanted, row_a);
+        if (std::abs(ratio - wanted_ratio) > 1e-9 * wanted_ratio)
+          continue;
+        const double s = wanted_a / row_a;
+        if (std::abs(std::log(s)) < best_change)
+          {
+            best_change = std::abs(std::log(s));
+            best        = scaled(row, wanted, s);
+            best->source = "scaled:similarity x" + short_string(s) + " from " +
+                           row.kind.label() + " [" + row.source + "]";
+          }
+      }
+    return best;
+  }
+
+  std::optional<ContactRow> nearest_ratio_pair(const ContactTable &table,
+                                               const ContactKind  &kind,
+                                               const Plane         plane,
+                                               const double        thickness_mm)
+  {
+    if (kind.is_wall())
+      return std::nullopt;
+    const ContactKind wanted = kind.normalised();
+    double            wanted_a = 0;
+    const double      wanted_ratio = ratio_in(wanted, wanted, wanted_a);
+    const double      size = std::max(wanted.radius_a, wanted.radius_b);
+    struct Candidate
+    {
+      ContactRow row; // scaled to the wanted size
+      double     ratio;
+    };
+    std::vector<Candidate> candidates;
+    for (const auto &row : table.rows())
+      {
+        if (!same_materials(row.kind, wanted) || !row.fits(plane, thickness_mm))
+          continue;
+        double       row_a = 0;
+        const double ratio = ratio_in(row.kind, wanted, row_a);
+        const double s     = size / std::max(row.kind.radius_a, row.kind.radius_b);
+        candidates.push_back({scaled(row, wanted, s), ratio});
+      }
+    std::sort(candidates.begin(), candidates.end(), [&](const Candidate &a, const Candidate &b) {
+      return std::abs(a.ratio - wanted_ratio) < std::abs(b.ratio - wanted_ratio);
+    });
+    // Two distinct ratios are needed for an error estimate.
+    const Candidate *other = nullptr;
+    for (std::size_t k = 1; k < candidates.size() && !other; ++k)
+      if (std::abs(candidates[k].ratio - candidates[0].ratio) > 1e-6)
+        other = &candidates[k];
+    if (candidates.empty() || !other)
+      return std::nullopt;
+    const Candidate &near = candidates[0];
+    const double     d    = 0.1 * size;
+    const double     slope = std::abs(near.row.law.force(d) - other->row.law.force(d)) /
+                         near.row.law.force(d) / std::abs(near.ratio - other->ratio);
+    const double error = slope * std::abs(wanted_ratio - near.ratio);
+    ContactRow   row   = near.row;
+    row.source = "approx:nearest radius ratio " + short_string(near.ratio) + " (wanted " +
+                 short_string(wanted_ratio) + ") scaled to " + short_string(size) +
+                 " mm, est. error " + short_string(100 * error) + " % at d=0.1R [" +
+                 near.row.source + "]";
     return row;
   }
 } // namespace softcrystal

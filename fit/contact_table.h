@@ -88,6 +88,23 @@ namespace softcrystal
                                                      Plane,
                                                      double);
 
+  /// Exact in the continuum: for the same materials and the same radius
+  /// ratio, F(d) = c1 t R g(d / R), so a row at radius R_row serves radius
+  /// R = s R_row as F_new(d) = s F_row(d / s): k1 unchanged,
+  /// k2_new = k2 s^(1 - alpha), overlap range times s.  Of several rows the
+  /// one needing the smallest scale change serves.
+  std::optional<ContactRow> similar_pair(const ContactTable &, const ContactKind &, Plane,
+                                         double);
+
+  /// An approximation, for pairs of the same materials whose radius ratio
+  /// has no row: the row with the nearest ratio, scaled by similarity to
+  /// the larger radius.  Its error is estimated from how much the force at
+  /// d = 0.1 R changes between the two rows of different ratios nearest to
+  /// the wanted one (linear in the ratio), and written into `source`
+  /// ("approx: ... est. error X %").  No estimate (a single ratio): no row.
+  std::optional<ContactRow> nearest_ratio_pair(const ContactTable &, const ContactKind &, Plane,
+                                               double);
+
   class ContactTable
   {
   public:
@@ -125,13 +142,15 @@ namespace softcrystal
                       Plane              plane,
                       double             thickness_mm) const;
 
-    /// Rules tried in order by lookup() (default: wall_from_identical_pair).
+    /// Rules tried in order by lookup() (default: wall_from_identical_pair,
+    /// similar_pair, nearest_ratio_pair).
     void set_rules(std::vector<ScalingRule> rules) { rules_ = std::move(rules); }
 
   private:
     std::vector<ContactRow>  rows_;
     std::string              origin_ = "(in memory)";
-    std::vector<ScalingRule> rules_  = {wall_from_identical_pair};
+    std::vector<ScalingRule> rules_  = {wall_from_identical_pair, similar_pair,
+                                       nearest_ratio_pair};
   };
 
   /// Equal radii up to rounding in the file (relative 1e-9).

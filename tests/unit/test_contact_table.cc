@@ -80,14 +80,14 @@ TEST(ContactTable, MissNamesPairAndFile)
     ContactTable::read(source_path("scenes/published-table.csv"));
   try
     {
-      table.lookup({"rubber", 4.0, "ptfe", 2.7}, Plane::stress, 9);
+      table.lookup({"rubber", 4.0, "steel", 2.7}, Plane::stress, 9);
       FAIL() << "lookup should miss";
     }
   catch (const InputError &e)
     {
       const std::string m = e.what();
       EXPECT_NE(m.find("published-table.csv"), std::string::npos) << m;
-      EXPECT_NE(m.find("ptfe:2.7-rubber:4"), std::string::npos) << m;
+      EXPECT_NE(m.find("rubber:4-steel:2.7"), std::string::npos) << m;
     }
   // Plane must match what the scene asks for.
   EXPECT_THROW(table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::strain, 9),
@@ -108,7 +108,40 @@ TEST(ContactTable, WallRowFollowsFromIdenticalPairExactly)
   for (const double d : {0.01, 0.3, 1.0})
     EXPECT_NEAR(wall.law.force(d), pair.law.force(2 * d),
                 1e-12 * pair.law.force(2 * d));
-  EXPECT_THROW(table.lookup(ContactKind::wall("rubber", 4.0), Plane::stress, 9),
+  EXPECT_THROW(table.lookup(ContactKind::wall("steel", 4.0), Plane::stress, 9), InputError);
+}
+
+TEST(ContactTable, SimilarityScalesARowExactly)
+{
+  const auto table =
+    ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto row5 = table.lookup(ContactKind::pair("rubber", 5.0, "rubber", 5.0), Plane::stress, 9);
+  const auto row51 = table.lookup(ContactKind::pair("rubber", 5.1, "rubber", 5.1), Plane::stress, 9);
+  EXPECT_NE(row5.source.find("scaled:similarity"), std::string::npos) << row5.source;
+  const double s = 5.0 / 5.1;
+  for (const double d : {0.05, 0.5, 1.5})
+    EXPECT_NEAR(row5.law.force(d), s * row51.law.force(d / s), 1e-12 * row5.law.force(d));
+  // Same ratio, other materials order and a wall built on top of it.
+  const auto hard = table.lookup(ContactKind::pair("ptfe", 2.5, "ptfe", 2.5), Plane::stress, 9);
+  EXPECT_NE(hard.source.find("from ptfe:2.7-ptfe:2.7"), std::string::npos) << hard.source;
+  const auto wall = table.lookup(ContactKind::wall("rubber", 5.0), Plane::stress, 9);
+  EXPECT_NEAR(wall.law.force(0.4), row5.law.force(0.8), 1e-12);
+  // The soft-hard pair at R = 5, r = 2.647 has the ratio of the 5.1/2.7 row.
+  const auto sh = table.lookup(ContactKind::pair("rubber", 5.0, "ptfe", 2.7 * s), Plane::stress, 9);
+  EXPECT_NE(sh.source.find("scaled:similarity"), std::string::npos) << sh.source;
+}
+
+TEST(ContactTable, NearestRatioIsMarkedWithAnErrorEstimate)
+{
+  const auto table =
+    ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto row = table.lookup(ContactKind::pair("rubber", 5.0, "ptfe", 2.5), Plane::stress, 9);
+  EXPECT_NE(row.source.find("approx:nearest radius ratio 1.88889 (wanted 2)"), std::string::npos) << row.source;
+  EXPECT_NE(row.source.find("est. error"), std::string::npos) << row.source;
+  // Without the rules the same lookup misses.
+  ContactTable strict = table;
+  strict.set_rules({});
+  EXPECT_THROW(strict.lookup(ContactKind::pair("rubber", 5.0, "ptfe", 2.5), Plane::stress, 9),
                InputError);
 }
 
