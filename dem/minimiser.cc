@@ -283,6 +283,17 @@ namespace softcrystal
         }
       result.iterations = data.evaluations;
       result.converged  = result.residual < s.tolerance;
+      if (!result.converged && result.iterations < s.max_iterations)
+        {
+          // The energy-based line search has hit round-off (near 1e-8 of the
+          // forces): polish with force-driven FIRE on the remaining budget.
+          MinimiserSettings rest = s;
+          rest.max_iterations    = s.max_iterations - result.iterations;
+          const MinimiserResult polish = fire(system, rest, {});
+          result.iterations += polish.iterations;
+          result.residual  = polish.residual;
+          result.converged = polish.converged;
+        }
       return result;
     }
   } // namespace

@@ -15,7 +15,8 @@
 // The 2800x stiffness contrast makes plain FIRE slow: preconditioning uses
 // fictitious masses m_i = sum_c kn_c (tau = 1), so that every particle has
 // a natural frequency near 1 and one dt serves them all.
-// L-BFGS (NLopt LD_LBFGS) is the second method, for comparison.
+// L-BFGS (NLopt LD_LBFGS) is the second method, for comparison; where its
+// energy-based line search stalls on round-off, FIRE polishes the forces.
 #pragma once
 
 #include "dem_run.h"

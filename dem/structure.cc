@@ -40,8 +40,8 @@ namespace softcrystal
     char line[160];
     for (std::size_t b = 0; b < centres.size(); ++b)
       {
-        std::snprintf(line, sizeof line, "%d,%s,%.6g,%.6g,%.6g\n", step_,
-                      loading ? "loading" : "unloading", strain, centres[b], density[b]);
+        std::snprintf(line, sizeof line, "%.6g,%.6g,%.6g,%d,%s\n", strain, centres[b],
+                      density[b], step_, loading ? "loading" : "unloading");
         csv_ += line;
       }
     ++step_;

@@ -1,6 +1,6 @@
 // Per-step structure record shared by the DEM, the minimiser and the FE
 // crystal: the shape-factor distribution (rows of shape_factor.csv:
-// step,phase,strain,zeta,probability) and the mean zeta of small and large
+// strain,zeta,probability,step,phase) and the mean zeta of small and large
 // cells, from the Voronoi tessellation of the centres clipped to the box.
 #pragma once
 
@@ -32,7 +32,7 @@ namespace softcrystal
     ShapeFactors record(const Configuration &configuration, const WallSet &walls,
                         double strain, bool loading);
 
-    static std::string header() { return "step,phase,strain,zeta,probability"; }
+    static std::string header() { return "strain,zeta,probability,step,phase"; }
     const std::string &csv() const { return csv_; }
 
   private:

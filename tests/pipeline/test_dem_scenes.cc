@@ -1,5 +1,5 @@
-// Generic driver of DEM scene cases (tests/data/dem_scenes.csv): each case
-// runs `softcrystal dem` on a shipped scene with overrides, then checks the
+// Generic driver of scene cases (tests/data/dem_scenes.csv): each case runs
+// `softcrystal dem` or `softcrystal em` on a shipped scene with overrides, then checks the
 // exit code and metrics of stress_strain.csv (pattern formation, stress
 // drops, reversibility) -- the physics targets of the brief, section 7.
 #include "common/files.h"
@@ -23,7 +23,7 @@ namespace
 {
   struct Case
   {
-    std::string name, scene, overrides, hard_ratio, expect, checks;
+    std::string name, command, scene, overrides, hard_ratio, expect, checks;
   };
   void PrintTo(const Case &c, std::ostream *os) { *os << c.name; }
 
@@ -43,8 +43,8 @@ namespace
             continue;
           }
         auto f = split_csv_line(line);
-        f.resize(6);
-        result.push_back({f[0], f[1], f[2], f[3], f[4], f[5]});
+        f.resize(7);
+        result.push_back({f[0], f[1], f[2], f[3], f[4], f[5], f[6]});
       }
     return result;
   }
@@ -132,7 +132,8 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
   std::ofstream(folder / "scene.prm") << scene;
   const std::string err = (folder / "stderr.txt").string();
   const int code = run("cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR +
-                       "/pipeline/softcrystal' dem scene.prm --out out --no-pictures > /dev/null 2> " +
+                       "/pipeline/softcrystal' " + c.command +
+                       " scene.prm --out out --no-pictures > /dev/null 2> " +
                        err);
   const std::string message = read_file(err);
   if (c.expect == "blowup")
