@@ -92,7 +92,6 @@ namespace softcrystal
   {
     // Subcommands whose issues have not landed: they say so, and fail.
     const std::vector<std::pair<std::string, std::string>> pending = {
-      {"run", "the whole pipeline for one scene"},
       {"contact", "one FE force-overlap curve and its fit"},
       {"table", "(re)generate the contact table a scene needs"},
       {"fe-crystal", "FE of the whole crystal"},

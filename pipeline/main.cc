@@ -19,6 +19,7 @@ int main(int argc, char **argv)
   softcrystal::add_calibrate_command(app, action);
   softcrystal::add_dem_command(app, action);
   softcrystal::add_em_command(app, action);
+  softcrystal::add_run_command(app, action);
   softcrystal::add_pending_commands(app, action);
   try
     {

@@ -14,6 +14,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 kind, folder = sys.argv[1], Path(sys.argv[2])
+
+if kind == "report":
+    # DEM and minimiser stress-strain curves of a pipeline folder, on one plot.
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for stage, label in (("dem", "DEM"), ("em", "energy minimisation"), ("fe-crystal", "FE crystal")):
+        path = folder / stage / "stress_strain.csv"
+        if not path.exists():
+            continue
+        data = list(csv.DictReader(open(path)))
+        for phase, style in (("loading", "-"), ("unloading", "--")):
+            pts = [(float(r["strain"]), float(r["stress_kPa"])) for r in data if r["phase"] == phase]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], style, label=f"{label} ({phase})")
+    ax.set_xlabel("nominal strain"); ax.set_ylabel("nominal stress [kPa]")
+    ax.set_title(folder.name); ax.grid(alpha=0.3); ax.legend(fontsize=8)
+    fig.tight_layout(); fig.savefig(folder / "stress_strain.png", dpi=110)
+    sys.exit(0)
+
 rows = list(csv.DictReader(open(folder / "stress_strain.csv")))
 
 def column(name, phase=None):

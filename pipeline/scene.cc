@@ -212,6 +212,9 @@ namespace softcrystal
       prm.enter_subsection("Output");
       prm.declare_entry("folder", "", Patterns::Anything(),
                         "output folder; empty: results/<scene name>");
+      prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection("dem|em"),
+                        "what `softcrystal run` computes after the table: the DEM "
+                        "compression and/or the energy minimisation");
       prm.leave_subsection();
     }
 
@@ -447,6 +450,9 @@ namespace softcrystal
     scene.output.folder = folder_name.empty()
                             ? std::filesystem::path("results") / scene.name
                             : std::filesystem::path(folder_name);
+    const std::string stages = prm.get("stages");
+    scene.output.dem = stages.find("dem") != std::string::npos;
+    scene.output.em  = stages.find("em") != std::string::npos;
     prm.leave_subsection();
     return scene;
   }

@@ -22,6 +22,7 @@ namespace softcrystal
   struct OutputSettings
   {
     std::filesystem::path folder; ///< results/<scene name> unless set
+    bool                  dem = true, em = true; ///< stages `softcrystal run` runs
   };
 
   struct Scene

@@ -1,0 +1,143 @@
+// `softcrystal run [SCENE.prm] [--out DIR]`: the pipeline for one scene
+// (default scenes/default.prm): table -> DEM and/or minimiser -> report,
+// each stage skipped when its inputs are unchanged (stages.h), and a stage
+// summary at the end.  The FE table stage is not built yet: every contact
+// kind must be in the table or served by a documented rule, else the run
+// stops naming the missing rows.
+#include "commands.h"
+#include "common/files.h"
+#include "dem/contact_laws.h"
+#include "figures.h"
+#include "stages.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#ifndef SOFTCRYSTAL_SOURCE_DIR
+#  define SOFTCRYSTAL_SOURCE_DIR "."
+#endif
+
+namespace softcrystal
+{
+  int run_dem(const Scene &scene, const std::filesystem::path &out, bool pictures, bool quiet);
+  int run_em(const Scene &scene, const std::filesystem::path &out, bool pictures);
+
+  namespace
+  {
+    std::string report_text(const Scene &scene, const std::vector<StageReport> &stages,
+                            const std::filesystem::path &out)
+    {
+      namespace fs = std::filesystem;
+      std::ostringstream md;
+      md << "# " << scene.name << "\n\nScene `" << scene.file.string() << "`, code "
+         << code_version() << ". Written by `softcrystal run`.\n\n## Crystal\n\n";
+      const Crystal crystal = build_crystal(scene.crystal);
+      md << "- " << crystal.count(Species::large) << " large " << crystal.material[0]
+         << " disks R = " << crystal.radius[0] << " mm, " << crystal.count(Species::small)
+         << " small " << crystal.material[1] << " disks r = " << crystal.radius[1]
+         << " mm (chi = " << scene.crystal.chi() << ")\n- box " << crystal.box.width << " x "
+         << crystal.box.height << " mm, thickness " << crystal.thickness << " mm, plane "
+         << to_string(scene.contact.plane) << "\n- loading to " << scene.loading.max_strain
+         << " strain at " << scene.loading.wall_speed << " mm/s"
+         << (scene.loading.unload ? ", then unloading" : "") << "\n\n## Contact laws used\n\n"
+         << "| contact | k1 [N/mm] | k2 [N/mm^alpha] | alpha | source |\n|---|---|---|---|---|\n";
+      const ContactTable table = ContactTable::read(scene.contact.table);
+      const LawSet       laws  = LawSet::from_table(table, crystal, scene.contact.plane);
+      for (std::size_t i = 0; i < laws.laws.size(); ++i)
+        md << "| " << laws.labels[i] << " | " << laws.laws[i].k1() << " | " << laws.laws[i].k2()
+           << " | " << laws.laws[i].alpha() << " | " << laws.sources[i] << " |\n";
+      md << "\nFE force-overlap curves: none computed yet (the FE table stage is not built);"
+            " the rows come from `" << scene.contact.table.filename().string() << "`.\n\n";
+      if (fs::exists(out / "stress_strain.png"))
+        md << "## Stress-strain\n\n![stress-strain](stress_strain.png)\n\n";
+      for (const std::string stage : {"dem", "em"})
+        {
+          if (!fs::exists(out / stage / "stress_strain.csv"))
+            continue;
+          md << "## " << (stage == "dem" ? "DEM" : "Energy minimisation") << "\n\n";
+          md << "![" << stage << " stress-strain](" << stage << "/stress_strain.png) ![" << stage
+             << " pair fraction](" << stage << "/pair_fraction.png)\n\n![" << stage
+             << " shape factor](" << stage << "/shape_factor.png)\n\nSnapshots (0, 15, 25 % strain, unloaded):\n\n";
+          for (const std::string label : {"initial", "eps15", "eps25", "unloaded"})
+            if (fs::exists(out / stage / "snapshots" / (label + ".png")))
+              md << "![" << label << "](" << stage << "/snapshots/" << label << ".png) ";
+          md << "\n\n```\n" << read_file(out / stage / "timing.txt") << "```\n\n";
+        }
+      md << "## Stages\n\n| stage | ran | wall time [s] |\n|---|---|---|\n";
+      for (const auto &s : stages)
+        md << "| " << s.name << " | " << s.note << " | " << std::fixed << std::setprecision(1)
+           << s.seconds << " |\n";
+      md << "\nError against run time is measured by the benchmarks (`bench/dem_convergence`,"
+            " `bench/em_convergence`), not by this run.\n";
+      return md.str();
+    }
+  } // namespace
+
+  void add_run_command(CLI::App &app, Action &action)
+  {
+    struct Options
+    {
+      std::string scene, out;
+      bool        no_pictures = false;
+    };
+    auto  o   = std::make_shared<Options>();
+    auto *cmd = app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
+    cmd->add_option("scene", o->scene, "scene .prm file");
+    cmd->add_option("--out", o->out, "output folder (default: results/<scene name>)");
+    cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
+    cmd->callback([&action, o] {
+      action = [o] {
+        namespace fs = std::filesystem;
+        fs::path file = o->scene;
+        if (file.empty())
+          file = fs::exists("scenes/default.prm")
+                   ? fs::path("scenes/default.prm")
+                   : fs::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "default.prm";
+        const Scene    scene = read_scene(file);
+        const fs::path out   = o->out.empty() ? scene.output.folder : fs::path(o->out);
+        const bool     pictures = !o->no_pictures;
+        std::vector<StageReport> stages;
+        const auto announce = [](const StageReport &r) {
+          std::cout << "stage " << r.name << ": " << r.note;
+          if (r.ran)
+            std::cout << " (" << std::fixed << std::setprecision(1) << r.seconds << " s)";
+          std::cout << std::endl;
+        };
+
+        // Table: every kind the crystal needs must be served.
+        const std::string table_inputs = table_stage_inputs(scene);
+        stages.push_back(run_stage("table", out, content_hash(table_inputs), [&](const fs::path &dir) {
+          write_file_atomically(dir / "rows-used.txt", table_inputs);
+        }));
+        announce(stages.back());
+        if (scene.output.dem)
+          {
+            stages.push_back(run_stage("dem", out, content_hash(dem_stage_inputs(scene)),
+                                       [&](const fs::path &dir) { run_dem(scene, dir, pictures, true); }));
+            announce(stages.back());
+          }
+        if (scene.output.em)
+          {
+            stages.push_back(run_stage("em", out, content_hash(em_stage_inputs(scene)),
+                                       [&](const fs::path &dir) { run_em(scene, dir, pictures); }));
+            announce(stages.back());
+          }
+        // Report: always rewritten (cheap), from the stages' files.
+        const auto start = std::chrono::steady_clock::now();
+        make_figures("report", out, pictures);
+        write_file_atomically(out / "REPORT.md", report_text(scene, stages, out));
+        stages.push_back({"report", true,
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                          "ran"});
+        std::cout << "\nstage summary (" << out.string() << "):\n";
+        for (const auto &s : stages)
+          std::cout << "  " << std::left << std::setw(8) << s.name << std::setw(28) << s.note
+                    << std::right << std::fixed << std::setprecision(1) << s.seconds << " s\n";
+        return 0;
+      };
+    });
+  }
+} // namespace softcrystal

@@ -1,0 +1,119 @@
+// Stage keys and the skip-or-run mechanism (see stages.h).
+#include "stages.h"
+
+#include "common/files.h"
+#include "dem/contact_laws.h"
+
+#include <chrono>
+#include <sstream>
+
+namespace softcrystal
+{
+  namespace
+  {
+    void crystal_and_materials(std::ostream &out, const Scene &scene)
+    {
+      const CrystalSettings &c = scene.crystal;
+      out << "crystal " << c.nx_large << ' ' << c.ny_large << ' ' << exact_string(c.radius_large)
+          << ' ' << exact_string(c.radius_small) << ' ' << c.large_material << ' '
+          << c.small_material << ' ' << exact_string(c.thickness) << ' '
+          << exact_string(c.imperfection) << ' ' << c.seed << ' '
+          << exact_string(c.initial_overlap) << '\n';
+      for (const auto &name : {c.large_material, c.small_material})
+        {
+          const Material &m = scene.material(name);
+          out << "material " << name << ' ' << exact_string(m.c1) << ' '
+              << exact_string(m.bulk_modulus) << ' ' << exact_string(m.density) << '\n';
+        }
+    }
+
+    void structure(std::ostream &out, const StructureSettings &a)
+    {
+      out << "analysis " << a.bins << ' ' << exact_string(a.zeta_min) << ' '
+          << exact_string(a.zeta_max) << ' ' << a.interior_only << '\n';
+    }
+  } // namespace
+
+  std::string table_stage_inputs(const Scene &scene)
+  {
+    std::ostringstream out;
+    const Crystal      crystal = build_crystal(scene.crystal);
+    const ContactTable table   = ContactTable::read(scene.contact.table);
+    const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+    for (std::size_t i = 0; i < laws.laws.size(); ++i)
+      out << "law " << laws.labels[i] << ' ' << exact_string(laws.laws[i].k1()) << ' '
+          << exact_string(laws.laws[i].k2()) << ' ' << exact_string(laws.laws[i].alpha()) << ' '
+          << laws.sources[i] << '\n';
+    return out.str();
+  }
+
+  std::string dem_stage_inputs(const Scene &scene)
+  {
+    std::ostringstream out;
+    crystal_and_materials(out, scene);
+    const LoadingSettings &l = scene.loading;
+    const ContactSettings &k = scene.contact;
+    const DemSettings     &d = scene.dem;
+    out << "loading " << exact_string(l.wall_speed) << ' ' << exact_string(l.max_strain) << ' '
+        << l.unload << '\n'
+        << "contact " << exact_string(k.friction) << ' ' << exact_string(k.tangential_ratio) << ' '
+        << to_string(k.plane) << '\n'
+        << "dem " << exact_string(d.time_step) << ' ' << exact_string(d.safety) << ' '
+        << exact_string(d.max_time_step) << ' ' << exact_string(d.damping_ratio) << ' '
+        << exact_string(d.background_damping) << ' ' << exact_string(d.skin) << ' '
+        << exact_string(d.overlap_limit) << ' ' << exact_string(d.energy_tolerance) << ' '
+        << exact_string(d.output_interval) << '\n';
+    structure(out, scene.structure);
+    out << table_stage_inputs(scene) << "code " << code_version() << '\n';
+    return out.str();
+  }
+
+  std::string em_stage_inputs(const Scene &scene)
+  {
+    std::ostringstream out;
+    crystal_and_materials(out, scene);
+    // The quasi-static path does not depend on the wall speed or friction.
+    const MinimiserSettings &m = scene.minimiser;
+    out << "loading " << exact_string(scene.loading.max_strain) << ' ' << scene.loading.unload
+        << '\n'
+        << "plane " << to_string(scene.contact.plane) << " skin " << exact_string(scene.dem.skin)
+        << '\n'
+        << "minimiser " << static_cast<int>(m.method) << ' ' << exact_string(m.increment) << ' '
+        << exact_string(m.tolerance) << ' ' << m.max_iterations << ' ' << m.continue_unconverged
+        << ' ' << m.preconditioned << ' ' << exact_string(m.dt_start) << ' '
+        << exact_string(m.dt_max) << ' ' << exact_string(m.dt_min) << ' ' << m.n_delay << ' '
+        << exact_string(m.f_inc) << ' ' << exact_string(m.f_dec) << ' '
+        << exact_string(m.alpha_start) << ' ' << exact_string(m.f_alpha) << '\n';
+    structure(out, scene.structure);
+    out << table_stage_inputs(scene) << "code " << code_version() << '\n';
+    return out.str();
+  }
+
+  StageReport run_stage(const std::string &name, const std::filesystem::path &out,
+                        const std::string &key,
+                        const std::function<void(const std::filesystem::path &)> &work)
+  {
+    namespace fs = std::filesystem;
+    StageReport  report;
+    report.name = name;
+    const fs::path done    = out / name;
+    const fs::path partial = out / (name + ".partial");
+    const fs::path key_file = done / "stage.key";
+    if (fs::exists(key_file) && read_file(key_file) == key)
+      {
+        report.note = "skipped (inputs unchanged)";
+        return report;
+      }
+    const auto start = std::chrono::steady_clock::now();
+    fs::remove_all(partial);
+    fs::create_directories(partial);
+    work(partial);
+    write_file_atomically(partial / "stage.key", key);
+    fs::remove_all(done);
+    fs::rename(partial, done);
+    report.ran     = true;
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report.note    = "ran";
+    return report;
+  }
+} // namespace softcrystal

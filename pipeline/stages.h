@@ -1,0 +1,42 @@
+// The staged pipeline of `softcrystal run` (DESIGN.md): each stage reads
+// files and settings, writes a folder, and is skipped when its inputs have
+// not changed.
+//
+// A stage's key is a content hash of exactly what it reads: the scene
+// settings it uses (not the whole file, so changing the loading rate reruns
+// the DEM but not the minimiser), the contact-table rows it uses, and the
+// code version.  A stage writes into <out>/<stage>.partial/ and renames it
+// to <out>/<stage>/ only when done, with its key in <stage>/stage.key: an
+// interrupted run leaves no folder that looks finished, and the next run
+// resumes at the first stage whose key is missing or different.
+#pragma once
+
+#include "scene.h"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace softcrystal
+{
+  /// The canonical text of the settings a stage reads (hashed into its key).
+  std::string dem_stage_inputs(const Scene &scene);
+  std::string em_stage_inputs(const Scene &scene);
+  /// The table rows the scene's crystal uses, with their sources.
+  std::string table_stage_inputs(const Scene &scene);
+
+  struct StageReport
+  {
+    std::string name;
+    bool        ran = false;
+    double      seconds = 0;
+    std::string note;
+  };
+
+  /// Runs `work(folder)` into <out>/<name>.partial and renames it into
+  /// place, unless <out>/<name>/stage.key holds `key` already.
+  StageReport run_stage(const std::string &name, const std::filesystem::path &out,
+                        const std::string &key,
+                        const std::function<void(const std::filesystem::path &)> &work);
+} // namespace softcrystal

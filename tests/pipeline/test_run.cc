@@ -1,0 +1,120 @@
+// `softcrystal run`: stages skip when their inputs are unchanged, a change
+// of the loading rate reruns only the DEM, and a run killed during a stage
+// resumes at that stage and ends with the same results as an uninterrupted
+// run (half-written stage folders never look finished).
+#include "common/files.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+using namespace softcrystal;
+
+namespace
+{
+  const std::string binary = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+
+  fs::path prepare(const std::string &name, const std::string &speed)
+  {
+    const fs::path folder = fs::temp_directory_path() / ("softcrystal_run_" + name);
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    for (const std::string f : {"materials.prm", "published-table.csv"})
+      fs::copy_file(source_path("scenes/" + f), folder / f);
+    std::ofstream(folder / "small.prm")
+      << read_file(source_path("scenes/chi053.prm"))
+      << "\nsubsection Crystal\n set nx = 4\n set ny = 5\nend\nsubsection Loading\n set wall speed = "
+      << speed << "\nend\nsubsection Minimiser\n set increment = 0.01\nend\n";
+    return folder;
+  }
+
+  std::string run(const fs::path &folder)
+  {
+    const std::string log = (folder / "run.log").string();
+    const int status = std::system(("cd '" + folder.string() + "' && '" + binary +
+                                    "' run small.prm --no-pictures > '" + log + "' 2>&1")
+                                     .c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 0) << read_file(log);
+    return read_file(log);
+  }
+
+  bool stage_line(const std::string &log, const std::string &stage, const std::string &what)
+  {
+    return log.find("stage " + stage + ": " + what) != std::string::npos;
+  }
+} // namespace
+
+TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
+{
+  const fs::path folder = prepare("cache", "20");
+  const std::string first = run(folder);
+  EXPECT_TRUE(stage_line(first, "dem", "ran")) << first;
+  EXPECT_TRUE(stage_line(first, "em", "ran")) << first;
+  EXPECT_TRUE(fs::exists(folder / "results/small/REPORT.md"));
+  const std::string dem_before = read_file(folder / "results/small/dem/stress_strain.csv");
+
+  const auto        start  = std::chrono::steady_clock::now();
+  const std::string second = run(folder);
+  const double      seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(stage_line(second, "table", "skipped")) << second;
+  EXPECT_TRUE(stage_line(second, "dem", "skipped")) << second;
+  EXPECT_TRUE(stage_line(second, "em", "skipped")) << second;
+  EXPECT_LT(seconds, 5.0);
+
+  // The loading rate matters to the DEM only.
+  std::string scene = read_file(folder / "small.prm");
+  scene.replace(scene.rfind("set wall speed = 20"), 19, "set wall speed = 25");
+  std::ofstream(folder / "small.prm") << scene;
+  const std::string third = run(folder);
+  EXPECT_TRUE(stage_line(third, "dem", "ran")) << third;
+  EXPECT_TRUE(stage_line(third, "em", "skipped")) << third;
+  EXPECT_NE(read_file(folder / "results/small/dem/stress_strain.csv"), dem_before);
+
+  // A material constant reaches both (it changes the masses of the DEM and,
+  // through the table, would change the FE rows).
+  std::string materials = read_file(folder / "materials.prm");
+  materials.replace(materials.find("1.05e-9"), 7, "1.10e-9");
+  std::ofstream(folder / "materials.prm") << materials;
+  const std::string fourth = run(folder);
+  EXPECT_TRUE(stage_line(fourth, "dem", "ran")) << fourth;
+  EXPECT_TRUE(stage_line(fourth, "em", "ran")) << fourth;
+  fs::remove_all(folder);
+}
+
+TEST(Run, KilledDuringAStageResumesThereWithTheSameResult)
+{
+  const fs::path reference = prepare("reference", "4");
+  run(reference);
+  const std::string expected = read_file(reference / "results/small/dem/stress_strain.csv");
+
+  const fs::path folder = prepare("killed", "4");
+  const std::string pid_file = (folder / "pid").string();
+  std::system(("cd '" + folder.string() + "' && ('" + binary +
+               "' run small.prm --no-pictures > run.log 2>&1 & echo $! > '" + pid_file + "')")
+                .c_str());
+  // Wait until the DEM stage has started, then terminate the run.
+  for (int k = 0; k < 200 && !fs::exists(folder / "results/small/dem.partial"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::string pid = read_file(pid_file);
+  std::system(("kill -TERM " + pid + "; while kill -0 " + pid + " 2>/dev/null; do sleep 0.05; done")
+                .c_str());
+  ASSERT_TRUE(fs::exists(folder / "results/small/table/stage.key"));
+  EXPECT_FALSE(fs::exists(folder / "results/small/dem/stage.key"))
+    << "the DEM stage finished before the kill: make it longer";
+
+  const std::string resumed = run(folder);
+  EXPECT_TRUE(stage_line(resumed, "table", "skipped")) << resumed;
+  EXPECT_TRUE(stage_line(resumed, "dem", "ran")) << resumed;
+  EXPECT_FALSE(fs::exists(folder / "results/small/dem.partial"));
+  EXPECT_EQ(read_file(folder / "results/small/dem/stress_strain.csv"), expected);
+  fs::remove_all(folder);
+  fs::remove_all(reference);
+}
