@@ -126,6 +126,47 @@ namespace softcrystal
     return fields;
   }
 
+  long CsvRows::column(const std::string &name) const
+  {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name)
+        return static_cast<long>(i);
+    return -1;
+  }
+
+  CsvRows parse_csv(const std::string &text, const std::string &where)
+  {
+    CsvRows            csv;
+    std::istringstream in(text);
+    std::string        line;
+    int                line_number = 0;
+    bool               have_header = false;
+    while (std::getline(in, line))
+      {
+        ++line_number;
+        const std::string content = trim(line);
+        if (content.empty() || content[0] == '#')
+          continue;
+        const std::string here   = where + ":" + std::to_string(line_number);
+        auto              fields = split_csv_line(content);
+        if (!have_header)
+          {
+            csv.header       = std::move(fields);
+            csv.header_line  = content;
+            csv.header_where = here;
+            have_header      = true;
+            continue;
+          }
+        if (fields.size() != csv.header.size())
+          throw InputError(here, std::to_string(fields.size()) + " columns, header has " +
+                                   std::to_string(csv.header.size()));
+        csv.rows.push_back({here, std::move(fields)});
+      }
+    if (!have_header)
+      throw InputError(where, "no header line", "a CSV file with a header line");
+    return csv;
+  }
+
   std::string trim(const std::string_view text)
   {
     const auto first = text.find_first_not_of(" \t\r\n");

@@ -40,6 +40,28 @@ namespace softcrystal
   /// Splits one CSV line on commas (no quoting: our files never need it).
   std::vector<std::string> split_csv_line(const std::string &line);
 
+  /// A CSV file with a header line: blank lines and lines starting with '#'
+  /// are skipped; every row has the header's number of fields.
+  struct CsvRows
+  {
+    struct Row
+    {
+      std::string              where; ///< "<file>:<line>", for errors
+      std::vector<std::string> fields;
+    };
+    std::string              header_where;
+    std::string              header_line;
+    std::vector<std::string> header;
+    std::vector<Row>         rows;
+
+    /// Index of a column, or -1.
+    long column(const std::string &name) const;
+  };
+
+  /// Throws InputError (with file and line) for a missing header or a row
+  /// with the wrong number of fields.
+  CsvRows parse_csv(const std::string &text, const std::string &where);
+
   /// Trims white space at both ends.
   std::string trim(std::string_view text);
 

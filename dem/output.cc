@@ -2,6 +2,7 @@
 #include "output.h"
 
 #include "common/files.h"
+#include "structure.h"
 
 #include <png.h>
 
@@ -134,22 +135,8 @@ namespace softcrystal
 
   std::string snapshot_png(const SnapshotData &s, const int pixels)
   {
-    // Box extent from the walls (left/right: x, bottom/top: y for the box
-    // walls; any axis-aligned set of planes works the same).
-    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
-    for (const Wall &w : s.walls)
-      {
-        if (w.nx != 0)
-          {
-            xmin = std::min(xmin, w.px);
-            xmax = std::max(xmax, w.px);
-          }
-        if (w.ny != 0)
-          {
-            ymin = std::min(ymin, w.py);
-            ymax = std::max(ymax, w.py);
-          }
-      }
+    const auto box = wall_box(WallSet{s.walls});
+    double     xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     for (std::size_t i = 0; i < s.x.size(); ++i)
       {
         xmin = std::min(xmin, s.x[i] - s.radius[i]);

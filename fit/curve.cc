@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 namespace softcrystal
 {
@@ -17,49 +16,22 @@ namespace softcrystal
 
   ForceOverlapCurve parse_curve(const std::string &text, const std::string &where)
   {
-    ForceOverlapCurve  curve;
+    const std::string needed = "a CSV header with columns overlap_mm,force_N";
+    if (trim(text).empty())
+      throw InputError(where, "no header line", needed);
+    const CsvRows csv            = parse_csv(text, where);
+    const long    overlap_column = csv.column("overlap_mm");
+    const long    force_column   = csv.column("force_N");
+    if (overlap_column < 0 || force_column < 0)
+      throw InputError(csv.header_where,
+                       "header '" + csv.header_line + "' lacks overlap_mm or force_N", needed);
+    ForceOverlapCurve curve;
     curve.origin = where;
-    std::istringstream in(text);
-    std::string        line;
-    int                line_number = 0;
-    long               overlap_column = -1, force_column = -1;
-    std::size_t        columns = 0;
-    while (std::getline(in, line))
+    for (const auto &row : csv.rows)
       {
-        ++line_number;
-        const std::string content = trim(line);
-        if (content.empty() || content[0] == '#')
-          continue;
-        const auto        fields = split_csv_line(content);
-        const std::string here   = where + ":" + std::to_string(line_number);
-        if (overlap_column < 0)
-          {
-            for (std::size_t i = 0; i < fields.size(); ++i)
-              {
-                if (fields[i] == "overlap_mm")
-                  overlap_column = static_cast<long>(i);
-                if (fields[i] == "force_N")
-                  force_column = static_cast<long>(i);
-              }
-            if (overlap_column < 0 || force_column < 0)
-              throw InputError(here, "header '" + content +
-                                       "' lacks overlap_mm or force_N",
-                               "a CSV header with columns overlap_mm,force_N");
-            columns = fields.size();
-            continue;
-          }
-        if (fields.size() != columns)
-          throw InputError(here,
-                           std::to_string(fields.size()) + " columns, header has " +
-                             std::to_string(columns));
-        const double d = parse_double(fields[overlap_column], here, "overlap_mm");
-        const double f = parse_double(fields[force_column], here, "force_N");
-        curve.overlap_mm.push_back(d);
-        curve.force_N.push_back(f);
+        curve.overlap_mm.push_back(parse_double(row.fields[overlap_column], row.where, "overlap_mm"));
+        curve.force_N.push_back(parse_double(row.fields[force_column], row.where, "force_N"));
       }
-    if (overlap_column < 0)
-      throw InputError(where, "no header line",
-                       "a CSV header with columns overlap_mm,force_N");
     validate(curve);
     return curve;
   }

@@ -16,80 +16,57 @@ namespace softcrystal
                                    const std::string &where,
                                    const bool         compression_positive)
   {
-    UniaxialTest       test;
-    test.origin = where;
-    std::istringstream in(text);
-    std::string        line;
-    int                line_number = 0;
-    long               strain_column = -1, stress_column = -1;
-    double             strain_scale = 1, stress_scale = 1;
-    std::size_t        columns = 0;
-    while (std::getline(in, line))
+    const std::string needed = "strain (or strain_percent) and stress_kPa (or stress_MPa, stress_Pa)";
+    if (trim(text).empty())
+      throw InputError(where, "no header line", needed);
+    const CsvRows csv = parse_csv(text, where);
+    long          strain_column = -1, stress_column = -1;
+    double        strain_scale = 1, stress_scale = 1;
+    int           strain_columns = 0, stress_columns = 0;
+    const std::vector<std::pair<std::string, double>> strains = {{"strain", 1},
+                                                                 {"strain_percent", 0.01}};
+    const std::vector<std::pair<std::string, double>> stresses = {
+      {"stress_kPa", 1e-3}, {"stress_MPa", 1}, {"stress_Pa", 1e-6}};
+    for (const auto &[name, scale] : strains)
+      if (csv.column(name) >= 0)
+        {
+          strain_column = csv.column(name);
+          strain_scale  = scale;
+          ++strain_columns;
+        }
+    for (const auto &[name, scale] : stresses)
+      if (csv.column(name) >= 0)
+        {
+          stress_column = csv.column(name);
+          stress_scale  = scale;
+          ++stress_columns;
+        }
+    if (stress_columns > 1 || strain_columns > 1)
+      throw InputError(csv.header_where, "mixed units in header '" + csv.header_line + "'",
+                       "one strain column and one of stress_kPa, stress_MPa, stress_Pa");
+    if (strain_column < 0 || stress_column < 0)
+      throw InputError(csv.header_where,
+                       "header '" + csv.header_line + "' lacks a strain or stress column", needed);
+    UniaxialTest test;
+    test.origin       = where;
+    const double sign = compression_positive ? -1 : 1;
+    for (const auto &row : csv.rows)
       {
-        ++line_number;
-        const std::string content = trim(line);
-        if (content.empty() || content[0] == '#')
-          continue;
-        const auto        fields = split_csv_line(content);
-        const std::string here   = where + ":" + std::to_string(line_number);
-        if (strain_column < 0)
-          {
-            int stress_columns = 0, strain_columns = 0;
-            for (std::size_t i = 0; i < fields.size(); ++i)
-              {
-                const long c = static_cast<long>(i);
-                if (fields[i] == "strain" || fields[i] == "strain_percent")
-                  {
-                    strain_column = c;
-                    strain_scale  = fields[i] == "strain" ? 1 : 0.01;
-                    ++strain_columns;
-                  }
-                const std::vector<std::pair<std::string, double>> units = {
-                  {"stress_kPa", 1e-3}, {"stress_MPa", 1}, {"stress_Pa", 1e-6}};
-                for (const auto &[name, scale] : units)
-                  if (fields[i] == name)
-                    {
-                      stress_column = c;
-                      stress_scale  = scale;
-                      ++stress_columns;
-                    }
-              }
-            if (stress_columns > 1 || strain_columns > 1)
-              throw InputError(here, "mixed units in header '" + content + "'",
-                               "one strain column and one of stress_kPa, "
-                               "stress_MPa, stress_Pa");
-            if (strain_column < 0 || stress_column < 0)
-              throw InputError(here, "header '" + content +
-                                       "' lacks a strain or stress column",
-                               "strain (or strain_percent) and stress_kPa "
-                               "(or stress_MPa, stress_Pa)");
-            columns = fields.size();
-            continue;
-          }
-        if (fields.size() != columns)
-          throw InputError(here, std::to_string(fields.size()) +
-                                   " columns, header has " + std::to_string(columns));
-        const double sign = compression_positive ? -1 : 1;
-        const double e =
-          sign * strain_scale * parse_double(fields[strain_column], here, "strain");
-        const double s =
-          sign * stress_scale * parse_double(fields[stress_column], here, "stress");
+        const std::string &here = row.where;
+        const double e = sign * strain_scale * parse_double(row.fields[strain_column], here, "strain");
+        const double s = sign * stress_scale * parse_double(row.fields[stress_column], here, "stress");
         if (!std::isfinite(e) || !std::isfinite(s))
           throw InputError(here, "non-finite value", "finite numbers");
         if (std::abs(e) >= 1)
-          throw InputError(here,
-                           "strain = " + short_string(e) + " is not a fraction",
+          throw InputError(here, "strain = " + short_string(e) + " is not a fraction",
                            "|strain| < 1; use a strain_percent column for percent");
         if (e * s < 0)
           throw InputError(here,
-                           "strain and stress have opposite signs (mixed sign "
-                           "convention)",
+                           "strain and stress have opposite signs (mixed sign convention)",
                            "the same sign; see --compression");
         test.strain.push_back(e);
         test.stress_MPa.push_back(s);
       }
-    if (strain_column < 0)
-      throw InputError(where, "no header line", "strain,stress_kPa");
     if (test.strain.size() < 3)
       throw InputError(where, std::to_string(test.strain.size()) + " points",
                        "at least 3 points");

@@ -35,23 +35,11 @@ namespace
 
   std::vector<Case> cases()
   {
-    std::vector<Case>  result;
-    std::istringstream in(read_file(source_path("tests/data/bad_input.csv")));
-    std::string        line;
-    bool               header = true;
-    while (std::getline(in, line))
-      {
-        if (line.empty() || line[0] == '#')
-          continue;
-        if (header)
-          {
-            header = false;
-            continue;
-          }
-        const auto f = split_csv_line(line);
-        if (f.size() == 5)
-          result.push_back({f[0], f[1], unpipe(f[2]), unpipe(f[3]), unpipe(f[4])});
-      }
+    std::vector<Case> result;
+    const auto        file = source_path("tests/data/bad_input.csv");
+    for (const auto &row : parse_csv(read_file(file), file.string()).rows)
+      result.push_back({row.fields[0], row.fields[1], unpipe(row.fields[2]),
+                        unpipe(row.fields[3]), unpipe(row.fields[4])});
     return result;
   }
 

@@ -29,21 +29,11 @@ namespace
 
   std::vector<Case> cases()
   {
-    std::vector<Case>  result;
-    std::istringstream in(read_file(source_path("tests/data/dem_scenes.csv")));
-    std::string        line;
-    bool               header = true;
-    while (std::getline(in, line))
+    std::vector<Case> result;
+    const auto        file = source_path("tests/data/dem_scenes.csv");
+    for (const auto &row : parse_csv(read_file(file), file.string()).rows)
       {
-        if (line.empty() || line[0] == '#')
-          continue;
-        if (header)
-          {
-            header = false;
-            continue;
-          }
-        auto f = split_csv_line(line);
-        f.resize(7);
+        const auto &f = row.fields;
         result.push_back({f[0], f[1], f[2], f[3], f[4], f[5], f[6]});
       }
     return result;
@@ -65,17 +55,11 @@ namespace
   /// Rows of a stress_strain.csv as columns by name.
   std::map<std::string, std::vector<std::string>> read_columns(const fs::path &file)
   {
-    std::istringstream in(read_file(file));
-    std::string        line;
-    std::getline(in, line);
-    const auto names = split_csv_line(line);
+    const CsvRows csv = parse_csv(read_file(file), file.string());
     std::map<std::string, std::vector<std::string>> columns;
-    while (std::getline(in, line))
-      {
-        const auto f = split_csv_line(line);
-        for (std::size_t i = 0; i < names.size() && i < f.size(); ++i)
-          columns[names[i]].push_back(f[i]);
-      }
+    for (const auto &row : csv.rows)
+      for (std::size_t i = 0; i < csv.header.size(); ++i)
+        columns[csv.header[i]].push_back(row.fields[i]);
     return columns;
   }
 
