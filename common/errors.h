@@ -6,6 +6,7 @@
 // minimisation).  Messages are single lines so that scripts can grep them.
 #pragma once
 
+#include <charconv>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -47,13 +48,12 @@ namespace softcrystal
     {}
   };
 
-  /// Formats a double with enough digits to read back bit for bit.
+  /// The shortest text that reads back as the same double, bit for bit.
   inline std::string exact_string(const double value)
   {
-    std::ostringstream out;
-    out.precision(17);
-    out << value;
-    return out.str();
+    char       text[64];
+    const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+    return std::string(text, end);
   }
 
   /// Formats a double compactly for messages.
