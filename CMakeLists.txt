@@ -16,14 +16,14 @@ add_compile_options(-Wall -Wextra)
 # the meshes and the command line need it.
 option(SOFTCRYSTAL_WITH_FEM "Build the deal.II parts (fem, meshes, pipeline)" ON)
 
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE SOFTCRYSTAL_GIT OUTPUT_STRIP_TRAILING_WHITESPACE
-  ERROR_QUIET)
-if(NOT SOFTCRYSTAL_GIT)
-  set(SOFTCRYSTAL_GIT "nogit")
-endif()
-set(SOFTCRYSTAL_VERSION "0.1.0-${SOFTCRYSTAL_GIT}")
+# The code version is regenerated at every build (cmake/version.cmake).
+execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+  -DOUT=${CMAKE_BINARY_DIR}/version.cc -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(softcrystal_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/version.cc -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/version.cc
+  COMMENT "code version")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)

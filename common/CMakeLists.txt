@@ -1,3 +1,3 @@
-add_library(sc_common STATIC files.cc)
+add_library(sc_common STATIC files.cc ${CMAKE_BINARY_DIR}/version.cc)
+add_dependencies(sc_common softcrystal_version)
 target_include_directories(sc_common PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(sc_common PRIVATE SOFTCRYSTAL_VERSION="${SOFTCRYSTAL_VERSION}")

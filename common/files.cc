@@ -14,12 +14,10 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 
-#ifndef SOFTCRYSTAL_VERSION
-#  define SOFTCRYSTAL_VERSION "unknown"
-#endif
-
 namespace softcrystal
 {
+  extern const char *const code_version_text; // version.cc, generated per build
+
   void write_file_atomically(const std::filesystem::path &path,
                              const std::string_view       content)
   {
@@ -193,5 +191,5 @@ namespace softcrystal
     return value;
   }
 
-  std::string code_version() { return SOFTCRYSTAL_VERSION; }
+  std::string code_version() { return code_version_text; }
 } // namespace softcrystal

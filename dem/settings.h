@@ -62,7 +62,7 @@ namespace softcrystal
     double damping_ratio      = 0.1;   ///< normal damping / critical
     double background_damping = 5;     ///< c [1/s]: force -m c v
     double skin               = 0.1;   ///< neighbour skin / smallest radius
-    double overlap_limit      = 0.5;   ///< blow-up: overlap / smaller radius
+    double overlap_limit      = 0.75;  ///< blow-up: overlap / smaller radius (soft pairs reach 0.5 in chi061)
     double energy_tolerance   = 0.02;  ///< blow-up: energy created / energy scale
     double output_interval    = 0.001; ///< strain between rows of stress_strain.csv
   };
