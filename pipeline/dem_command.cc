@@ -9,6 +9,7 @@
 #include "dem/output.h"
 #include "dem/structure.h"
 #include "figures.h"
+#include "partial.h"
 #include "progress.h"
 #include "scene.h"
 
@@ -65,17 +66,8 @@ namespace softcrystal
                     r.strain, r.loading ? "loading" : "unloading", system.critical_step());
       progress.update(done, text);
     };
-    DemRunStats stats;
-    try
-      {
-        stats = run_compression(system, scene.loading, scene.dem, observer);
-      }
-    catch (const NumericalError &)
-      {
-        // Keep what was computed, under a name no later stage takes as done.
-        write_file_atomically(out / "stress_strain.partial.csv", rows);
-        throw;
-      }
+    const DemRunStats stats = keeping_partial_rows(
+      out, rows, [&] { return run_compression(system, scene.loading, scene.dem, observer); });
     if (pictures)
       write_snapshot_collection(out, labels);
     std::ostringstream timing;

@@ -11,6 +11,7 @@
 #include "dem/output.h"
 #include "dem/structure.h"
 #include "figures.h"
+#include "partial.h"
 #include "progress.h"
 #include "scene.h"
 
@@ -60,16 +61,8 @@ namespace softcrystal
                     r.iterations, r.residual);
       progress.update(done, text);
     };
-    EmRunStats stats;
-    try
-      {
-        stats = run_quasi_static(system, scene.loading, scene.minimiser, observer);
-      }
-    catch (const NumericalError &)
-      {
-        write_file_atomically(out / "stress_strain.partial.csv", rows);
-        throw;
-      }
+    const EmRunStats stats = keeping_partial_rows(
+      out, rows, [&] { return run_quasi_static(system, scene.loading, scene.minimiser, observer); });
     if (pictures)
       write_snapshot_collection(out, labels);
     std::ostringstream timing;
