@@ -43,3 +43,8 @@ if(SOFTCRYSTAL_WITH_FEM)
   target_link_libraries(run_tests PRIVATE sc_common)
   add_dependencies(run_tests softcrystal)
 endif()
+
+if(SOFTCRYSTAL_WITH_FEM)
+  softcrystal_test(fem_tests unit/test_neo_hookean.cc)
+  target_link_libraries(fem_tests PRIVATE sc_fem)
+endif()
