@@ -1,0 +1,97 @@
+// Gmsh contact-cell meshes: all quadrilaterals, boundary ids present, no
+// inverted cells (J x W > 0 at every quadrature point of a MappingQ2), and
+// the area converges to pi R^2 / 2 (half) or / 4 (quarter) under refinement.
+#include "meshes/disk_mesh.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_nothing.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/tria.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+using namespace softcrystal;
+
+namespace
+{
+  /// Area with a MappingQ2 and the smallest J x W found.
+  std::pair<double, double> area(const dealii::Triangulation<2> &tria)
+  {
+    const dealii::FE_Q<2>       fe(1);
+    const dealii::MappingQ<2>   mapping(2);
+    const dealii::QGauss<2>     quadrature(4);
+    dealii::FEValues<2>         values(mapping, fe, quadrature, dealii::update_JxW_values);
+    double                      total = 0, smallest = INFINITY;
+    dealii::DoFHandler<2>       dofs(tria);
+    dofs.distribute_dofs(fe);
+    for (const auto &cell : dofs.active_cell_iterators())
+      {
+        values.reinit(cell);
+        for (unsigned q = 0; q < quadrature.size(); ++q)
+          {
+            total += values.JxW(q);
+            smallest = std::min(smallest, values.JxW(q));
+          }
+      }
+    return {total, smallest};
+  }
+} // namespace
+
+class DiskMesh : public ::testing::TestWithParam<bool>
+{};
+
+TEST_P(DiskMesh, QuadrilateralsWithBoundaryIdsAndConvergingArea)
+{
+  const bool       quarter = GetParam();
+  DiskMeshSettings settings;
+  settings.radius  = 5;
+  settings.quarter = quarter;
+  const auto file  = std::filesystem::temp_directory_path() /
+                    (std::string("softcrystal_disk_") + (quarter ? "q" : "h") + ".msh");
+  write_disk_mesh(settings, file);
+  dealii::Triangulation<2> tria;
+  read_disk_mesh(file, settings.radius, tria);
+  std::filesystem::remove(file);
+  ASSERT_GT(tria.n_active_cells(), 10u);
+  double near = INFINITY, far = 0;
+  for (const auto &cell : tria.active_cell_iterators())
+    {
+      EXPECT_EQ(cell->reference_cell(), dealii::ReferenceCells::Quadrilateral);
+      const double distance = cell->center().norm(); // contact point at the origin
+      if (distance < 0.1 * settings.radius)
+        near = std::min(near, cell->diameter());
+      if (distance > 0.8 * settings.radius)
+        far = std::max(far, cell->diameter());
+    }
+  // Graded towards the contact point: sizes 0.05 R there, 0.25 R far away.
+  EXPECT_LT(near, 0.3 * far);
+  std::set<unsigned> ids;
+  for (const auto &face : tria.active_face_iterators())
+    if (face->at_boundary())
+      ids.insert(face->boundary_id());
+  EXPECT_TRUE(ids.count(boundary::contact));
+  EXPECT_TRUE(ids.count(boundary::cut));
+  EXPECT_EQ(ids.count(boundary::symmetry), quarter ? 1u : 0u);
+  const double exact = M_PI * 25 / (quarter ? 4 : 2);
+  double       previous_error = INFINITY;
+  for (int level = 0; level < 3; ++level)
+    {
+      if (level > 0)
+        tria.refine_global(1);
+      const auto [a, smallest] = area(tria);
+      EXPECT_GT(smallest, 0) << "inverted cell at level " << level;
+      const double error = std::abs(a - exact) / exact;
+      EXPECT_LT(error, previous_error) << "level " << level;
+      previous_error = error;
+    }
+  EXPECT_LT(previous_error, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, DiskMesh, ::testing::Values(true, false),
+                         [](const auto &info) { return info.param ? "quarter" : "half"; });
