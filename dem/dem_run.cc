@@ -244,7 +244,7 @@ namespace softcrystal
               << "work input (" << 1e-3 * created << " J created, "
               << 100 * created / scale << " % of the energy scale); likely cause: time "
               << "step too large (dt = " << dt << " s, safety = " << settings.safety
-              << "); stiffest contact now: " << describe_contact(system.summary());
+              << "); largest overlap now: " << describe_contact(system.summary());
           throw NumericalError(out.str());
         }
       if (observer.row)

@@ -48,10 +48,6 @@ namespace softcrystal
     std::array<double, 2>      radius{}; ///< per Species
     double                     thickness = 0;
 
-    const std::string &material_of(const Disk &d) const
-    {
-      return material[static_cast<int>(d.species)];
-    }
     std::size_t count(Species s) const;
   };
 
