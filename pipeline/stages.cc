@@ -104,9 +104,13 @@ namespace softcrystal
         report.note = "skipped (inputs unchanged)";
         return report;
       }
-    const auto start = std::chrono::steady_clock::now();
-    fs::remove_all(partial);
-    fs::create_directories(partial);
+    const auto      start = std::chrono::steady_clock::now();
+    std::error_code error;
+    fs::remove_all(partial, error);
+    fs::create_directories(partial, error);
+    if (error || !fs::is_directory(partial))
+      throw InputError(partial.string(), "cannot create the stage folder: " + error.message(),
+                       "a writable output folder");
     work(partial);
     write_file_atomically(partial / "stage.key", key);
     fs::remove_all(done);

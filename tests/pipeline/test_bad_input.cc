@@ -1,7 +1,8 @@
 // Generic driver for bad-input cases (tests/data/bad_input.csv): each case
 // edits one shipped file (scene, materials or table) in a temporary copy of
-// scenes/, runs `softcrystal check`, and expects exit code 2 and a single
-// line "error: ..." on stderr containing the expected text.
+// scenes/, runs `softcrystal check|run|dem`, and expects exit code 2, a
+// single line "error: ..." on stderr containing the expected text, and no
+// results written.
 #include "common/files.h"
 #include "test_paths.h"
 
@@ -19,17 +20,20 @@ namespace
 {
   struct Case
   {
-    std::string name, file, find, replace, expect;
+    std::string name, command, file, find, replace, expect;
   };
 
   void PrintTo(const Case &c, std::ostream *os) { *os << c.name; }
 
   std::string unpipe(std::string text)
   {
-    // '|' stands for ',' inside a field (the CSV has no quoting).
+    // '|' stands for ',' and "\n" for a new line inside a field (the CSV
+    // has no quoting).
     for (char &c : text)
       if (c == '|')
         c = ',';
+    for (std::size_t at = 0; (at = text.find("\\n", at)) != std::string::npos;)
+      text.replace(at, 2, "\n");
     return text;
   }
 
@@ -38,8 +42,8 @@ namespace
     std::vector<Case> result;
     const auto        file = source_path("tests/data/bad_input.csv");
     for (const auto &row : parse_csv(read_file(file), file.string()).rows)
-      result.push_back({row.fields[0], row.fields[1], unpipe(row.fields[2]),
-                        unpipe(row.fields[3]), unpipe(row.fields[4])});
+      result.push_back({row.fields[0], row.fields[1], row.fields[2], unpipe(row.fields[3]),
+                        unpipe(row.fields[4]), unpipe(row.fields[5])});
     return result;
   }
 
@@ -82,13 +86,15 @@ TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
         }
       std::ofstream(folder / name) << text;
     }
-  const CommandResult run = run_softcrystal("check chi053.prm", folder);
+  const CommandResult run = run_softcrystal(c.command + " chi053.prm", folder);
   EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
   EXPECT_EQ(run.stderr_text.rfind("error: ", 0), 0u) << run.stderr_text;
   EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1)
     << run.stderr_text;
   EXPECT_NE(run.stderr_text.find(c.expect), std::string::npos)
     << c.name << ": got " << run.stderr_text << " expected " << c.expect;
+  // Nothing half-written: no results folder in the case's folder.
+  EXPECT_FALSE(fs::exists(folder / "results")) << c.name;
   fs::remove_all(folder);
 }
 
