@@ -173,11 +173,8 @@ namespace softcrystal
     forces.tangential_ratio   = contact.tangential_ratio;
     forces.damping_ratio      = settings.damping_ratio;
     forces.background_damping = settings.background_damping;
-    const double smallest = std::min(crystal.radius[0], crystal.count(Species::small) > 0
-                                                          ? crystal.radius[1]
-                                                          : crystal.radius[0]);
     DemSystem system(Particles::from_crystal(crystal, density), WallSet::box(crystal.box),
-                     laws, forces, settings.skin * smallest);
+                     laws, forces, settings.skin * crystal.smallest_radius());
     system.thickness = crystal.thickness;
     return system;
   }

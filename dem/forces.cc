@@ -99,7 +99,7 @@ namespace softcrystal
                     // Anticipated stiffness of listed pairs (within the
                     // skin): the minimiser's masses must not be caught out
                     // by a contact that forms during an increment.
-                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].stiffness(1e-12);
+                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].onset_stiffness();
                     ks[i] += k1;
                     ks[j] += k1;
                   }
@@ -111,7 +111,7 @@ namespace softcrystal
                 const double approach = -((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy);
                 if (approach > 0 && 4 * dt * approach > dist2 - reach * reach)
                   {
-                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].stiffness(1e-12);
+                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].onset_stiffness();
                     const double cross = rim[i] * rim[j];
                     om2[i] += k1 * (im[i] + cross);
                     om2[j] += k1 * (im[j] + cross);
@@ -201,7 +201,7 @@ namespace softcrystal
                   wall_history[i][wi] = 0;
                 const double approach = -((vx[i] - wall.vx) * wall.nx + (vy[i] - wall.vy) * wall.ny);
                 if (approach * 2 * dt > -overlap)
-                  om2[i] += laws_.laws[laws_.wall_law[sp[i]]].stiffness(1e-12) * im[i];
+                  om2[i] += laws_.laws[laws_.wall_law[sp[i]]].onset_stiffness() * im[i];
                 continue;
               }
             const PowerLawContact  &law     = laws_.laws[laws_.wall_law[sp[i]]];

@@ -14,6 +14,11 @@ namespace softcrystal
                          [s](const Disk &d) { return d.species == s; });
   }
 
+  double Crystal::smallest_radius() const
+  {
+    return count(Species::small) > 0 ? std::min(radius[0], radius[1]) : radius[0];
+  }
+
   void validate(const CrystalSettings &s)
   {
     const std::string where = "Crystal";

@@ -49,6 +49,8 @@ namespace softcrystal
     double                     thickness = 0;
 
     std::size_t count(Species s) const;
+    /// The smallest radius of the disks present (skins scale with it).
+    double smallest_radius() const;
   };
 
   /// Throws InputError for chi outside (0, 1], no particles, bad radii.

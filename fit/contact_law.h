@@ -74,6 +74,10 @@ namespace softcrystal
       return k1_ + alpha_ * power_term(overlap);
     }
 
+    /// The stiffness a contact opens with, lim kn(d) as d -> 0+: k1, or
+    /// k1 + k2 for alpha = 1 (no power term to evaluate).
+    double onset_stiffness() const { return alpha_ > 1 ? k1_ : k1_ + k2_; }
+
     /// force() and stiffness() with one power term, for the DEM's inner loop.
     ForceAndStiffness force_and_stiffness(const double overlap) const
     {

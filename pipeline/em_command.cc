@@ -26,8 +26,8 @@ namespace softcrystal
     const Crystal      crystal = build_crystal(scene.crystal);
     const ContactTable table   = ContactTable::read(scene.contact.table);
     const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
-    const double smallest = std::min(crystal.radius[0], crystal.radius[1]);
-    DemSystem    system   = make_em_system(crystal, scene.densities(), laws, scene.dem.skin * smallest);
+    DemSystem system =
+      make_em_system(crystal, scene.densities(), laws, scene.dem.skin * crystal.smallest_radius());
 
     std::string rows =
       "strain,stress_kPa,iterations,residual,pair_fraction,zeta_small_mean,zeta_large_mean,"

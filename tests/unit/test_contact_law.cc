@@ -87,3 +87,12 @@ TEST(ContactLaw, RefusesBadParametersWithNameAndValue)
   EXPECT_NE(message(1, INFINITY, 2).find("k2 = inf"), std::string::npos);
   EXPECT_EQ(message(1, 1, 1), "accepted");
 }
+
+TEST(ContactLaw, OnsetStiffnessIsTheLimitAtZeroOverlap)
+{
+  const PowerLawContact power(2.0, 3.0, 2.5), linear(2.0, 3.0, 1.0);
+  EXPECT_DOUBLE_EQ(power.onset_stiffness(), 2.0);
+  EXPECT_NEAR(power.stiffness(1e-12), power.onset_stiffness(), 1e-9);
+  EXPECT_DOUBLE_EQ(linear.onset_stiffness(), 5.0);
+  EXPECT_NEAR(linear.stiffness(1e-12), linear.onset_stiffness(), 1e-12);
+}
