@@ -6,8 +6,26 @@
 #include "common/errors.h"
 
 #include <deal.II/base/exceptions.h>
+#include <deal.II/base/mpi.h>
 
+#include <cstdlib>
 #include <iostream>
+#include <memory>
+
+namespace
+{
+  /// Rank 0, or the only process; known before MPI starts from the
+  /// launcher's environment (errors are printed once per job).
+  bool is_root()
+  {
+    if (dealii::Utilities::MPI::job_supports_mpi())
+      return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    for (const char *name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK"})
+      if (const char *rank = std::getenv(name))
+        return std::string(rank) == "0";
+    return true;
+  }
+} // namespace
 
 int main(int argc, char **argv)
 {
@@ -20,6 +38,7 @@ int main(int argc, char **argv)
   softcrystal::add_dem_command(app, action);
   softcrystal::add_em_command(app, action);
   softcrystal::add_run_command(app, action);
+  softcrystal::add_contact_command(app, action);
   softcrystal::add_pending_commands(app, action);
   try
     {
@@ -35,17 +54,26 @@ int main(int argc, char **argv)
     }
   catch (const CLI::ParseError &e)
     {
-      std::cerr << "error: command line: " << e.what()
+      if (is_root())
+        std::cerr << "error: command line: " << e.what()
                 << " (allowed: see softcrystal --help)\n";
       return 2;
     }
+  // MPI and PETSc start only for the subcommands that use them (MPI_Init
+  // alone costs 0.4 s); one thread per process: the cores go to the ranks.
+  std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi;
+  for (const char *name : {"contact", "table", "fe-crystal", "study"})
+    if (app.got_subcommand(name))
+      mpi = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
+  const bool root = is_root();
   try
     {
       return action();
     }
   catch (const softcrystal::InputError &e)
     {
-      std::cerr << "error: " << e.what() << '\n';
+      if (root) // every rank reads the same input
+        std::cerr << "error: " << e.what() << '\n';
       return 2;
     }
   catch (const softcrystal::NumericalError &e)

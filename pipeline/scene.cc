@@ -299,6 +299,36 @@ namespace softcrystal
     }
   } // namespace
 
+  namespace
+  {
+    std::map<std::string, Material> materials_of(ParameterHandler            &prm,
+                                                 const std::set<std::string> &names)
+    {
+      std::map<std::string, Material> materials;
+      prm.enter_subsection("Materials");
+      for (const auto &name : names)
+        {
+          prm.enter_subsection(name);
+          Material m{name, prm.get_double("c1"), prm.get_double("K"),
+                     prm.get_double("density")};
+          prm.leave_subsection();
+          m.validate("Materials/" + name);
+          materials.emplace(name, m);
+        }
+      prm.leave_subsection();
+      return materials;
+    }
+  } // namespace
+
+  std::map<std::string, Material> read_material_library(const std::filesystem::path &file)
+  {
+    const std::set<std::string> names = material_names_in(read_file(file));
+    ParameterHandler            prm;
+    declare(prm, names);
+    parse_file(prm, file);
+    return materials_of(prm, names);
+  }
+
   Scene read_scene(const std::filesystem::path &file)
   {
     const std::string text   = read_file(file);
@@ -341,17 +371,7 @@ namespace softcrystal
     scene.file = file;
     scene.name = file.stem().string();
 
-    prm.enter_subsection("Materials");
-    for (const auto &name : names)
-      {
-        prm.enter_subsection(name);
-        Material m{name, prm.get_double("c1"), prm.get_double("K"),
-                   prm.get_double("density")};
-        prm.leave_subsection();
-        m.validate("Materials/" + name);
-        scene.materials.emplace(name, m);
-      }
-    prm.leave_subsection();
+    scene.materials = materials_of(prm, names);
 
     prm.enter_subsection("Crystal");
     CrystalSettings &c = scene.crystal;

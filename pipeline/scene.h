@@ -47,6 +47,9 @@ namespace softcrystal
   /// Reads, validates and resolves a scene (paths relative to its folder).
   Scene read_scene(const std::filesystem::path &file);
 
+  /// The materials of a library file (e.g. scenes/materials.prm).
+  std::map<std::string, Material> read_material_library(const std::filesystem::path &file);
+
   /// The scene's parameters with their defaults, ranges and documentation,
   /// as a .prm text (for `softcrystal check --print-parameters`).
   std::string describe_scene_parameters();

@@ -1,10 +1,18 @@
 # Unit, verification and regression tests (GoogleTest + CTest).
 # fast_tests need no deal.II; fem_tests and pipeline_tests do.
 include(GoogleTest)
+set(SOFTCRYSTAL_MPI_TESTS contact_tests)
 
 function(softcrystal_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  if(name IN_LIST SOFTCRYSTAL_MPI_TESTS)
+    # MPI/PETSc code needs MPI initialised before the tests run (not so for
+    # tests that start softcrystal under mpirun: MPI does not nest).
+    target_sources(${name} PRIVATE unit/mpi_test_main.cc)
+    target_link_libraries(${name} PRIVATE GTest::gtest sc_dealii)
+  else()
+    target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SOFTCRYSTAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -51,4 +59,14 @@ endif()
 if(SOFTCRYSTAL_WITH_FEM)
   target_sources(fem_tests PRIVATE unit/test_disk_mesh.cc)
   target_link_libraries(fem_tests PRIVATE sc_meshes)
+endif()
+
+if(SOFTCRYSTAL_WITH_FEM)
+  softcrystal_test(contact_tests unit/test_contact_cell.cc)
+  target_link_libraries(contact_tests PRIVATE sc_fem)
+endif()
+if(SOFTCRYSTAL_WITH_FEM)
+  softcrystal_test(contact_command_tests pipeline/test_contact_command.cc)
+  target_link_libraries(contact_command_tests PRIVATE sc_common)
+  add_dependencies(contact_command_tests softcrystal)
 endif()

@@ -86,7 +86,9 @@ TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
         }
       std::ofstream(folder / name) << text;
     }
-  const CommandResult run = run_softcrystal(c.command + " chi053.prm", folder);
+  // A bare subcommand gets the scene; a full command line runs as it is.
+  const bool bare = c.command.find(' ') == std::string::npos;
+  const CommandResult run = run_softcrystal(bare ? c.command + " chi053.prm" : c.command, folder);
   EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
   EXPECT_EQ(run.stderr_text.rfind("error: ", 0), 0u) << run.stderr_text;
   EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1)

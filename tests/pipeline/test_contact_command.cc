@@ -1,0 +1,78 @@
+// `softcrystal contact` end to end: the files it writes, the same curve
+// under `mpirun -np 2` as in one process, and a numerical failure that
+// exits 1 with one line, the partial curve saved and no curve.csv.
+#include "common/files.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+using namespace softcrystal;
+
+namespace
+{
+  const std::string exe = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+
+  int run(const std::string &command, const fs::path &err)
+  {
+    // Root may start MPI jobs here (CI containers run as root); quiet.
+    const std::string line = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
+                             command + " > /dev/null 2> '" + err.string() + "'";
+    return WEXITSTATUS(std::system(line.c_str()));
+  }
+
+  std::vector<double> forces(const fs::path &file)
+  {
+    const CsvRows rows = parse_csv(read_file(file), file.string());
+    std::vector<double> result;
+    for (const auto &row : rows.rows)
+      result.push_back(std::stod(row.fields[rows.column("force_N")]));
+    return result;
+  }
+} // namespace
+
+TEST(ContactCommand, WritesTheCurveFitTimingAndVtuAndTwoRanksAgreeWithOne)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_cli";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::string args = " contact --body rubber:5 --wall --points 10 --out ";
+  ASSERT_EQ(run(exe + args + "'" + (folder / "one").string() + "'", folder / "one.err"), 0)
+    << read_file(folder / "one.err");
+  ASSERT_EQ(run("mpirun -np 2 --oversubscribe " + exe + args + "'" + (folder / "two").string() + "'",
+                folder / "two.err"),
+            0)
+    << read_file(folder / "two.err");
+  for (const char *name : {"curve.csv", "fit.txt", "timing.txt", "cell.pvd", "mesh.msh", "cell_010.pvtu"})
+    EXPECT_TRUE(fs::exists(folder / "one" / name)) << name;
+  EXPECT_TRUE(fs::exists(folder / "two" / "cell_010.1.vtu")); // one piece per rank
+  EXPECT_NE(read_file(folder / "one" / "fit.txt").find("k1="), std::string::npos);
+  EXPECT_NE(read_file(folder / "two" / "fit.txt").find("ranks=2"), std::string::npos);
+  const auto one = forces(folder / "one" / "curve.csv"), two = forces(folder / "two" / "curve.csv");
+  ASSERT_EQ(one.size(), 10u);
+  ASSERT_EQ(two.size(), one.size());
+  for (std::size_t k = 0; k < one.size(); ++k)
+    EXPECT_NEAR(two[k] / one[k], 1, 1e-6) << k;
+  fs::remove_all(folder);
+}
+
+TEST(ContactCommand, NumericalFailureExitsOneWithThePartialCurve)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_fail";
+  fs::remove_all(folder);
+  const int code = run(exe + " contact --body rubber:5 --wall --points 5 --max-newton 1 "
+                             "--max-step-cuts 2 --no-vtu --out '" + folder.string() + "'",
+                       folder.string() + ".err");
+  const std::string err = read_file(folder.string() + ".err");
+  EXPECT_EQ(code, 1) << err;
+  EXPECT_EQ(err.rfind("error: numerical failure: ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("curve.partial.csv"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(folder / "curve.partial.csv"));
+  EXPECT_FALSE(fs::exists(folder / "curve.csv"));
+  fs::remove_all(folder);
+  fs::remove(folder.string() + ".err");
+}
