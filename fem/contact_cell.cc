@@ -16,10 +16,12 @@
 #include "common/errors.h"
 #include "common/files.h"
 #include "neo_hookean.h"
+#include "node_to_segment.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/timer.h>
+#include <deal.II/differentiation/ad.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -41,7 +43,10 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
+#include <map>
+#include <set>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -61,13 +66,48 @@ namespace softcrystal
       double      contact_energy = 0;
       double      residual_norm  = 0; ///< free degrees of freedom
       double      reaction       = 0; ///< cut-line force per unit thickness, quarter
-      double      traction       = 0; ///< integral of the pressure, same measure
+      double      traction       = 0; ///< contact force on body 0, same measure
+      double      counter_reaction = 0; ///< body 1's cut line
       double      halfwidth      = 0;
       double      penetration    = 0;
       double      peak_pressure  = 0;
 
       double potential() const { return strain_energy + contact_energy; }
     };
+
+    /// An arc face: node dofs in face order, its segment, its owner.
+    struct ArcFace
+    {
+      std::vector<types::global_dof_index> x_dof, y_dof;
+      MasterSegment                        segment;
+      bool                                 owned = false; ///< its cell is this rank's
+    };
+
+    /// A slave contact point: an arc node with its lumped Gauss-Lobatto
+    /// weight (node-to-segment, node-to-obstacle).
+    struct SlavePoint
+    {
+      types::global_dof_index x_dof = 0, y_dof = 0;
+      double                  weight = 0; ///< [mm] reference arc length it carries
+      bool                    owned  = false;
+    };
+
+    /// One slave body against a master body (or the obstacle, master -1).
+    struct ContactPass
+    {
+      unsigned            slave  = 0;
+      int                 master = -1;
+      AugmentedPenalty    penalty;
+      std::vector<double> multiplier; ///< per slave node [MPa]
+    };
+
+    std::vector<NeoHookean> make_materials(const ContactCellSettings &s)
+    {
+      std::vector<NeoHookean> m = {NeoHookean(s.body.c1, s.body.bulk_modulus, s.plane)};
+      if (s.counter_body)
+        m.emplace_back(s.counter_body->c1, s.counter_body->bulk_modulus, s.plane);
+      return m;
+    }
 
     class ContactCellProblem
     {
@@ -77,13 +117,12 @@ namespace softcrystal
         , observer_(observer)
         , comm_(MPI_COMM_WORLD)
         , rank_(Utilities::MPI::this_mpi_process(comm_))
-        , material_(settings.body.c1, settings.body.bulk_modulus, settings.plane)
+        , materials_(make_materials(settings))
         , triangulation_(comm_)
-        , fe_(FE_Q<2>(settings.degree), 2)
+        , fe_(FE_Q<2>(QGaussLobatto<1>(settings.degree + 1)), 2)
         , mapping_(settings.degree)
         , dof_handler_(triangulation_)
         , cell_quadrature_(settings.degree + 1)
-        , face_quadrature_(settings.degree + 1)
         , timer_(timer_stream_, TimerOutput::never, TimerOutput::wall_times)
       {}
 
@@ -95,7 +134,7 @@ namespace softcrystal
         ContactCurve curve;
         curve.dofs    = dof_handler_.n_dofs();
         curve.cells   = triangulation_.n_active_cells();
-        curve.penalty = penalty_.epsilon;
+        curve.penalty = passes_.front().penalty.epsilon;
 
         const double spacing = s_.delta_max / s_.points;
         std::vector<double> targets;
@@ -134,26 +173,60 @@ namespace softcrystal
 
     private:
       // ---------------------------------------------------------------- setup
+      unsigned n_bodies() const { return s_.counter_body ? 2 : 1; }
+
+      /// One pass: the slave is the softer body (for one material the
+      /// smaller, finer-meshed disk; for identical disks body 0, the master
+      /// meshed a little coarser), its arc nodes the slave points.  Two half
+      /// passes over-constrain the augmented Lagrangian (the two gap sets
+      /// cannot both close; the multipliers drift) and Gauss slave points
+      /// over-constrain the active set (it oscillates at the contact edge):
+      /// both were tried and cost 3-10x the Newton iterations.
+      bool identical_bodies() const
+      {
+        return s_.counter_body && same_material() && s_.radius == s_.counter_radius;
+      }
+      bool same_material() const
+      {
+        return s_.counter_body && s_.body.c1 == s_.counter_body->c1 &&
+               s_.body.bulk_modulus == s_.counter_body->bulk_modulus;
+      }
+
       void make_mesh()
       {
-        const TimerOutput::Scope scope(timer_, "mesh (Gmsh, read)");
-        DiskMeshSettings mesh = s_.mesh;
-        mesh.radius           = s_.radius;
-        mesh.quarter          = true;
-        std::filesystem::path file;
-        if (rank_ == 0)
+        const TimerOutput::Scope   scope(timer_, "mesh (Gmsh, read)");
+        std::vector<CellBodyMesh>   bodies;
+        const std::vector<double>   radii = {s_.radius, s_.counter_radius};
+        for (unsigned b = 0; b < n_bodies(); ++b)
           {
-            file = s_.output_folder.empty()
-                     ? std::filesystem::temp_directory_path() /
-                         ("softcrystal_cell_" + std::to_string(::getpid()) + ".msh")
-                     : s_.output_folder / "mesh.msh";
-            write_disk_mesh(mesh, file);
+            DiskMeshSettings mesh = s_.mesh;
+            mesh.radius           = radii[b];
+            mesh.quarter          = true;
+            if (b == 1 && identical_bodies())
+              {
+                // The master of two identical disks is meshed a little
+                // coarser: its mirrored nodes would otherwise sit exactly
+                // under the slave nodes, on the kinks of the discrete surface.
+                mesh.contact_size *= s_.master_mesh_coarsening;
+                mesh.far_size *= s_.master_mesh_coarsening;
+              }
+            std::filesystem::path file;
+            if (rank_ == 0)
+              {
+                const std::string name = "mesh" + (b == 0 ? std::string() : "_counter") + ".msh";
+                file = s_.output_folder.empty()
+                         ? std::filesystem::temp_directory_path() /
+                             ("softcrystal_cell_" + std::to_string(::getpid()) + "_" + name)
+                         : s_.output_folder / name;
+                write_disk_mesh(mesh, file);
+              }
+            bodies.push_back({Utilities::MPI::broadcast(comm_, file.string(), 0), radii[b]});
           }
-        file = Utilities::MPI::broadcast(comm_, file.string(), 0);
-        read_disk_mesh(file, s_.radius, triangulation_);
+        read_contact_cell_mesh(bodies, triangulation_);
         MPI_Barrier(comm_);
         if (rank_ == 0 && s_.output_folder.empty())
-          std::filesystem::remove(file);
+          for (const auto &body : bodies)
+            std::filesystem::remove(body.file);
         triangulation_.refine_global(s_.refinements);
       }
 
@@ -164,9 +237,11 @@ namespace softcrystal
         owned_ = dof_handler_.locally_owned_dofs();
         const unsigned n = dof_handler_.n_dofs();
 
-        // Reference coordinates of every degree of freedom (all cells are
-        // present on every rank of a shared triangulation).
-        reference_coordinate_.assign(n, 0.0);
+        // Reference position, component and body of every degree of freedom
+        // (all cells are present on every rank of a shared triangulation).
+        support_point_.assign(n, Point<2>());
+        component_.assign(n, 0);
+        body_of_dof_.assign(n, 0);
         const Quadrature<2> support(fe_.get_unit_support_points());
         FEValues<2>         support_values(mapping_, fe_, support, update_quadrature_points);
         std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
@@ -176,60 +251,228 @@ namespace softcrystal
             cell->get_dof_indices(dofs);
             for (unsigned i = 0; i < dofs.size(); ++i)
               {
-                const unsigned component = fe_.system_to_component_index(i).first;
-                reference_coordinate_[dofs[i]] = support_values.quadrature_point(i)[component];
+                support_point_[dofs[i]] = support_values.quadrature_point(i);
+                component_[dofs[i]]     = fe_.system_to_component_index(i).first;
+                body_of_dof_[dofs[i]]   = cell->material_id();
               }
           }
 
-        // Dirichlet: u_x = 0 on the symmetry line, u_y prescribed on the cut.
+        // Dirichlet: u_x = 0 on the symmetry lines, u_y prescribed on the cuts.
         const ComponentMask x_only = fe_.component_mask(FEValuesExtractors::Scalar(0));
         const ComponentMask y_only = fe_.component_mask(FEValuesExtractors::Scalar(1));
-        const IndexSet symmetry_x =
-          DoFTools::extract_boundary_dofs(dof_handler_, x_only, {boundary::symmetry});
-        cut_y_ = DoFTools::extract_boundary_dofs(dof_handler_, y_only, {boundary::cut});
-        is_cut_y_.assign(n, false);
-        for (const auto dof : cut_y_)
-          is_cut_y_[dof] = true;
+        std::set<types::boundary_id> symmetry_ids, cut_ids;
+        for (unsigned b = 0; b < n_bodies(); ++b)
+          {
+            symmetry_ids.insert(body_boundary(b, boundary::symmetry));
+            cut_ids.insert(body_boundary(b, boundary::cut));
+          }
+        const IndexSet symmetry_x = DoFTools::extract_boundary_dofs(dof_handler_, x_only, symmetry_ids);
+        const IndexSet cut_y      = DoFTools::extract_boundary_dofs(dof_handler_, y_only, cut_ids);
+        cut_body_.assign(n, -1);
+        for (const auto dof : cut_y)
+          cut_body_[dof] = body_of_dof_[dof];
         constraints_.clear();
         for (const auto dof : symmetry_x)
           constraints_.add_line(dof);
-        for (const auto dof : cut_y_)
+        for (const auto dof : cut_y)
           constraints_.add_line(dof);
         constraints_.close();
 
-        // Each rank sees the couplings of its own cells; rows it owns may
-        // also receive entries from the other ranks' cells.
+        collect_arcs();
+        setup_passes();
+
+        // Each rank sees the couplings of its own cells, plus every arc-arc
+        // coupling a contact node may create; rows it owns may also receive
+        // entries from the other ranks.
         IndexSet relevant;
         DoFTools::extract_locally_relevant_dofs(dof_handler_, relevant);
         DynamicSparsityPattern dsp(relevant);
         DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+        if (n_bodies() == 2)
+          for (const auto row : arc_dofs_)
+            if (relevant.is_element(row))
+              for (const auto column : arc_dofs_)
+                dsp.add(row, column);
         SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, relevant);
         matrix_.reinit(owned_, owned_, dsp, comm_);
         rhs_.reinit(owned_, comm_);
         update_.reinit(owned_, comm_);
         solution_.reinit(n);
         previous_.reinit(n);
-
         lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
-        face_offset_.assign(triangulation_.n_active_cells() * GeometryInfo<2>::faces_per_cell, -1);
-        double smallest_face = INFINITY;
-        unsigned offset      = 0;
-        for (const auto &cell : triangulation_.active_cell_iterators())
-          for (const unsigned f : cell->face_indices())
-            if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == boundary::contact)
+      }
+
+      /// The arc of each body as nodes (with lumped Gauss-Lobatto weights,
+      /// the slave side) and as faces (the master side).
+      void collect_arcs()
+      {
+        const QGaussLobatto<1> lobatto(s_.degree + 1);
+        FEFaceValues<2> face_values(mapping_, fe_, lobatto, update_quadrature_points | update_JxW_values);
+        std::vector<double> node_xi = {0.0, 1.0};
+        for (unsigned j = 1; j < s_.degree; ++j)
+          node_xi.push_back(lobatto.point(j)[0]);
+        std::vector<types::global_dof_index> face_dofs(fe_.n_dofs_per_face());
+        std::set<types::global_dof_index>    arc;
+        for (unsigned b = 0; b < n_bodies(); ++b)
+          {
+            std::map<types::global_dof_index, unsigned> node_of_x_dof;
+            double                                      smallest = INFINITY;
+            for (const auto &cell : dof_handler_.active_cell_iterators())
+              for (const unsigned f : cell->face_indices())
+                {
+                  if (!cell->face(f)->at_boundary() ||
+                      cell->face(f)->boundary_id() != body_boundary(b, boundary::contact))
+                    continue;
+                  cell->face(f)->get_dof_indices(face_dofs);
+                  ArcFace face;
+                  face.segment.xi = node_xi;
+                  face.x_dof.assign(s_.degree + 1, 0);
+                  face.y_dof.assign(s_.degree + 1, 0);
+                  for (unsigned i = 0; i < face_dofs.size(); ++i)
+                    {
+                      const auto [component, index] = fe_.face_system_to_component_index(i);
+                      (component == 0 ? face.x_dof : face.y_dof)[index] = face_dofs[i];
+                      arc.insert(face_dofs[i]);
+                    }
+                  if (support_point_[face.x_dof[0]].distance(cell->face(f)->vertex(0)) >
+                      1e-9 * s_.radius)
+                    throw NumericalError("contact cell: face node order does not follow the face");
+                  // Outward normal: away from the body's centre.
+                  const Point<2> centre(0, b == 0 ? s_.radius : -s_.counter_radius);
+                  const std::vector<std::array<double, 2>> nodes = reference_nodes(face);
+                  double n[2];
+                  segment_gap(face.segment, 0.5, {0.0, 0.0}, nodes, n);
+                  const SegmentPoint<double> mid = evaluate_segment(face.segment, 0.5, nodes);
+                  if (n[0] * (mid.x[0] - centre[0]) + n[1] * (mid.x[1] - centre[1]) < 0)
+                    face.segment.orientation = -1;
+                  face.owned = cell->is_locally_owned();
+                  arc_faces_[b].push_back(face);
+                  smallest = std::min(smallest, cell->face(f)->measure());
+                  face_values.reinit(cell, f);
+                  for (unsigned q = 0; q < lobatto.size(); ++q)
+                    {
+                      unsigned nearest = 0;
+                      for (unsigned k = 1; k <= s_.degree; ++k)
+                        if (support_point_[face.x_dof[k]].distance(face_values.quadrature_point(q)) <
+                            support_point_[face.x_dof[nearest]].distance(face_values.quadrature_point(q)))
+                          nearest = k;
+                      const auto dof = face.x_dof[nearest];
+                      if (!node_of_x_dof.count(dof))
+                        {
+                          node_of_x_dof[dof] = slave_points_[b].size();
+                          SlavePoint point;
+                          point.x_dof = dof;
+                          point.y_dof = face.y_dof[nearest];
+                          point.owned = owned_.is_element(dof);
+                          slave_points_[b].push_back(point);
+                        }
+                      slave_points_[b][node_of_x_dof[dof]].weight += face_values.JxW(q);
+                    }
+                }
+            node_spacing_[b] = smallest / s_.degree;
+          }
+        arc_dofs_.assign(arc.begin(), arc.end());
+      }
+
+      std::vector<std::array<double, 2>> reference_nodes(const ArcFace &face) const
+      {
+        std::vector<std::array<double, 2>> nodes;
+        for (unsigned k = 0; k < face.x_dof.size(); ++k)
+          nodes.push_back({support_point_[face.x_dof[k]][0], support_point_[face.y_dof[k]][1]});
+        return nodes;
+      }
+
+      /// Who is slave to whom, with which weight and penalty.
+      void setup_passes()
+      {
+        const auto plane_modulus = [&](const Material &m) {
+          const double nu = m.poisson_ratio();
+          return m.youngs_modulus() / (s_.plane == Plane::strain ? 1 - nu * nu : 1.0);
+        };
+        const std::array<const Material *, 2> body = {&s_.body,
+                                                      s_.counter_body ? &*s_.counter_body : nullptr};
+        const auto pass = [&](unsigned slave, int master) {
+          ContactPass p;
+          p.slave           = slave;
+          p.master          = master;
+          p.penalty.epsilon = s_.penalty_factor * plane_modulus(*body[slave]) / node_spacing_[slave];
+          p.multiplier.assign(slave_points_[slave].size(), 0.0);
+          passes_.push_back(p);
+        };
+        if (n_bodies() == 1)
+          pass(0, -1);
+        else if (same_material() ? s_.radius <= s_.counter_radius : s_.body.c1 < s_.counter_body->c1)
+          pass(0, 1);
+        else
+          pass(1, 0);
+        const ContactPass &first = passes_.front();
+        contact_element_size_    = node_spacing_[first.slave];
+        force_scale_ = plane_modulus(*body[first.slave]) * (first.slave == 0 ? s_.radius : s_.counter_radius);
+      }
+
+      // --------------------------------------------------- contact geometry
+      /// Current gap of a slave node: against the rigid obstacle, or the
+      /// closest master face (index into arc_faces_, and its xi).
+      struct NodeContact
+      {
+        double                gap = INFINITY;
+        Tensor<1, 2>          normal;
+        Tensor<2, 2>          normal_derivative;
+        int                   face = -1;
+        double                xi   = 0;
+        bool                  on_segment = true;
+        std::array<double, 2> x{};
+      };
+
+      std::array<double, 2> current(const types::global_dof_index x_dof,
+                                    const types::global_dof_index y_dof, const Vector<double> &u) const
+      {
+        return {support_point_[x_dof][0] + u[x_dof], support_point_[y_dof][1] + u[y_dof]};
+      }
+
+      std::vector<std::array<double, 2>> current_nodes(const ArcFace &face, const Vector<double> &u) const
+      {
+        std::vector<std::array<double, 2>> nodes;
+        for (unsigned k = 0; k < face.x_dof.size(); ++k)
+          nodes.push_back(current(face.x_dof[k], face.y_dof[k], u));
+        return nodes;
+      }
+
+      NodeContact node_contact(const ContactPass &pass, const SlavePoint &node, const Vector<double> &u) const
+      {
+        NodeContact c;
+        c.x = current(node.x_dof, node.y_dof, u);
+        if (pass.master < 0)
+          {
+            const RigidObstacle::Contact r = s_.obstacle.at(Point<2>(c.x[0], c.x[1]));
+            c.gap               = r.gap;
+            c.normal            = r.normal;
+            c.normal_derivative = r.normal_derivative;
+            return c;
+          }
+        // The closest point over the master arc; faces the node projects
+        // onto inside are preferred to end points.
+        Projection best;
+        const auto &faces = arc_faces_[pass.master];
+        for (unsigned f = 0; f < faces.size(); ++f)
+          {
+            const Projection p = project(faces[f].segment, c.x, current_nodes(faces[f], u));
+            if ((p.on_segment && !best.on_segment) ||
+                (p.on_segment == best.on_segment && p.distance < best.distance))
               {
-                smallest_face = std::min(smallest_face, cell->face(f)->measure());
-                face_offset_[cell->active_cell_index() * GeometryInfo<2>::faces_per_cell + f] =
-                  offset;
-                offset += face_quadrature_.size();
+                best   = p;
+                c.face = f;
               }
-        multiplier_.assign(offset, 0.0);
-        const double nu = s_.body.poisson_ratio();
-        const double modulus =
-          s_.body.youngs_modulus() / (s_.plane == Plane::strain ? 1 - nu * nu : 1.0);
-        contact_element_size_ = smallest_face / s_.degree;
-        penalty_.epsilon      = s_.penalty_factor * modulus / contact_element_size_;
-        force_scale_     = modulus * s_.radius;
+          }
+        if (c.face < 0)
+          return c;
+        c.xi         = best.xi;
+        c.on_segment = best.on_segment;
+        double n[2];
+        c.gap       = segment_gap(faces[c.face].segment, c.xi, c.x, current_nodes(faces[c.face], u), n);
+        c.normal[0] = n[0];
+        c.normal[1] = n[1];
+        return c;
       }
 
       // ------------------------------------------------------------ assembly
@@ -242,10 +485,7 @@ namespace softcrystal
           matrix_ = 0;
         rhs_ = 0;
         Evaluation  e;
-        const auto  flags = update_gradients | update_JxW_values;
-        FEValues<2> values(mapping_, fe_, cell_quadrature_, flags);
-        FEFaceValues<2> face_values(mapping_, fe_, face_quadrature_,
-                                    update_values | update_quadrature_points | update_JxW_values);
+        FEValues<2> values(mapping_, fe_, cell_quadrature_, update_gradients | update_JxW_values);
         const FEValuesExtractors::Vector displacement(0);
         const unsigned                   n_dofs = fe_.n_dofs_per_cell();
         const unsigned                   n_q    = cell_quadrature_.size();
@@ -254,13 +494,12 @@ namespace softcrystal
         std::vector<types::global_dof_index> dofs(n_dofs);
         std::vector<Tensor<2, 2>>        gradients(n_q), shape_gradients(n_dofs),
           tangent_times_gradient(n_dofs);
-        std::vector<Tensor<1, 2>> face_displacements(face_quadrature_.size()),
-          shape_values(n_dofs);
 
         for (const auto &cell : dof_handler_.active_cell_iterators())
           {
             if (!cell->is_locally_owned() || !e.valid)
               continue;
+            const NeoHookean &material = materials_[cell->material_id()];
             values.reinit(cell);
             cell->get_dof_indices(dofs);
             cell_matrix = 0;
@@ -273,7 +512,7 @@ namespace softcrystal
                 MaterialResponse r;
                 try
                   {
-                    r = material_.response(F, lambda3);
+                    r = material.response(F, lambda3);
                   }
                 catch (const NumericalError &error)
                   {
@@ -302,50 +541,20 @@ namespace softcrystal
               }
             if (!e.valid)
               continue;
-            for (const unsigned f : cell->face_indices())
-              {
-                const int offset =
-                  face_offset_[cell->active_cell_index() * GeometryInfo<2>::faces_per_cell + f];
-                if (offset < 0)
-                  continue;
-                face_values.reinit(cell, f);
-                face_values[displacement].get_function_values(u, face_displacements);
-                for (unsigned q = 0; q < face_quadrature_.size(); ++q)
-                  {
-                    const Point<2> x = face_values.quadrature_point(q) + face_displacements[q];
-                    const RigidObstacle::Contact c = s_.obstacle.at(x);
-                    const double multiplier = multiplier_[offset + q];
-                    const double p          = penalty_.pressure(c.gap, multiplier);
-                    const double ds         = face_values.JxW(q);
-                    e.contact_energy += penalty_.potential(c.gap, multiplier) * ds;
-                    if (p <= 0)
-                      continue;
-                    e.traction += p * c.normal[1] * ds;
-                    e.peak_pressure = std::max(e.peak_pressure, p);
-                    e.halfwidth     = std::max(e.halfwidth, std::abs(x[0]));
-                    e.penetration   = std::max(e.penetration, -c.gap);
-                    for (unsigned i = 0; i < n_dofs; ++i)
-                      {
-                        shape_values[i] = face_values[displacement].value(i, q);
-                        cell_rhs(i) += p * (c.normal * shape_values[i]) * ds;
-                      }
-                    if (with_matrix)
-                      for (unsigned i = 0; i < n_dofs; ++i)
-                        for (unsigned j = 0; j < n_dofs; ++j)
-                          cell_matrix(i, j) +=
-                            (penalty_.stiffness(c.gap, multiplier) * (c.normal * shape_values[i]) *
-                               (c.normal * shape_values[j]) -
-                             p * (shape_values[i] * (c.normal_derivative * shape_values[j]))) *
-                            ds;
-                  }
-              }
             for (unsigned i = 0; i < n_dofs; ++i)
-              if (is_cut_y_[dofs[i]])
+              if (cut_body_[dofs[i]] == 0)
                 e.reaction += cell_rhs(i);
+              else if (cut_body_[dofs[i]] == 1)
+                e.counter_reaction += cell_rhs(i);
             if (with_matrix)
               constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix_, rhs_);
             else
               constraints_.distribute_local_to_global(cell_rhs, dofs, rhs_);
+          }
+        if (e.valid)
+          {
+            const TimerOutput::Scope contact_scope(timer_, "assembly: contact part");
+            assemble_contact(u, with_matrix, e);
           }
         if (with_matrix)
           matrix_.compress(VectorOperation::add);
@@ -358,20 +567,106 @@ namespace softcrystal
             e.error = gather_first_error(e.error);
             return e;
           }
-        e.residual_norm  = rhs_.l2_norm();
-        e.strain_energy  = Utilities::MPI::sum(e.strain_energy, comm_);
-        e.contact_energy = Utilities::MPI::sum(e.contact_energy, comm_);
-        e.reaction       = Utilities::MPI::sum(e.reaction, comm_);
-        e.traction       = Utilities::MPI::sum(e.traction, comm_);
-        e.halfwidth      = Utilities::MPI::max(e.halfwidth, comm_);
-        e.penetration    = Utilities::MPI::max(e.penetration, comm_);
-        e.peak_pressure  = Utilities::MPI::max(e.peak_pressure, comm_);
+        e.residual_norm    = rhs_.l2_norm();
+        e.strain_energy    = Utilities::MPI::sum(e.strain_energy, comm_);
+        e.contact_energy   = Utilities::MPI::sum(e.contact_energy, comm_);
+        e.reaction         = Utilities::MPI::sum(e.reaction, comm_);
+        e.counter_reaction = Utilities::MPI::sum(e.counter_reaction, comm_);
+        e.traction         = Utilities::MPI::sum(e.traction, comm_);
+        e.halfwidth        = Utilities::MPI::max(e.halfwidth, comm_);
+        e.penetration      = Utilities::MPI::max(e.penetration, comm_);
+        e.peak_pressure    = Utilities::MPI::max(e.peak_pressure, comm_);
         if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
           {
             e.valid = false;
             e.error = "non-finite energy or residual";
           }
         return e;
+      }
+
+      /// The contact nodes this rank owns: rigid obstacle in closed form,
+      /// node-to-segment by automatic differentiation of the node's energy.
+      void assemble_contact(const Vector<double> &u, const bool with_matrix, Evaluation &e)
+      {
+        using ADHelper = Differentiation::AD::EnergyFunctional<
+          Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
+        using ADNumber = typename ADHelper::ad_type;
+        for (const ContactPass &pass : passes_)
+          for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
+            {
+              const SlavePoint &node = slave_points_[pass.slave][k];
+              if (!node.owned)
+                continue;
+              const NodeContact c          = node_contact(pass, node, u);
+              const double      multiplier = pass.multiplier[k];
+              const double      p          = pass.penalty.pressure(c.gap, multiplier);
+              const double      w          = node.weight;
+              if (p <= 0)
+                continue;
+              e.contact_energy += w * pass.penalty.potential(c.gap, multiplier);
+              // Force on body 0 (the slave is pushed along the master's normal).
+              e.traction += (pass.slave == 0 ? 1.0 : -1.0) * p * w * c.normal[1];
+              e.peak_pressure = std::max(e.peak_pressure, p);
+              e.halfwidth     = std::max(e.halfwidth, std::abs(c.x[0]));
+              e.penetration   = std::max(e.penetration, -c.gap);
+              if (pass.master < 0)
+                {
+                  const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
+                  Vector<double>     local_rhs(2);
+                  FullMatrix<double> local_matrix(2, 2);
+                  for (unsigned i = 0; i < 2; ++i)
+                    {
+                      local_rhs(i) = p * c.normal[i] * w;
+                      for (unsigned j = 0; j < 2; ++j)
+                        local_matrix(i, j) =
+                          (pass.penalty.epsilon * c.normal[i] * c.normal[j] - p * c.normal_derivative[i][j]) * w;
+                    }
+                  distribute(local_matrix, local_rhs, dofs, with_matrix);
+                  continue;
+                }
+              // Independent variables: the slave node, then the master face's nodes.
+              const ArcFace &face = arc_faces_[pass.master][c.face];
+              std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
+              std::vector<double>                  positions = {c.x[0], c.x[1]};
+              for (unsigned m = 0; m < face.x_dof.size(); ++m)
+                {
+                  dofs.push_back(face.x_dof[m]);
+                  dofs.push_back(face.y_dof[m]);
+                  const auto x = current(face.x_dof[m], face.y_dof[m], u);
+                  positions.push_back(x[0]);
+                  positions.push_back(x[1]);
+                }
+              ADHelper helper(dofs.size());
+              helper.register_dof_values(positions);
+              const std::vector<ADNumber> &ad = helper.get_sensitive_dof_values();
+              const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
+              std::vector<std::array<ADNumber, 2>> nodes;
+              for (unsigned m = 0; m < face.x_dof.size(); ++m)
+                nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
+              // Newton steps in AD numbers from the converged xi carry
+              // d xi*/du exactly (an end point stays put).
+              const ADNumber xi = c.on_segment ? closest_parameter(face.segment, ADNumber(c.xi), slave, nodes, 2)
+                                               : ADNumber(c.xi);
+              const ADNumber gap      = segment_gap(face.segment, xi, slave, nodes);
+              const ADNumber pressure = multiplier - pass.penalty.epsilon * gap;
+              helper.register_energy_functional(w * pressure * pressure / (2 * pass.penalty.epsilon));
+              Vector<double>     gradient(dofs.size());
+              FullMatrix<double> hessian(dofs.size(), dofs.size());
+              helper.compute_residual(gradient);
+              gradient *= -1.0;
+              if (with_matrix)
+                helper.compute_linearization(hessian);
+              distribute(hessian, gradient, dofs, with_matrix);
+            }
+      }
+
+      void distribute(const FullMatrix<double> &local_matrix, const Vector<double> &local_rhs,
+                      const std::vector<types::global_dof_index> &dofs, const bool with_matrix)
+      {
+        if (with_matrix)
+          constraints_.distribute_local_to_global(local_matrix, local_rhs, dofs, matrix_, rhs_);
+        else
+          constraints_.distribute_local_to_global(local_rhs, dofs, rhs_);
       }
 
       std::string gather_first_error(const std::string &mine) const
@@ -486,34 +781,15 @@ namespace softcrystal
         return false;
       }
 
-      /// lambda <- p(g) at every contact point of this rank.
+      /// lambda <- p(g) at every contact node this rank owns.
       void update_multipliers()
       {
-        FEFaceValues<2> face_values(mapping_, fe_, face_quadrature_,
-                                    update_values | update_quadrature_points);
-        const FEValuesExtractors::Vector displacement(0);
-        std::vector<Tensor<1, 2>> u(face_quadrature_.size());
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            if (!cell->is_locally_owned())
-              continue;
-            for (const unsigned f : cell->face_indices())
-              {
-                const int offset =
-                  face_offset_[cell->active_cell_index() * GeometryInfo<2>::faces_per_cell + f];
-                if (offset < 0)
-                  continue;
-                face_values.reinit(cell, f);
-                face_values[displacement].get_function_values(solution_, u);
-                for (unsigned q = 0; q < face_quadrature_.size(); ++q)
-                  {
-                    const double gap =
-                      s_.obstacle.at(face_values.quadrature_point(q) + u[q]).gap;
-                    double &multiplier = multiplier_[offset + q];
-                    multiplier         = penalty_.pressure(gap, multiplier);
-                  }
-              }
-          }
+        for (ContactPass &pass : passes_)
+          for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
+            if (slave_points_[pass.slave][k].owned)
+              pass.multiplier[k] =
+                pass.penalty.pressure(node_contact(pass, slave_points_[pass.slave][k], solution_).gap,
+                                      pass.multiplier[k]);
       }
 
       void measure(const double delta, const Evaluation &e, ContactCurvePoint &point) const
@@ -522,6 +798,7 @@ namespace softcrystal
         point.overlap_mm           = delta;
         point.force_N              = whole * e.reaction;
         point.force_traction_N     = whole * e.traction;
+        point.force_counter_N      = whole * e.counter_reaction;
         point.contact_halfwidth_mm = e.halfwidth;
         point.max_penetration_mm   = e.penetration;
         point.peak_pressure_MPa    = e.peak_pressure;
@@ -541,7 +818,7 @@ namespace softcrystal
               direction * std::min(step_, std::abs(target - delta_));
             const double next = delta_ + increment;
             const Vector<double>  saved_solution   = solution_;
-            const std::vector<double> saved_multiplier = multiplier_;
+            const std::vector<ContactPass> saved_passes = passes_;
             predict(next);
             ContactCurvePoint attempt;
             std::string       reason;
@@ -558,7 +835,7 @@ namespace softcrystal
                 continue;
               }
             solution_   = saved_solution;
-            multiplier_ = saved_multiplier;
+            passes_     = saved_passes;
             step_ *= 0.5;
             point.newton_iterations += attempt.newton_iterations;
             if (step_ < smallest)
@@ -574,8 +851,8 @@ namespace softcrystal
         return "";
       }
 
-      /// Predictor: extrapolate the last increment (the first step uses a
-      /// uniform compression, which keeps the contact point on the wall).
+      /// Predictor: extrapolate the last increment (the first step
+      /// compresses body 0 uniformly, which keeps its contact point in place).
       void predict(const double next)
       {
         if (last_increment_ != 0)
@@ -587,26 +864,11 @@ namespace softcrystal
           }
         else
           for (unsigned dof = 0; dof < solution_.size(); ++dof)
-            if (fe_component(dof) == 1)
-              solution_[dof] = -next * reference_coordinate_[dof] / s_.radius;
-        for (const auto dof : cut_y_)
-          solution_[dof] = -next;
-      }
-
-      unsigned fe_component(const unsigned dof) const
-      {
-        if (component_.empty())
-          {
-            component_.assign(dof_handler_.n_dofs(), 0);
-            std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
-            for (const auto &cell : dof_handler_.active_cell_iterators())
-              {
-                cell->get_dof_indices(dofs);
-                for (unsigned i = 0; i < dofs.size(); ++i)
-                  component_[dofs[i]] = fe_.system_to_component_index(i).first;
-              }
-          }
-        return component_[dof];
+            if (component_[dof] == 1 && body_of_dof_[dof] == 0)
+              solution_[dof] = -next * support_point_[dof][1] / s_.radius;
+        for (unsigned dof = 0; dof < solution_.size(); ++dof)
+          if (cut_body_[dof] >= 0)
+            solution_[dof] = cut_body_[dof] == 0 ? -next : 0.0;
       }
 
       // -------------------------------------------------------------- output
@@ -631,7 +893,7 @@ namespace softcrystal
             double       area = 0, J = 0, stretch = 0;
             for (unsigned q = 0; q < cell_quadrature_.size(); ++q)
               {
-                const MaterialResponse r = material_.response(
+                const MaterialResponse r = materials_[cell->material_id()].response(
                   unit_symmetric_tensor<2>() + gradients[q],
                   lambda3_[cell->active_cell_index() * cell_quadrature_.size() + q]);
                 sigma += r.cauchy * values.JxW(q);
@@ -683,18 +945,22 @@ namespace softcrystal
       const CurveObserver       &observer_;
       const MPI_Comm             comm_;
       const unsigned             rank_;
-      const NeoHookean           material_;
+      const std::vector<NeoHookean> materials_; ///< per body (material id)
 
       parallel::shared::Triangulation<2> triangulation_;
       const FESystem<2>                  fe_;
       const MappingQ<2>                  mapping_;
       DoFHandler<2>                      dof_handler_;
       const QGauss<2>                    cell_quadrature_;
-      const QGaussLobatto<1>             face_quadrature_;
-      IndexSet                           owned_, cut_y_;
-      std::vector<bool>                  is_cut_y_;
-      std::vector<double>                reference_coordinate_;
-      mutable std::vector<unsigned>      component_;
+      IndexSet                           owned_;
+      std::vector<Point<2>>              support_point_; ///< reference position per dof
+      std::vector<unsigned>              component_, body_of_dof_;
+      std::vector<int>                   cut_body_; ///< body whose cut line holds the y dof, or -1
+      std::array<std::vector<SlavePoint>, 2> slave_points_;
+      std::array<std::vector<ArcFace>, 2> arc_faces_;
+      std::array<double, 2>              node_spacing_{};
+      std::vector<types::global_dof_index> arc_dofs_;
+      std::vector<ContactPass>           passes_;
       AffineConstraints<double>          constraints_;
 
       PETScWrappers::MPI::SparseMatrix matrix_;
@@ -702,9 +968,6 @@ namespace softcrystal
       Vector<double>                   solution_, previous_; ///< whole vectors on every rank
 
       std::vector<double> lambda3_;     ///< plane-stress guess per cell quadrature point
-      std::vector<int>    face_offset_; ///< cell face -> first contact point, or -1
-      std::vector<double> multiplier_;  ///< contact multipliers [MPa]
-      AugmentedPenalty    penalty_;
       double              force_scale_ = 1;
       double              contact_element_size_ = 1; ///< node spacing at the arc [mm]
 
@@ -724,9 +987,16 @@ namespace softcrystal
       };
       require(s.radius > 0 && std::isfinite(s.radius), "radius = " + short_string(s.radius) + " mm",
               "> 0");
-      require(s.delta_max > 0 && s.delta_max <= 0.8 * s.radius,
+      const double reach = 0.8 * (s.radius + (s.counter_body ? s.counter_radius : 0.0));
+      require(s.delta_max > 0 && s.delta_max <= reach,
               "delta-max = " + short_string(s.delta_max) + " mm",
-              "0 < delta-max <= 0.8 R = " + short_string(0.8 * s.radius) + " mm");
+              "0 < delta-max <= 0.8 (sum of deformable radii) = " + short_string(reach) + " mm");
+      if (s.counter_body)
+        {
+          s.counter_body->validate("contact/" + s.counter_body->name);
+          require(s.counter_radius > 0 && std::isfinite(s.counter_radius),
+                  "counter radius = " + short_string(s.counter_radius) + " mm", "> 0");
+        }
       require(s.thickness > 0, "thickness = " + short_string(s.thickness) + " mm", "> 0");
       require(s.points >= 1 && s.points <= 10000, "points = " + std::to_string(s.points),
               "1 to 10000");
@@ -759,7 +1029,8 @@ namespace softcrystal
     {
       for (const auto &p : points)
         out << exact_string(p.overlap_mm) << ',' << exact_string(p.force_N) << ','
-            << exact_string(p.force_traction_N) << ',' << exact_string(p.contact_halfwidth_mm)
+            << exact_string(p.force_traction_N) << ',' << exact_string(p.force_counter_N) << ','
+            << exact_string(p.contact_halfwidth_mm)
             << ',' << exact_string(p.max_penetration_mm) << ','
             << exact_string(p.peak_pressure_MPa) << ',' << exact_string(p.elastic_energy_mJ)
             << ',' << p.newton_iterations << ',' << p.uzawa_iterations << ',' << p.substeps
@@ -770,7 +1041,7 @@ namespace softcrystal
   std::string curve_csv(const std::vector<ContactCurvePoint> &points)
   {
     std::ostringstream out;
-    out << "overlap_mm,force_N,force_traction_N,contact_halfwidth_mm,max_penetration_mm,"
+    out << "overlap_mm,force_N,force_traction_N,force_counter_N,contact_halfwidth_mm,max_penetration_mm,"
            "peak_pressure_MPa,elastic_energy_mJ,newton_iterations,uzawa_iterations,substeps\n";
     append_rows(out, points);
     return out.str();

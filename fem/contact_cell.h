@@ -1,20 +1,27 @@
 // The FE contact cell of physics brief section 4: a force-overlap curve of
 // one deformable disk (radius R, compressible neo-Hookean) pressed against
-// a rigid counter-body (the frictionless wall, or a rigid disk).
+// a counter-body: the rigid frictionless wall, a rigid disk, or a second
+// deformable disk.
 //
-// Model (quarter disk, mirror symmetry about the line of centres x = 0):
-// the cut diameter y = R moves rigidly by u_y = -delta and is free to slide
-// in x; u_x = 0 on the symmetry line; the arc may touch the obstacle
-// (augmented_penalty.h).  Finite strain, displacement Q(degree) on a Gmsh
-// mesh with MappingQ(degree) everywhere; plane stress solves lambda3 per
-// quadrature point (neo_hookean.h).  Newton-Raphson with an energy line
-// search, Uzawa updates of the contact multipliers, adaptive sub-stepping
-// between the reported overlaps; PETSc + MUMPS, MPI over a shared
-// triangulation (every rank holds the mesh, each assembles its cells).
+// Model (quarter disks, mirror symmetry about the line of centres x = 0):
+// body 0 lies above the contact point (centre (0, R)), body 1 below it
+// (centre (0, -R1)); body 0's cut diameter moves rigidly by u_y = -delta,
+// body 1's stays; both are free to slide in x; u_x = 0 on the symmetry
+// line.  Frictionless contact by node-to-segment augmented-Lagrangian
+// penalty (augmented_penalty.h): slave nodes of one arc against the current
+// curve of the other (the softer body, or of one material the smaller disk,
+// is the slave; the consistent tangent by deal.II's AD helpers), or against
+// the rigid obstacle.  Finite strain,
+// displacement Q(degree) with Gauss-Lobatto nodes on Gmsh meshes and
+// MappingQ(degree) everywhere; plane stress solves lambda3 per quadrature
+// point (neo_hookean.h).  Newton-Raphson with an energy line search, Uzawa
+// updates, adaptive sub-stepping between the reported overlaps; PETSc +
+// MUMPS, MPI over a shared triangulation (every rank holds the mesh, each
+// assembles its cells and contact nodes).
 //
 // Forces are for the whole cylinder of thickness t:
-//   force          = -2 t (sum of the internal-force y components on the cut line)
-//   force_traction =  2 t  integral over the arc of the contact pressure
+//   force          = -2 t (sum of the internal-force y components on body 0's cut line)
+//   force_traction =  2 t (contact force on body 0, y component)
 // Units: mm, MPa, N, mJ.
 #pragma once
 
@@ -25,6 +32,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +42,8 @@ namespace softcrystal
   {
     Material      body;
     double        radius = 5;     ///< R [mm]
+    std::optional<Material> counter_body; ///< a deformable body 1; else the obstacle
+    double        counter_radius = 5;     ///< R1 [mm] of the deformable body 1
     RigidObstacle obstacle;       ///< the wall by default
     Plane         plane     = Plane::stress;
     double        thickness = 9;  ///< t [mm]
@@ -42,8 +52,9 @@ namespace softcrystal
     bool          unload    = false; ///< go back to zero overlap as well
 
     unsigned         degree      = 2; ///< displacement Q(degree)
-    DiskMeshSettings mesh;            ///< sizes relative to R (radius and quarter set here)
+    DiskMeshSettings mesh;            ///< sizes relative to each body's R (radius, quarter set here)
     unsigned         refinements = 0; ///< global refinements of the Gmsh mesh
+    double           master_mesh_coarsening = 1.13; ///< identical disks: master sizes x this
 
     double   penalty_factor       = 20;   ///< epsilon = factor E / (h / degree) at the arc
     double   force_tolerance      = 1e-6; ///< Uzawa stops when the contact force changes less (relative)
@@ -63,6 +74,7 @@ namespace softcrystal
     double   overlap_mm           = 0;
     double   force_N              = 0; ///< reaction on the cut line
     double   force_traction_N     = 0; ///< integrated contact pressure
+    double   force_counter_N      = 0; ///< reaction on body 1's cut line (pair cell; else 0)
     double   contact_halfwidth_mm = 0; ///< current x of the outermost pressed point
     double   max_penetration_mm   = 0;
     double   peak_pressure_MPa    = 0;

@@ -97,4 +97,50 @@ namespace softcrystal
         face->set_manifold_id(1);
     triangulation.set_manifold(1, dealii::SphericalManifold<2>(dealii::Point<2>(0, radius)));
   }
+
+  void read_contact_cell_mesh(const std::vector<CellBodyMesh> &bodies,
+                              dealii::Triangulation<2>        &triangulation)
+  {
+    using namespace dealii;
+    if (bodies.empty() || bodies.size() > 2)
+      throw InputError("contact cell mesh", std::to_string(bodies.size()) + " bodies", "1 or 2");
+    std::vector<Point<2>>    vertices;
+    std::vector<CellData<2>> cells;
+    SubCellData              faces;
+    for (unsigned b = 0; b < bodies.size(); ++b)
+      {
+        Triangulation<2> body;
+        read_disk_mesh(bodies[b].file, bodies[b].radius, body);
+        const bool     mirrored = b == 1;
+        const unsigned offset   = vertices.size();
+        for (const auto &v : body.get_vertices())
+          vertices.emplace_back(v[0], mirrored ? -v[1] : v[1]);
+        // Mirroring y swaps the rows of a cell's lexicographic vertex order.
+        const std::array<unsigned, 4> order = mirrored ? std::array<unsigned, 4>{2, 3, 0, 1}
+                                                       : std::array<unsigned, 4>{0, 1, 2, 3};
+        for (const auto &cell : body.active_cell_iterators())
+          {
+            CellData<2> data;
+            for (unsigned i = 0; i < 4; ++i)
+              data.vertices[i] = offset + cell->vertex_index(order[i]);
+            data.material_id = b;
+            cells.push_back(data);
+            for (const unsigned f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  CellData<1> line;
+                  line.vertices[0] = offset + cell->face(f)->vertex_index(0);
+                  line.vertices[1] = offset + cell->face(f)->vertex_index(1);
+                  line.boundary_id = body_boundary(b, cell->face(f)->boundary_id());
+                  line.manifold_id =
+                    cell->face(f)->boundary_id() == boundary::contact ? b + 1 : numbers::flat_manifold_id;
+                  faces.boundary_lines.push_back(line);
+                }
+          }
+      }
+    triangulation.create_triangulation(vertices, cells, faces);
+    for (unsigned b = 0; b < bodies.size(); ++b)
+      triangulation.set_manifold(
+        b + 1, SphericalManifold<2>(Point<2>(0, b == 0 ? bodies[b].radius : -bodies[b].radius)));
+  }
 } // namespace softcrystal

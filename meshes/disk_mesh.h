@@ -12,6 +12,7 @@
 #include <deal.II/grid/tria.h>
 
 #include <filesystem>
+#include <vector>
 
 namespace softcrystal
 {
@@ -38,4 +39,26 @@ namespace softcrystal
   /// groups) and attaches the spherical manifold to the arc.
   void read_disk_mesh(const std::filesystem::path &file, double radius,
                       dealii::Triangulation<2> &triangulation);
+
+  /// One body of a contact cell: a quarter-disk mesh file (write_disk_mesh)
+  /// and its radius.  Body 0 sits above the contact point (centre (0, R0)),
+  /// body 1 is mirrored below it (centre (0, -R1)).
+  struct CellBodyMesh
+  {
+    std::filesystem::path file;
+    double                radius = 0;
+  };
+
+  /// Boundary id of a body's boundary part (boundary::contact/cut/symmetry).
+  constexpr unsigned body_boundary(const unsigned body, const unsigned part)
+  {
+    return 10 * body + part;
+  }
+
+  /// The contact cell's bodies in one triangulation: body b has material id
+  /// b, boundary ids body_boundary(b, ...), and manifold id b + 1 on its arc
+  /// (a SphericalManifold about its centre).  The bodies share no vertex,
+  /// not even at the contact point.
+  void read_contact_cell_mesh(const std::vector<CellBodyMesh> &bodies,
+                              dealii::Triangulation<2>        &triangulation);
 } // namespace softcrystal

@@ -1,4 +1,4 @@
-// `softcrystal contact --body MATERIAL:RADIUS (--wall | --body rigid:RADIUS)`:
+// `softcrystal contact --body MATERIAL:RADIUS (--wall | --body MATERIAL:RADIUS | --body rigid:RADIUS)`:
 // one FE force-overlap curve (fem/contact_cell.h) and its fit.
 //
 // Writes DIR/curve.csv (overlap_mm,force_N,... loading branch; the fit and
@@ -27,6 +27,17 @@ namespace softcrystal
       std::string material;
       double      radius = 0;
     };
+
+    /// 0.3 R of the body that deforms: R0 against a rigid counter-body,
+    /// 0.3 R_min on each of two like bodies, 0.3 R of the softer otherwise.
+    double default_delta_max(const ContactCellSettings &cell)
+    {
+      if (!cell.counter_body)
+        return 0.3 * cell.radius;
+      if (cell.counter_body->c1 == cell.body.c1)
+        return 0.6 * std::min(cell.radius, cell.counter_radius);
+      return 0.3 * (cell.body.c1 < cell.counter_body->c1 ? cell.radius : cell.counter_radius);
+    }
 
     BodySpec parse_body(const std::string &text)
     {
@@ -61,7 +72,8 @@ namespace softcrystal
     cmd->add_option("--plane", o->plane, "stress (default) or strain")
       ->check(CLI::IsMember({"stress", "strain"}));
     cmd->add_option("--thickness", o->thickness, "cylinder length [mm] (default 9)");
-    cmd->add_option("--delta-max", o->delta_max, "largest overlap [mm] (default 0.3 R)");
+    cmd->add_option("--delta-max", o->delta_max,
+                    "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 R_min)");
     cmd->add_option("--points", o->cell.points, "overlaps reported (default 30)");
     cmd->add_flag("--unload", o->unload, "unload back to zero too (unload.csv)");
     cmd->add_option("--degree", o->cell.degree, "displacement degree (default 2)");
@@ -101,30 +113,35 @@ namespace softcrystal
             ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
             : std::filesystem::path(o->materials);
         const auto materials = read_material_library(library);
-        const auto found     = materials.find(bodies[0].material);
-        if (found == materials.end())
-          {
-            std::string known;
-            for (const auto &[name, m] : materials)
-              known += (known.empty() ? "" : ", ") + name;
-            throw InputError("--body " + bodies[0].material, "unknown material",
-                             known + " (from " + library.string() + ")");
-          }
+        const auto material_named = [&](const std::string &name) {
+          const auto it = materials.find(name);
+          if (it == materials.end())
+            {
+              std::string known;
+              for (const auto &[known_name, m] : materials)
+                known += (known.empty() ? "" : ", ") + known_name;
+              throw InputError("--body " + name, "unknown material",
+                               known + " (from " + library.string() + ")");
+            }
+          return it->second;
+        };
         std::string counter = "wall";
-        if (bodies.size() == 2)
+        if (bodies.size() == 2 && bodies[1].material == "rigid")
           {
-            if (bodies[1].material != "rigid")
-              throw InputError("--body " + o->bodies[1],
-                               "two deformable bodies: the pair cell is not built yet",
-                               "--wall or --body rigid:R as the counter-body");
             cell.obstacle.radius = bodies[1].radius;
             counter              = "rigid" + short_string(bodies[1].radius);
           }
-        cell.body      = found->second;
+        else if (bodies.size() == 2)
+          {
+            cell.counter_body   = material_named(bodies[1].material);
+            cell.counter_radius = bodies[1].radius;
+            counter             = bodies[1].material + short_string(bodies[1].radius);
+          }
+        cell.body      = material_named(bodies[0].material);
         cell.radius    = bodies[0].radius;
         cell.plane     = plane_from_string(o->plane, "--plane");
         cell.thickness = o->thickness;
-        cell.delta_max = o->delta_max > 0 ? o->delta_max : 0.3 * cell.radius;
+        cell.delta_max = o->delta_max > 0 ? o->delta_max : default_delta_max(cell);
         cell.unload    = o->unload;
         cell.write_vtu = !o->no_vtu;
         const std::filesystem::path folder =

@@ -62,7 +62,7 @@ if(SOFTCRYSTAL_WITH_FEM)
 endif()
 
 if(SOFTCRYSTAL_WITH_FEM)
-  softcrystal_test(contact_tests unit/test_contact_cell.cc)
+  softcrystal_test(contact_tests unit/test_contact_cell.cc unit/test_contact_pair.cc)
   target_link_libraries(contact_tests PRIVATE sc_fem)
 endif()
 if(SOFTCRYSTAL_WITH_FEM)

@@ -1,0 +1,163 @@
+// Node-to-segment contact geometry between a slave node and one master
+// face of degree p (p + 1 nodes on Gauss-Lobatto points, the nodes of the
+// FE_Q displacement and the support points of MappingQ(p), so the current
+// face is exactly x_m(xi) = sum_k L_k(xi) x_k, xi in [0, 1]).
+//
+//   closest point: xi* solves (x_m(xi) - x_s) . x_m'(xi) = 0 (local Newton)
+//   gap:           g = (x_s - x_m(xi*)) . n(xi*),  n the master's outward
+//                  unit normal (sign fixed per face), g < 0 = penetration
+//   energy:        psi = w p(g)^2 / (2 eps)   (augmented_penalty.h)
+//
+// The energy is templated on the number type so that deal.II's AD helpers
+// (Sacado DFad<DFad>) give its exact gradient and Hessian with respect to
+// the slave node and master face displacements, the projection included
+// (a few Newton steps on xi carried in AD numbers from the double solution
+// differentiate the implicit xi*(u) exactly).  Lengths in mm.
+#pragma once
+
+#include <deal.II/base/point.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace softcrystal
+{
+  /// Lagrange basis on the nodes xi_k: values, first and second derivatives.
+  template <typename Number>
+  void lagrange_basis(const std::vector<double> &nodes, const Number &xi, std::vector<Number> &value,
+                      std::vector<Number> &first, std::vector<Number> &second)
+  {
+    const unsigned n = nodes.size();
+    value.assign(n, Number(0.0));
+    first.assign(n, Number(0.0));
+    second.assign(n, Number(0.0));
+    for (unsigned k = 0; k < n; ++k)
+      {
+        // Typed return: a Sacado expression must not outlive its operands.
+        const auto factor = [&](unsigned j) -> Number { return (xi - nodes[j]) / (nodes[k] - nodes[j]); };
+        Number product = 1.0;
+        for (unsigned j = 0; j < n; ++j)
+          if (j != k)
+            product = product * factor(j);
+        value[k] = product;
+        for (unsigned m = 0; m < n; ++m)
+          {
+            if (m == k)
+              continue;
+            Number d = 1.0 / (nodes[k] - nodes[m]);
+            for (unsigned j = 0; j < n; ++j)
+              if (j != k && j != m)
+                d = d * factor(j);
+            first[k] = first[k] + d;
+            for (unsigned l = 0; l < n; ++l)
+              {
+                if (l == k || l == m)
+                  continue;
+                Number dd = 1.0 / ((nodes[k] - nodes[m]) * (nodes[k] - nodes[l]));
+                for (unsigned j = 0; j < n; ++j)
+                  if (j != k && j != m && j != l)
+                    dd = dd * factor(j);
+                second[k] = second[k] + dd;
+              }
+          }
+      }
+  }
+
+  /// A master face: node parameters and the outward-normal sign.
+  struct MasterSegment
+  {
+    std::vector<double> xi;     ///< node parameters in [0, 1] (vertex 0 at 0)
+    double              orientation = 1; ///< n = orientation (t_y, -t_x) / |t|
+  };
+
+  template <typename Number>
+  struct SegmentPoint
+  {
+    Number xi;
+    Number x[2], tangent[2], curvature[2];
+  };
+
+  template <typename Number>
+  SegmentPoint<Number> evaluate_segment(const MasterSegment &segment, const Number &xi,
+                                        const std::vector<std::array<Number, 2>> &nodes)
+  {
+    std::vector<Number> L, dL, ddL;
+    lagrange_basis(segment.xi, xi, L, dL, ddL);
+    SegmentPoint<Number> p;
+    p.xi = xi;
+    for (unsigned c = 0; c < 2; ++c)
+      {
+        p.x[c] = p.tangent[c] = p.curvature[c] = 0.0;
+        for (unsigned k = 0; k < nodes.size(); ++k)
+          {
+            p.x[c]         = p.x[c] + L[k] * nodes[k][c];
+            p.tangent[c]   = p.tangent[c] + dL[k] * nodes[k][c];
+            p.curvature[c] = p.curvature[c] + ddL[k] * nodes[k][c];
+          }
+      }
+    return p;
+  }
+
+  /// Newton steps on xi towards the closest point of `slave`.
+  template <typename Number>
+  Number closest_parameter(const MasterSegment &segment, Number xi, const std::array<Number, 2> &slave,
+                           const std::vector<std::array<Number, 2>> &nodes, const unsigned steps)
+  {
+    for (unsigned i = 0; i < steps; ++i)
+      {
+        const SegmentPoint<Number> p = evaluate_segment(segment, xi, nodes);
+        Number f = 0.0, df = 0.0;
+        for (unsigned c = 0; c < 2; ++c)
+          {
+            f  = f + (p.x[c] - slave[c]) * p.tangent[c];
+            df = df + p.tangent[c] * p.tangent[c] + (p.x[c] - slave[c]) * p.curvature[c];
+          }
+        xi = xi - f / df;
+      }
+    return xi;
+  }
+
+  /// Signed normal gap of `slave` to the segment at parameter xi.
+  template <typename Number>
+  Number segment_gap(const MasterSegment &segment, const Number &xi, const std::array<Number, 2> &slave,
+                     const std::vector<std::array<Number, 2>> &nodes, Number *normal = nullptr)
+  {
+    const SegmentPoint<Number> p = evaluate_segment(segment, xi, nodes);
+    using std::sqrt;
+    const Number length = sqrt(p.tangent[0] * p.tangent[0] + p.tangent[1] * p.tangent[1]);
+    const Number n0     = segment.orientation * p.tangent[1] / length;
+    const Number n1     = -segment.orientation * p.tangent[0] / length;
+    if (normal)
+      {
+        normal[0] = n0;
+        normal[1] = n1;
+      }
+    return (slave[0] - p.x[0]) * n0 + (slave[1] - p.x[1]) * n1;
+  }
+
+  /// The closest point on the segment in double precision: xi* (clamped to
+  /// [0, 1]) and its distance; xi* outside [-slack, 1 + slack] before
+  /// clamping is flagged as off the segment.
+  struct Projection
+  {
+    double xi       = 0.5;
+    double distance = std::numeric_limits<double>::infinity();
+    bool   on_segment = false;
+  };
+
+  inline Projection project(const MasterSegment &segment, const std::array<double, 2> &slave,
+                            const std::vector<std::array<double, 2>> &nodes, const double slack = 1e-6)
+  {
+    Projection result;
+    double     xi = closest_parameter(segment, 0.5, slave, nodes, 25);
+    if (!std::isfinite(xi))
+      return result;
+    result.on_segment = xi >= -slack && xi <= 1 + slack;
+    xi                = std::min(1.0, std::max(0.0, xi));
+    const SegmentPoint<double> p = evaluate_segment(segment, xi, nodes);
+    result.xi       = xi;
+    result.distance = std::hypot(slave[0] - p.x[0], slave[1] - p.x[1]);
+    return result;
+  }
+} // namespace softcrystal
