@@ -1038,6 +1038,16 @@ namespace softcrystal
     }
   } // namespace
 
+  double default_delta_max(const ContactCellSettings &cell, const double fraction)
+  {
+    if (!cell.counter_body)
+      return fraction * cell.radius;
+    if (cell.counter_body->c1 == cell.body.c1 &&
+        cell.counter_body->bulk_modulus == cell.body.bulk_modulus)
+      return 2 * fraction * std::min(cell.radius, cell.counter_radius);
+    return fraction * (cell.body.c1 < cell.counter_body->c1 ? cell.radius : cell.counter_radius);
+  }
+
   std::string curve_csv(const std::vector<ContactCurvePoint> &points)
   {
     std::ostringstream out;

@@ -104,6 +104,11 @@ namespace softcrystal
   ContactCurve run_contact_cell(const ContactCellSettings &settings,
                                 const CurveObserver       &observer = {});
 
+  /// fraction x R of the body that deforms: R0 against a rigid counter-body,
+  /// R_min on each of two bodies of one material (2 fraction R_min in all),
+  /// the softer body's R otherwise.
+  double default_delta_max(const ContactCellSettings &cell, double fraction);
+
   /// A branch as CSV (overlap_mm,force_N first: the fit reads these).
   std::string curve_csv(const std::vector<ContactCurvePoint> &points);
 } // namespace softcrystal

@@ -336,15 +336,7 @@ namespace softcrystal
       {
         return std::nullopt;
       }
-    ContactRow row = *pair;
-    row.kind       = kind.normalised();
-    const double alpha = pair->law.alpha();
-    row.law = PowerLawContact(2 * pair->law.k1(),
-                              std::pow(2.0, alpha) * pair->law.k2(), alpha);
-    if (pair->delta_min_mm)
-      row.delta_min_mm = *pair->delta_min_mm / 2;
-    if (pair->delta_max_mm)
-      row.delta_max_mm = *pair->delta_max_mm / 2;
+    ContactRow row = transformed_row(*pair, kind, 1.0, 0.5);
     row.source = "derived:wall(d)=pair(2d) from " + pair_kind.label() + " [" +
                  pair->source + "]";
     return row;
@@ -358,15 +350,7 @@ namespace softcrystal
     /// The row scaled by s in size (F_new(d) = s F(d / s)).
     ContactRow scaled(const ContactRow &row, const ContactKind &kind, const double s)
     {
-      ContactRow out = row;
-      out.kind       = kind.normalised();
-      out.law = PowerLawContact(row.law.k1(), row.law.k2() * std::pow(s, 1 - row.law.alpha()),
-                                row.law.alpha());
-      if (row.delta_min_mm)
-        out.delta_min_mm = *row.delta_min_mm * s;
-      if (row.delta_max_mm)
-        out.delta_max_mm = *row.delta_max_mm * s;
-      return out;
+      return transformed_row(row, kind, s, s);
     }
 
     /// Radius of material_a's body over that of material_b's body, with
@@ -466,5 +450,23 @@ namespace softcrystal
                  " mm, est. error " + short_string(100 * error) + " % at d=0.1R [" +
                  near.row.source + "]";
     return row;
+  }
+} // namespace softcrystal
+
+namespace softcrystal
+{
+  ContactRow transformed_row(const ContactRow &row, const ContactKind &kind,
+                             const double force_factor, const double overlap_factor)
+  {
+    ContactRow   out   = row;
+    const double alpha = row.law.alpha();
+    out.kind           = kind.normalised();
+    out.law = PowerLawContact(force_factor * row.law.k1() / overlap_factor,
+                              force_factor * row.law.k2() * std::pow(overlap_factor, -alpha), alpha);
+    if (row.delta_min_mm)
+      out.delta_min_mm = *row.delta_min_mm * overlap_factor;
+    if (row.delta_max_mm)
+      out.delta_max_mm = *row.delta_max_mm * overlap_factor;
+    return out;
   }
 } // namespace softcrystal

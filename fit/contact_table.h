@@ -76,6 +76,14 @@ namespace softcrystal
 
   class ContactTable;
 
+  /// The row of `kind` whose force is F(d) = force_factor F_row(d / overlap_factor):
+  /// k1 f / o, k2 f o^-alpha, same alpha, overlap range times o.  Every exact
+  /// rule is one: size similarity (f = o = s), a wall from identical disks
+  /// (f = 1, o = 1/2), identical disks from a wall (f = 1, o = 2), a
+  /// material of the same K/c1 (f = c1 ratio, o = 1).
+  ContactRow transformed_row(const ContactRow &row, const ContactKind &kind, double force_factor,
+                             double overlap_factor);
+
   /// A rule that serves a row the table does not hold, from rows it does.
   using ScalingRule = std::function<std::optional<ContactRow>(
     const ContactTable &, const ContactKind &, Plane, double)>;

@@ -92,7 +92,6 @@ namespace softcrystal
   {
     // Subcommands whose issues have not landed: they say so, and fail.
     const std::vector<std::pair<std::string, std::string>> pending = {
-      {"table", "(re)generate the contact table a scene needs"},
       {"fe-crystal", "FE of the whole crystal"},
       {"study", "a parameter study of scenes"}};
     for (const auto &[name, help] : pending)

@@ -28,17 +28,6 @@ namespace softcrystal
       double      radius = 0;
     };
 
-    /// 0.3 R of the body that deforms: R0 against a rigid counter-body,
-    /// 0.3 R_min on each of two like bodies, 0.3 R of the softer otherwise.
-    double default_delta_max(const ContactCellSettings &cell)
-    {
-      if (!cell.counter_body)
-        return 0.3 * cell.radius;
-      if (cell.counter_body->c1 == cell.body.c1)
-        return 0.6 * std::min(cell.radius, cell.counter_radius);
-      return 0.3 * (cell.body.c1 < cell.counter_body->c1 ? cell.radius : cell.counter_radius);
-    }
-
     BodySpec parse_body(const std::string &text)
     {
       const auto colon = text.find(':');
@@ -141,7 +130,7 @@ namespace softcrystal
         cell.radius    = bodies[0].radius;
         cell.plane     = plane_from_string(o->plane, "--plane");
         cell.thickness = o->thickness;
-        cell.delta_max = o->delta_max > 0 ? o->delta_max : default_delta_max(cell);
+        cell.delta_max = o->delta_max > 0 ? o->delta_max : default_delta_max(cell, 0.3);
         cell.unload    = o->unload;
         cell.write_vtu = !o->no_vtu;
         const std::filesystem::path folder =

@@ -39,6 +39,7 @@ int main(int argc, char **argv)
   softcrystal::add_em_command(app, action);
   softcrystal::add_run_command(app, action);
   softcrystal::add_contact_command(app, action);
+  softcrystal::add_table_command(app, action);
   softcrystal::add_pending_commands(app, action);
   try
     {
@@ -62,7 +63,7 @@ int main(int argc, char **argv)
   // MPI and PETSc start only for the subcommands that use them (MPI_Init
   // alone costs 0.4 s); one thread per process: the cores go to the ranks.
   std::unique_ptr<dealii::Utilities::MPI::MPI_InitFinalize> mpi;
-  for (const char *name : {"contact", "table", "fe-crystal", "study"})
+  for (const char *name : {"contact", "table", "run", "fe-crystal", "study"})
     if (app.got_subcommand(name))
       mpi = std::make_unique<dealii::Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
   const bool root = is_root();

@@ -2,6 +2,8 @@
 """Figures of a softcrystal run folder (PNG beside the CSV files).
 
   plots.py dem|em FOLDER
+  plots.py report FOLDER
+  plots.py table-convergence FILE.csv
 writes stress_strain.png (loading and unloading), shape_factor.png (the
 probability density of the Voronoi shape factor against the loading step,
 like the thesis's figure 5.4, with the square/pentagon/hexagon values) and
@@ -14,6 +16,23 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 kind, folder = sys.argv[1], Path(sys.argv[2])
+
+if kind == "table-convergence":
+    # FE contact cells of a table: force error against the finest mesh level
+    # (largest of the three overlaps) against run time.
+    path = folder
+    rows = list(csv.DictReader(open(path)))
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for cell in dict.fromkeys(r["cell"] for r in rows):
+        pts = [(float(r["wall_s"]), max(float(r["rel_error_3"]), 1e-7)) for r in rows
+               if r["cell"] == cell and float(r["rel_error_3"]) > 0]
+        if pts:
+            ax.loglog(*zip(*pts), "o-", label=cell)
+    ax.axhline(0.01, color="grey", lw=0.8, ls="--")
+    ax.set_xlabel("wall time [s]"); ax.set_ylabel("force error at delta max (vs finest)")
+    ax.set_title("contact-table FE cells: error against run time"); ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7); fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
+    sys.exit(0)
 
 if kind == "report":
     # DEM and minimiser stress-strain curves of a pipeline folder, on one plot.

@@ -209,6 +209,31 @@ namespace softcrystal
                         "count cells clipped by the box too (default: interior cells only)");
       prm.leave_subsection();
 
+      const FeContactSettings fe;
+      prm.enter_subsection("FE contact");
+      prm.declare_entry("degree", std::to_string(fe.cell.degree), Patterns::Integer(1, 4),
+                        "displacement degree of the contact-cell FE runs");
+      prm.declare_entry("refinements", std::to_string(fe.cell.refinements), Patterns::Integer(0, 6),
+                        "global refinements of the Gmsh contact-cell meshes");
+      prm.declare_entry("contact size", exact_string(fe.cell.mesh.contact_size), Patterns::Double(0),
+                        "element size at the contact point / R");
+      prm.declare_entry("far size", exact_string(fe.cell.mesh.far_size), Patterns::Double(0),
+                        "element size away from it / R");
+      prm.declare_entry("grading", exact_string(fe.cell.mesh.grading), Patterns::Double(0),
+                        "distance / R over which the element size grows");
+      prm.declare_entry("points", std::to_string(fe.cell.points), Patterns::Integer(4, 10000),
+                        "overlaps per force-overlap curve");
+      prm.declare_entry("delta max", exact_string(fe.delta_max_fraction), Patterns::Double(0.01, 0.8),
+                        "largest overlap / R of the deforming body (identical disks: each)");
+      prm.declare_entry("penalty factor", exact_string(fe.cell.penalty_factor), Patterns::Double(0),
+                        "contact penalty = factor E / h (augmented Lagrangian: the result does "
+                        "not depend on it)");
+      prm.declare_entry("rigid counter-body limit", exact_string(fe.rigid_limit),
+                        Patterns::Double(0, 1),
+                        "a much stiffer counter-body is taken rigid when its estimated force "
+                        "error 3 E_soft / E_hard is below this (0: never)");
+      prm.leave_subsection();
+
       prm.enter_subsection("Output");
       prm.declare_entry("folder", "", Patterns::Anything(),
                         "output folder; empty: results/<scene name>");
@@ -464,6 +489,21 @@ namespace softcrystal
     prm.leave_subsection();
     if (!(scene.structure.zeta_max > scene.structure.zeta_min))
       throw InputError(file.string(), "Analysis shape factor range", "min < max");
+
+    prm.enter_subsection("FE contact");
+    FeContactSettings &fe       = scene.fe;
+    fe.cell.degree              = prm.get_integer("degree");
+    fe.cell.refinements         = prm.get_integer("refinements");
+    fe.cell.mesh.contact_size   = prm.get_double("contact size");
+    fe.cell.mesh.far_size       = prm.get_double("far size");
+    fe.cell.mesh.grading        = prm.get_double("grading");
+    fe.cell.points              = prm.get_integer("points");
+    fe.delta_max_fraction       = prm.get_double("delta max");
+    fe.cell.penalty_factor      = prm.get_double("penalty factor");
+    fe.rigid_limit              = prm.get_double("rigid counter-body limit");
+    fe.cell.plane               = scene.contact.plane;
+    fe.cell.thickness           = scene.crystal.thickness;
+    prm.leave_subsection();
 
     prm.enter_subsection("Output");
     const std::string folder_name = trim(prm.get("folder"));

@@ -3,7 +3,8 @@
 // dem/ (which know nothing of deal.II).
 //
 // Subsections: Materials (a library file plus per-material subsections with
-// c1 [MPa], K [MPa], density [t/mm^3]), Crystal, Loading, Contact, Output.
+// c1 [MPa], K [MPa], density [t/mm^3]), Crystal, Loading, Contact, DEM,
+// Minimiser, Analysis, FE contact (the table stage's solver), Output.
 // Every entry has a documented default and a Patterns range; a bad value or
 // an unknown key is refused with file, line, parameter and allowed range.
 #pragma once
@@ -12,6 +13,7 @@
 #include "dem/lattice.h"
 #include "dem/settings.h"
 #include "dem/structure.h"
+#include "fem/contact_cell.h"
 
 #include <filesystem>
 #include <map>
@@ -25,6 +27,16 @@ namespace softcrystal
     bool                  dem = true, em = true; ///< stages `softcrystal run` runs
   };
 
+  /// How the table stage computes force-overlap curves (subsection
+  /// "FE contact"): the contact-cell solver settings (bodies unset) and
+  /// the overlap range.
+  struct FeContactSettings
+  {
+    ContactCellSettings cell;
+    double              delta_max_fraction = 0.3;   ///< of R of the deforming body
+    double              rigid_limit        = 0.005; ///< rigid counter-body allowed below
+  };
+
   struct Scene
   {
     std::string                     name; ///< the file's stem
@@ -36,6 +48,7 @@ namespace softcrystal
     DemSettings                     dem;
     MinimiserSettings               minimiser;
     StructureSettings               structure;
+    FeContactSettings               fe;
     OutputSettings                  output;
 
     /// Density per species of the crystal [t/mm^3].

@@ -1,0 +1,194 @@
+// `softcrystal table SCENE.prm`: the contact table a scene needs, from FE.
+//  - chi053 from nothing: every kind served, three FE cells (two wall runs
+//    serving wall and identical-pair rows exactly, one rubber-rigid run for
+//    rubber-PTFE), each row's curve next to the table; nothing recomputed
+//    the second time; a changed c1 of rubber reruns the rubber rows only;
+//  - similarity: a material with rubber's K/c1 (c1 and K doubled) and a
+//    crystal twice the size are served from the rubber rows without FE, and
+//    agree with rows computed by FE within 1 %;
+//  - a kill during the FE stage loses nothing: the rerun resumes and the
+//    table equals that of an uninterrupted run;
+//  - two MPI ranks give the table of one.
+#include "common/files.h"
+#include "fit/contact_table.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <thread>
+
+namespace fs = std::filesystem;
+using namespace softcrystal;
+
+namespace
+{
+  const std::string exe = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+
+  /// A folder with chi053.prm pointing at fe-table.csv, and materials.prm.
+  fs::path workspace(const std::string &name, const std::string &scene_extra = "",
+                     const std::string &materials_extra = "")
+  {
+    const fs::path folder = fs::temp_directory_path() / ("softcrystal_table_" + name);
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    std::string scene = read_file(source_path("scenes/chi053.prm"));
+    const std::string published = "set table    = published-table.csv";
+    scene.replace(scene.find(published), published.size(), "set table    = fe-table.csv");
+    write_file_atomically(folder / "chi053.prm", scene + scene_extra);
+    write_file_atomically(folder / "materials.prm",
+                          read_file(source_path("scenes/materials.prm")) + materials_extra);
+    return folder;
+  }
+
+  std::string run(const std::string &arguments, const fs::path &folder, int *code = nullptr)
+  {
+    const fs::path    out  = folder / "stdout.txt";
+    const std::string line = "cd '" + folder.string() +
+                             "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
+                             arguments + " > stdout.txt 2> stderr.txt";
+    const int status = WEXITSTATUS(std::system(line.c_str()));
+    if (code)
+      *code = status;
+    else
+      EXPECT_EQ(status, 0) << read_file(folder / "stderr.txt");
+    return read_file(out);
+  }
+
+  double force(const ContactTable &table, const ContactKind &kind, const double delta)
+  {
+    return table.lookup(kind, Plane::stress, 9).law.force(delta);
+  }
+} // namespace
+
+TEST(TableCommand, Chi053FromNothingThenCachedThenOnlyTheChangedMaterial)
+{
+  const fs::path folder = workspace("chi053");
+  const std::string first = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(first.find("(3 FE runs"), std::string::npos) << first;
+  const ContactTable table = ContactTable::read(folder / "fe-table.csv");
+  for (const auto &kind : {ContactKind::pair("rubber", 5.1, "rubber", 5.1),
+                           ContactKind::pair("rubber", 5.1, "ptfe", 2.7),
+                           ContactKind::pair("ptfe", 2.7, "ptfe", 2.7), ContactKind::wall("rubber", 5.1),
+                           ContactKind::wall("ptfe", 2.7)})
+    EXPECT_GT(force(table, kind, 0.5), 0) << kind.label();
+  for (const char *curve : {"rubber5.1-wall.csv", "ptfe2.7-wall.csv", "rubber5.1-rigid2.7.csv"})
+    EXPECT_TRUE(fs::exists(folder / "fe-table-curves" / curve)) << curve;
+  EXPECT_NE(read_file(folder / "fe-table.csv").find("ptfe taken rigid"), std::string::npos);
+  // The identical-pair row is exactly the wall run: F_pair(d) = F_wall(d / 2).
+  EXPECT_NEAR(force(table, ContactKind::pair("rubber", 5.1, "rubber", 5.1), 2.0) /
+                force(table, ContactKind::wall("rubber", 5.1), 1.0),
+              1, 1e-12);
+
+  const std::string second = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(second.find("(0 FE runs"), std::string::npos) << second;
+
+  const std::string ptfe_row_before = [&] {
+    const ContactTable before = ContactTable::read(folder / "fe-table.csv");
+    for (const auto &row : before.rows())
+      if (row.kind.same_as(ContactKind::pair("ptfe", 2.7, "ptfe", 2.7)))
+        return row.source + exact_string(row.law.k1());
+    return std::string();
+  }();
+  std::string materials = read_file(folder / "materials.prm");
+  materials.replace(materials.find("set c1      = 0.0609"), 20, "set c1      = 0.0700");
+  write_file_atomically(folder / "materials.prm", materials);
+  const std::string third = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(third.find("(2 FE runs"), std::string::npos) << third; // rubber wall, rubber-rigid
+  EXPECT_NE(third.find("ptfe:2.7-ptfe:2.7: in table"), std::string::npos) << third;
+  bool               found = false;
+  const ContactTable after = ContactTable::read(folder / "fe-table.csv");
+  for (const auto &row : after.rows())
+    if (row.kind.same_as(ContactKind::pair("ptfe", 2.7, "ptfe", 2.7)))
+      {
+        found = true;
+        EXPECT_EQ(row.source + exact_string(row.law.k1()), ptfe_row_before);
+      }
+  EXPECT_TRUE(found);
+  fs::remove_all(folder);
+}
+
+TEST(TableCommand, SimilarityServesNewMaterialsAndSizesWithinOnePercentOfFe)
+{
+  // "rubber2": c1 and K doubled (same K/c1): F = 2 F_rubber, no FE run.
+  const std::string rubber2 = "subsection Materials\n  subsection rubber2\n    set c1 = 0.1218\n"
+                              "    set K = 12.1\n    set density = 1.05e-9\n  end\nend\n";
+  const fs::path folder = workspace("similar", "", rubber2);
+  run(exe + " table chi053.prm", folder);
+  std::string scene = read_file(folder / "chi053.prm");
+  // The same crystal in rubber2, then the rubber crystal at twice the size.
+  write_file_atomically(folder / "rubber2.prm",
+                        scene + "subsection Crystal\n  set large material = rubber2\nend\n");
+  write_file_atomically(folder / "double.prm",
+                        scene + "subsection Crystal\n  set R = 10.2\n  set r = 5.4\nend\n");
+  const std::string scaled = run(exe + " table rubber2.prm", folder);
+  EXPECT_NE(scaled.find("(0 FE runs"), std::string::npos) << scaled;
+  EXPECT_NE(scaled.find("scaled from"), std::string::npos) << scaled;
+  const std::string sized = run(exe + " table double.prm", folder);
+  EXPECT_NE(sized.find("(0 FE runs"), std::string::npos) << sized;
+  const ContactTable served = ContactTable::read(folder / "fe-table.csv");
+
+  // The same rows computed by FE, in fresh tables.
+  run(exe + " table rubber2.prm --out fe-rubber2.csv", folder);
+  run(exe + " table double.prm --out fe-double.csv", folder);
+  const ContactTable computed2 = ContactTable::read(folder / "fe-rubber2.csv");
+  const ContactTable computed_double = ContactTable::read(folder / "fe-double.csv");
+  for (const double delta : {0.2, 0.5, 1.0, 1.5})
+    {
+      for (const auto &kind : {ContactKind::pair("rubber2", 5.1, "rubber2", 5.1),
+                               ContactKind::wall("rubber2", 5.1),
+                               ContactKind::pair("rubber2", 5.1, "ptfe", 2.7)})
+        EXPECT_NEAR(force(served, kind, delta) / force(computed2, kind, delta), 1, 0.01)
+          << kind.label() << " at " << delta;
+      for (const auto &kind : {ContactKind::pair("rubber", 10.2, "rubber", 10.2),
+                               ContactKind::pair("rubber", 10.2, "ptfe", 5.4),
+                               ContactKind::pair("ptfe", 5.4, "ptfe", 5.4)})
+        EXPECT_NEAR(force(served, kind, 2 * delta) / force(computed_double, kind, 2 * delta), 1, 0.01)
+          << kind.label() << " at " << 2 * delta;
+    }
+  fs::remove_all(folder);
+}
+
+TEST(TableCommand, AKilledFeStageResumesToTheSameTable)
+{
+  const fs::path whole = workspace("whole");
+  run(exe + " table chi053.prm", whole);
+  const fs::path folder = workspace("killed");
+  const std::string command = "cd '" + folder.string() + "' && exec " + exe +
+                              " table chi053.prm > /dev/null 2>&1 & echo $!";
+  FILE *pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  int pid = 0;
+  ASSERT_EQ(fscanf(pipe, "%d", &pid), 1);
+  pclose(pipe);
+  // Wait for the first finished row, then SIGTERM the FE stage.
+  for (int i = 0; i < 600 && !fs::exists(folder / "fe-table.csv"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGTERM);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(fs::exists(folder / "fe-table.csv")) << "the kill came before the first row";
+  const std::size_t rows_at_kill = ContactTable::read(folder / "fe-table.csv").rows().size();
+  EXPECT_LT(rows_at_kill, ContactTable::read(whole / "fe-table.csv").rows().size())
+    << "the kill came after the stage finished";
+  const std::string resumed = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(resumed.find("in table"), std::string::npos) << resumed;
+  EXPECT_EQ(read_file(folder / "fe-table.csv"), read_file(whole / "fe-table.csv"));
+  fs::remove_all(whole);
+  fs::remove_all(folder);
+}
+
+TEST(TableCommand, TwoRanksGiveTheTableOfOne)
+{
+  const fs::path one = workspace("one_rank"), two = workspace("two_ranks");
+  run(exe + " table chi053.prm", one);
+  run("mpirun -np 2 --oversubscribe " + exe + " table chi053.prm", two);
+  const ContactTable a = ContactTable::read(one / "fe-table.csv"), b = ContactTable::read(two / "fe-table.csv");
+  ASSERT_EQ(a.rows().size(), b.rows().size());
+  for (std::size_t k = 0; k < a.rows().size(); ++k)
+    for (const double delta : {0.1, 0.5, 1.0})
+      EXPECT_NEAR(a.rows()[k].law.force(delta) / b.rows()[k].law.force(delta), 1, 1e-6)
+        << a.rows()[k].kind.label();
+  fs::remove_all(one);
+  fs::remove_all(two);
+}
