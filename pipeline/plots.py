@@ -4,6 +4,7 @@
   plots.py dem|em FOLDER
   plots.py report FOLDER
   plots.py table-convergence FILE.csv
+  plots.py contact-curves TABLE.csv
 writes stress_strain.png (loading and unloading), shape_factor.png (the
 probability density of the Voronoi shape factor against the loading step,
 like the thesis's figure 5.4, with the square/pentagon/hexagon values) and
@@ -16,6 +17,35 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 kind, folder = sys.argv[1], Path(sys.argv[2])
+
+if kind == "contact-curves":
+    # Every FE row of a contact table: its curve (points) and the fitted law
+    # (line), like the thesis's figure 5.6.  Identical pairs come from the
+    # wall run: F_pair(d) = F_wall(d / 2).
+    table = folder
+    lines = [l for l in open(table) if not l.startswith("#")]
+    rows = list(csv.DictReader(lines))
+    fe = [r for r in rows if r["source"].startswith("fe:") and "curve=" in r["source"]]
+    if not fe:
+        sys.exit(0)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for r in fe:
+        curve = table.parent / r["source"].split("curve=")[1]
+        pts = list(csv.DictReader(l for l in open(curve) if not l.startswith("#")))
+        scale = 2.0 if "F_pair(d)=F_wall(d/2)" in r["source"] else 1.0
+        d = [scale * float(p["overlap_mm"]) for p in pts]
+        f = [float(p["force_N"]) for p in pts]
+        k1, k2, alpha = float(r["k1"]), float(r["k2"]), float(r["alpha"])
+        label = f'{r["material_a"]} {r["radius_a_mm"]} - {r["material_b"]} {r["radius_b_mm"]}'
+        ax = axes[1] if max(f) > 100 else axes[0]
+        line, = ax.plot(d, [k1 * x + k2 * x ** alpha for x in d], "-", lw=1)
+        ax.plot(d, f, "o", ms=3, color=line.get_color(),
+                label=f"{label}: k1={k1:.4g} k2={k2:.4g} alpha={alpha:.3g}")
+    for ax, title in zip(axes, ("soft contacts", "hard contacts")):
+        ax.set_xlabel("overlap [mm]"); ax.set_ylabel("force [N]"); ax.set_title(title)
+        ax.grid(alpha=0.3); ax.legend(fontsize=6)
+    fig.tight_layout(); fig.savefig(table.parent / (table.stem + "-curves.png"), dpi=110)
+    sys.exit(0)
 
 if kind == "table-convergence":
     # FE contact cells of a table: force error against the finest mesh level

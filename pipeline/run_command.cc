@@ -1,14 +1,14 @@
 // `softcrystal run [SCENE.prm] [--out DIR]`: the pipeline for one scene
-// (default scenes/default.prm): table -> DEM and/or minimiser -> report,
+// (default scenes/default.prm): table (FE curves and fits for the rows the
+// scene's table lacks, table_stage.h) -> DEM and/or minimiser -> report,
 // each stage skipped when its inputs are unchanged (stages.h), and a stage
-// summary at the end.  The FE table stage is not built yet: every contact
-// kind must be in the table or served by a documented rule, else the run
-// stops naming the missing rows.
+// summary at the end.
 #include "commands.h"
 #include "common/files.h"
 #include "dem/contact_laws.h"
 #include "figures.h"
 #include "stages.h"
+#include "table_stage.h"
 
 #include <chrono>
 #include <cstdio>
@@ -49,8 +49,35 @@ namespace softcrystal
       for (std::size_t i = 0; i < laws.laws.size(); ++i)
         md << "| " << laws.labels[i] << " | " << laws.laws[i].k1() << " | " << laws.laws[i].k2()
            << " | " << laws.laws[i].alpha() << " | " << laws.sources[i] << " |\n";
-      md << "\nFE force-overlap curves: none computed yet (the FE table stage is not built);"
-            " the rows come from `" << scene.contact.table.filename().string() << "`.\n\n";
+      md << "\n";
+      const fs::path table_file = scene.contact.table;
+      const fs::path curves_png =
+        table_file.parent_path() / (table_file.stem().string() + "-curves.png");
+      bool any_fe = false;
+      for (const auto &row : table.rows())
+        any_fe = any_fe || row.source.rfind("fe:", 0) == 0;
+      if (any_fe)
+        {
+          md << "Table `" << table_file.filename().string()
+             << "`: rows computed by the FE contact cell (`softcrystal table`), fitted over"
+                " their overlap range:\n\n| row | overlap range [mm] | rms fit error |\n|---|---|---|\n";
+          for (const auto &row : table.rows())
+            if (row.source.rfind("fe:", 0) == 0)
+              md << "| " << row.kind.label() << " | " << row.delta_min_mm.value_or(0) << " - "
+                 << row.delta_max_mm.value_or(0) << " | " << std::setprecision(2)
+                 << 100 * row.rms_rel_error.value_or(0) << std::setprecision(6) << " % |\n";
+          if (fs::exists(curves_png))
+            md << "\nFE force-overlap curves (points) and their fits (lines):\n\n![contact curves]("
+               << fs::relative(curves_png, out).string() << ")\n";
+          const fs::path convergence =
+            table_file.parent_path() / (table_file.stem().string() + "-convergence.png");
+          if (fs::exists(convergence))
+            md << "\nFE mesh convergence (`softcrystal table --convergence`):\n\n![fe convergence]("
+               << fs::relative(convergence, out).string() << ")\n";
+          md << "\n";
+        }
+      else
+        md << "No FE rows: the laws come from `" << table_file.filename().string() << "`.\n\n";
       if (fs::exists(out / "stress_strain.png"))
         md << "## Stress-strain\n\n![stress-strain](stress_strain.png)\n\n";
       for (const std::string stage : {"dem", "em"})
@@ -107,7 +134,24 @@ namespace softcrystal
           std::cout << std::endl;
         };
 
-        // Table: every kind the crystal needs must be served.
+        // Table: FE rows for the kinds the table lacks (cheap when cached),
+        // then every kind the crystal needs must be served.
+        {
+          const auto start = std::chrono::steady_clock::now();
+          TableStageOptions table_options;
+          table_options.pictures = pictures;
+          const TableStageReport fe = update_contact_table(scene, scene.contact.table, table_options);
+          const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          const fs::path table_file = scene.contact.table;
+          if (fe.fe_runs > 0 || !fs::exists(table_file.parent_path() /
+                                              (table_file.stem().string() + "-curves.png")))
+            make_figures("contact-curves", table_file, pictures && fe.fe_runs + fe.derived > 0);
+          stages.push_back({"fe-table", fe.fe_runs > 0, seconds,
+                            fe.fe_runs > 0 ? "ran (" + std::to_string(fe.fe_runs) + " FE cells)"
+                                           : "skipped (rows valid)"});
+          announce(stages.back());
+        }
         const std::string table_inputs = table_stage_inputs(scene);
         stages.push_back(run_stage("table", out, content_hash(table_inputs), [&](const fs::path &dir) {
           write_file_atomically(dir / "rows-used.txt", table_inputs);
@@ -134,7 +178,7 @@ namespace softcrystal
                           "ran"});
         std::cout << "\nstage summary (" << out.string() << "):\n";
         for (const auto &s : stages)
-          std::cout << "  " << std::left << std::setw(8) << s.name << std::setw(28) << s.note
+          std::cout << "  " << std::left << std::setw(10) << s.name << std::setw(28) << s.note
                     << std::right << std::fixed << std::setprecision(1) << s.seconds << " s\n";
         return 0;
       };
