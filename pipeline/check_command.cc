@@ -93,7 +93,7 @@ namespace softcrystal
     // Subcommands whose issues have not landed: they say so, and fail.
     const std::vector<std::pair<std::string, std::string>> pending = {
       {"fe-crystal", "FE of the whole crystal"},
-      {"study", "a parameter study of scenes"}};
+    };
     for (const auto &[name, help] : pending)
       {
         auto *cmd = app.add_subcommand(name, help + " (not built yet)");

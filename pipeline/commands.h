@@ -20,5 +20,6 @@ namespace softcrystal
   void add_run_command(CLI::App &app, Action &action);
   void add_contact_command(CLI::App &app, Action &action);
   void add_table_command(CLI::App &app, Action &action);
+  void add_study_command(CLI::App &app, Action &action);
   void add_pending_commands(CLI::App &app, Action &action);
 } // namespace softcrystal

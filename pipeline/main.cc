@@ -40,6 +40,7 @@ int main(int argc, char **argv)
   softcrystal::add_run_command(app, action);
   softcrystal::add_contact_command(app, action);
   softcrystal::add_table_command(app, action);
+  softcrystal::add_study_command(app, action);
   softcrystal::add_pending_commands(app, action);
   try
     {

@@ -18,6 +18,24 @@ import matplotlib.pyplot as plt
 
 kind, folder = sys.argv[1], Path(sys.argv[2])
 
+if kind == "study":
+    # Study summary: each metric against the first swept parameter.
+    path = folder
+    rows = list(csv.DictReader(open(path)))
+    swept = list(rows[0].keys())[1]
+    x = [float(r[swept]) for r in rows]
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
+    for ax, (key, label) in zip(axes.flat, (("peak_stress_kPa", "peak stress [kPa]"),
+                                          ("pair_fraction_at_max_strain", "pair fraction at max strain"),
+                                          ("stress_drops", "stress drops"),
+                                          ("reversibility_rms_per_lattice_constant", "reversibility (rms / a)"))):
+        pts = [(xi, float(r[key])) for xi, r in zip(x, rows) if r[key] not in ("", "-1")]
+        if pts:
+            ax.plot(*zip(*pts), "o-")
+        ax.set_xlabel(swept); ax.set_ylabel(label); ax.grid(alpha=0.3)
+    fig.suptitle(path.parent.name); fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
+    sys.exit(0)
+
 if kind == "contact-curves":
     # Every FE row of a contact table: its curve (points) and the fitted law
     # (line), like the thesis's figure 5.6.  Identical pairs come from the

@@ -7,7 +7,7 @@
 #include "common/files.h"
 #include "dem/contact_laws.h"
 #include "figures.h"
-#include "stages.h"
+#include "pipeline.h"
 #include "table_stage.h"
 
 #include <chrono>
@@ -103,31 +103,15 @@ namespace softcrystal
     }
   } // namespace
 
-  void add_run_command(CLI::App &app, Action &action)
+  std::vector<StageReport> run_pipeline(const Scene &scene, const std::filesystem::path &out,
+                                        const PipelineOptions &options)
   {
-    struct Options
-    {
-      std::string scene, out;
-      bool        no_pictures = false;
-    };
-    auto  o   = std::make_shared<Options>();
-    auto *cmd = app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
-    cmd->add_option("scene", o->scene, "scene .prm file");
-    cmd->add_option("--out", o->out, "output folder (default: results/<scene name>)");
-    cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
-    cmd->callback([&action, o] {
-      action = [o] {
-        namespace fs = std::filesystem;
-        fs::path file = o->scene;
-        if (file.empty())
-          file = fs::exists("scenes/default.prm")
-                   ? fs::path("scenes/default.prm")
-                   : fs::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "default.prm";
-        const Scene    scene = read_scene(file);
-        const fs::path out   = o->out.empty() ? scene.output.folder : fs::path(o->out);
-        const bool     pictures = !o->no_pictures;
+    namespace fs        = std::filesystem;
+    const bool pictures = options.pictures;
         std::vector<StageReport> stages;
-        const auto announce = [](const StageReport &r) {
+        const auto announce = [&](const StageReport &r) {
+          if (!options.announce)
+            return;
           std::cout << "stage " << r.name << ": " << r.note;
           if (r.ran)
             std::cout << " (" << std::fixed << std::setprecision(1) << r.seconds << " s)";
@@ -136,6 +120,7 @@ namespace softcrystal
 
         // Table: FE rows for the kinds the table lacks (cheap when cached),
         // then every kind the crystal needs must be served.
+        if (options.update_table)
         {
           const auto start = std::chrono::steady_clock::now();
           TableStageOptions table_options;
@@ -176,6 +161,34 @@ namespace softcrystal
         stages.push_back({"report", true,
                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                           "ran"});
+    return stages;
+  }
+
+  void add_run_command(CLI::App &app, Action &action)
+  {
+    struct Options
+    {
+      std::string scene, out;
+      bool        no_pictures = false;
+    };
+    auto  o   = std::make_shared<Options>();
+    auto *cmd = app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
+    cmd->add_option("scene", o->scene, "scene .prm file");
+    cmd->add_option("--out", o->out, "output folder (default: results/<scene name>)");
+    cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
+    cmd->callback([&action, o] {
+      action = [o] {
+        namespace fs = std::filesystem;
+        fs::path file = o->scene;
+        if (file.empty())
+          file = fs::exists("scenes/default.prm")
+                   ? fs::path("scenes/default.prm")
+                   : fs::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "default.prm";
+        const Scene    scene = read_scene(file);
+        const fs::path out   = o->out.empty() ? scene.output.folder : fs::path(o->out);
+        PipelineOptions options;
+        options.pictures = !o->no_pictures;
+        const std::vector<StageReport> stages = run_pipeline(scene, out, options);
         std::cout << "\nstage summary (" << out.string() << "):\n";
         for (const auto &s : stages)
           std::cout << "  " << std::left << std::setw(10) << s.name << std::setw(28) << s.note

@@ -393,7 +393,8 @@ namespace softcrystal
     parse_file(prm, file);
 
     Scene scene;
-    scene.file = file;
+    scene.file    = file;
+    scene.library = library;
     scene.name = file.stem().string();
 
     scene.materials = materials_of(prm, names);

@@ -41,6 +41,7 @@ namespace softcrystal
   {
     std::string                     name; ///< the file's stem
     std::filesystem::path           file;
+    std::filesystem::path           library; ///< the materials library read first (or empty)
     std::map<std::string, Material> materials;
     CrystalSettings                 crystal;
     LoadingSettings                 loading;

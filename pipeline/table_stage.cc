@@ -349,6 +349,7 @@ namespace softcrystal
                             convergence, options.pictures);
       }
     save();
+    MPI_Barrier(MPI_COMM_WORLD); // the next reader (any rank) sees this table
     report.table = table;
     return report;
   }

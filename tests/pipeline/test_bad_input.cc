@@ -128,8 +128,9 @@ TEST(CheckCommand, EveryShippedSceneIsValid)
 {
   for (const auto &entry : fs::directory_iterator(source_path("scenes")))
     {
-      if (entry.path().extension() != ".prm" || entry.path().filename() == "materials.prm")
-        continue;
+      const std::string name = entry.path().filename().string();
+      if (entry.path().extension() != ".prm" || name == "materials.prm" || name.rfind("study-", 0) == 0)
+        continue; // study files are checked by running them (test_study_command.cc)
       const std::string command = std::string("'") + SOFTCRYSTAL_BINARY_DIR +
                                   "/pipeline/softcrystal' check '" +
                                   entry.path().string() + "' > /dev/null";

@@ -59,6 +59,27 @@ TEST(ContactCommand, WritesTheCurveFitTimingAndVtuAndTwoRanksAgreeWithOne)
   fs::remove_all(folder);
 }
 
+TEST(ContactCommand, TwoRanksGiveThePairCurveOfOne)
+{
+  // Two deformable bodies: contact nodes and master faces on different ranks.
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_pair_cli";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::string args = " contact --body rubber:5 --body ptfe:2.65 --points 4 --no-vtu --out ";
+  ASSERT_EQ(run(exe + args + "'" + (folder / "one").string() + "'", folder / "one.err"), 0)
+    << read_file(folder / "one.err");
+  ASSERT_EQ(run("mpirun -np 2 --oversubscribe " + exe + args + "'" + (folder / "two").string() + "'",
+                folder / "two.err"),
+            0)
+    << read_file(folder / "two.err");
+  const auto one = forces(folder / "one" / "curve.csv"), two = forces(folder / "two" / "curve.csv");
+  ASSERT_EQ(one.size(), 4u);
+  ASSERT_EQ(two.size(), one.size());
+  for (std::size_t k = 0; k < one.size(); ++k)
+    EXPECT_NEAR(two[k] / one[k], 1, 1e-6) << k;
+  fs::remove_all(folder);
+}
+
 TEST(ContactCommand, NumericalFailureExitsOneWithThePartialCurve)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_fail";

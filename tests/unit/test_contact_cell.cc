@@ -230,27 +230,19 @@ TEST(MeshConvergence, ForceConvergesUnderRefinementWithARichardsonReference)
   EXPECT_NEAR(c2.points[2].force_N / extrapolated, 1, 0.001);
 }
 
-TEST(StiffCases, PtfeAgainstTheWallFinishes)
+TEST(StiffCases, PtfeToPointThreeAndRubberToPointFourRadiusFinish)
 {
-  ContactCellSettings s = wall_cell(ptfe, 0.3, 10);
-  s.mesh.far_size       = 0.4;
-  const ContactCurve curve = run_contact_cell(s);
-  ASSERT_TRUE(curve.failure.empty()) << curve.failure;
-  ASSERT_EQ(curve.points.size(), 10u);
-  expect_finite_increasing(curve);
-  // Same shape as rubber up to the modulus (the curve scales with c1 t R at
-  // the same K/c1 only; here K/c1 differs, so only the order of magnitude).
-  EXPECT_GT(curve.points.back().force_N, 1e3);
-}
-
-TEST(StiffCases, RubberToPointFourRadiusFinishes)
-{
-  ContactCellSettings s = wall_cell(rubber, 0.4, 10);
-  s.mesh.far_size       = 0.4;
-  const ContactCurve curve = run_contact_cell(s);
-  ASSERT_TRUE(curve.failure.empty()) << curve.failure;
-  ASSERT_EQ(curve.points.size(), 10u);
-  expect_finite_increasing(curve);
+  // PTFE: forces in kN (945 MPa); rubber to 0.4 R: large strain at the contact.
+  for (const auto &[material, reach] : {std::pair{ptfe, 0.3}, std::pair{rubber, 0.4}})
+    {
+      ContactCellSettings s = wall_cell(material, reach, 10);
+      s.mesh.far_size       = 0.4;
+      const ContactCurve curve = run_contact_cell(s);
+      ASSERT_TRUE(curve.failure.empty()) << material.name << ": " << curve.failure;
+      ASSERT_EQ(curve.points.size(), 10u);
+      expect_finite_increasing(curve);
+      EXPECT_GT(curve.points.back().force_N, material.c1 > 1 ? 1e3 : 1.0) << material.name;
+    }
 }
 
 TEST(Failure, NewtonFailureEndsWithAClearMessageAndTheCurveSoFar)

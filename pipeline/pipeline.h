@@ -1,0 +1,24 @@
+// One scene through the pipeline (`softcrystal run`, and each scene of a
+// study): FE table -> table rows -> DEM and/or minimiser -> report, each
+// stage skipped when its inputs are unchanged (stages.h).
+#pragma once
+
+#include "scene.h"
+#include "stages.h"
+
+#include <filesystem>
+#include <vector>
+
+namespace softcrystal
+{
+  struct PipelineOptions
+  {
+    bool pictures     = true;
+    bool update_table = true; ///< false: the FE table stage ran already (studies)
+    bool announce     = true; ///< a line per stage on stdout
+  };
+
+  /// Runs the scene into `out`; returns what each stage did.
+  std::vector<StageReport> run_pipeline(const Scene &scene, const std::filesystem::path &out,
+                                        const PipelineOptions &options);
+} // namespace softcrystal
