@@ -16,6 +16,7 @@ namespace softcrystal
     bool pictures     = true;
     bool update_table = true; ///< false: the FE table stage ran already (studies)
     bool announce     = true; ///< a line per stage on stdout
+    bool convergence  = false; ///< also measure error against run time (convergence.h)
   };
 
   /// Runs the scene into `out`; returns what each stage did.

@@ -18,6 +18,20 @@ import matplotlib.pyplot as plt
 
 kind, folder = sys.argv[1], Path(sys.argv[2])
 
+if kind == "convergence":
+    # Error against run time of one stage's runs (pipeline/convergence.h).
+    path = folder
+    rows = list(csv.DictReader(open(path)))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in rows:
+        t, e = float(r["wall_s"]), max(float(r["rms_rel_error"]), 1e-7)
+        ax.loglog(t, e, "o")
+        ax.annotate(r["run"], (t, e), fontsize=8)
+    ax.set_xlabel("wall time [s]"); ax.set_ylabel("rms stress error / peak stress")
+    ax.set_title(path.stem + ": error against run time"); ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
+    sys.exit(0)
+
 if kind == "study":
     # Study summary: each metric against the first swept parameter.
     path = folder

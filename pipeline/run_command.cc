@@ -7,6 +7,7 @@
 #include "common/files.h"
 #include "dem/contact_laws.h"
 #include "figures.h"
+#include "convergence.h"
 #include "pipeline.h"
 #include "table_stage.h"
 
@@ -27,6 +28,36 @@ namespace softcrystal
 
   namespace
   {
+    /// A CSV file as a markdown table (numbers to 4 significant digits).
+    std::string markdown_table(const std::filesystem::path &file)
+    {
+      const CsvRows rows = parse_csv(read_file(file), file.string());
+      std::ostringstream md;
+      md << "|";
+      const std::vector<std::string> header = split_csv_line(rows.header_line);
+      for (const auto &h : header)
+        md << ' ' << h << " |";
+      md << "\n|";
+      for (std::size_t k = 0; k < header.size(); ++k)
+        md << "---|";
+      md << '\n';
+      for (const auto &row : rows.rows)
+        {
+          md << '|';
+          for (const auto &field : row.fields)
+            {
+              char *end = nullptr;
+              const double value = std::strtod(field.c_str(), &end);
+              if (!field.empty() && end && *end == '\0')
+                md << ' ' << std::setprecision(4) << value << " |";
+              else
+                md << ' ' << field << " |";
+            }
+          md << '\n';
+        }
+      return md.str();
+    }
+
     std::string report_text(const Scene &scene, const std::vector<StageReport> &stages,
                             const std::filesystem::path &out)
     {
@@ -97,8 +128,32 @@ namespace softcrystal
       for (const auto &s : stages)
         md << "| " << s.name << " | " << s.note << " | " << std::fixed << std::setprecision(1)
            << s.seconds << " |\n";
-      md << "\nError against run time is measured by the benchmarks (`bench/dem_convergence`,"
-            " `bench/em_convergence`), not by this run.\n";
+      md << "\n## Error against run time\n\n";
+      const fs::path fe_convergence =
+        table_file.parent_path() / (table_file.stem().string() + "-convergence.csv");
+      const std::vector<std::pair<std::string, fs::path>> studies = {
+        {"FE contact cells: mesh levels 0, 1, 2 (force error at the three overlaps against level 2)",
+         fe_convergence},
+        {"DEM: the scene, twice the loading rate, against half the time-step safety factor",
+         out / "convergence" / "dem.csv"},
+        {"Energy minimisation: the scene's tolerance and 10x looser, against 100x tighter",
+         out / "convergence" / "em.csv"}};
+      bool any = false;
+      for (const auto &[title, csv] : studies)
+        {
+          if (!fs::exists(csv))
+            continue;
+          any = true;
+          md << "### " << title << "\n\n" << markdown_table(csv) << "\n";
+          fs::path png = csv;
+          png.replace_extension(".png");
+          if (fs::exists(png))
+            md << "![" << csv.stem().string() << "](" << fs::relative(png, out).string() << ")\n\n";
+        }
+      if (!any)
+        md << "Not measured by this run: `softcrystal run --convergence` adds it (the benchmarks"
+              " `bench/fe_convergence`, `bench/dem_convergence`, `bench/em_convergence` measure"
+              " more).\n";
       return md.str();
     }
   } // namespace
@@ -124,7 +179,8 @@ namespace softcrystal
         {
           const auto start = std::chrono::steady_clock::now();
           TableStageOptions table_options;
-          table_options.pictures = pictures;
+          table_options.pictures    = pictures;
+          table_options.convergence = options.convergence;
           const TableStageReport fe = update_contact_table(scene, scene.contact.table, table_options);
           const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -154,6 +210,15 @@ namespace softcrystal
                                        [&](const fs::path &dir) { run_em(scene, dir, pictures); }));
             announce(stages.back());
           }
+        if (options.convergence)
+          {
+            const auto start = std::chrono::steady_clock::now();
+            run_convergence(scene, out, pictures);
+            stages.push_back({"convergence", true,
+                              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                              "ran"});
+            announce(stages.back());
+          }
         // Report: always rewritten (cheap), from the stages' files.
         const auto start = std::chrono::steady_clock::now();
         make_figures("report", out, pictures);
@@ -169,13 +234,16 @@ namespace softcrystal
     struct Options
     {
       std::string scene, out;
-      bool        no_pictures = false;
+      bool        no_pictures = false, convergence = false;
     };
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
     cmd->add_option("scene", o->scene, "scene .prm file");
     cmd->add_option("--out", o->out, "output folder (default: results/<scene name>)");
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
+    cmd->add_flag("--convergence", o->convergence,
+                  "also error against run time: FE mesh levels, DEM time step and rate, "
+                  "minimiser tolerance (<out>/convergence/, in the report)");
     cmd->callback([&action, o] {
       action = [o] {
         namespace fs = std::filesystem;
@@ -187,11 +255,12 @@ namespace softcrystal
         const Scene    scene = read_scene(file);
         const fs::path out   = o->out.empty() ? scene.output.folder : fs::path(o->out);
         PipelineOptions options;
-        options.pictures = !o->no_pictures;
+        options.pictures    = !o->no_pictures;
+        options.convergence = o->convergence;
         const std::vector<StageReport> stages = run_pipeline(scene, out, options);
         std::cout << "\nstage summary (" << out.string() << "):\n";
         for (const auto &s : stages)
-          std::cout << "  " << std::left << std::setw(10) << s.name << std::setw(28) << s.note
+          std::cout << "  " << std::left << std::setw(13) << s.name << std::setw(28) << s.note
                     << std::right << std::fixed << std::setprecision(1) << s.seconds << " s\n";
         return 0;
       };
