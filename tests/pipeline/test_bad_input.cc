@@ -73,11 +73,16 @@ TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
   const fs::path folder = fs::temp_directory_path() / ("softcrystal_bad_" + c.name);
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const std::map<std::string, std::string> files = {
-    {"scene", "chi053.prm"}, {"materials", "materials.prm"}, {"table", "published-table.csv"}};
-  for (const auto &[kind, name] : files)
+  // kind -> (name in the case folder, shipped source)
+  const std::map<std::string, std::pair<std::string, std::string>> files = {
+    {"scene", {"chi053.prm", "scenes/chi053.prm"}},
+    {"materials", {"materials.prm", "scenes/materials.prm"}},
+    {"table", {"published-table.csv", "scenes/published-table.csv"}},
+    {"curve", {"curve.csv", "tests/ref/contact_wall_rubber5.csv"}}};
+  for (const auto &[kind, file] : files)
     {
-      std::string text = read_file(source_path("scenes/" + name));
+      const auto &[name, shipped] = file;
+      std::string text = read_file(source_path(shipped));
       if (kind == c.file)
         {
           const auto at = text.find(c.find);
