@@ -222,8 +222,11 @@ namespace softcrystal
         if (valid)
           table.add(row);
       }
-    const auto save = [&]() {
-      if (root)
+    // The file is rewritten only when its rows change (a published table
+    // keeps its comments; an unchanged table is not touched).
+    bool       changed = table.rows().size() != stored.rows().size();
+    const auto save    = [&]() {
+      if (root && changed)
         table.write(table_file);
     };
 
@@ -283,6 +286,7 @@ namespace softcrystal
                 continue;
               }
             table.add_or_replace(*served);
+            changed = true;
             save();
             ++report.derived;
             report.lines.push_back(line + "scaled (" + served->source + ")");
@@ -317,6 +321,7 @@ namespace softcrystal
           }
         const ContactRow row = row_from_curve(plan, kind, curves[plan.hash], curve_name);
         table.add_or_replace(row);
+        changed = true;
         save(); // after each row: an interrupted stage keeps what it finished
         report.lines.push_back(line + "FE (" + row.source + ")");
       }

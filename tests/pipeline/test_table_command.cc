@@ -192,3 +192,17 @@ TEST(TableCommand, TwoRanksGiveTheTableOfOne)
   fs::remove_all(one);
   fs::remove_all(two);
 }
+
+TEST(TableCommand, AServedPublishedTableIsLeftUntouched)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_table_published";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  for (const char *name : {"chi053.prm", "materials.prm", "published-table.csv"})
+    fs::copy_file(source_path(std::string("scenes/") + name), folder / name);
+  const std::string before = read_file(folder / "published-table.csv");
+  const std::string out    = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(out.find("(0 FE runs"), std::string::npos) << out;
+  EXPECT_EQ(read_file(folder / "published-table.csv"), before); // comments and all
+  fs::remove_all(folder);
+}
