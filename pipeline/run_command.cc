@@ -154,6 +154,13 @@ namespace softcrystal
         md << "Not measured by this run: `softcrystal run --convergence` adds it (the benchmarks"
               " `bench/fe_convergence`, `bench/dem_convergence`, `bench/em_convergence` measure"
               " more).\n";
+      // The settings: the scene file and its materials library, as read.
+      md << "\n## Settings\n\nScene file `" << scene.file.filename().string() << "`:\n\n```\n"
+         << read_file(scene.file) << "```\n";
+      if (!scene.library.empty())
+        md << "\nMaterials (`" << scene.library.filename().string() << "`):\n\n```\n"
+           << read_file(scene.library) << "```\n";
+      md << "\nEvery other parameter has its default: `softcrystal check --print-parameters`.\n";
       return md.str();
     }
   } // namespace
