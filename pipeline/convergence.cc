@@ -143,7 +143,10 @@ namespace softcrystal
       }
     if (scene.output.em)
       {
+        // The reference: L-BFGS (force stop, FIRE polish) 100x tighter; FIRE
+        // that tight needs far more iterations than a scene allows.
         Scene reference = scene, looser = scene;
+        reference.minimiser.method    = MinimiserMethod::lbfgs;
         reference.minimiser.tolerance = 0.01 * scene.minimiser.tolerance;
         looser.minimiser.tolerance    = 10 * scene.minimiser.tolerance;
         compare("em", {{"reference", reference}, {"tolerance-x10", looser}}, out / "em",

@@ -2,8 +2,8 @@
 // --convergence`, the report's section of that name):
 //   DEM:       the scene's run and one at twice the loading rate, against a
 //              reference at half the time-step safety factor;
-//   minimiser: the scene's tolerance and a 10x looser one, against a 100x
-//              tighter reference;
+//   minimiser: the scene's tolerance and a 10x looser one, against an
+//              L-BFGS reference 100x tighter;
 //   FE:        the table's cells at mesh levels 0, 1, 2 (table_stage.h).
 // Error = rms and max over both branches of |stress - reference| on a
 // common strain grid, divided by the reference's peak stress.

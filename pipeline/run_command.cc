@@ -136,7 +136,7 @@ namespace softcrystal
          fe_convergence},
         {"DEM: the scene, twice the loading rate, against half the time-step safety factor",
          out / "convergence" / "dem.csv"},
-        {"Energy minimisation: the scene's tolerance and 10x looser, against 100x tighter",
+        {"Energy minimisation: the scene's tolerance and 10x looser, against L-BFGS 100x tighter",
          out / "convergence" / "em.csv"}};
       bool any = false;
       for (const auto &[title, csv] : studies)

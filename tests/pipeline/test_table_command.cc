@@ -6,8 +6,8 @@
 //  - similarity: a material with rubber's K/c1 (c1 and K doubled) and a
 //    crystal twice the size are served from the rubber rows without FE, and
 //    agree with rows computed by FE within 1 %;
-//  - a kill during the FE stage loses nothing: the rerun resumes and the
-//    table equals that of an uninterrupted run;
+//  - a pipeline killed during the FE stage loses nothing: the rerun
+//    resumes and the table (and the results) equal an uninterrupted run's;
 //  - two MPI ranks give the table of one.
 #include "common/files.h"
 #include "fit/contact_table.h"
@@ -150,19 +150,23 @@ TEST(TableCommand, SimilarityServesNewMaterialsAndSizesWithinOnePercentOfFe)
   fs::remove_all(folder);
 }
 
-TEST(TableCommand, AKilledFeStageResumesToTheSameTable)
+TEST(TableCommand, APipelineKilledInTheFeStageResumesToTheSameTable)
 {
-  const fs::path whole = workspace("whole");
-  run(exe + " table chi053.prm", whole);
-  const fs::path folder = workspace("killed");
+  // `softcrystal run` on a small crystal (minimiser only): SIGTERM once the
+  // FE stage has written its first row, then run again.
+  const std::string small = "subsection Crystal\n  set nx = 3\n  set ny = 3\nend\n"
+                            "subsection Output\n  set stages = em\nend\n"
+                            "subsection Minimiser\n  set method = lbfgs\nend\n";
+  const fs::path whole = workspace("whole", small);
+  run(exe + " run chi053.prm --no-pictures", whole);
+  const fs::path folder = workspace("killed", small);
   const std::string command = "cd '" + folder.string() + "' && exec " + exe +
-                              " table chi053.prm > /dev/null 2>&1 & echo $!";
+                              " run chi053.prm --no-pictures > /dev/null 2>&1 & echo $!";
   FILE *pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   int pid = 0;
   ASSERT_EQ(fscanf(pipe, "%d", &pid), 1);
   pclose(pipe);
-  // Wait for the first finished row, then SIGTERM the FE stage.
   for (int i = 0; i < 600 && !fs::exists(folder / "fe-table.csv"); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ::kill(pid, SIGTERM);
@@ -170,10 +174,13 @@ TEST(TableCommand, AKilledFeStageResumesToTheSameTable)
   ASSERT_TRUE(fs::exists(folder / "fe-table.csv")) << "the kill came before the first row";
   const std::size_t rows_at_kill = ContactTable::read(folder / "fe-table.csv").rows().size();
   EXPECT_LT(rows_at_kill, ContactTable::read(whole / "fe-table.csv").rows().size())
-    << "the kill came after the stage finished";
-  const std::string resumed = run(exe + " table chi053.prm", folder);
-  EXPECT_NE(resumed.find("in table"), std::string::npos) << resumed;
+    << "the kill came after the FE stage finished";
+  EXPECT_FALSE(fs::exists(folder / "results" / "chi053" / "em")); // never reached
+  const std::string resumed = run(exe + " run chi053.prm --no-pictures", folder);
+  EXPECT_NE(resumed.find("stage fe-table: ran"), std::string::npos) << resumed;
   EXPECT_EQ(read_file(folder / "fe-table.csv"), read_file(whole / "fe-table.csv"));
+  EXPECT_EQ(read_file(folder / "results" / "chi053" / "em" / "stress_strain.csv"),
+            read_file(whole / "results" / "chi053" / "em" / "stress_strain.csv"));
   fs::remove_all(whole);
   fs::remove_all(folder);
 }
