@@ -167,7 +167,7 @@ TEST(TableCommand, APipelineKilledInTheFeStageResumesToTheSameTable)
   int pid = 0;
   ASSERT_EQ(fscanf(pipe, "%d", &pid), 1);
   pclose(pipe);
-  for (int i = 0; i < 600 && !fs::exists(folder / "fe-table.csv"); ++i)
+  for (int i = 0; i < 6000 && !fs::exists(folder / "fe-table.csv"); ++i) // up to 60 s (a loaded CI machine)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ::kill(pid, SIGTERM);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
