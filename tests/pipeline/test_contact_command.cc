@@ -32,6 +32,26 @@ namespace
       result.push_back(std::stod(row.fields[rows.column("force_N")]));
     return result;
   }
+
+  /// Runs `softcrystal contact <args>` on one and on two ranks into
+  /// folder/one and folder/two; the curves must agree to 1e-6.
+  void expect_two_ranks_agree_with_one(const std::string &args, const fs::path &folder,
+                                       const std::size_t points)
+  {
+    for (const std::string ranks : {"one", "two"})
+      {
+        const std::string launcher = ranks == "two" ? "mpirun -np 2 --oversubscribe " : "";
+        ASSERT_EQ(run(launcher + exe + " contact " + args + " --out '" + (folder / ranks).string() + "'",
+                      folder / (ranks + ".err")),
+                  0)
+          << read_file(folder / (ranks + ".err"));
+      }
+    const auto one = forces(folder / "one" / "curve.csv"), two = forces(folder / "two" / "curve.csv");
+    ASSERT_EQ(one.size(), points);
+    ASSERT_EQ(two.size(), one.size());
+    for (std::size_t k = 0; k < one.size(); ++k)
+      EXPECT_NEAR(two[k] / one[k], 1, 1e-6) << k;
+  }
 } // namespace
 
 TEST(ContactCommand, WritesTheCurveFitTimingAndVtuAndTwoRanksAgreeWithOne)
@@ -39,23 +59,12 @@ TEST(ContactCommand, WritesTheCurveFitTimingAndVtuAndTwoRanksAgreeWithOne)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_cli";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const std::string args = " contact --body rubber:5 --wall --points 10 --out ";
-  ASSERT_EQ(run(exe + args + "'" + (folder / "one").string() + "'", folder / "one.err"), 0)
-    << read_file(folder / "one.err");
-  ASSERT_EQ(run("mpirun -np 2 --oversubscribe " + exe + args + "'" + (folder / "two").string() + "'",
-                folder / "two.err"),
-            0)
-    << read_file(folder / "two.err");
+  expect_two_ranks_agree_with_one("--body rubber:5 --wall --points 10", folder, 10);
   for (const char *name : {"curve.csv", "fit.txt", "timing.txt", "cell.pvd", "mesh.msh", "cell_010.pvtu"})
     EXPECT_TRUE(fs::exists(folder / "one" / name)) << name;
   EXPECT_TRUE(fs::exists(folder / "two" / "cell_010.1.vtu")); // one piece per rank
   EXPECT_NE(read_file(folder / "one" / "fit.txt").find("k1="), std::string::npos);
   EXPECT_NE(read_file(folder / "two" / "fit.txt").find("ranks=2"), std::string::npos);
-  const auto one = forces(folder / "one" / "curve.csv"), two = forces(folder / "two" / "curve.csv");
-  ASSERT_EQ(one.size(), 10u);
-  ASSERT_EQ(two.size(), one.size());
-  for (std::size_t k = 0; k < one.size(); ++k)
-    EXPECT_NEAR(two[k] / one[k], 1, 1e-6) << k;
   fs::remove_all(folder);
 }
 
@@ -65,18 +74,7 @@ TEST(ContactCommand, TwoRanksGiveThePairCurveOfOne)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_pair_cli";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const std::string args = " contact --body rubber:5 --body ptfe:2.65 --points 4 --no-vtu --out ";
-  ASSERT_EQ(run(exe + args + "'" + (folder / "one").string() + "'", folder / "one.err"), 0)
-    << read_file(folder / "one.err");
-  ASSERT_EQ(run("mpirun -np 2 --oversubscribe " + exe + args + "'" + (folder / "two").string() + "'",
-                folder / "two.err"),
-            0)
-    << read_file(folder / "two.err");
-  const auto one = forces(folder / "one" / "curve.csv"), two = forces(folder / "two" / "curve.csv");
-  ASSERT_EQ(one.size(), 4u);
-  ASSERT_EQ(two.size(), one.size());
-  for (std::size_t k = 0; k < one.size(); ++k)
-    EXPECT_NEAR(two[k] / one[k], 1, 1e-6) << k;
+  expect_two_ranks_agree_with_one("--body rubber:5 --body ptfe:2.65 --points 4 --no-vtu", folder, 4);
   fs::remove_all(folder);
 }
 
