@@ -19,6 +19,7 @@ namespace softcrystal
     {
       std::string scene, out;
       bool        convergence = false, no_pictures = false;
+      std::vector<unsigned> levels = {0, 1, 2};
     };
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("table", "(re)generate the contact table a scene needs");
@@ -26,6 +27,8 @@ namespace softcrystal
     cmd->add_option("--out", o->out, "table CSV (default: the scene's Contact/table)");
     cmd->add_flag("--convergence", o->convergence,
                   "also run every FE cell at mesh levels 0, 1, 2: <table>-convergence.csv/.png");
+    cmd->add_option("--levels", o->levels, "mesh levels of --convergence (default 0 1 2)")
+      ->delimiter(',');
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
     cmd->callback([&action, o] {
       action = [o] {
@@ -33,6 +36,10 @@ namespace softcrystal
         const std::filesystem::path table = o->out.empty() ? scene.contact.table : std::filesystem::path(o->out);
         TableStageOptions options;
         options.convergence = o->convergence;
+        options.levels      = o->levels;
+        if (options.levels.size() < 2)
+          throw InputError("--levels", std::to_string(options.levels.size()) + " level(s)",
+                           "at least two mesh levels, e.g. 0,1,2");
         options.pictures    = !o->no_pictures;
         const auto start = std::chrono::steady_clock::now();
         const TableStageReport report = update_contact_table(scene, table, options);

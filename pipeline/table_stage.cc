@@ -329,8 +329,10 @@ namespace softcrystal
     if (options.convergence)
       {
         std::map<std::string, CellPlan> cells;
+        // Only the cells whose FE rows serve this scene (not published rows).
         for (const auto &kind : kinds)
-          if (kind.material_a != "rigid")
+          if (kind.material_a != "rigid" &&
+              table.lookup(kind, plane, thickness).source.find("fe:") != std::string::npos)
             {
               const CellPlan plan = plan_kind(scene, kind);
               cells.emplace(plan.label, plan);
@@ -349,7 +351,7 @@ namespace softcrystal
                 r.force.push_back(p.force_N);
               convergence.push_back(r);
             }
-        if (root)
+        if (root && !convergence.empty())
           write_convergence(table_file.parent_path() / (table_file.stem().string() + "-convergence.csv"),
                             convergence, options.pictures);
       }

@@ -1,7 +1,8 @@
 // `softcrystal run`: stages skip when their inputs are unchanged, a change
-// of the loading rate reruns only the DEM, and a run killed during a stage
+// of the loading rate reruns only the DEM, a run killed during a stage
 // resumes at that stage and ends with the same results as an uninterrupted
-// run (half-written stage folders never look finished).
+// run (half-written stage folders never look finished), and --convergence
+// puts error against run time of every stage into the report.
 #include "common/files.h"
 #include "test_paths.h"
 
@@ -117,4 +118,39 @@ TEST(Run, KilledDuringAStageResumesThereWithTheSameResult)
   EXPECT_EQ(read_file(folder / "results/small/dem/stress_strain.csv"), expected);
   fs::remove_all(folder);
   fs::remove_all(reference);
+}
+
+TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
+{
+  // A 3 x 3 crystal, fast loading, L-BFGS: DEM and minimiser comparison runs.
+  const fs::path folder = prepare("convergence", "8.0");
+  std::ofstream(folder / "small.prm", std::ios::app)
+    << "subsection Crystal\n set nx = 3\n set ny = 3\nend\n"
+       "subsection Minimiser\n set method = lbfgs\nend\n";
+  const std::string log = (folder / "run.log").string();
+  const int status = std::system(("cd '" + folder.string() + "' && CI=1 '" + binary +
+                                  "' run small.prm --no-pictures --convergence > '" + log + "' 2>&1")
+                                   .c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << read_file(log);
+  EXPECT_TRUE(stage_line(read_file(log), "convergence", "ran")) << read_file(log);
+  for (const std::string stage : {"dem", "em"})
+    {
+      const fs::path csv = folder / "results" / "small" / "convergence" / (stage + ".csv");
+      const CsvRows  rows = parse_csv(read_file(csv), csv.string());
+      ASSERT_EQ(rows.rows.size(), 3u) << stage; // reference, a cheaper variant, the scene
+      EXPECT_EQ(rows.rows[0].fields[0], "reference");
+      EXPECT_EQ(std::stod(rows.rows[0].fields[rows.column("rms_rel_error")]), 0.0);
+      for (const auto &row : rows.rows)
+        {
+          const double rms = std::stod(row.fields[rows.column("rms_rel_error")]);
+          const double max = std::stod(row.fields[rows.column("max_rel_error")]);
+          EXPECT_TRUE(rms >= 0 && rms <= max && max < 0.2) << stage << " " << row.fields[0];
+          EXPECT_GT(std::stod(row.fields[rows.column("wall_s")]), 0) << stage;
+        }
+    }
+  const std::string report = read_file(folder / "results" / "small" / "REPORT.md");
+  EXPECT_NE(report.find("### DEM: the scene, twice the loading rate"), std::string::npos);
+  EXPECT_NE(report.find("### Energy minimisation"), std::string::npos);
+  EXPECT_NE(report.find("## Settings"), std::string::npos);
+  fs::remove_all(folder);
 }

@@ -200,6 +200,29 @@ TEST(TableCommand, TwoRanksGiveTheTableOfOne)
   fs::remove_all(two);
 }
 
+TEST(TableCommand, ConvergenceReportsForceErrorAgainstRunTimePerCell)
+{
+  const fs::path folder = workspace("convergence");
+  run(exe + " table chi053.prm --convergence --levels 0,1 --no-pictures", folder);
+  const fs::path csv  = folder / "fe-table-convergence.csv";
+  const CsvRows  rows = parse_csv(read_file(csv), csv.string());
+  ASSERT_EQ(rows.rows.size(), 6u); // three cells, two levels
+  for (const auto &row : rows.rows)
+    {
+      const bool finest = row.fields[rows.column("level")] == "1";
+      for (const char *column : {"rel_error_1", "rel_error_2", "rel_error_3"})
+        {
+          const double error = std::stod(row.fields[rows.column(column)]);
+          if (finest)
+            EXPECT_EQ(error, 0.0);
+          else
+            EXPECT_LT(error, 0.01) << row.fields[0] << " " << column; // the 1 % goal at level 0
+        }
+      EXPECT_GT(std::stod(row.fields[rows.column("wall_s")]), 0);
+    }
+  fs::remove_all(folder);
+}
+
 TEST(TableCommand, AServedPublishedTableIsLeftUntouched)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_table_published";
