@@ -92,7 +92,7 @@ namespace softcrystal
       bool                    owned  = false;
     };
 
-    /// One slave body against a master body (or the obstacle, master -1).
+    /// The slave body against the master body (or the obstacle, master -1).
     struct ContactPass
     {
       unsigned            slave  = 0;
@@ -134,7 +134,7 @@ namespace softcrystal
         ContactCurve curve;
         curve.dofs    = dof_handler_.n_dofs();
         curve.cells   = triangulation_.n_active_cells();
-        curve.penalty = passes_.front().penalty.epsilon;
+        curve.penalty = pass_.penalty.epsilon;
 
         const double spacing = s_.delta_max / s_.points;
         std::vector<double> targets;
@@ -279,7 +279,7 @@ namespace softcrystal
         constraints_.close();
 
         collect_arcs();
-        setup_passes();
+        setup_pass();
 
         // Each rank sees the couplings of its own cells, plus every arc-arc
         // coupling a contact node may create; rows it owns may also receive
@@ -382,8 +382,8 @@ namespace softcrystal
         return nodes;
       }
 
-      /// Who is slave to whom, with which weight and penalty.
-      void setup_passes()
+      /// Who is slave to whom, and the penalty.
+      void setup_pass()
       {
         const auto plane_modulus = [&](const Material &m) {
           const double nu = m.poisson_ratio();
@@ -391,23 +391,20 @@ namespace softcrystal
         };
         const std::array<const Material *, 2> body = {&s_.body,
                                                       s_.counter_body ? &*s_.counter_body : nullptr};
-        const auto pass = [&](unsigned slave, int master) {
-          ContactPass p;
-          p.slave           = slave;
-          p.master          = master;
-          p.penalty.epsilon = s_.penalty_factor * plane_modulus(*body[slave]) / node_spacing_[slave];
-          p.multiplier.assign(slave_points_[slave].size(), 0.0);
-          passes_.push_back(p);
-        };
         if (n_bodies() == 1)
-          pass(0, -1);
+          pass_.master = -1;
         else if (same_material() ? s_.radius <= s_.counter_radius : s_.body.c1 < s_.counter_body->c1)
-          pass(0, 1);
+          pass_.master = 1;
         else
-          pass(1, 0);
-        const ContactPass &first = passes_.front();
-        contact_element_size_    = node_spacing_[first.slave];
-        force_scale_ = plane_modulus(*body[first.slave]) * (first.slave == 0 ? s_.radius : s_.counter_radius);
+          {
+            pass_.slave  = 1;
+            pass_.master = 0;
+          }
+        const unsigned slave   = pass_.slave;
+        pass_.penalty.epsilon  = s_.penalty_factor * plane_modulus(*body[slave]) / node_spacing_[slave];
+        pass_.multiplier.assign(slave_points_[slave].size(), 0.0);
+        contact_element_size_ = node_spacing_[slave];
+        force_scale_ = plane_modulus(*body[slave]) * (slave == 0 ? s_.radius : s_.counter_radius);
       }
 
       // --------------------------------------------------- contact geometry
@@ -591,8 +588,8 @@ namespace softcrystal
         using ADHelper = Differentiation::AD::EnergyFunctional<
           Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
         using ADNumber = typename ADHelper::ad_type;
-        for (const ContactPass &pass : passes_)
-          for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
+        const ContactPass &pass = pass_;
+        for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
             {
               const SlavePoint &node = slave_points_[pass.slave][k];
               if (!node.owned)
@@ -784,12 +781,10 @@ namespace softcrystal
       /// lambda <- p(g) at every contact node this rank owns.
       void update_multipliers()
       {
-        for (ContactPass &pass : passes_)
-          for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
-            if (slave_points_[pass.slave][k].owned)
-              pass.multiplier[k] =
-                pass.penalty.pressure(node_contact(pass, slave_points_[pass.slave][k], solution_).gap,
-                                      pass.multiplier[k]);
+        for (unsigned k = 0; k < slave_points_[pass_.slave].size(); ++k)
+          if (slave_points_[pass_.slave][k].owned)
+            pass_.multiplier[k] = pass_.penalty.pressure(
+              node_contact(pass_, slave_points_[pass_.slave][k], solution_).gap, pass_.multiplier[k]);
       }
 
       void measure(const double delta, const Evaluation &e, ContactCurvePoint &point) const
@@ -818,7 +813,7 @@ namespace softcrystal
               direction * std::min(step_, std::abs(target - delta_));
             const double next = delta_ + increment;
             const Vector<double>  saved_solution   = solution_;
-            const std::vector<ContactPass> saved_passes = passes_;
+            const std::vector<double> saved_multiplier = pass_.multiplier;
             predict(next);
             ContactCurvePoint attempt;
             std::string       reason;
@@ -835,7 +830,7 @@ namespace softcrystal
                 continue;
               }
             solution_   = saved_solution;
-            passes_     = saved_passes;
+            pass_.multiplier = saved_multiplier;
             step_ *= 0.5;
             point.newton_iterations += attempt.newton_iterations;
             if (step_ < smallest)
@@ -960,7 +955,7 @@ namespace softcrystal
       std::array<std::vector<ArcFace>, 2> arc_faces_;
       std::array<double, 2>              node_spacing_{};
       std::vector<types::global_dof_index> arc_dofs_;
-      std::vector<ContactPass>           passes_;
+      ContactPass                        pass_;
       AffineConstraints<double>          constraints_;
 
       PETScWrappers::MPI::SparseMatrix matrix_;
