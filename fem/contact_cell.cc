@@ -590,71 +590,71 @@ namespace softcrystal
         using ADNumber = typename ADHelper::ad_type;
         const ContactPass &pass = pass_;
         for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
-            {
-              const SlavePoint &node = slave_points_[pass.slave][k];
-              if (!node.owned)
+          {
+            const SlavePoint &node = slave_points_[pass.slave][k];
+            if (!node.owned)
+              continue;
+            const NodeContact c          = node_contact(pass, node, u);
+            const double      multiplier = pass.multiplier[k];
+            const double      p          = pass.penalty.pressure(c.gap, multiplier);
+            const double      w          = node.weight;
+            if (p <= 0)
+              continue;
+            e.contact_energy += w * pass.penalty.potential(c.gap, multiplier);
+            // Force on body 0 (the slave is pushed along the master's normal).
+            e.traction += (pass.slave == 0 ? 1.0 : -1.0) * p * w * c.normal[1];
+            e.peak_pressure = std::max(e.peak_pressure, p);
+            e.halfwidth     = std::max(e.halfwidth, std::abs(c.x[0]));
+            e.penetration   = std::max(e.penetration, -c.gap);
+            if (pass.master < 0)
+              {
+                const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
+                Vector<double>     local_rhs(2);
+                FullMatrix<double> local_matrix(2, 2);
+                for (unsigned i = 0; i < 2; ++i)
+                  {
+                    local_rhs(i) = p * c.normal[i] * w;
+                    for (unsigned j = 0; j < 2; ++j)
+                      local_matrix(i, j) =
+                        (pass.penalty.epsilon * c.normal[i] * c.normal[j] - p * c.normal_derivative[i][j]) * w;
+                  }
+                distribute(local_matrix, local_rhs, dofs, with_matrix);
                 continue;
-              const NodeContact c          = node_contact(pass, node, u);
-              const double      multiplier = pass.multiplier[k];
-              const double      p          = pass.penalty.pressure(c.gap, multiplier);
-              const double      w          = node.weight;
-              if (p <= 0)
-                continue;
-              e.contact_energy += w * pass.penalty.potential(c.gap, multiplier);
-              // Force on body 0 (the slave is pushed along the master's normal).
-              e.traction += (pass.slave == 0 ? 1.0 : -1.0) * p * w * c.normal[1];
-              e.peak_pressure = std::max(e.peak_pressure, p);
-              e.halfwidth     = std::max(e.halfwidth, std::abs(c.x[0]));
-              e.penetration   = std::max(e.penetration, -c.gap);
-              if (pass.master < 0)
-                {
-                  const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
-                  Vector<double>     local_rhs(2);
-                  FullMatrix<double> local_matrix(2, 2);
-                  for (unsigned i = 0; i < 2; ++i)
-                    {
-                      local_rhs(i) = p * c.normal[i] * w;
-                      for (unsigned j = 0; j < 2; ++j)
-                        local_matrix(i, j) =
-                          (pass.penalty.epsilon * c.normal[i] * c.normal[j] - p * c.normal_derivative[i][j]) * w;
-                    }
-                  distribute(local_matrix, local_rhs, dofs, with_matrix);
-                  continue;
-                }
-              // Independent variables: the slave node, then the master face's nodes.
-              const ArcFace &face = arc_faces_[pass.master][c.face];
-              std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
-              std::vector<double>                  positions = {c.x[0], c.x[1]};
-              for (unsigned m = 0; m < face.x_dof.size(); ++m)
-                {
-                  dofs.push_back(face.x_dof[m]);
-                  dofs.push_back(face.y_dof[m]);
-                  const auto x = current(face.x_dof[m], face.y_dof[m], u);
-                  positions.push_back(x[0]);
-                  positions.push_back(x[1]);
-                }
-              ADHelper helper(dofs.size());
-              helper.register_dof_values(positions);
-              const std::vector<ADNumber> &ad = helper.get_sensitive_dof_values();
-              const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
-              std::vector<std::array<ADNumber, 2>> nodes;
-              for (unsigned m = 0; m < face.x_dof.size(); ++m)
-                nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
-              // Newton steps in AD numbers from the converged xi carry
-              // d xi*/du exactly (an end point stays put).
-              const ADNumber xi = c.on_segment ? closest_parameter(face.segment, ADNumber(c.xi), slave, nodes, 2)
-                                               : ADNumber(c.xi);
-              const ADNumber gap      = segment_gap(face.segment, xi, slave, nodes);
-              const ADNumber pressure = multiplier - pass.penalty.epsilon * gap;
-              helper.register_energy_functional(w * pressure * pressure / (2 * pass.penalty.epsilon));
-              Vector<double>     gradient(dofs.size());
-              FullMatrix<double> hessian(dofs.size(), dofs.size());
-              helper.compute_residual(gradient);
-              gradient *= -1.0;
-              if (with_matrix)
-                helper.compute_linearization(hessian);
-              distribute(hessian, gradient, dofs, with_matrix);
-            }
+              }
+            // Independent variables: the slave node, then the master face's nodes.
+            const ArcFace &face = arc_faces_[pass.master][c.face];
+            std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
+            std::vector<double>                  positions = {c.x[0], c.x[1]};
+            for (unsigned m = 0; m < face.x_dof.size(); ++m)
+              {
+                dofs.push_back(face.x_dof[m]);
+                dofs.push_back(face.y_dof[m]);
+                const auto x = current(face.x_dof[m], face.y_dof[m], u);
+                positions.push_back(x[0]);
+                positions.push_back(x[1]);
+              }
+            ADHelper helper(dofs.size());
+            helper.register_dof_values(positions);
+            const std::vector<ADNumber> &ad = helper.get_sensitive_dof_values();
+            const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
+            std::vector<std::array<ADNumber, 2>> nodes;
+            for (unsigned m = 0; m < face.x_dof.size(); ++m)
+              nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
+            // Newton steps in AD numbers from the converged xi carry
+            // d xi*/du exactly (an end point stays put).
+            const ADNumber xi = c.on_segment ? closest_parameter(face.segment, ADNumber(c.xi), slave, nodes, 2)
+                                             : ADNumber(c.xi);
+            const ADNumber gap      = segment_gap(face.segment, xi, slave, nodes);
+            const ADNumber pressure = multiplier - pass.penalty.epsilon * gap;
+            helper.register_energy_functional(w * pressure * pressure / (2 * pass.penalty.epsilon));
+            Vector<double>     gradient(dofs.size());
+            FullMatrix<double> hessian(dofs.size(), dofs.size());
+            helper.compute_residual(gradient);
+            gradient *= -1.0;
+            if (with_matrix)
+              helper.compute_linearization(hessian);
+            distribute(hessian, gradient, dofs, with_matrix);
+          }
       }
 
       void distribute(const FullMatrix<double> &local_matrix, const Vector<double> &local_rhs,
