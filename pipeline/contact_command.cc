@@ -103,16 +103,7 @@ namespace softcrystal
             : std::filesystem::path(o->materials);
         const auto materials = read_material_library(library);
         const auto material_named = [&](const std::string &name) {
-          const auto it = materials.find(name);
-          if (it == materials.end())
-            {
-              std::string known;
-              for (const auto &[known_name, m] : materials)
-                known += (known.empty() ? "" : ", ") + known_name;
-              throw InputError("--body " + name, "unknown material",
-                               known + " (from " + library.string() + ")");
-            }
-          return it->second;
+          return find_material(materials, name, "--body " + name + " (materials " + library.string() + ")");
         };
         std::string counter = "wall";
         if (bodies.size() == 2 && bodies[1].material == "rigid")

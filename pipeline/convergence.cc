@@ -3,6 +3,7 @@
 
 #include "common/files.h"
 #include "figures.h"
+#include "stages.h"
 
 #include <algorithm>
 #include <functional>
@@ -47,16 +48,6 @@ namespace softcrystal
                       : upper->second;
     }
 
-    double wall_seconds(const fs::path &timing)
-    {
-      std::istringstream in(read_file(timing));
-      std::string        line;
-      while (std::getline(in, line))
-        if (line.rfind("wall_seconds:", 0) == 0)
-          return std::stod(line.substr(13));
-      return NAN;
-    }
-
     struct Variant
     {
       std::string label;
@@ -84,7 +75,7 @@ namespace softcrystal
       csv << "run," << parameters_header << ",wall_s,rms_rel_error,max_rel_error\n";
       const auto row = [&](const std::string &label, const Scene &s, const fs::path &dir) {
         const auto [rms, worst] = stress_curve_error(dir / "stress_strain.csv", reference);
-        csv << label << ',' << parameters(s) << ',' << exact_string(wall_seconds(dir / "timing.txt"))
+        csv << label << ',' << parameters(s) << ',' << exact_string(timing_value(dir / "timing.txt", "wall_seconds"))
             << ',' << exact_string(rms) << ',' << exact_string(worst) << '\n';
       };
       for (const auto &v : variants)

@@ -20,7 +20,8 @@ namespace softcrystal
   using dealii::ParameterHandler;
   namespace Patterns = dealii::Patterns;
 
-  const Material &Scene::material(const std::string &material_name) const
+  const Material &find_material(const std::map<std::string, Material> &materials,
+                                const std::string &material_name, const std::string &where)
   {
     const auto it = materials.find(material_name);
     if (it == materials.end())
@@ -28,11 +29,15 @@ namespace softcrystal
         std::string known;
         for (const auto &[name, m] : materials)
           known += (known.empty() ? "" : ", ") + name;
-        throw InputError(file.string(),
-                         "material '" + material_name + "' is not defined",
+        throw InputError(where, "material '" + material_name + "' is not defined",
                          known.empty() ? "none defined" : known);
       }
     return it->second;
+  }
+
+  const Material &Scene::material(const std::string &material_name) const
+  {
+    return find_material(materials, material_name, file.string());
   }
 
   namespace

@@ -58,6 +58,10 @@ namespace softcrystal
     const Material &material(const std::string &name) const;
   };
 
+  /// materials.at(name), or an InputError at `where` naming the defined ones.
+  const Material &find_material(const std::map<std::string, Material> &materials,
+                                const std::string &name, const std::string &where);
+
   /// Reads, validates and resolves a scene (paths relative to its folder).
   Scene read_scene(const std::filesystem::path &file);
 

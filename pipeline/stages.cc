@@ -5,6 +5,7 @@
 #include "dem/contact_laws.h"
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 namespace softcrystal
@@ -33,6 +34,18 @@ namespace softcrystal
           << exact_string(a.zeta_max) << ' ' << a.interior_only << '\n';
     }
   } // namespace
+
+  double timing_value(const std::filesystem::path &timing_file, const std::string &key)
+  {
+    if (!std::filesystem::exists(timing_file))
+      return NAN;
+    std::istringstream in(read_file(timing_file));
+    std::string        line;
+    while (std::getline(in, line))
+      if (line.rfind(key + ":", 0) == 0)
+        return std::stod(line.substr(key.size() + 1));
+    return NAN;
+  }
 
   std::string table_stage_inputs(const Scene &scene)
   {

@@ -34,6 +34,9 @@ namespace softcrystal
     std::string note;
   };
 
+  /// The number after "key:" in a stage's timing.txt (NaN if absent).
+  double timing_value(const std::filesystem::path &timing_file, const std::string &key);
+
   /// Runs `work(folder)` into <out>/<name>.partial and renames it into
   /// place, unless <out>/<name>/stage.key holds `key` already.
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,

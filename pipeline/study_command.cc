@@ -147,14 +147,8 @@ namespace softcrystal
           m.stage           = stage;
           m.peak_stress_kPa = loading.empty() ? NAN : *std::max_element(loading.begin(), loading.end());
           m.stress_drops    = count_stress_drops(loading);
-          if (fs::exists(out / stage / "timing.txt"))
-            {
-              std::istringstream timing(read_file(out / stage / "timing.txt"));
-              std::string        line;
-              while (std::getline(timing, line))
-                if (line.rfind("reversibility_rms_per_lattice_constant:", 0) == 0)
-                  m.reversibility = std::stod(line.substr(line.find(':') + 1));
-            }
+          m.reversibility =
+            timing_value(out / stage / "timing.txt", "reversibility_rms_per_lattice_constant");
           return m;
         }
       return m;
