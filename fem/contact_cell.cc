@@ -13,6 +13,7 @@
 #include "contact_cell.h"
 
 #include "augmented_penalty.h"
+#include "body_boundary.h"
 #include "common/errors.h"
 #include "common/files.h"
 #include "neo_hookean.h"
@@ -73,23 +74,6 @@ namespace softcrystal
       double      peak_pressure  = 0;
 
       double potential() const { return strain_energy + contact_energy; }
-    };
-
-    /// An arc face: node dofs in face order, its segment, its owner.
-    struct ArcFace
-    {
-      std::vector<types::global_dof_index> x_dof, y_dof;
-      MasterSegment                        segment;
-      bool                                 owned = false; ///< its cell is this rank's
-    };
-
-    /// A slave contact point: an arc node with its lumped Gauss-Lobatto
-    /// weight (node-to-segment, node-to-obstacle).
-    struct SlavePoint
-    {
-      types::global_dof_index x_dof = 0, y_dof = 0;
-      double                  weight = 0; ///< [mm] reference arc length it carries
-      bool                    owned  = false;
     };
 
     /// The slave body against the master body (or the obstacle, master -1).
@@ -302,84 +286,31 @@ namespace softcrystal
         lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
       }
 
-      /// The arc of each body as nodes (with lumped Gauss-Lobatto weights,
-      /// the slave side) and as faces (the master side).
+      /// The arc of each body as nodes (the slave side) and faces (the
+      /// master side); every arc dof may couple with every other.
       void collect_arcs()
       {
-        const QGaussLobatto<1> lobatto(s_.degree + 1);
-        FEFaceValues<2> face_values(mapping_, fe_, lobatto, update_quadrature_points | update_JxW_values);
-        std::vector<double> node_xi = {0.0, 1.0};
-        for (unsigned j = 1; j < s_.degree; ++j)
-          node_xi.push_back(lobatto.point(j)[0]);
-        std::vector<types::global_dof_index> face_dofs(fe_.n_dofs_per_face());
-        std::set<types::global_dof_index>    arc;
-        for (unsigned b = 0; b < n_bodies(); ++b)
+        std::vector<Point<2>> centres = {Point<2>(0, s_.radius)};
+        if (n_bodies() == 2)
+          centres.emplace_back(0, -s_.counter_radius);
+        const std::vector<BodyBoundary> bodies = collect_body_boundaries(
+          dof_handler_, mapping_, s_.degree, support_point_, owned_,
+          [](const DoFHandler<2>::active_cell_iterator &cell, const unsigned f) {
+            const unsigned b = cell->material_id();
+            return cell->face(f)->boundary_id() == body_boundary(b, boundary::contact) ? int(b) : -1;
+          },
+          centres);
+        std::set<types::global_dof_index> arc;
+        for (unsigned b = 0; b < bodies.size(); ++b)
           {
-            std::map<types::global_dof_index, unsigned> node_of_x_dof;
-            double                                      smallest = INFINITY;
-            for (const auto &cell : dof_handler_.active_cell_iterators())
-              for (const unsigned f : cell->face_indices())
-                {
-                  if (!cell->face(f)->at_boundary() ||
-                      cell->face(f)->boundary_id() != body_boundary(b, boundary::contact))
-                    continue;
-                  cell->face(f)->get_dof_indices(face_dofs);
-                  ArcFace face;
-                  face.segment.xi = node_xi;
-                  face.x_dof.assign(s_.degree + 1, 0);
-                  face.y_dof.assign(s_.degree + 1, 0);
-                  for (unsigned i = 0; i < face_dofs.size(); ++i)
-                    {
-                      const auto [component, index] = fe_.face_system_to_component_index(i);
-                      (component == 0 ? face.x_dof : face.y_dof)[index] = face_dofs[i];
-                      arc.insert(face_dofs[i]);
-                    }
-                  if (support_point_[face.x_dof[0]].distance(cell->face(f)->vertex(0)) >
-                      1e-9 * s_.radius)
-                    throw NumericalError("contact cell: face node order does not follow the face");
-                  // Outward normal: away from the body's centre.
-                  const Point<2> centre(0, b == 0 ? s_.radius : -s_.counter_radius);
-                  const std::vector<std::array<double, 2>> nodes = reference_nodes(face);
-                  double n[2];
-                  segment_gap(face.segment, 0.5, {0.0, 0.0}, nodes, n);
-                  const SegmentPoint<double> mid = evaluate_segment(face.segment, 0.5, nodes);
-                  if (n[0] * (mid.x[0] - centre[0]) + n[1] * (mid.x[1] - centre[1]) < 0)
-                    face.segment.orientation = -1;
-                  face.owned = cell->is_locally_owned();
-                  arc_faces_[b].push_back(face);
-                  smallest = std::min(smallest, cell->face(f)->measure());
-                  face_values.reinit(cell, f);
-                  for (unsigned q = 0; q < lobatto.size(); ++q)
-                    {
-                      unsigned nearest = 0;
-                      for (unsigned k = 1; k <= s_.degree; ++k)
-                        if (support_point_[face.x_dof[k]].distance(face_values.quadrature_point(q)) <
-                            support_point_[face.x_dof[nearest]].distance(face_values.quadrature_point(q)))
-                          nearest = k;
-                      const auto dof = face.x_dof[nearest];
-                      if (!node_of_x_dof.count(dof))
-                        {
-                          node_of_x_dof[dof] = slave_points_[b].size();
-                          SlavePoint point;
-                          point.x_dof = dof;
-                          point.y_dof = face.y_dof[nearest];
-                          point.owned = owned_.is_element(dof);
-                          slave_points_[b].push_back(point);
-                        }
-                      slave_points_[b][node_of_x_dof[dof]].weight += face_values.JxW(q);
-                    }
-                }
-            node_spacing_[b] = smallest / s_.degree;
+            boundaries_[b] = bodies[b];
+            for (const auto &face : bodies[b].faces)
+              {
+                arc.insert(face.x_dof.begin(), face.x_dof.end());
+                arc.insert(face.y_dof.begin(), face.y_dof.end());
+              }
           }
         arc_dofs_.assign(arc.begin(), arc.end());
-      }
-
-      std::vector<std::array<double, 2>> reference_nodes(const ArcFace &face) const
-      {
-        std::vector<std::array<double, 2>> nodes;
-        for (unsigned k = 0; k < face.x_dof.size(); ++k)
-          nodes.push_back({support_point_[face.x_dof[k]][0], support_point_[face.y_dof[k]][1]});
-        return nodes;
       }
 
       /// Who is slave to whom, and the penalty.
@@ -401,15 +332,15 @@ namespace softcrystal
             pass_.master = 0;
           }
         const unsigned slave   = pass_.slave;
-        pass_.penalty.epsilon  = s_.penalty_factor * plane_modulus(*body[slave]) / node_spacing_[slave];
-        pass_.multiplier.assign(slave_points_[slave].size(), 0.0);
-        contact_element_size_ = node_spacing_[slave];
+        pass_.penalty.epsilon  = s_.penalty_factor * plane_modulus(*body[slave]) / boundaries_[slave].node_spacing;
+        pass_.multiplier.assign(boundaries_[slave].nodes.size(), 0.0);
+        contact_element_size_ = boundaries_[slave].node_spacing;
         force_scale_ = plane_modulus(*body[slave]) * (slave == 0 ? s_.radius : s_.counter_radius);
       }
 
       // --------------------------------------------------- contact geometry
       /// Current gap of a slave node: against the rigid obstacle, or the
-      /// closest master face (index into arc_faces_, and its xi).
+      /// closest master face (index into the master's faces, and its xi).
       struct NodeContact
       {
         double                gap = INFINITY;
@@ -424,18 +355,15 @@ namespace softcrystal
       std::array<double, 2> current(const types::global_dof_index x_dof,
                                     const types::global_dof_index y_dof, const Vector<double> &u) const
       {
-        return {support_point_[x_dof][0] + u[x_dof], support_point_[y_dof][1] + u[y_dof]};
+        return current_position(support_point_, x_dof, y_dof, u);
       }
 
-      std::vector<std::array<double, 2>> current_nodes(const ArcFace &face, const Vector<double> &u) const
+      std::vector<std::array<double, 2>> current_nodes(const BoundaryFace &face, const Vector<double> &u) const
       {
-        std::vector<std::array<double, 2>> nodes;
-        for (unsigned k = 0; k < face.x_dof.size(); ++k)
-          nodes.push_back(current(face.x_dof[k], face.y_dof[k], u));
-        return nodes;
+        return softcrystal::current_nodes(support_point_, face, u);
       }
 
-      NodeContact node_contact(const ContactPass &pass, const SlavePoint &node, const Vector<double> &u) const
+      NodeContact node_contact(const ContactPass &pass, const BoundaryNode &node, const Vector<double> &u) const
       {
         NodeContact c;
         c.x = current(node.x_dof, node.y_dof, u);
@@ -450,7 +378,7 @@ namespace softcrystal
         // The closest point over the master arc; faces the node projects
         // onto inside are preferred to end points.
         Projection best;
-        const auto &faces = arc_faces_[pass.master];
+        const auto &faces = boundaries_[pass.master].faces;
         for (unsigned f = 0; f < faces.size(); ++f)
           {
             const Projection p = project(faces[f].segment, c.x, current_nodes(faces[f], u));
@@ -589,9 +517,9 @@ namespace softcrystal
           Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
         using ADNumber = typename ADHelper::ad_type;
         const ContactPass &pass = pass_;
-        for (unsigned k = 0; k < slave_points_[pass.slave].size(); ++k)
+        for (unsigned k = 0; k < boundaries_[pass.slave].nodes.size(); ++k)
           {
-            const SlavePoint &node = slave_points_[pass.slave][k];
+            const BoundaryNode &node = boundaries_[pass.slave].nodes[k];
             if (!node.owned)
               continue;
             const NodeContact c          = node_contact(pass, node, u);
@@ -622,7 +550,7 @@ namespace softcrystal
                 continue;
               }
             // Independent variables: the slave node, then the master face's nodes.
-            const ArcFace &face = arc_faces_[pass.master][c.face];
+            const BoundaryFace &face = boundaries_[pass.master].faces[c.face];
             std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
             std::vector<double>                  positions = {c.x[0], c.x[1]};
             for (unsigned m = 0; m < face.x_dof.size(); ++m)
@@ -781,10 +709,10 @@ namespace softcrystal
       /// lambda <- p(g) at every contact node this rank owns.
       void update_multipliers()
       {
-        for (unsigned k = 0; k < slave_points_[pass_.slave].size(); ++k)
-          if (slave_points_[pass_.slave][k].owned)
+        for (unsigned k = 0; k < boundaries_[pass_.slave].nodes.size(); ++k)
+          if (boundaries_[pass_.slave].nodes[k].owned)
             pass_.multiplier[k] = pass_.penalty.pressure(
-              node_contact(pass_, slave_points_[pass_.slave][k], solution_).gap, pass_.multiplier[k]);
+              node_contact(pass_, boundaries_[pass_.slave].nodes[k], solution_).gap, pass_.multiplier[k]);
       }
 
       void measure(const double delta, const Evaluation &e, ContactCurvePoint &point) const
@@ -951,9 +879,7 @@ namespace softcrystal
       std::vector<Point<2>>              support_point_; ///< reference position per dof
       std::vector<unsigned>              component_, body_of_dof_;
       std::vector<int>                   cut_body_; ///< body whose cut line holds the y dof, or -1
-      std::array<std::vector<SlavePoint>, 2> slave_points_;
-      std::array<std::vector<ArcFace>, 2> arc_faces_;
-      std::array<double, 2>              node_spacing_{};
+      std::array<BodyBoundary, 2>        boundaries_; ///< per body: arc faces and nodes
       std::vector<types::global_dof_index> arc_dofs_;
       ContactPass                        pass_;
       AffineConstraints<double>          constraints_;

@@ -9,19 +9,64 @@
 
 #include <gmsh.h>
 
+#include <cmath>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
 namespace softcrystal
 {
+  namespace
+  {
+    std::mutex gmsh_lock; // the Gmsh API has one global model
+
+    /// Meshes the current Gmsh model (size from its background field) into
+    /// quadrilaterals and writes it as MSH 2.2 (atomically); finalizes Gmsh.
+    void generate_and_write(const std::filesystem::path &file)
+    {
+      gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+      gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+      gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+      // Frontal-Delaunay triangles, recombined, then split into quadrilaterals
+      // (Gmsh 4.8 crashes in its quad-oriented algorithm 8 with a background field).
+      gmsh::option::setNumber("Mesh.Algorithm", 6);
+      gmsh::option::setNumber("Mesh.RecombineAll", 1);
+      gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 1);
+      gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1); // all quadrilaterals
+      gmsh::option::setNumber("Mesh.MshFileVersion", 2.2);
+      gmsh::model::mesh::generate(2);
+      const auto temp = std::filesystem::temp_directory_path() /
+                        ("softcrystal_mesh_" + std::to_string(::getpid()) + ".msh");
+      gmsh::write(temp.string());
+      gmsh::finalize();
+      const std::string text = read_file(temp);
+      std::filesystem::remove(temp);
+      write_file_atomically(file, text);
+    }
+
+    /// Background size: `near` within `near_distance` of what the Distance
+    /// field measures from, growing linearly to `far` at `far_distance`.
+    void grow_size_from(const int distance_field, const double near, const double far,
+                        const double near_distance, const double far_distance)
+    {
+      const int threshold = gmsh::model::mesh::field::add("Threshold");
+      gmsh::model::mesh::field::setNumber(threshold, "InField", distance_field);
+      gmsh::model::mesh::field::setNumber(threshold, "SizeMin", near);
+      gmsh::model::mesh::field::setNumber(threshold, "SizeMax", far);
+      gmsh::model::mesh::field::setNumber(threshold, "DistMin", near_distance);
+      gmsh::model::mesh::field::setNumber(threshold, "DistMax", far_distance);
+      gmsh::model::mesh::field::setAsBackgroundMesh(threshold);
+    }
+  } // namespace
+
   void write_disk_mesh(const DiskMeshSettings &s, const std::filesystem::path &file)
   {
     if (!(s.radius > 0) || !(s.contact_size > 0) || !(s.far_size >= s.contact_size) ||
         !(s.grading > 0))
       throw InputError("disk mesh", "radius, sizes or grading",
                        "R > 0, 0 < contact size <= far size, grading > 0");
-    static std::mutex gmsh_lock; // the Gmsh API has one global model
     const std::lock_guard<std::mutex> lock(gmsh_lock);
     const double R = s.radius;
     gmsh::initialize();
@@ -56,31 +101,92 @@ namespace softcrystal
     // Size grows from contact_size R at the contact point to far_size R.
     const int distance = gmsh::model::mesh::field::add("Distance");
     gmsh::model::mesh::field::setNumbers(distance, "PointsList", {double(contact)});
-    const int threshold = gmsh::model::mesh::field::add("Threshold");
-    gmsh::model::mesh::field::setNumber(threshold, "InField", distance);
-    gmsh::model::mesh::field::setNumber(threshold, "SizeMin", s.contact_size * R);
-    gmsh::model::mesh::field::setNumber(threshold, "SizeMax", s.far_size * R);
-    gmsh::model::mesh::field::setNumber(threshold, "DistMin", 0.5 * s.contact_size * R);
-    gmsh::model::mesh::field::setNumber(threshold, "DistMax", s.grading * R);
-    gmsh::model::mesh::field::setAsBackgroundMesh(threshold);
-    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
-    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
-    // Frontal-Delaunay triangles, recombined, then split into quadrilaterals
-    // (Gmsh 4.8 crashes in its quad-oriented algorithm 8 with a background field).
-    gmsh::option::setNumber("Mesh.Algorithm", 6);
-    gmsh::option::setNumber("Mesh.RecombineAll", 1);
-    gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 1);
-    gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1); // all quadrilaterals
-    gmsh::option::setNumber("Mesh.MshFileVersion", 2.2);
-    gmsh::model::mesh::generate(2);
-    const auto temp = std::filesystem::temp_directory_path() /
-                      ("softcrystal_mesh_" + std::to_string(::getpid()) + ".msh");
-    gmsh::write(temp.string());
-    gmsh::finalize();
-    const std::string text = read_file(temp);
-    std::filesystem::remove(temp);
-    write_file_atomically(file, text);
+    grow_size_from(distance, s.contact_size * R, s.far_size * R, 0.5 * s.contact_size * R,
+                   s.grading * R);
+    generate_and_write(file);
+  }
+
+  void write_full_disk_mesh(const FullDiskMeshSettings &s, const std::filesystem::path &file)
+  {
+    if (!(s.radius > 0) || !(s.boundary_size > 0) || !(s.centre_size >= s.boundary_size))
+      throw InputError("full disk mesh",
+                       "R = " + short_string(s.radius) + ", boundary size " +
+                         short_string(s.boundary_size) + ", centre size " + short_string(s.centre_size),
+                       "R > 0, 0 < boundary size <= centre size");
+    const std::lock_guard<std::mutex> lock(gmsh_lock);
+    const double R = s.radius;
+    gmsh::initialize();
+    gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::model::add("full disk");
+    namespace geo = gmsh::model::geo;
+    const int        centre = geo::addPoint(0, 0, 0);
+    std::vector<int> rim, arcs;
+    for (int k = 0; k < 4; ++k)
+      rim.push_back(geo::addPoint(R * std::cos(k * M_PI / 2), R * std::sin(k * M_PI / 2), 0));
+    for (int k = 0; k < 4; ++k)
+      arcs.push_back(geo::addCircleArc(rim[k], centre, rim[(k + 1) % 4]));
+    const int surface = geo::addPlaneSurface({geo::addCurveLoop(arcs)});
+    geo::synchronize();
+    gmsh::model::addPhysicalGroup(1, arcs, boundary::contact);
+    gmsh::model::addPhysicalGroup(2, {surface}, 1);
+    const int distance = gmsh::model::mesh::field::add("Distance");
+    gmsh::model::mesh::field::setNumbers(distance, "CurvesList",
+                                         std::vector<double>(arcs.begin(), arcs.end()));
+    gmsh::model::mesh::field::setNumber(distance, "NumPointsPerCurve", 200);
+    // Recombination and subdivision halve the edges: ask for twice the size.
+    grow_size_from(distance, 2 * s.boundary_size * R, 2 * s.centre_size * R, 0, 0.6 * R);
+    generate_and_write(file);
+  }
+
+  void read_crystal_mesh(const std::vector<CrystalBodyMesh> &bodies,
+                         dealii::Triangulation<2>          &triangulation)
+  {
+    using namespace dealii;
+    std::vector<Point<2>>    vertices;
+    std::vector<CellData<2>> cells;
+    SubCellData              faces;
+    std::map<std::filesystem::path, std::unique_ptr<Triangulation<2>>> read;
+    for (unsigned b = 0; b < bodies.size(); ++b)
+      {
+        const CrystalBodyMesh &body = bodies[b];
+        auto                  &mesh = read[body.file];
+        if (!mesh)
+          {
+            mesh = std::make_unique<Triangulation<2>>();
+            GridIn<2> in;
+            in.attach_triangulation(*mesh);
+            std::ifstream stream(body.file);
+            if (!stream)
+              throw InputError(body.file.string(), "cannot open mesh", "a readable .msh file");
+            in.read_msh(stream);
+          }
+        const unsigned offset = vertices.size();
+        const double   c = std::cos(body.rotation), s = std::sin(body.rotation);
+        for (const auto &v : mesh->get_vertices())
+          vertices.emplace_back(body.centre[0] + c * v[0] - s * v[1],
+                                body.centre[1] + s * v[0] + c * v[1]);
+        for (const auto &cell : mesh->active_cell_iterators())
+          {
+            CellData<2> data;
+            for (unsigned i = 0; i < 4; ++i)
+              data.vertices[i] = offset + cell->vertex_index(i);
+            data.material_id = b;
+            cells.push_back(data);
+            for (const unsigned f : cell->face_indices())
+              if (cell->face(f)->at_boundary())
+                {
+                  CellData<1> line;
+                  line.vertices[0] = offset + cell->face(f)->vertex_index(0);
+                  line.vertices[1] = offset + cell->face(f)->vertex_index(1);
+                  line.boundary_id = boundary::contact;
+                  line.manifold_id = b + 1;
+                  faces.boundary_lines.push_back(line);
+                }
+          }
+      }
+    triangulation.create_triangulation(vertices, cells, faces);
+    for (unsigned b = 0; b < bodies.size(); ++b)
+      triangulation.set_manifold(b + 1, SphericalManifold<2>(bodies[b].centre));
   }
 
   void read_disk_mesh(const std::filesystem::path &file, const double radius,

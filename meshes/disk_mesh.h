@@ -9,6 +9,7 @@
 // refinement and a MappingQ follow the circle.
 #pragma once
 
+#include <deal.II/base/point.h>
 #include <deal.II/grid/tria.h>
 
 #include <filesystem>
@@ -39,6 +40,35 @@ namespace softcrystal
   /// groups) and attaches the spherical manifold to the arc.
   void read_disk_mesh(const std::filesystem::path &file, double radius,
                       dealii::Triangulation<2> &triangulation);
+
+  /// A whole disk of radius R centred at the origin (the bodies of the FE
+  /// crystal): size boundary_size R on the rim, growing to centre_size R
+  /// at 0.6 R inwards.  All boundary faces have boundary id
+  /// boundary::contact.
+  struct FullDiskMeshSettings
+  {
+    double radius        = 5.0;
+    double boundary_size = 0.1; ///< element size on the rim / R
+    double centre_size   = 0.3; ///< element size inside / R
+  };
+
+  void write_full_disk_mesh(const FullDiskMeshSettings &settings, const std::filesystem::path &file);
+
+  /// One disk of the FE crystal: its mesh file (write_full_disk_mesh, one
+  /// file may serve many disks), where its centre goes and by how much the
+  /// mesh is rotated about it [rad].
+  struct CrystalBodyMesh
+  {
+    std::filesystem::path file;
+    dealii::Point<2>      centre;
+    double                rotation = 0;
+  };
+
+  /// All disks in one triangulation, nothing shared: disk b has material id
+  /// b, its rim boundary::contact and manifold id b + 1 (a SphericalManifold
+  /// about its centre).
+  void read_crystal_mesh(const std::vector<CrystalBodyMesh> &bodies,
+                         dealii::Triangulation<2>          &triangulation);
 
   /// One body of a contact cell: a quarter-disk mesh file (write_disk_mesh)
   /// and its radius.  Body 0 sits above the contact point (centre (0, R0)),

@@ -87,25 +87,4 @@ namespace softcrystal
       };
     });
   }
-
-  void add_pending_commands(CLI::App &app, Action &action)
-  {
-    // Subcommands whose issues have not landed: they say so, and fail.
-    const std::vector<std::pair<std::string, std::string>> pending = {
-      {"fe-crystal", "FE of the whole crystal"},
-    };
-    for (const auto &[name, help] : pending)
-      {
-        auto *cmd = app.add_subcommand(name, help + " (not built yet)");
-        cmd->allow_extras();
-        const std::string label = name;
-        cmd->callback([&action, label] {
-          action = [label] {
-            std::cerr << "error: softcrystal " << label
-                      << ": not built yet\n";
-            return 1;
-          };
-        });
-      }
-  }
 } // namespace softcrystal

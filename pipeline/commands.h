@@ -21,5 +21,5 @@ namespace softcrystal
   void add_contact_command(CLI::App &app, Action &action);
   void add_table_command(CLI::App &app, Action &action);
   void add_study_command(CLI::App &app, Action &action);
-  void add_pending_commands(CLI::App &app, Action &action);
+  void add_fe_crystal_command(CLI::App &app, Action &action);
 } // namespace softcrystal

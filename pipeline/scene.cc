@@ -239,12 +239,37 @@ namespace softcrystal
                         "error 3 E_soft / E_hard is below this (0: never)");
       prm.leave_subsection();
 
+      const FeCrystalSettings crystal;
+      prm.enter_subsection("FE crystal");
+      prm.declare_entry("degree", std::to_string(crystal.degree), Patterns::Integer(1, 3),
+                        "displacement degree of the FE crystal");
+      prm.declare_entry("boundary size", exact_string(crystal.boundary_size), Patterns::Double(0.01, 1),
+                        "element size on the disk rims / the smallest radius");
+      prm.declare_entry("centre size", exact_string(crystal.centre_size), Patterns::Double(0.01, 1),
+                        "element size inside a disk / its radius");
+      prm.declare_entry("refinements", std::to_string(crystal.refinements), Patterns::Integer(0, 3),
+                        "global refinements of the crystal mesh");
+      prm.declare_entry("strain step", exact_string(crystal.strain_step), Patterns::Double(1e-5, 0.1),
+                        "strain between reported states (sub-stepped as needed)");
+      prm.declare_entry("stabilisation", exact_string(crystal.stabilisation), Patterns::Double(0, 0.5),
+                        "pseudo-viscous stabilisation c = this * E'_soft / r^2 (its work is "
+                        "reported as a fraction of the strain energy)");
+      prm.declare_entry("penalty factor", exact_string(crystal.penalty_factor), Patterns::Double(0),
+                        "contact penalty = factor E' / node spacing (augmented Lagrangian)");
+      prm.declare_entry("penetration tolerance", exact_string(crystal.penetration_tolerance),
+                        Patterns::Double(0, 1),
+                        "Uzawa updates until no node penetrates more than this x node spacing");
+      prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts), Patterns::Integer(0, 20),
+                        "halvings of a load step before the run fails (last good state saved)");
+      prm.leave_subsection();
+
       prm.enter_subsection("Output");
       prm.declare_entry("folder", "", Patterns::Anything(),
                         "output folder; empty: results/<scene name>");
-      prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection("dem|em"),
+      prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection("dem|em|fe-crystal"),
                         "what `softcrystal run` computes after the table: the DEM "
-                        "compression and/or the energy minimisation");
+                        "compression, the energy minimisation, the FE crystal (then the "
+                        "report compares them)");
       prm.leave_subsection();
     }
 
@@ -511,14 +536,37 @@ namespace softcrystal
     fe.cell.thickness           = scene.crystal.thickness;
     prm.leave_subsection();
 
+    prm.enter_subsection("FE crystal");
+    FeCrystalSettings &crystal    = scene.fe_crystal;
+    crystal.degree                = prm.get_integer("degree");
+    crystal.boundary_size         = prm.get_double("boundary size");
+    crystal.centre_size           = prm.get_double("centre size");
+    crystal.refinements           = prm.get_integer("refinements");
+    crystal.strain_step           = prm.get_double("strain step");
+    crystal.stabilisation         = prm.get_double("stabilisation");
+    crystal.penalty_factor        = prm.get_double("penalty factor");
+    crystal.penetration_tolerance = prm.get_double("penetration tolerance");
+    crystal.max_step_cuts         = prm.get_integer("max step cuts");
+    crystal.plane                 = scene.contact.plane;
+    crystal.max_strain            = scene.loading.max_strain;
+    crystal.unload                = scene.loading.unload;
+    crystal.crystal               = build_crystal(scene.crystal);
+    for (unsigned species = 0; species < 2; ++species)
+      if (crystal.crystal.count(Species(species)) > 0)
+        crystal.materials[species] = scene.material(crystal.crystal.material[species]);
+    prm.leave_subsection();
+
     prm.enter_subsection("Output");
     const std::string folder_name = trim(prm.get("folder"));
     scene.output.folder = folder_name.empty()
                             ? std::filesystem::path("results") / scene.name
                             : std::filesystem::path(folder_name);
-    const std::string stages = prm.get("stages");
-    scene.output.dem = stages.find("dem") != std::string::npos;
-    scene.output.em  = stages.find("em") != std::string::npos;
+    std::set<std::string> stages;
+    for (const std::string &stage : dealii::Utilities::split_string_list(prm.get("stages")))
+      stages.insert(stage);
+    scene.output.dem        = stages.count("dem") > 0;
+    scene.output.em         = stages.count("em") > 0;
+    scene.output.fe_crystal = stages.count("fe-crystal") > 0;
     prm.leave_subsection();
     return scene;
   }

@@ -4,7 +4,8 @@
 //
 // Subsections: Materials (a library file plus per-material subsections with
 // c1 [MPa], K [MPa], density [t/mm^3]), Crystal, Loading, Contact, DEM,
-// Minimiser, Analysis, FE contact (the table stage's solver), Output.
+// Minimiser, Analysis, FE contact (the table stage's solver), FE crystal,
+// Output.
 // Every entry has a documented default and a Patterns range; a bad value or
 // an unknown key is refused with file, line, parameter and allowed range.
 #pragma once
@@ -14,6 +15,7 @@
 #include "dem/settings.h"
 #include "dem/structure.h"
 #include "fem/contact_cell.h"
+#include "fem/crystal_fe.h"
 
 #include <filesystem>
 #include <map>
@@ -25,6 +27,7 @@ namespace softcrystal
   {
     std::filesystem::path folder; ///< results/<scene name> unless set
     bool                  dem = true, em = true; ///< stages `softcrystal run` runs
+    bool                  fe_crystal = false;
   };
 
   /// How the table stage computes force-overlap curves (subsection
@@ -50,6 +53,7 @@ namespace softcrystal
     MinimiserSettings               minimiser;
     StructureSettings               structure;
     FeContactSettings               fe;
+    FeCrystalSettings               fe_crystal; ///< crystal, materials, loading filled in
     OutputSettings                  output;
 
     /// Density per species of the crystal [t/mm^3].

@@ -1,7 +1,7 @@
 # Unit, verification and regression tests (GoogleTest + CTest).
 # fast_tests need no deal.II; fem_tests and pipeline_tests do.
 include(GoogleTest)
-set(SOFTCRYSTAL_MPI_TESTS contact_tests)
+set(SOFTCRYSTAL_MPI_TESTS contact_tests crystal_tests)
 
 function(softcrystal_test name)
   add_executable(${name} ${ARGN})
@@ -57,6 +57,8 @@ if(SOFTCRYSTAL_WITH_FEM)
   target_link_libraries(fem_tests PRIVATE sc_fem sc_meshes)
   softcrystal_test(contact_tests unit/test_contact_cell.cc unit/test_contact_pair.cc)
   target_link_libraries(contact_tests PRIVATE sc_fem)
+  softcrystal_test(crystal_tests unit/test_crystal_fe.cc)
+  target_link_libraries(crystal_tests PRIVATE sc_fem)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
   foreach(command_test contact_command table_command study_command)
     softcrystal_test(${command_test}_tests pipeline/test_${command_test}.cc)

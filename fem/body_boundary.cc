@@ -1,0 +1,97 @@
+// Boundary faces and lumped boundary nodes of deformable bodies (see
+// body_boundary.h).
+#include "body_boundary.h"
+
+#include "common/errors.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <map>
+
+namespace softcrystal
+{
+  using namespace dealii;
+
+  std::vector<BodyBoundary> collect_body_boundaries(const DoFHandler<2>         &dof_handler,
+                                                    const Mapping<2>            &mapping,
+                                                    const unsigned               degree,
+                                                    const std::vector<Point<2>> &support_point,
+                                                    const IndexSet              &owned,
+                                                    const FaceBody              &face_body,
+                                                    const std::vector<Point<2>> &centres)
+  {
+    const FiniteElement<2> &fe = dof_handler.get_fe();
+    const QGaussLobatto<1>  lobatto(degree + 1);
+    FEFaceValues<2> face_values(mapping, fe, lobatto, update_quadrature_points | update_JxW_values);
+    // Face node k sits at xi = 0, 1, then the interior Lobatto points
+    // (deal.II's face dof order for FE_Q).
+    std::vector<double> node_xi = {0.0, 1.0};
+    for (unsigned j = 1; j < degree; ++j)
+      node_xi.push_back(lobatto.point(j)[0]);
+
+    std::vector<BodyBoundary>                                 bodies(centres.size());
+    std::vector<std::map<types::global_dof_index, unsigned>> node_of_x_dof(centres.size());
+    std::vector<double>                                       smallest(centres.size(), INFINITY);
+    std::vector<types::global_dof_index>                      face_dofs(fe.n_dofs_per_face());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      for (const unsigned f : cell->face_indices())
+        {
+          if (!cell->face(f)->at_boundary())
+            continue;
+          const int b = face_body(cell, f);
+          if (b < 0)
+            continue;
+          cell->face(f)->get_dof_indices(face_dofs);
+          BoundaryFace face;
+          face.segment.xi = node_xi;
+          face.x_dof.assign(degree + 1, 0);
+          face.y_dof.assign(degree + 1, 0);
+          for (unsigned i = 0; i < face_dofs.size(); ++i)
+            {
+              const auto [component, index] = fe.face_system_to_component_index(i);
+              (component == 0 ? face.x_dof : face.y_dof)[index] = face_dofs[i];
+            }
+          const double length = cell->face(f)->measure();
+          if (support_point[face.x_dof[0]].distance(cell->face(f)->vertex(0)) > 1e-9 * length)
+            throw NumericalError("body boundary: face node order does not follow the face");
+          // Outward normal: away from the body's centre.
+          std::vector<std::array<double, 2>> nodes;
+          for (unsigned k = 0; k <= degree; ++k)
+            nodes.push_back({support_point[face.x_dof[k]][0], support_point[face.y_dof[k]][1]});
+          double n[2];
+          segment_gap(face.segment, 0.5, {0.0, 0.0}, nodes, n);
+          const SegmentPoint<double> mid = evaluate_segment(face.segment, 0.5, nodes);
+          if (n[0] * (mid.x[0] - centres[b][0]) + n[1] * (mid.x[1] - centres[b][1]) < 0)
+            face.segment.orientation = -1;
+          face.owned = cell->is_locally_owned();
+          bodies[b].faces.push_back(face);
+          smallest[b] = std::min(smallest[b], length);
+
+          face_values.reinit(cell, f);
+          for (unsigned q = 0; q < lobatto.size(); ++q)
+            {
+              unsigned nearest = 0;
+              for (unsigned k = 1; k <= degree; ++k)
+                if (support_point[face.x_dof[k]].distance(face_values.quadrature_point(q)) <
+                    support_point[face.x_dof[nearest]].distance(face_values.quadrature_point(q)))
+                  nearest = k;
+              const auto dof = face.x_dof[nearest];
+              if (!node_of_x_dof[b].count(dof))
+                {
+                  node_of_x_dof[b][dof] = bodies[b].nodes.size();
+                  BoundaryNode node;
+                  node.x_dof = dof;
+                  node.y_dof = face.y_dof[nearest];
+                  node.owned = owned.is_element(dof);
+                  bodies[b].nodes.push_back(node);
+                }
+              bodies[b].nodes[node_of_x_dof[b][dof]].weight += face_values.JxW(q);
+            }
+        }
+    for (unsigned b = 0; b < bodies.size(); ++b)
+      bodies[b].node_spacing = smallest[b] / degree;
+    return bodies;
+  }
+} // namespace softcrystal

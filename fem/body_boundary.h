@@ -1,0 +1,85 @@
+// The boundaries of deformable bodies as contact sees them, shared by the
+// contact cell and the FE crystal:
+//
+//   faces: the boundary faces of a body, node dofs in face order, as master
+//          segments (node_to_segment.h) oriented with the outward normal;
+//   nodes: the boundary nodes with lumped Gauss-Lobatto weights
+//          w_k = sum over faces of the quadrature weight at node k (the
+//          reference arc length a node carries), the slave points.
+//
+// With Gauss-Lobatto support points the face quadrature points are the
+// face nodes, so the lumping is exact for the node-to-segment potential
+// sum_k w_k psi(g_k).  Lengths in mm.
+#pragma once
+
+#include "node_to_segment.h"
+
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/point.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/mapping.h>
+#include <deal.II/lac/vector.h>
+
+#include <array>
+#include <functional>
+#include <vector>
+
+namespace softcrystal
+{
+  struct BoundaryFace
+  {
+    std::vector<dealii::types::global_dof_index> x_dof, y_dof;
+    MasterSegment                                segment;
+    bool                                         owned = false; ///< its cell is this rank's
+  };
+
+  struct BoundaryNode
+  {
+    dealii::types::global_dof_index x_dof = 0, y_dof = 0;
+    double                          weight = 0; ///< [mm] reference length it carries
+    bool                            owned  = false;
+  };
+
+  struct BodyBoundary
+  {
+    std::vector<BoundaryFace> faces;
+    std::vector<BoundaryNode> nodes;
+    double                    node_spacing = 0; ///< smallest face length / degree
+  };
+
+  /// Which body a boundary face (cell, face number) belongs to, or -1 if it
+  /// takes no part in contact.
+  using FaceBody =
+    std::function<int(const dealii::DoFHandler<2>::active_cell_iterator &, unsigned face)>;
+
+  /// The contact boundary of every body; `centres` orient the normals
+  /// (outward: away from the body's centre).  `support_point` is the
+  /// reference position of every dof, `owned` this rank's dofs.
+  std::vector<BodyBoundary> collect_body_boundaries(const dealii::DoFHandler<2> &dof_handler,
+                                                    const dealii::Mapping<2>    &mapping,
+                                                    unsigned                     degree,
+                                                    const std::vector<dealii::Point<2>> &support_point,
+                                                    const dealii::IndexSet &owned,
+                                                    const FaceBody         &face_body,
+                                                    const std::vector<dealii::Point<2>> &centres);
+
+  /// Current position of the node with these dofs: reference + u.
+  inline std::array<double, 2> current_position(const std::vector<dealii::Point<2>> &support_point,
+                                                const dealii::types::global_dof_index x_dof,
+                                                const dealii::types::global_dof_index y_dof,
+                                                const dealii::Vector<double>         &u)
+  {
+    return {support_point[x_dof][0] + u[x_dof], support_point[y_dof][1] + u[y_dof]};
+  }
+
+  /// Current positions of a face's nodes.
+  inline std::vector<std::array<double, 2>> current_nodes(const std::vector<dealii::Point<2>> &support_point,
+                                                          const BoundaryFace                  &face,
+                                                          const dealii::Vector<double>        &u)
+  {
+    std::vector<std::array<double, 2>> nodes;
+    for (unsigned k = 0; k < face.x_dof.size(); ++k)
+      nodes.push_back(current_position(support_point, face.x_dof[k], face.y_dof[k], u));
+    return nodes;
+  }
+} // namespace softcrystal

@@ -1,0 +1,1206 @@
+// The FE crystal (see crystal_fe.h).
+//
+// The algorithm (run()):
+//   mesh every disk (one Gmsh mesh per species, placed and rotated);
+//   for each reported strain: sub-step the top wall towards it;
+//     per sub-step: broad phase (bounding boxes + margin) -> candidate
+//       contacts, sparsity rebuilt when they change; predict u; Uzawa over
+//       Newton (energy line search) with the pseudo-viscous term about
+//       the sub-step's start u_n; a contact the broad phase missed
+//       (penetration outside the candidates) re-solves the sub-step;
+//       a failed Newton or an inverted element halves the sub-step;
+//     measure wall forces, energies, centroids; VTU at snapshot strains.
+#include "crystal_fe.h"
+
+#include "augmented_penalty.h"
+#include "body_boundary.h"
+#include "common/errors.h"
+#include "common/files.h"
+#include "deformed_output.h"
+#include "dem/particles.h"
+#include "elastic_cell.h"
+#include "meshes/disk_mesh.h"
+#include "neo_hookean.h"
+#include "newton.h"
+#include "node_to_segment.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/differentiation/ad.h>
+#include <deal.II/distributed/shared_tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+namespace softcrystal
+{
+  namespace
+  {
+    using namespace dealii;
+
+    /// The golden angle [rad]: mesh k is rotated by k times it, so that no
+    /// two disks' meshes (and no mesh and the lattice) line up.
+    const double golden_angle = M_PI * (3 - std::sqrt(5.0));
+
+    struct Evaluation
+    {
+      bool        valid = true;
+      std::string error;
+      double      strain_energy  = 0; ///< per unit thickness
+      double      contact_energy = 0;
+      double      viscous_energy = 0; ///< c/2 integral |u - u_n|^2
+      double      residual_norm  = 0;
+      std::array<double, 4> wall_force{}; ///< per wall, pressing on it, per unit thickness
+      double      penetration = 0;
+      unsigned    active      = 0; ///< slave nodes in contact
+      unsigned    pairs       = 0; ///< candidate contacts with a node in contact
+
+      double potential() const { return strain_energy + contact_energy + viscous_energy; }
+    };
+
+    /// A slave body against a master body (master >= 0) or wall (-1 - w):
+    /// the slave nodes and master faces the broad phase found close.
+    struct Candidate
+    {
+      unsigned              slave  = 0;
+      int                   master = -1;
+      std::vector<unsigned> nodes, faces;
+      AugmentedPenalty      penalty;
+
+      bool against_wall() const { return master < 0; }
+      int  wall() const { return -1 - master; }
+    };
+
+    struct NodeContact
+    {
+      double                gap = INFINITY;
+      Tensor<1, 2>          normal;
+      int                   face = -1;
+      double                xi   = 0;
+      bool                  on_segment = true;
+      std::array<double, 2> x{};
+    };
+
+    /// The material law of a species (of the other one if it is absent:
+    /// then no cell uses it, but the array is complete).
+    NeoHookean law_of(const FeCrystalSettings &s, const Species species)
+    {
+      const Material &m = s.crystal.count(species) > 0 ? s.materials[int(species)]
+                                                        : s.materials[1 - int(species)];
+      return NeoHookean(m.c1, m.bulk_modulus, s.plane);
+    }
+
+    class CrystalProblem
+    {
+    public:
+      CrystalProblem(const FeCrystalSettings &settings, const CrystalObserver &observer)
+        : s_(settings)
+        , observer_(observer)
+        , comm_(MPI_COMM_WORLD)
+        , rank_(Utilities::MPI::this_mpi_process(comm_))
+        , n_bodies_(settings.crystal.disks.size())
+        , materials_{law_of(settings, Species::large), law_of(settings, Species::small)}
+        , walls_(WallSet::box(settings.crystal.box))
+        , triangulation_(comm_)
+        , fe_(FE_Q<2>(QGaussLobatto<1>(settings.degree + 1)), 2)
+        , mapping_(settings.degree)
+        , dof_handler_(triangulation_)
+        , cell_quadrature_(settings.degree + 1)
+        , timer_(timer_stream_, TimerOutput::never, TimerOutput::wall_times)
+      {}
+
+      FeCrystalResult run()
+      {
+        const auto start = std::chrono::steady_clock::now();
+        make_mesh();
+        setup_system();
+        FeCrystalResult result;
+        result.dofs  = dof_handler_.n_dofs();
+        result.cells = triangulation_.n_active_cells();
+
+        const double height = s_.crystal.box.height;
+        std::vector<double> targets; // top-wall displacements
+        const unsigned n_loading = std::max(1u, unsigned(std::lround(s_.max_strain / s_.strain_step)));
+        for (unsigned k = 1; k <= n_loading; ++k)
+          targets.push_back(k * s_.max_strain / n_loading * height);
+        if (s_.unload)
+          for (unsigned k = n_loading; k-- > 0;)
+            targets.push_back(k * s_.max_strain / n_loading * height);
+        const double spacing = s_.max_strain / n_loading * height;
+
+        FeCrystalState state;
+        state.label = "initial";
+        measure(assemble(solution_, false), state);
+        report(state, 0.0, result);
+
+        step_ = 0.5 * spacing;
+        for (std::size_t k = 0; k < targets.size(); ++k)
+          {
+            state = FeCrystalState();
+            state.loading = k < n_loading;
+            const std::string failure = advance_to(targets[k], spacing, state);
+            if (!failure.empty())
+              {
+                result.failure = failure;
+                write_vtu("last_good"); // the last converged state
+                break;
+              }
+            const double strain = displacement_ / height;
+            const double snap   = strain / s_.snapshot_step;
+            if (state.loading && std::abs(snap - std::round(snap)) < 1e-6 && std::round(snap) > 0)
+              {
+                char label[16];
+                std::snprintf(label, sizeof label, "eps%02d", int(std::lround(100 * strain)));
+                state.label = label;
+              }
+            if (!state.loading && k + 1 == targets.size())
+              state.label = "unloaded";
+            report(state, double(k + 1) / targets.size(), result);
+          }
+        {
+          const TimerOutput::Scope scope(timer_, "output");
+          write_pvd();
+        }
+        timer_.print_summary();
+        result.timing = timer_stream_.str();
+        result.wall_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return result;
+      }
+
+    private:
+      // ---------------------------------------------------------------- setup
+      void make_mesh()
+      {
+        const TimerOutput::Scope scope(timer_, "mesh (Gmsh, read)");
+        const double             smallest = s_.crystal.smallest_radius();
+        std::array<std::string, 2> files;
+        for (unsigned species = 0; species < 2; ++species)
+          {
+            if (s_.crystal.count(Species(species)) == 0)
+              continue;
+            std::filesystem::path file;
+            if (rank_ == 0)
+              {
+                FullDiskMeshSettings mesh;
+                mesh.radius        = s_.crystal.radius[species];
+                mesh.boundary_size = s_.boundary_size * smallest / mesh.radius;
+                mesh.centre_size   = std::max(s_.centre_size, mesh.boundary_size);
+                const std::string name = std::string(species == 0 ? "large" : "small") + ".msh";
+                file = s_.output_folder.empty()
+                         ? std::filesystem::temp_directory_path() /
+                             ("softcrystal_crystal_" + std::to_string(::getpid()) + "_" + name)
+                         : s_.output_folder / name;
+                write_full_disk_mesh(mesh, file);
+              }
+            files[species] = Utilities::MPI::broadcast(comm_, file.string(), 0);
+          }
+        std::vector<CrystalBodyMesh> bodies;
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          {
+            const Disk &disk = s_.crystal.disks[b];
+            bodies.push_back({files[int(disk.species)], Point<2>(disk.x, disk.y), b * golden_angle});
+          }
+        read_crystal_mesh(bodies, triangulation_);
+        MPI_Barrier(comm_);
+        if (rank_ == 0 && s_.output_folder.empty())
+          for (const auto &file : files)
+            if (!file.empty())
+              std::filesystem::remove(file);
+        triangulation_.refine_global(s_.refinements);
+      }
+
+      const Material &material_of(const unsigned body) const
+      {
+        return s_.materials[int(s_.crystal.disks[body].species)];
+      }
+
+      void setup_system()
+      {
+        const TimerOutput::Scope scope(timer_, "setup");
+        dof_handler_.distribute_dofs(fe_);
+        owned_ = dof_handler_.locally_owned_dofs();
+        const unsigned n = dof_handler_.n_dofs();
+        support_point_.assign(n, Point<2>());
+        component_.assign(n, 0);
+        body_of_dof_.assign(n, 0);
+        const Quadrature<2> support(fe_.get_unit_support_points());
+        FEValues<2>         support_values(mapping_, fe_, support, update_quadrature_points);
+        std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
+        for (const auto &cell : dof_handler_.active_cell_iterators())
+          {
+            support_values.reinit(cell);
+            cell->get_dof_indices(dofs);
+            for (unsigned i = 0; i < dofs.size(); ++i)
+              {
+                support_point_[dofs[i]] = support_values.quadrature_point(i);
+                component_[dofs[i]]     = fe_.system_to_component_index(i).first;
+                body_of_dof_[dofs[i]]   = cell->material_id();
+              }
+          }
+        std::vector<Point<2>> centres;
+        for (const auto &disk : s_.crystal.disks)
+          centres.emplace_back(disk.x, disk.y);
+        boundaries_ = collect_body_boundaries(
+          dof_handler_, mapping_, s_.degree, support_point_, owned_,
+          [](const DoFHandler<2>::active_cell_iterator &cell, unsigned) { return int(cell->material_id()); },
+          centres);
+        constraints_.clear();
+        constraints_.close(); // the walls and the stabilisation hold the bodies
+        make_rotation_gauges();
+
+        soft_modulus_ = INFINITY;
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          soft_modulus_ = std::min(soft_modulus_, plane_modulus(material_of(b), s_.plane));
+        const double r = s_.crystal.smallest_radius();
+        viscosity_     = s_.stabilisation * soft_modulus_ / (r * r);
+        residual_tolerance_ = s_.newton_tolerance * soft_modulus_ * r * std::sqrt(double(n_bodies_));
+        near_zone_          = (std::getenv("SOFTCRYSTAL_NEAR_ZONE") ? std::atof(std::getenv("SOFTCRYSTAL_NEAR_ZONE")) : s_.near_contact_zone) * r;
+        smallest_spacing_   = INFINITY;
+        for (const auto &b : boundaries_)
+          smallest_spacing_ = std::min(smallest_spacing_, b.node_spacing);
+
+        rhs_.reinit(owned_, comm_);
+        update_.reinit(owned_, comm_);
+        solution_.reinit(n);
+        previous_.reinit(n);
+        reference_.reinit(n);
+        lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
+      }
+
+      /// The rotation of a disk, theta = sum_k (X_k - X_c) x u_k / (4 R^2)
+      /// over four rim nodes, is its only zero-stiffness mode in
+      /// frictionless contact, and its linearisation (not a rigid rotation:
+      /// it stretches the disk by theta^2 R / 2) is what a Newton step
+      /// would take huge; k/2 (theta - theta_n)^2 with k = rotation
+      /// stabilisation x E' R^2 holds it.
+      void make_rotation_gauges()
+      {
+        rotation_gauges_.assign(n_bodies_, RotationGauge());
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          {
+            const Disk     &disk = s_.crystal.disks[b];
+            RotationGauge  &gauge = rotation_gauges_[b];
+            for (unsigned q = 0; q < 4; ++q)
+              {
+                const double angle = q * M_PI / 2;
+                const Point<2> target(disk.x + disk.radius * std::cos(angle), disk.y + disk.radius * std::sin(angle));
+                const BoundaryNode *nearest = nullptr;
+                for (const auto &node : boundaries_[b].nodes)
+                  if (!nearest || support_point_[node.x_dof].distance(target) <
+                                    support_point_[nearest->x_dof].distance(target))
+                    nearest = &node;
+                const Point<2> &X = support_point_[nearest->x_dof];
+                const double    scale = 4 * disk.radius * disk.radius;
+                gauge.dofs[2 * q]           = nearest->x_dof;
+                gauge.dofs[2 * q + 1]       = nearest->y_dof;
+                gauge.derivative[2 * q]     = -(X[1] - disk.y) / scale;
+                gauge.derivative[2 * q + 1] = (X[0] - disk.x) / scale;
+                if (q == 0)
+                  gauge.owned = nearest->owned;
+              }
+            gauge.stiffness = s_.rotation_stabilisation * plane_modulus(material_of(b), s_.plane) *
+                              disk.radius * disk.radius;
+          }
+      }
+
+      /// The matrix's pattern: the cells' couplings plus those of every
+      /// candidate slave node with its candidate master faces.
+      void make_sparsity()
+      {
+        const TimerOutput::Scope scope(timer_, "setup (contact sparsity)");
+        const unsigned         n = dof_handler_.n_dofs();
+        DynamicSparsityPattern dsp(n, n);
+        DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+        for (const auto &c : candidates_)
+          {
+            if (c.against_wall())
+              continue;
+            std::vector<types::global_dof_index> master;
+            for (const unsigned f : c.faces)
+              {
+                const auto &face = boundaries_[c.master].faces[f];
+                master.insert(master.end(), face.x_dof.begin(), face.x_dof.end());
+                master.insert(master.end(), face.y_dof.begin(), face.y_dof.end());
+              }
+            for (const unsigned k : c.nodes)
+              {
+                const BoundaryNode &node = boundaries_[c.slave].nodes[k];
+                if (!node.owned)
+                  continue;
+                for (const auto dof : {node.x_dof, node.y_dof})
+                  for (const auto m : master)
+                    {
+                      dsp.add(dof, m);
+                      dsp.add(m, dof);
+                    }
+              }
+          }
+        for (const auto &gauge : rotation_gauges_)
+          if (gauge.owned)
+            for (const auto i : gauge.dofs)
+              for (const auto j : gauge.dofs)
+                dsp.add(i, j);
+        SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, complete_index_set(n));
+        matrix_.reinit(owned_, owned_, dsp, comm_);
+      }
+
+      // ---------------------------------------------------------- broad phase
+      struct BoundingBox
+      {
+        double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+        void   add(const std::array<double, 2> &x)
+        {
+          xmin = std::min(xmin, x[0]);
+          xmax = std::max(xmax, x[0]);
+          ymin = std::min(ymin, x[1]);
+          ymax = std::max(ymax, x[1]);
+        }
+        bool contains(const std::array<double, 2> &x, const double margin) const
+        {
+          return x[0] >= xmin - margin && x[0] <= xmax + margin && x[1] >= ymin - margin &&
+                 x[1] <= ymax + margin;
+        }
+        bool overlaps(const BoundingBox &o, const double margin) const
+        {
+          return xmin - margin <= o.xmax && o.xmin - margin <= xmax && ymin - margin <= o.ymax &&
+                 o.ymin - margin <= ymax;
+        }
+      };
+
+      std::array<double, 2> position(const BoundaryNode &node, const Vector<double> &u) const
+      {
+        return current_position(support_point_, node.x_dof, node.y_dof, u);
+      }
+
+      double wall_gap(const int w, const std::array<double, 2> &x) const
+      {
+        const Wall &wall = walls_.walls[w];
+        return (x[0] - wall.px) * wall.nx + (x[1] - wall.py) * wall.ny;
+      }
+
+      /// Slave of two bodies: the softer; one material: the smaller; identical: the first.
+      bool is_slave_of(const unsigned a, const unsigned b) const
+      {
+        const Material &ma = material_of(a), &mb = material_of(b);
+        if (ma.c1 != mb.c1 || ma.bulk_modulus != mb.bulk_modulus)
+          return ma.c1 < mb.c1;
+        const double ra = s_.crystal.disks[a].radius, rb = s_.crystal.disks[b].radius;
+        return ra != rb ? ra < rb : a < b;
+      }
+
+      AugmentedPenalty penalty_of(const unsigned slave) const
+      {
+        return {s_.penalty_factor * plane_modulus(material_of(slave), s_.plane) /
+                boundaries_[slave].node_spacing};
+      }
+
+      /// Candidate contacts at u (every rank finds the same list).
+      std::vector<Candidate> broad_phase(const Vector<double> &u) const
+      {
+        const double             margin = s_.broad_phase_margin * s_.crystal.smallest_radius();
+        std::vector<BoundingBox> box(n_bodies_);
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          for (const auto &node : boundaries_[b].nodes)
+            box[b].add(position(node, u));
+        std::vector<Candidate> found;
+        for (unsigned a = 0; a < n_bodies_; ++a)
+          for (unsigned b = a + 1; b < n_bodies_; ++b)
+            {
+              if (!box[a].overlaps(box[b], margin))
+                continue;
+              Candidate c;
+              c.slave  = is_slave_of(a, b) ? a : b;
+              c.master = c.slave == a ? b : a;
+              const auto &slave = boundaries_[c.slave], &master = boundaries_[c.master];
+              for (unsigned k = 0; k < slave.nodes.size(); ++k)
+                if (box[c.master].contains(position(slave.nodes[k], u), margin))
+                  c.nodes.push_back(k);
+              for (unsigned f = 0; f < master.faces.size(); ++f)
+                {
+                  const auto &face = master.faces[f];
+                  bool        near = false;
+                  for (unsigned m = 0; m < face.x_dof.size() && !near; ++m)
+                    near = box[c.slave].contains(
+                      current_position(support_point_, face.x_dof[m], face.y_dof[m], u), margin);
+                  if (near)
+                    c.faces.push_back(f);
+                }
+              if (c.nodes.empty() || c.faces.empty())
+                continue;
+              c.penalty = penalty_of(c.slave);
+              found.push_back(std::move(c));
+            }
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          for (int w = 0; w < 4; ++w)
+            {
+              Candidate c;
+              c.slave  = b;
+              c.master = -1 - w;
+              for (unsigned k = 0; k < boundaries_[b].nodes.size(); ++k)
+                if (wall_gap(w, position(boundaries_[b].nodes[k], u)) < margin)
+                  c.nodes.push_back(k);
+              if (c.nodes.empty())
+                continue;
+              c.penalty = penalty_of(b);
+              found.push_back(std::move(c));
+            }
+        return found;
+      }
+
+      /// Whether `wider` holds every node and face of `narrower` (as a set of couplings).
+      static bool covers(const std::vector<Candidate> &wider, const std::vector<Candidate> &narrower)
+      {
+        std::map<std::pair<unsigned, int>, const Candidate *> index;
+        for (const auto &c : wider)
+          index[{c.slave, c.master}] = &c;
+        for (const auto &c : narrower)
+          {
+            const auto it = index.find({c.slave, c.master});
+            if (it == index.end())
+              return false;
+            const auto &w = *it->second;
+            if (!std::includes(w.nodes.begin(), w.nodes.end(), c.nodes.begin(), c.nodes.end()) ||
+                !std::includes(w.faces.begin(), w.faces.end(), c.faces.begin(), c.faces.end()))
+              return false;
+          }
+        return true;
+      }
+
+      /// New candidates at u; the sparsity is rebuilt only if they need it.
+      void update_candidates(const Vector<double> &u)
+      {
+        const TimerOutput::Scope scope(timer_, "broad phase");
+        std::vector<Candidate> found = broad_phase(u);
+        const bool rebuild = !pattern_ready_ || !covers(pattern_candidates_, found);
+        candidates_ = std::move(found);
+        if (std::getenv("SOFTCRYSTAL_DEBUG_GAPS"))
+          for (const auto &c : candidates_)
+            {
+              double smallest = INFINITY, at_x = 0, at_y = 0;
+              Vector<double> zero(u.size());
+              for (const unsigned k : c.nodes)
+                {
+                  const NodeContact nc = node_contact(c, boundaries_[c.slave].nodes[k], zero);
+                  if (nc.gap < smallest) { smallest = nc.gap; at_x = nc.x[0]; at_y = nc.x[1]; }
+                }
+              std::fprintf(stderr, "candidate %u -> %d: %zu nodes %zu faces, min gap at u=0 %.3e at (%.3f, %.3f)\n", c.slave, c.master, c.nodes.size(), c.faces.size(), smallest, at_x, at_y);
+            }
+        if (rebuild)
+          {
+            pattern_candidates_ = candidates_;
+            pattern_ready_      = true;
+            make_sparsity();
+          }
+      }
+
+      // ------------------------------------------------------- narrow phase
+      NodeContact node_contact(const Candidate &c, const BoundaryNode &node, const Vector<double> &u) const
+      {
+        NodeContact contact;
+        contact.x = position(node, u);
+        if (c.against_wall())
+          {
+            const Wall &wall     = walls_.walls[c.wall()];
+            contact.gap          = wall_gap(c.wall(), contact.x);
+            contact.normal[0]    = wall.nx;
+            contact.normal[1]    = wall.ny;
+            return contact;
+          }
+        // The closest master face (those the node projects onto inside
+        // first); faces whose middle node is far are skipped cheaply.
+        const auto &faces = boundaries_[c.master].faces;
+        const double reach = 4 * boundaries_[c.master].node_spacing * s_.degree;
+        Projection   best;
+        for (const unsigned f : c.faces)
+          {
+            const auto  &face = faces[f];
+            const auto   mid  = current_position(support_point_, face.x_dof.back(), face.y_dof.back(), u);
+            const double dx = mid[0] - contact.x[0], dy = mid[1] - contact.x[1];
+            if (dx * dx + dy * dy > reach * reach)
+              continue;
+            const Projection p = project(face.segment, contact.x, current_nodes(support_point_, face, u));
+            if ((p.on_segment && !best.on_segment) ||
+                (p.on_segment == best.on_segment && p.distance < best.distance))
+              {
+                best         = p;
+                contact.face = f;
+              }
+          }
+        if (contact.face < 0)
+          return contact;
+        contact.xi         = best.xi;
+        contact.on_segment = best.on_segment;
+        double n[2];
+        contact.gap = segment_gap(faces[contact.face].segment, contact.xi, contact.x,
+                                  current_nodes(support_point_, faces[contact.face], u), n);
+        contact.normal[0] = n[0];
+        contact.normal[1] = n[1];
+        return contact;
+      }
+
+      using MultiplierKey = std::tuple<unsigned, unsigned, int>; ///< slave body, node, master
+      double multiplier(const Candidate &c, const unsigned k) const
+      {
+        const auto it = multipliers_.find({c.slave, k, c.master});
+        return it == multipliers_.end() ? 0.0 : it->second;
+      }
+
+      // ------------------------------------------------------------ assembly
+      Evaluation assemble(const Vector<double> &u, const bool with_matrix)
+      {
+        const TimerOutput::Scope scope(timer_, with_matrix ? "assembly" : "assembly (residual)");
+        if (with_matrix)
+          matrix_ = 0;
+        rhs_ = 0;
+        Evaluation     e;
+        FEValues<2>    values(mapping_, fe_, cell_quadrature_,
+                           update_values | update_gradients | update_JxW_values);
+        const FEValuesExtractors::Vector displacement(0);
+        const unsigned n_dofs = fe_.n_dofs_per_cell();
+        const unsigned n_q    = cell_quadrature_.size();
+        FullMatrix<double> cell_matrix(n_dofs, n_dofs);
+        Vector<double>     cell_rhs(n_dofs);
+        std::vector<types::global_dof_index> dofs(n_dofs);
+        std::vector<Tensor<1, 2>>            increment(n_q);
+        Vector<double>                       du(u);
+        du -= reference_;
+        for (const auto &cell : dof_handler_.active_cell_iterators())
+          {
+            if (!cell->is_locally_owned() || !e.valid)
+              continue;
+            values.reinit(cell);
+            cell->get_dof_indices(dofs);
+            cell_matrix = 0;
+            cell_rhs    = 0;
+            try
+              {
+                e.strain_energy += assemble_elastic_cell(
+                  values, materials_[int(s_.crystal.disks[cell->material_id()].species)], u,
+                  &lambda3_[cell->active_cell_index() * n_q], with_matrix, cell_matrix, cell_rhs);
+              }
+            catch (const NumericalError &error)
+              {
+                e.valid = false;
+                e.error = std::string(error.what()) + " (disk " + std::to_string(cell->material_id()) + ")";
+                continue;
+              }
+            // Pseudo-viscous term c/2 |u - u_n|^2 (a consistent mass matrix).
+            values[displacement].get_function_values(du, increment);
+            for (unsigned q = 0; q < n_q; ++q)
+              {
+                const double dx = values.JxW(q) * viscosity_;
+                e.viscous_energy += 0.5 * increment[q].norm_square() * dx;
+                for (unsigned i = 0; i < n_dofs; ++i)
+                  {
+                    const Tensor<1, 2> phi_i = values[displacement].value(i, q);
+                    cell_rhs(i) -= increment[q] * phi_i * dx;
+                    if (with_matrix)
+                      for (unsigned j = 0; j < n_dofs; ++j)
+                        cell_matrix(i, j) += phi_i * values[displacement].value(j, q) * dx;
+                  }
+              }
+            distribute(cell_matrix, cell_rhs, dofs, with_matrix);
+          }
+        for (const auto &gauge : rotation_gauges_)
+          {
+            if (!gauge.owned || !e.valid)
+              continue;
+            double rotation = 0;
+            for (unsigned i = 0; i < 8; ++i)
+              rotation += gauge.derivative[i] * du[gauge.dofs[i]];
+            e.viscous_energy += 0.5 * gauge.stiffness * rotation * rotation;
+            const std::vector<types::global_dof_index> dofs(gauge.dofs.begin(), gauge.dofs.end());
+            Vector<double>     local_rhs(8);
+            FullMatrix<double> local_matrix(8, 8);
+            for (unsigned i = 0; i < 8; ++i)
+              {
+                local_rhs(i) = -gauge.stiffness * rotation * gauge.derivative[i];
+                for (unsigned j = 0; j < 8; ++j)
+                  local_matrix(i, j) = gauge.stiffness * gauge.derivative[i] * gauge.derivative[j];
+              }
+            distribute(local_matrix, local_rhs, dofs, with_matrix);
+          }
+        if (e.valid)
+          {
+            const TimerOutput::Scope contact_scope(timer_, "assembly: contact part");
+            assemble_contact(u, with_matrix, e);
+          }
+        if (with_matrix)
+          matrix_.compress(VectorOperation::add);
+        rhs_.compress(VectorOperation::add);
+        e.valid = Utilities::MPI::min(e.valid ? 1 : 0, comm_) == 1;
+        if (!e.valid)
+          {
+            for (const auto &message : Utilities::MPI::all_gather(comm_, e.error))
+              if (!message.empty())
+                {
+                  e.error = message;
+                  break;
+                }
+            return e;
+          }
+        e.residual_norm  = rhs_.l2_norm();
+        e.strain_energy  = Utilities::MPI::sum(e.strain_energy, comm_);
+        e.contact_energy = Utilities::MPI::sum(e.contact_energy, comm_);
+        e.viscous_energy = Utilities::MPI::sum(e.viscous_energy, comm_);
+        for (auto &f : e.wall_force)
+          f = Utilities::MPI::sum(f, comm_);
+        e.penetration = Utilities::MPI::max(e.penetration, comm_);
+        e.active      = Utilities::MPI::sum(e.active, comm_);
+        if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON") && with_matrix)
+          std::fprintf(stderr, "      active %u penetration %.3e contact energy %.3e viscous %.3e\n", e.active, e.penetration, e.contact_energy, e.viscous_energy);
+        if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
+          {
+            e.valid = false;
+            e.error = "non-finite energy or residual";
+          }
+        return e;
+      }
+
+      void assemble_contact(const Vector<double> &u, const bool with_matrix, Evaluation &e)
+      {
+        using ADHelper = Differentiation::AD::EnergyFunctional<
+          Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
+        using ADNumber = typename ADHelper::ad_type;
+        std::vector<int> closed(candidates_.size(), 0);
+        for (unsigned index = 0; index < candidates_.size(); ++index)
+          for (const unsigned k : candidates_[index].nodes)
+            {
+              const Candidate    &c    = candidates_[index];
+              const BoundaryNode &node = boundaries_[c.slave].nodes[k];
+              if (!node.owned)
+                continue;
+              const NodeContact contact = node_contact(c, node, u);
+              const double      lambda  = multiplier(c, k);
+              const double      p       = c.penalty.pressure(contact.gap, lambda);
+              // An open node close to contact lends its penalty stiffness to
+              // the tangent only (not to the residual): a body held by few
+              // closed contacts is otherwise free along them, and a Newton
+              // step would fly it into its other neighbours.  Newton stays
+              // exact (the residual is), only its steps get shorter.
+              const bool near = ghost_ && p <= 0 && with_matrix && contact.gap < near_zone_ &&
+                                (c.against_wall() || contact.face >= 0);
+              if (p <= 0 && !near)
+                continue;
+              const double w = node.weight;
+              if (!near)
+                {
+                  closed[index] = 1;
+                  e.contact_energy += w * c.penalty.potential(contact.gap, lambda);
+                  e.penetration = std::max(e.penetration, -contact.gap);
+                  ++e.active;
+                }
+              if (c.against_wall())
+                {
+                  if (!near)
+                    e.wall_force[c.wall()] += p * w;
+                  const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
+                  Vector<double>     local_rhs(2);
+                  FullMatrix<double> local_matrix(2, 2);
+                  for (unsigned i = 0; i < 2; ++i)
+                    {
+                      local_rhs(i) = near ? 0.0 : p * contact.normal[i] * w;
+                      for (unsigned j = 0; j < 2; ++j)
+                        local_matrix(i, j) = c.penalty.epsilon * contact.normal[i] * contact.normal[j] * w;
+                    }
+                  distribute(local_matrix, local_rhs, dofs, with_matrix);
+                  continue;
+                }
+              // Node-to-segment by AD: the slave node, then the face's nodes.
+              const BoundaryFace &face = boundaries_[c.master].faces[contact.face];
+              std::vector<types::global_dof_index> dofs      = {node.x_dof, node.y_dof};
+              std::vector<double>                  positions = {contact.x[0], contact.x[1]};
+              for (unsigned m = 0; m < face.x_dof.size(); ++m)
+                {
+                  dofs.push_back(face.x_dof[m]);
+                  dofs.push_back(face.y_dof[m]);
+                  const auto x = current_position(support_point_, face.x_dof[m], face.y_dof[m], u);
+                  positions.push_back(x[0]);
+                  positions.push_back(x[1]);
+                }
+              ADHelper helper(dofs.size());
+              helper.register_dof_values(positions);
+              const std::vector<ADNumber>  &ad    = helper.get_sensitive_dof_values();
+              const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
+              std::vector<std::array<ADNumber, 2>> nodes;
+              for (unsigned m = 0; m < face.x_dof.size(); ++m)
+                nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
+              const ADNumber xi = contact.on_segment
+                                    ? closest_parameter(face.segment, ADNumber(contact.xi), slave, nodes, 2)
+                                    : ADNumber(contact.xi);
+              const ADNumber gap = segment_gap(face.segment, xi, slave, nodes);
+              // Near: eps/2 (g - g(u))^2 has gradient 0 and Hessian eps grad g grad g^T.
+              const double   reference = near ? c.penalty.epsilon * contact.gap : lambda;
+              const ADNumber pressure  = reference - c.penalty.epsilon * gap;
+              helper.register_energy_functional(w * pressure * pressure / (2 * c.penalty.epsilon));
+              Vector<double>     gradient(dofs.size());
+              FullMatrix<double> hessian(dofs.size(), dofs.size());
+              if (!near)
+                {
+                  helper.compute_residual(gradient);
+                  gradient *= -1.0;
+                }
+              if (with_matrix)
+                helper.compute_linearization(hessian);
+              distribute(hessian, gradient, dofs, with_matrix);
+            }
+        Utilities::MPI::max(closed, comm_, closed);
+        e.pairs = std::count(closed.begin(), closed.end(), 1);
+      }
+
+      void distribute(const FullMatrix<double> &local_matrix, const Vector<double> &local_rhs,
+                      const std::vector<types::global_dof_index> &dofs, const bool with_matrix)
+      {
+        if (with_matrix)
+          constraints_.distribute_local_to_global(local_matrix, local_rhs, dofs, matrix_, rhs_);
+        else
+          constraints_.distribute_local_to_global(local_rhs, dofs, rhs_);
+      }
+
+      // ------------------------------------------------------ Newton, Uzawa
+      void debug_tangent()
+      {
+        Evaluation e0 = assemble(solution_, true);
+        PETScWrappers::MPI::Vector r0(rhs_);
+        Vector<double> v(solution_.size());
+        for (unsigned i = 0; i < v.size(); ++i)
+          v[i] = std::sin(1.7 * i + 0.3) * 1e-3;
+        PETScWrappers::MPI::Vector pv(owned_, comm_), Kv(owned_, comm_);
+        for (auto i : owned_) pv[i] = v[i];
+        pv.compress(VectorOperation::insert);
+        matrix_.vmult(Kv, pv);
+        const double h = 1e-4;
+        Vector<double> up(solution_), um(solution_);
+        up.add(h, v); um.add(-h, v);
+        Evaluation ep = assemble(up, false); PETScWrappers::MPI::Vector rp(rhs_);
+        Evaluation em = assemble(um, false); PETScWrappers::MPI::Vector rm(rhs_);
+        rp -= rm; rp /= (-2 * h); // K v = -(drhs)
+        std::fprintf(stderr, "tangent check: |Kv| %.6e |fd| %.6e |diff| %.6e  dE %.6e slope %.6e\n", Kv.l2_norm(), rp.l2_norm(), [&]{ PETScWrappers::MPI::Vector d(Kv); d -= rp; return d.l2_norm();}(), (ep.potential()-em.potential())/(2*h), -(r0*pv));
+        // per-dof worst
+        double worst = 0; unsigned at = 0;
+        for (auto i : owned_) { double d = std::abs(Kv[i]-rp[i]); if (d > worst) {worst = d; at = i;} }
+        std::fprintf(stderr, "  worst dof %u (%.3f, %.3f) diff %.3e Kv %.3e fd %.3e\n", at, support_point_[at][0], support_point_[at][1], worst, double(Kv[at]), double(rp[at]));
+        assemble(solution_, true);
+      }
+
+      NewtonReport<Evaluation> newton()
+      {
+        return newton_with_line_search<Evaluation>(
+          solution_, residual_tolerance_, s_.max_newton,
+          [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
+          [this](const double previous_alpha) {
+            // A cut step means a body flew: the next tangent is assembled
+            // with the near-contact stiffness (ghost), a full step drops it.
+            if (previous_alpha < 1 && !ghost_)
+              {
+                ghost_ = true;
+                assemble(solution_, true);
+              }
+            else if (previous_alpha == 1 && ghost_)
+              {
+                ghost_ = false;
+                assemble(solution_, true);
+              }
+            if (std::getenv("SOFTCRYSTAL_DEBUG_TANGENT")) debug_tangent();
+            const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
+            SolverControl                    control(1, 0);
+            PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+            solver.solve(matrix_, update_, rhs_);
+            if (std::getenv("SOFTCRYSTAL_DEBUG_STEP"))
+              {
+                const Vector<double> d(update_);
+                for (unsigned b = 0; b < n_bodies_; ++b)
+                  {
+                    double mx = 0, my = 0, big = 0, rot = 0; unsigned count = 0;
+                    for (unsigned i = 0; i < d.size(); ++i)
+                      if (body_of_dof_[i] == b) {
+                        if (component_[i] == 0) { mx += d[i]; ++count; } else my += d[i];
+                        big = std::max(big, std::abs(d[i])); }
+                    for (unsigned k = 0; k < 8; ++k) rot += rotation_gauges_[b].derivative[k] * d[rotation_gauges_[b].dofs[k]];
+                    std::fprintf(stderr, "     body %u: mean du (%.2e, %.2e) max %.2e rotation %.2e\n", b, mx / count, my / count, big, rot);
+                  }
+              }
+            return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
+          });
+      }
+
+      /// Uzawa over Newton at the current wall position; the state is
+      /// measured with the multipliers of the last Newton solve.
+      bool solve_load_state(FeCrystalState &state, Evaluation &settled, std::string &reason)
+      {
+        for (unsigned k = 0; k < s_.max_uzawa; ++k)
+          {
+            const NewtonReport<Evaluation> newton_report = newton();
+            state.newton_iterations += newton_report.iterations;
+            if (!newton_report.converged)
+              {
+                reason = newton_report.reason;
+                return false;
+              }
+            state.uzawa_iterations += 1;
+            settled = newton_report.state;
+            // Settled when no node penetrates more than the tolerance: the
+            // multipliers then only move the penetration, not the forces.
+            if (settled.penetration <= s_.penetration_tolerance * smallest_spacing_)
+              return true;
+            update_multipliers();
+          }
+        reason = "the state did not settle (multipliers, stabilisation) in " + std::to_string(s_.max_uzawa) +
+                 " outer iterations";
+        return false;
+      }
+
+      /// Forces below this are "zero" for the Uzawa test [N/mm]: a part in
+      /// 1e6 of E'_soft r.
+      double force_floor() const { return 1e-6 * soft_modulus_ * s_.crystal.smallest_radius(); }
+
+      void update_multipliers()
+      {
+        for (const auto &c : candidates_)
+          for (const unsigned k : c.nodes)
+            {
+              const BoundaryNode &node = boundaries_[c.slave].nodes[k];
+              if (!node.owned)
+                continue;
+              const double updated = c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
+              if (updated > 0)
+                multipliers_[{c.slave, k, c.master}] = updated;
+              else
+                multipliers_.erase({c.slave, k, c.master});
+            }
+      }
+
+      /// Any penetrating slave node the candidates missed (all ranks agree)?
+      bool missed_contact()
+      {
+        const std::vector<Candidate> now = broad_phase(solution_);
+        return Utilities::MPI::max(covers(candidates_, now) ? 0 : 1, comm_) == 1 &&
+               [&] {
+                 std::set<std::tuple<unsigned, unsigned, int>> known;
+                 for (const auto &c : candidates_)
+                   for (const unsigned k : c.nodes)
+                     known.insert({c.slave, k, c.master});
+                 int missed = 0;
+                 for (const auto &c : now)
+                   for (const unsigned k : c.nodes)
+                     if (!known.count({c.slave, k, c.master}) &&
+                         node_contact(c, boundaries_[c.slave].nodes[k], solution_).gap < 0)
+                       missed = 1;
+                 return Utilities::MPI::max(missed, comm_) == 1;
+               }();
+      }
+
+      // ------------------------------------------------------ load stepping
+      std::string advance_to(const double target, const double spacing, FeCrystalState &state)
+      {
+        const double smallest = spacing / std::pow(2.0, s_.max_step_cuts);
+        while (std::abs(target - displacement_) > 1e-12 * spacing)
+          {
+            const double direction = target > displacement_ ? 1.0 : -1.0;
+            const double increment = direction * std::min(step_, std::abs(target - displacement_));
+            const double next      = displacement_ + increment;
+            const Vector<double> saved_solution    = solution_;
+            const auto           saved_multipliers = multipliers_;
+            const auto           saved_lambda3     = lambda3_;
+            set_top_wall(next);
+            predict(next);
+            reference_ = solution_; // the stabilisation pulls towards the predicted motion
+            update_candidates(solution_);
+            FeCrystalState attempt;
+            Evaluation     settled;
+            step_dissipation_ = 0;
+            std::string    reason;
+            bool           ok = solve_load_state(attempt, settled, reason);
+            for (unsigned redo = 0; ok && redo < 3 && missed_contact(); ++redo)
+              {
+                update_candidates(solution_);
+                ok = solve_load_state(attempt, settled, reason);
+              }
+            state.newton_iterations += attempt.newton_iterations;
+            state.uzawa_iterations += attempt.uzawa_iterations;
+            if (ok)
+              {
+                previous_       = saved_solution;
+                last_increment_ = increment;
+                // Work of the top wall (trapezoid) and of the stabilisation.
+                const double force = settled.wall_force[3];
+                wall_work_ += 0.5 * (force + last_top_force_) * std::abs(increment);
+                last_top_force_ = force;
+                dissipated_ += 2 * settled.viscous_energy;
+                displacement_ = next;
+                ++state.substeps;
+                last_settled_ = settled;
+                if (attempt.newton_iterations <= 6 * attempt.uzawa_iterations)
+                  step_ = std::min(spacing, 1.5 * step_);
+                continue;
+              }
+            solution_    = saved_solution;
+            multipliers_ = saved_multipliers;
+            lambda3_     = saved_lambda3;
+            set_top_wall(displacement_);
+            step_ *= 0.5;
+            if (step_ < smallest)
+              {
+                std::ostringstream out;
+                out << "FE crystal: no convergence from strain " << displacement_ / s_.crystal.box.height
+                    << " to " << next / s_.crystal.box.height << " after " << s_.max_step_cuts
+                    << " step halvings (last: " << reason << ")";
+                return out.str();
+              }
+          }
+        displacement_ = target;
+        set_top_wall(target);
+        // Relax the reported state: the stabilisation pulled towards the
+        // predicted motion; one more solve about the converged state leaves
+        // only a fraction c / (c + k) of its force (the wall forces balance).
+        reference_ = solution_;
+        {
+          FeCrystalState relaxation;
+          Evaluation     settled;
+          std::string    reason;
+          const Vector<double> saved = solution_;
+          if (solve_load_state(relaxation, settled, reason))
+            {
+              dissipated_ += 2 * settled.viscous_energy;
+              last_settled_ = settled;
+              state.newton_iterations += relaxation.newton_iterations;
+              state.uzawa_iterations += relaxation.uzawa_iterations;
+            }
+          else
+            solution_ = saved;
+          reference_ = solution_;
+        }
+        measure(last_settled_, state);
+        return "";
+      }
+
+      void set_top_wall(const double displacement)
+      {
+        walls_.walls[3].py = s_.crystal.box.height - displacement;
+      }
+
+      /// Extrapolate the last increment; the first step moves the disks
+      /// rigidly with the affine compression of their centres (as rigid
+      /// disks would), so that every contact starts closed.
+      void predict(const double next)
+      {
+        if (last_increment_ != 0)
+          {
+            const double   ratio = (next - displacement_) / last_increment_;
+            Vector<double> increment(solution_);
+            increment -= previous_;
+            solution_.add(ratio, increment);
+            return;
+          }
+        const double height = s_.crystal.box.height;
+        for (unsigned dof = 0; dof < solution_.size(); ++dof)
+          if (component_[dof] == 1)
+            solution_[dof] = -next * s_.crystal.disks[body_of_dof_[dof]].y / height;
+      }
+
+      // ------------------------------------------------------------ measure
+      void measure(const Evaluation &e, FeCrystalState &state)
+      {
+        const double t          = s_.crystal.thickness;
+        state.strain            = displacement_ / s_.crystal.box.height;
+        state.top_force_N       = t * e.wall_force[3];
+        state.bottom_force_N    = t * e.wall_force[2];
+        state.side_force_N      = t * (e.wall_force[0] + e.wall_force[1]);
+        state.stress_kPa        = 1e3 * e.wall_force[3] / s_.crystal.box.width;
+        state.elastic_energy_mJ = t * e.strain_energy;
+        state.dissipated_mJ     = t * dissipated_;
+        state.wall_work_mJ      = t * wall_work_;
+        state.max_penetration_mm = e.penetration;
+        state.contacts          = e.pairs;
+        centroids(state);
+      }
+
+      /// Deformed centroid of every body: integral (X + u) det F dA / integral det F dA.
+      void centroids(FeCrystalState &state) const
+      {
+        std::vector<double> moment_x(n_bodies_), moment_y(n_bodies_), area(n_bodies_);
+        FEValues<2> values(mapping_, fe_, cell_quadrature_,
+                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
+        const FEValuesExtractors::Vector displacement(0);
+        std::vector<Tensor<1, 2>>        u(cell_quadrature_.size());
+        std::vector<Tensor<2, 2>>        grad(cell_quadrature_.size());
+        for (const auto &cell : dof_handler_.active_cell_iterators())
+          {
+            if (!cell->is_locally_owned())
+              continue;
+            values.reinit(cell);
+            values[displacement].get_function_values(solution_, u);
+            values[displacement].get_function_gradients(solution_, grad);
+            const unsigned b = cell->material_id();
+            for (unsigned q = 0; q < cell_quadrature_.size(); ++q)
+              {
+                const double da = determinant(unit_symmetric_tensor<2>() + grad[q]) * values.JxW(q);
+                moment_x[b] += (values.quadrature_point(q)[0] + u[q][0]) * da;
+                moment_y[b] += (values.quadrature_point(q)[1] + u[q][1]) * da;
+                area[b] += da;
+              }
+          }
+        Utilities::MPI::sum(moment_x, comm_, moment_x);
+        Utilities::MPI::sum(moment_y, comm_, moment_y);
+        Utilities::MPI::sum(area, comm_, area);
+        state.centroid_x.resize(n_bodies_);
+        state.centroid_y.resize(n_bodies_);
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          {
+            state.centroid_x[b] = moment_x[b] / area[b];
+            state.centroid_y[b] = moment_y[b] / area[b];
+          }
+      }
+
+      // -------------------------------------------------------------- output
+      void report(FeCrystalState &state, const double done, FeCrystalResult &result)
+      {
+        if (!state.label.empty())
+          write_vtu(state.label);
+        result.states.push_back(state);
+        if (observer_ && rank_ == 0)
+          observer_(state, done);
+      }
+
+      void write_vtu(const std::string &label)
+      {
+        if (s_.output_folder.empty() || !s_.write_vtu)
+          return;
+        const TimerOutput::Scope scope(timer_, "output");
+        const DeformedOutput     output{dof_handler_, s_.degree, cell_quadrature_, solution_,
+                                    [this](const unsigned body) -> const NeoHookean & {
+                                      return materials_[int(s_.crystal.disks[body].species)];
+                                    },
+                                    lambda3_};
+        const std::string record =
+          write_deformed_vtu(output, s_.output_folder, "crystal_" + label, 0, comm_);
+        records_.emplace_back(displacement_ / s_.crystal.box.height, record);
+      }
+
+      void write_pvd() const
+      {
+        if (rank_ != 0 || records_.empty())
+          return;
+        std::ostringstream out;
+        DataOutBase::write_pvd_record(out, records_);
+        write_file_atomically(s_.output_folder / "crystal.pvd", out.str());
+      }
+
+      const FeCrystalSettings &s_;
+      const CrystalObserver   &observer_;
+      const MPI_Comm           comm_;
+      const unsigned           rank_;
+      const unsigned           n_bodies_;
+      const std::array<NeoHookean, 2> materials_; ///< per Species
+      WallSet                  walls_;
+
+      parallel::shared::Triangulation<2> triangulation_;
+      const FESystem<2>                  fe_;
+      const MappingQ<2>                  mapping_;
+      DoFHandler<2>                      dof_handler_;
+      const QGauss<2>                    cell_quadrature_;
+      IndexSet                           owned_;
+      std::vector<Point<2>>              support_point_;
+      std::vector<unsigned>              component_, body_of_dof_;
+      std::vector<BodyBoundary>          boundaries_;
+      /// Per body: four rim nodes (at 0, 90, 180, 270 degrees) whose mean
+      /// tangential displacement / R measures its rotation, and dtheta/du.
+      struct RotationGauge
+      {
+        std::array<types::global_dof_index, 8> dofs{};
+        std::array<double, 8>                  derivative{};
+        double                                 stiffness = 0; ///< k [N mm / rad^2 per mm]
+        bool                                   owned     = false;
+      };
+      std::vector<RotationGauge>         rotation_gauges_;
+      AffineConstraints<double>          constraints_;
+
+      std::vector<Candidate> candidates_, pattern_candidates_;
+      bool                   pattern_ready_ = false;
+      std::map<MultiplierKey, double> multipliers_; ///< this rank's slave nodes [MPa]
+
+      PETScWrappers::MPI::SparseMatrix matrix_;
+      PETScWrappers::MPI::Vector       rhs_, update_;
+      Vector<double> solution_, previous_, reference_; ///< whole vectors on every rank
+
+      std::vector<double> lambda3_;
+      double near_zone_ = 0; ///< open nodes closer than this stiffen the tangent [mm]
+      bool   ghost_     = false; ///< ... now
+      double soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
+      double displacement_ = 0, step_ = 0, last_increment_ = 0;
+      double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, step_dissipation_ = 0;
+      Evaluation last_settled_;
+
+      std::vector<std::pair<double, std::string>> records_;
+      std::ostringstream                          timer_stream_;
+      TimerOutput                                 timer_;
+    };
+
+    void validate(const FeCrystalSettings &s)
+    {
+      const auto require = [](bool ok, const std::string &what, const std::string &allowed) {
+        if (!ok)
+          throw InputError("FE crystal", what, allowed);
+      };
+      require(!s.crystal.disks.empty(), "no disks", "a crystal with at least one disk");
+      for (unsigned species = 0; species < 2; ++species)
+        if (s.crystal.count(Species(species)) > 0)
+          s.materials[species].validate("FE crystal/" + s.materials[species].name);
+      require(s.max_strain > 0 && s.max_strain < 0.6, "max strain = " + short_string(s.max_strain),
+              "0 < max strain < 0.6");
+      require(s.strain_step > 0 && s.strain_step <= s.max_strain,
+              "strain step = " + short_string(s.strain_step), "0 < strain step <= max strain");
+      require(s.snapshot_step > 0, "snapshot step = " + short_string(s.snapshot_step), "> 0");
+      require(s.degree >= 1 && s.degree <= 3, "degree = " + std::to_string(s.degree), "1 to 3");
+      require(s.boundary_size > 0.01 && s.boundary_size <= 1,
+              "boundary size = " + short_string(s.boundary_size), "0.01 to 1 (of the smallest radius)");
+      require(s.centre_size > 0 && s.centre_size <= 1, "centre size = " + short_string(s.centre_size),
+              "0 < centre size <= 1 (of the radius)");
+      require(s.refinements <= 3, "refinements = " + std::to_string(s.refinements), "0 to 3");
+      require(s.stabilisation >= 0 && s.stabilisation < 1,
+              "stabilisation = " + short_string(s.stabilisation), "0 <= stabilisation < 1");
+      require(s.penalty_factor > 0, "penalty factor = " + short_string(s.penalty_factor), "> 0");
+      require(s.broad_phase_margin > 0, "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");
+    }
+  } // namespace
+
+  FeCrystalResult run_fe_crystal(const FeCrystalSettings &settings, const CrystalObserver &observer)
+  {
+    validate(settings);
+    if (!settings.output_folder.empty())
+      {
+        std::error_code error;
+        std::filesystem::create_directories(settings.output_folder, error);
+        if (error)
+          throw InputError(settings.output_folder.string(), "cannot create the output folder",
+                           "a writable path");
+      }
+    CrystalProblem problem(settings, observer);
+    return problem.run();
+  }
+} // namespace softcrystal

@@ -1,0 +1,120 @@
+// The FE crystal: every disk of a scene's crystal (dem/lattice.h, the same
+// builder as the DEM) as its own finite-strain neo-Hookean body, inside the
+// rigid box; the top wall is displacement-controlled to the maximum strain
+// (and back), the other walls are fixed.  Frictionless contact.
+//
+// Per load step (top wall moved by -Delta), at fixed multipliers lambda,
+// Newton minimises
+//
+//   Pi(u) = sum_bodies integral W(F) dA                       (elastic)
+//         + sum_contacts sum_k w_k psi(g_k(u); lambda_k)       (augmented penalty)
+//         + c/2 integral |u - u_n|^2 dA                        (pseudo-viscous)
+//
+// per unit thickness.  Contacts: a broad phase by body bounding boxes (plus
+// a margin) lists the body pairs and body-wall pairs that can touch; the
+// narrow phase is the pair solver's: slave boundary nodes (the softer body;
+// one material: the smaller disk; identical disks: the lower index) against
+// the master body's current boundary faces (node-to-segment, consistent
+// tangent by AD), or against the wall plane.  Uzawa updates lambda until
+// the wall force and the penetration settle.
+//
+// The pseudo-viscous term (like Abaqus' *STATIC, STABILIZE) is what lets
+// Newton pass the pattern transformation (a buckling-like instability) and
+// the rigid rotation of frictionless disks (a zero-stiffness mode):
+// c = stabilisation * E'_soft / r^2 (r the smallest radius).  Its work
+// sum c |u - u_n|^2 dA is reported as a fraction of the strain energy.
+// The seeded imperfection: the lattice builder's position jitter, and each
+// disk's mesh rotated by k * golden angle so that no two meshes align.
+//
+// Forces for the whole cylinder of thickness t [N]; nominal stress =
+// top-wall force / (box width t), strain = top-wall displacement / H.
+// Units: mm, MPa, N, mJ.
+#pragma once
+
+#include "common/material.h"
+#include "dem/lattice.h"
+#include "fit/contact_table.h"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace softcrystal
+{
+  struct FeCrystalSettings
+  {
+    Crystal                 crystal;   ///< disks, box, thickness, species materials
+    std::array<Material, 2> materials; ///< per Species
+    Plane                   plane = Plane::stress;
+
+    double max_strain    = 0.25;
+    bool   unload        = true;
+    double strain_step   = 0.005; ///< strain between reported states
+    double snapshot_step = 0.05;  ///< strain between labelled snapshots (eps05, eps10, ...)
+
+    unsigned degree        = 2;    ///< displacement Q(degree)
+    double   boundary_size = 0.2;  ///< element size on the rims / smallest radius
+    double   centre_size   = 0.45; ///< element size inside a disk / its radius
+    unsigned refinements   = 0;
+
+    double   stabilisation         = 1e-2; ///< c = this x E'_soft / r^2
+    double   rotation_stabilisation = 1;   ///< k = this x E' R^2 on each disk's rotation increment
+    double   penalty_factor        = 20;   ///< epsilon = factor E'_slave / node spacing
+    double   penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
+    unsigned max_uzawa             = 10;
+    double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks)
+    unsigned max_newton            = 30;
+    unsigned max_step_cuts         = 8;
+    double   broad_phase_margin    = 0.3;  ///< / smallest radius
+    double   near_contact_zone     = 0.01; ///< open nodes this close (/ smallest radius) stiffen Newton's tangent
+
+    std::filesystem::path output_folder; ///< meshes, VTU/PVD (empty: none)
+    bool                  write_vtu = true;
+  };
+
+  /// One reported state.
+  struct FeCrystalState
+  {
+    double   strain           = 0;
+    bool     loading          = true;
+    double   top_force_N      = 0; ///< contact force of the top wall, along its normal
+    double   bottom_force_N   = 0;
+    double   side_force_N     = 0; ///< left + right walls
+    double   stress_kPa       = 0; ///< top_force / (W t)
+    double   elastic_energy_mJ = 0;
+    double   dissipated_mJ    = 0; ///< pseudo-viscous work since the start
+    double   max_penetration_mm = 0;
+    double   wall_work_mJ     = 0; ///< integral of the top-wall force (trapezoid)
+    unsigned newton_iterations = 0; ///< since the previous state
+    unsigned uzawa_iterations  = 0;
+    unsigned substeps          = 0;
+    unsigned contacts          = 0; ///< active contact pairs (bodies and walls)
+    std::string label;              ///< snapshot label, or empty
+    std::vector<double> centroid_x, centroid_y; ///< deformed centroids per disk [mm]
+
+    double stabilisation_energy_fraction() const
+    {
+      return elastic_energy_mJ > 0 ? dissipated_mJ / elastic_energy_mJ : 0;
+    }
+  };
+
+  struct FeCrystalResult
+  {
+    std::vector<FeCrystalState> states; ///< initial state first
+    std::string failure;                ///< empty when the run reached its end
+    unsigned    dofs = 0, cells = 0;
+    double      wall_seconds = 0;
+    std::string timing; ///< TimerOutput summary
+  };
+
+  /// Called on rank 0 after each reported state; `fraction` of the run done.
+  using CrystalObserver = std::function<void(const FeCrystalState &, double fraction)>;
+
+  /// Runs the compression.  Numerical failure after the allowed step cuts
+  /// is returned in `failure` with the states so far (the last good state's
+  /// VTU written).  Collective over MPI_COMM_WORLD.  Throws InputError for
+  /// bad settings.
+  FeCrystalResult run_fe_crystal(const FeCrystalSettings &settings,
+                                 const CrystalObserver   &observer = {});
+} // namespace softcrystal

@@ -1,0 +1,40 @@
+// VTU output of a deformed FE body (contact cell, FE crystal): the mesh
+// moved by the displacement (MappingQEulerian of the problem's degree), with
+// displacement per node and, per cell, the area-averaged Cauchy stress
+// (xx, yy, xy), von Mises stress, J, lambda3, the cell's body (material id)
+// and the MPI rank that owns it.  One piece per rank plus a .pvtu record.
+// Units: mm, MPa.
+#pragma once
+
+#include "neo_hookean.h"
+
+#include <deal.II/base/quadrature.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/lac/vector.h>
+
+#include <mpi.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace softcrystal
+{
+  struct DeformedOutput
+  {
+    const dealii::DoFHandler<2>  &dof_handler;
+    unsigned                      degree;
+    const dealii::Quadrature<2>  &quadrature;
+    const dealii::Vector<double> &solution;
+    /// The material of a cell (by material id).
+    std::function<const NeoHookean &(unsigned material_id)> material;
+    /// Stored lambda3 per (active cell index x quadrature size + q).
+    const std::vector<double> &lambda3;
+  };
+
+  /// Writes <folder>/<name>_<index>.*.vtu and .pvtu; returns the .pvtu name
+  /// (for a .pvd record).  Collective.
+  std::string write_deformed_vtu(const DeformedOutput &output, const std::filesystem::path &folder,
+                                 const std::string &name, unsigned index, MPI_Comm comm);
+} // namespace softcrystal

@@ -1,0 +1,98 @@
+// Newton-Raphson with an energy line search, shared by the FE problems.
+//
+// At u the caller's assemble(u, with_matrix) returns an Evaluation (valid,
+// error, potential(), residual_norm) and leaves -dPi/du and the tangent in
+// its system; solve(previous_alpha) returns the Newton update du (the whole
+// vector on every rank) and the slope dPi/dalpha = -(rhs . du); it is told
+// the step length the line search took last time (1 at the first step).  The step length
+// alpha is halved (at most 10 times) until the potential decreases by the
+// Armijo condition, or the residual norm decreases: near convergence the
+// potential no longer resolves the change.
+#pragma once
+
+#include "common/errors.h"
+
+#include <deal.II/lac/vector.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <utility>
+
+namespace softcrystal
+{
+  template <typename Evaluation>
+  struct NewtonReport
+  {
+    bool        converged  = false;
+    unsigned    iterations = 0;
+    std::string reason;
+    Evaluation  state; ///< at the returned solution
+  };
+
+  template <typename Evaluation, typename Assemble, typename Solve>
+  NewtonReport<Evaluation> newton_with_line_search(dealii::Vector<double> &solution,
+                                                   const double tolerance, const unsigned max_iterations,
+                                                   Assemble &&assemble, Solve &&solve)
+  {
+    NewtonReport<Evaluation> report;
+    Evaluation               current = assemble(solution, true);
+    double                   previous_alpha = 1;
+    for (;;)
+      {
+        if (!current.valid)
+          {
+            report.reason = current.error;
+            return report;
+          }
+        if (current.residual_norm <= tolerance)
+          {
+            report.converged = true;
+            report.state     = current;
+            return report;
+          }
+        if (report.iterations == max_iterations)
+          {
+            report.reason = "Newton did not converge in " + std::to_string(max_iterations) +
+                            " iterations (residual " + short_string(current.residual_norm) +
+                            " N/mm, tolerance " + short_string(tolerance) + ")";
+            return report;
+          }
+        ++report.iterations;
+        if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON"))
+          std::fprintf(stderr, "newton %u residual %.3e potential %.9e\n", report.iterations,
+                       current.residual_norm, current.potential());
+        const std::pair<dealii::Vector<double>, double> update = solve(previous_alpha);
+        const dealii::Vector<double> &step      = update.first;
+        const double                  slope     = update.second;
+        const double                  potential = current.potential();
+        const double                  residual  = current.residual_norm;
+        const dealii::Vector<double>  start     = solution;
+        double                        alpha     = 1;
+        Evaluation                    trial;
+        for (unsigned halving = 0;; ++halving)
+          {
+            solution = start;
+            solution.add(alpha, step);
+            trial = assemble(solution, true);
+            const bool decrease = trial.valid &&
+                                  (trial.potential() <= potential + 1e-4 * alpha * std::min(slope, 0.0) ||
+                                   trial.residual_norm <= (1 - 1e-4 * alpha) * residual);
+            if (decrease || halving == 10)
+              break;
+            alpha *= 0.5;
+          }
+        if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON"))
+          std::fprintf(stderr, "   alpha %.3e slope %.3e\n", alpha, slope);
+        if (!trial.valid)
+          {
+            report.reason = trial.error;
+            solution      = start;
+            return report;
+          }
+        current        = trial;
+        previous_alpha = alpha;
+      }
+  }
+} // namespace softcrystal

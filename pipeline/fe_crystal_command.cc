@@ -1,0 +1,149 @@
+// `softcrystal fe-crystal SCENE.prm [--out DIR]`: the FE crystal of a scene
+// (fem/crystal_fe.h), with the DEM's outputs and analysis:
+//
+//   stress_strain.csv  strain,stress_kPa (the DEM's columns), the bottom-
+//                      and side-wall stresses, energies, pair_fraction,
+//                      mean shape factors, newton_iterations,
+//                      stabilisation_energy_fraction, ..., phase
+//   shape_factor.csv   Voronoi shape factors of the deformed centroids
+//   snapshots/         initial, eps05 ... eps25, unloaded: CSV (DEM columns,
+//                      disk centre = centroid of the deformed body), PNG
+//   vtu/crystal.pvd    the deformed crystal with stress (ParaView)
+//   timing.txt         dofs, cells, wall time, TimerOutput sections
+//
+// A run that fails numerically keeps stress_strain.partial.csv and the
+// last good state (vtu/crystal_last_good), and exits 1.  Collective under
+// mpirun (rank 0 writes).
+#include "commands.h"
+#include "common/files.h"
+#include "dem/analysis.h"
+#include "dem/output.h"
+#include "dem/structure.h"
+#include "fem/crystal_fe.h"
+#include "figures.h"
+#include "progress.h"
+#include "scene.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace softcrystal
+{
+  std::string fe_crystal_row_header()
+  {
+    return "strain,stress_kPa,stress_bottom_kPa,stress_side_kPa,elastic_J,dissipated_J,"
+           "wall_work_J,pair_fraction,zeta_small_mean,zeta_large_mean,newton_iterations,"
+           "uzawa_iterations,substeps,contacts,max_penetration_mm,stabilisation_energy_fraction,phase";
+  }
+
+  int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, const bool pictures,
+                           const bool quiet)
+  {
+    const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    FeCrystalSettings settings = scene.fe_crystal;
+    settings.output_folder     = out / "vtu";
+    const Crystal &crystal     = settings.crystal;
+    const double   area        = crystal.box.width * crystal.thickness; // mm^2
+
+    std::string       rows = fe_crystal_row_header() + "\n";
+    StructureRecorder structure(scene.structure);
+    Progress          progress("fe-crystal " + scene.name);
+    std::vector<std::string> labels;
+    const auto observer = [&](const FeCrystalState &s, const double done) {
+      Configuration configuration{s.centroid_x, s.centroid_y, {}, {}};
+      for (const auto &disk : crystal.disks)
+        {
+          configuration.radius.push_back(disk.radius);
+          configuration.species.push_back(int(disk.species));
+        }
+      WallSet walls          = WallSet::box(crystal.box);
+      walls.walls[3].py      = crystal.box.height * (1 - s.strain);
+      const ShapeFactors zeta = structure.record(configuration, walls, s.strain, s.loading);
+      char line[640];
+      std::snprintf(line, sizeof line,
+                    "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%.6g,%.6g,%s\n",
+                    s.strain, 1e3 * s.top_force_N / area, 1e3 * s.bottom_force_N / area,
+                    1e3 * s.side_force_N / (2 * crystal.box.height * (1 - s.strain) * crystal.thickness),
+                    1e-3 * s.elastic_energy_mJ, 1e-3 * s.dissipated_mJ, 1e-3 * s.wall_work_mJ,
+                    pair_fraction(configuration), zeta.mean_small, zeta.mean_large,
+                    s.newton_iterations, s.uzawa_iterations, s.substeps, s.contacts,
+                    s.max_penetration_mm, s.stabilisation_energy_fraction(),
+                    s.loading ? "loading" : "unloading");
+      rows += line;
+      if (!s.label.empty())
+        {
+          SnapshotData snapshot;
+          snapshot.x        = s.centroid_x;
+          snapshot.y        = s.centroid_y;
+          snapshot.radius   = configuration.radius;
+          snapshot.species  = configuration.species;
+          snapshot.vx = snapshot.vy = snapshot.fx = snapshot.fy =
+            std::vector<double>(crystal.disks.size(), 0.0);
+          snapshot.material = crystal.material;
+          snapshot.walls    = walls.walls;
+          write_snapshot(out, s.label, snapshot, pictures);
+          labels.push_back(s.label);
+        }
+      char text[160];
+      std::snprintf(text, sizeof text, "strain=%.4f (%s) stress=%.3g kPa newton=%u", s.strain,
+                    s.loading ? "loading" : "unloading", 1e3 * s.top_force_N / area,
+                    s.newton_iterations);
+      progress.update(done, text);
+    };
+    const FeCrystalResult result = run_fe_crystal(settings, observer);
+    if (!root)
+      {
+        if (!result.failure.empty())
+          throw NumericalError(result.failure);
+        return 0;
+      }
+    if (!result.failure.empty())
+      {
+        write_file_atomically(out / "stress_strain.partial.csv", rows);
+        throw NumericalError(result.failure + "; the states so far are in " +
+                             (out / "stress_strain.partial.csv").string() + ", the last good state in " +
+                             (out / "vtu").string());
+      }
+    std::ostringstream timing;
+    timing << "disks: " << crystal.disks.size() << "\ndofs: " << result.dofs
+           << "\ncells: " << result.cells << "\nstates: " << result.states.size()
+           << "\nranks: " << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)
+           << "\nwall_seconds: " << result.wall_seconds << "\n\n" << result.timing;
+    write_file_atomically(out / "timing.txt", timing.str());
+    write_file_atomically(out / "shape_factor.csv", structure.csv());
+    write_file_atomically(out / "stress_strain.csv", rows);
+    if (pictures)
+      write_snapshot_collection(out, labels);
+    make_figures("fe-crystal", out, pictures);
+    if (!quiet)
+      std::cout << "fe-crystal: " << scene.name << " -> " << out.string() << "\ndisks: "
+                << crystal.disks.size() << "\ndofs: " << result.dofs
+                << "\nwall_seconds: " << result.wall_seconds << '\n';
+    return 0;
+  }
+
+  void add_fe_crystal_command(CLI::App &app, Action &action)
+  {
+    struct Options
+    {
+      std::string scene, out;
+      bool        no_pictures = false;
+    };
+    auto  o   = std::make_shared<Options>();
+    auto *cmd = app.add_subcommand("fe-crystal", "FE compression of the whole crystal of a scene");
+    cmd->add_option("scene", o->scene, "scene .prm file")->required();
+    cmd->add_option("--out", o->out, "output folder (default: <scene output>/fe-crystal)");
+    cmd->add_flag("--no-pictures", o->no_pictures, "CSV and VTU only");
+    cmd->callback([&action, o] {
+      action = [o] {
+        const Scene scene = read_scene(o->scene);
+        const std::filesystem::path out =
+          o->out.empty() ? scene.output.folder / "fe-crystal" : std::filesystem::path(o->out);
+        return run_fe_crystal_stage(scene, out, !o->no_pictures, false);
+      };
+    });
+  }
+} // namespace softcrystal
