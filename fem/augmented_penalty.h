@@ -2,11 +2,17 @@
 // (Uzawa) multipliers, at one contact quadrature point.
 //
 //   gap g [mm] (negative = penetration), multiplier lambda >= 0 [MPa],
-//   penalty epsilon [MPa/mm]:
-//     pressure   p(g)   = max(0, lambda - epsilon g)              [MPa]
-//     potential  psi(g) = p(g)^2 / (2 epsilon)  (so dpsi/dg = -p)  [mJ/mm^2]
-//     stiffness  -dp/dg = epsilon where p > 0, else 0
+//   penalty epsilon [MPa/mm], trial pressure x = lambda - epsilon g:
+//     pressure   p(g)   = max(0, x)                                [MPa]
+//     potential  psi(g) = Phi(x) / epsilon, Phi' = p (dpsi/dg = -p) [mJ/mm^2]
+//     stiffness  -dp/dg = epsilon p'(x)
 //   Uzawa update after each converged solve: lambda <- p(g).
+//
+// With a smoothing pressure x0 > 0 the kink at x = 0 is rounded:
+// p = x^2 / (2 x0) for 0 < x < x0, x - x0 / 2 above, so the pressure is
+// C1 and the potential C2; Newton then sees no jump in the tangent when a
+// node enters or leaves contact (many bodies: some node always does).
+// The converged state penetrates by x0 / (2 epsilon) where pressed.
 //
 // The converged multipliers are the exact contact pressures of the
 // discrete problem; the penalty only sets how fast the updates converge,
@@ -20,20 +26,39 @@ namespace softcrystal
 {
   struct AugmentedPenalty
   {
-    double epsilon = 0; ///< penalty [MPa/mm]
+    double epsilon   = 0; ///< penalty [MPa/mm]
+    double smoothing = 0; ///< x0 [MPa]; 0: the exact max(0, x)
+
+    double trial(const double gap, const double multiplier) const { return multiplier - epsilon * gap; }
 
     double pressure(const double gap, const double multiplier) const
     {
-      return std::max(0.0, multiplier - epsilon * gap);
+      const double x = trial(gap, multiplier);
+      if (x <= 0)
+        return 0;
+      return x < smoothing ? x * x / (2 * smoothing) : x - smoothing / 2;
     }
     double stiffness(const double gap, const double multiplier) const
     {
-      return pressure(gap, multiplier) > 0 ? epsilon : 0.0;
+      const double x = trial(gap, multiplier);
+      if (x <= 0)
+        return 0;
+      return x < smoothing ? epsilon * x / smoothing : epsilon;
     }
     double potential(const double gap, const double multiplier) const
     {
-      const double p = pressure(gap, multiplier);
-      return p * p / (2 * epsilon);
+      return potential_of_trial(trial(gap, multiplier), trial(gap, multiplier));
+    }
+    /// Phi(x) / epsilon for any number type (AD), the branch taken from
+    /// the value `x_value` of x.
+    template <typename Number>
+    Number potential_of_trial(const Number &x, const double x_value) const
+    {
+      if (x_value <= 0)
+        return Number(0.0);
+      if (x_value < smoothing)
+        return x * x * x / (6 * smoothing * epsilon);
+      return (x * x / 2 - smoothing * x / 2 + smoothing * smoothing / 6) / epsilon;
     }
   };
 } // namespace softcrystal

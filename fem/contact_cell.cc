@@ -13,9 +13,12 @@
 #include "contact_cell.h"
 
 #include "augmented_penalty.h"
+#include "elastic_cell.h"
+#include "newton.h"
 #include "body_boundary.h"
 #include "common/errors.h"
 #include "common/files.h"
+#include "deformed_output.h"
 #include "neo_hookean.h"
 #include "node_to_segment.h"
 
@@ -411,14 +414,11 @@ namespace softcrystal
         rhs_ = 0;
         Evaluation  e;
         FEValues<2> values(mapping_, fe_, cell_quadrature_, update_gradients | update_JxW_values);
-        const FEValuesExtractors::Vector displacement(0);
         const unsigned                   n_dofs = fe_.n_dofs_per_cell();
         const unsigned                   n_q    = cell_quadrature_.size();
         FullMatrix<double>               cell_matrix(n_dofs, n_dofs);
         Vector<double>                   cell_rhs(n_dofs);
         std::vector<types::global_dof_index> dofs(n_dofs);
-        std::vector<Tensor<2, 2>>        gradients(n_q), shape_gradients(n_dofs),
-          tangent_times_gradient(n_dofs);
 
         for (const auto &cell : dof_handler_.active_cell_iterators())
           {
@@ -429,40 +429,16 @@ namespace softcrystal
             cell->get_dof_indices(dofs);
             cell_matrix = 0;
             cell_rhs    = 0;
-            values[displacement].get_function_gradients(u, gradients);
-            for (unsigned q = 0; q < n_q && e.valid; ++q)
+            try
               {
-                const Tensor<2, 2> F = unit_symmetric_tensor<2>() + gradients[q];
-                double &lambda3      = lambda3_[cell->active_cell_index() * n_q + q];
-                MaterialResponse r;
-                try
-                  {
-                    r = material.response(F, lambda3);
-                  }
-                catch (const NumericalError &error)
-                  {
-                    e.valid = false;
-                    e.error = error.what();
-                    break;
-                  }
-                lambda3         = r.lambda3;
-                const double dx = values.JxW(q);
-                e.strain_energy += r.energy * dx;
-                for (unsigned i = 0; i < n_dofs; ++i)
-                  {
-                    shape_gradients[i] = values[displacement].gradient(i, q);
-                    cell_rhs(i) -= scalar_product(r.piola, shape_gradients[i]) * dx;
-                  }
-                if (with_matrix)
-                  {
-                    for (unsigned j = 0; j < n_dofs; ++j)
-                      tangent_times_gradient[j] =
-                        double_contract<2, 0, 3, 1>(r.tangent, shape_gradients[j]);
-                    for (unsigned i = 0; i < n_dofs; ++i)
-                      for (unsigned j = 0; j < n_dofs; ++j)
-                        cell_matrix(i, j) +=
-                          scalar_product(shape_gradients[i], tangent_times_gradient[j]) * dx;
-                  }
+                e.strain_energy += assemble_elastic_cell(values, material, u,
+                                                         &lambda3_[cell->active_cell_index() * n_q],
+                                                         with_matrix, cell_matrix, cell_rhs);
+              }
+            catch (const NumericalError &error)
+              {
+                e.valid = false;
+                e.error = error.what();
               }
             if (!e.valid)
               continue;
@@ -604,76 +580,18 @@ namespace softcrystal
       }
 
       // -------------------------------------------------------------- Newton
-      struct NewtonReport
+      NewtonReport<Evaluation> newton()
       {
-        bool        converged  = false;
-        unsigned    iterations = 0;
-        std::string reason;
-        Evaluation  state; ///< at the returned solution
-      };
-
-      NewtonReport newton()
-      {
-        NewtonReport report;
-        Evaluation   current = assemble(solution_, true);
-        const double tolerance = s_.newton_tolerance * force_scale_;
-        for (;;)
-          {
-            if (!current.valid)
-              {
-                report.reason = current.error;
-                return report;
-              }
-            if (current.residual_norm <= tolerance)
-              {
-                report.converged = true;
-                report.state     = current;
-                return report;
-              }
-            if (report.iterations == s_.max_newton)
-              {
-                report.reason = "Newton did not converge in " + std::to_string(s_.max_newton) +
-                                " iterations (residual " + short_string(current.residual_norm) +
-                                " N/mm, tolerance " + short_string(tolerance) + ")";
-                return report;
-              }
-            ++report.iterations;
-            {
-              const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
-              SolverControl            control(1, 0);
-              PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-              solver.solve(matrix_, update_, rhs_);
-            }
-            const Vector<double> step(update_); // every rank gets the whole update
-            // Energy line search (Armijo), accepting also a plain residual
-            // decrease: near convergence the potential stops resolving.
-            const double slope     = -(rhs_ * update_); // dPi/dalpha at 0
-            const double potential = current.potential();
-            const double residual  = current.residual_norm;
-            const Vector<double> start = solution_;
-            double               alpha = 1;
-            Evaluation           trial;
-            for (unsigned halving = 0;; ++halving)
-              {
-                solution_ = start;
-                solution_.add(alpha, step);
-                trial = assemble(solution_, true);
-                const bool decrease =
-                  trial.valid &&
-                  (trial.potential() <= potential + 1e-4 * alpha * std::min(slope, 0.0) ||
-                   trial.residual_norm <= (1 - 1e-4 * alpha) * residual);
-                if (decrease || halving == 10)
-                  break;
-                alpha *= 0.5;
-              }
-            if (!trial.valid)
-              {
-                report.reason = trial.error;
-                solution_     = start;
-                return report;
-              }
-            current = trial;
-          }
+        return newton_with_line_search<Evaluation>(
+          solution_, s_.newton_tolerance * force_scale_, s_.max_newton,
+          [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
+          [this](double) {
+            const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
+            SolverControl                    control(1, 0);
+            PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+            solver.solve(matrix_, update_, rhs_);
+            return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
+          });
       }
 
       /// Uzawa loop at one cut-line displacement; the point is measured
@@ -683,7 +601,7 @@ namespace softcrystal
         double last_force = NAN;
         for (unsigned k = 0; k < s_.max_uzawa; ++k)
           {
-            const NewtonReport newton_report = newton();
+            const NewtonReport<Evaluation> newton_report = newton();
             point.newton_iterations += newton_report.iterations;
             if (!newton_report.converged)
               {
@@ -800,58 +718,10 @@ namespace softcrystal
         if (s_.output_folder.empty() || !s_.write_vtu)
           return;
         const TimerOutput::Scope scope(timer_, "output");
-        const unsigned n_cells = triangulation_.n_active_cells();
-        Vector<float>  sxx(n_cells), syy(n_cells), sxy(n_cells), mises(n_cells), jac(n_cells),
-          lambda3(n_cells), rank(n_cells);
-        FEValues<2> values(mapping_, fe_, cell_quadrature_, update_gradients | update_JxW_values);
-        const FEValuesExtractors::Vector displacement(0);
-        std::vector<Tensor<2, 2>>        gradients(cell_quadrature_.size());
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            if (!cell->is_locally_owned())
-              continue;
-            values.reinit(cell);
-            values[displacement].get_function_gradients(solution_, gradients);
-            Tensor<2, 3> sigma;
-            double       area = 0, J = 0, stretch = 0;
-            for (unsigned q = 0; q < cell_quadrature_.size(); ++q)
-              {
-                const MaterialResponse r = materials_[cell->material_id()].response(
-                  unit_symmetric_tensor<2>() + gradients[q],
-                  lambda3_[cell->active_cell_index() * cell_quadrature_.size() + q]);
-                sigma += r.cauchy * values.JxW(q);
-                J += r.J * values.JxW(q);
-                stretch += r.lambda3 * values.JxW(q);
-                area += values.JxW(q);
-              }
-            sigma /= area;
-            const unsigned c = cell->active_cell_index();
-            sxx[c]           = sigma[0][0];
-            syy[c]           = sigma[1][1];
-            sxy[c]           = sigma[0][1];
-            const Tensor<2, 3> deviator = sigma - trace(sigma) / 3 * unit_symmetric_tensor<3>();
-            mises[c]   = std::sqrt(1.5 * scalar_product(deviator, deviator));
-            jac[c]     = J / area;
-            lambda3[c] = stretch / area;
-            rank[c]    = rank_;
-          }
-        const MappingQEulerian<2, Vector<double>> deformed(s_.degree, dof_handler_, solution_);
-        DataOut<2> out;
-        out.attach_dof_handler(dof_handler_);
-        out.add_data_vector(solution_, std::vector<std::string>(2, "displacement_mm"),
-                            DataOut<2>::type_dof_data,
-                            std::vector<DataComponentInterpretation::DataComponentInterpretation>(
-                              2, DataComponentInterpretation::component_is_part_of_vector));
-        out.add_data_vector(sxx, "sigma_xx_MPa");
-        out.add_data_vector(syy, "sigma_yy_MPa");
-        out.add_data_vector(sxy, "sigma_xy_MPa");
-        out.add_data_vector(mises, "von_mises_MPa");
-        out.add_data_vector(jac, "J");
-        out.add_data_vector(lambda3, "lambda3");
-        out.add_data_vector(rank, "mpi_rank");
-        out.build_patches(deformed, s_.degree, DataOut<2>::curved_inner_cells);
-        const std::string record = out.write_vtu_with_pvtu_record(
-          s_.output_folder.string() + "/", "cell", index, comm_, 3);
+        const DeformedOutput     output{dof_handler_, s_.degree, cell_quadrature_, solution_,
+                                    [this](const unsigned body) -> const NeoHookean & { return materials_[body]; },
+                                    lambda3_};
+        const std::string record = write_deformed_vtu(output, s_.output_folder, "cell", index, comm_);
         records_.emplace_back(delta, record);
       }
 

@@ -415,8 +415,9 @@ namespace softcrystal
 
       AugmentedPenalty penalty_of(const unsigned slave) const
       {
-        return {s_.penalty_factor * plane_modulus(material_of(slave), s_.plane) /
-                boundaries_[slave].node_spacing};
+        const double modulus = plane_modulus(material_of(slave), s_.plane);
+        return {s_.penalty_factor * modulus / boundaries_[slave].node_spacing,
+                s_.contact_smoothing * modulus};
       }
 
       /// Candidate contacts at u (every rank finds the same list).
@@ -726,7 +727,8 @@ namespace softcrystal
                     {
                       local_rhs(i) = near ? 0.0 : p * contact.normal[i] * w;
                       for (unsigned j = 0; j < 2; ++j)
-                        local_matrix(i, j) = c.penalty.epsilon * contact.normal[i] * contact.normal[j] * w;
+                        local_matrix(i, j) = (near ? c.penalty.epsilon : c.penalty.stiffness(contact.gap, lambda)) *
+                                             contact.normal[i] * contact.normal[j] * w;
                     }
                   distribute(local_matrix, local_rhs, dofs, with_matrix);
                   continue;
@@ -756,8 +758,12 @@ namespace softcrystal
               const ADNumber gap = segment_gap(face.segment, xi, slave, nodes);
               // Near: eps/2 (g - g(u))^2 has gradient 0 and Hessian eps grad g grad g^T.
               const double   reference = near ? c.penalty.epsilon * contact.gap : lambda;
-              const ADNumber pressure  = reference - c.penalty.epsilon * gap;
-              helper.register_energy_functional(w * pressure * pressure / (2 * c.penalty.epsilon));
+              const ADNumber trial     = reference - c.penalty.epsilon * gap;
+              if (near)
+                helper.register_energy_functional(w * trial * trial / (2 * c.penalty.epsilon));
+              else
+                helper.register_energy_functional(
+                  w * c.penalty.potential_of_trial(trial, c.penalty.trial(contact.gap, lambda)));
               Vector<double>     gradient(dofs.size());
               FullMatrix<double> hessian(dofs.size(), dofs.size());
               if (!near)

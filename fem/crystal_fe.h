@@ -61,6 +61,7 @@ namespace softcrystal
     double   stabilisation         = 1e-2; ///< c = this x E'_soft / r^2
     double   rotation_stabilisation = 1;   ///< k = this x E' R^2 on each disk's rotation increment
     double   penalty_factor        = 20;   ///< epsilon = factor E'_slave / node spacing
+    double   contact_smoothing     = 1e-3; ///< pressure ramp x0 = this x E'_slave (augmented_penalty.h)
     double   penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
     unsigned max_uzawa             = 10;
     double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks)

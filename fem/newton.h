@@ -71,11 +71,13 @@ namespace softcrystal
         const dealii::Vector<double>  start     = solution;
         double                        alpha     = 1;
         Evaluation                    trial;
+        // The full step is tried with the tangent (it is usually taken);
+        // shorter ones with the residual only, the taken one re-assembled.
         for (unsigned halving = 0;; ++halving)
           {
             solution = start;
             solution.add(alpha, step);
-            trial = assemble(solution, true);
+            trial = assemble(solution, halving == 0);
             const bool decrease = trial.valid &&
                                   (trial.potential() <= potential + 1e-4 * alpha * std::min(slope, 0.0) ||
                                    trial.residual_norm <= (1 - 1e-4 * alpha) * residual);
@@ -83,6 +85,8 @@ namespace softcrystal
               break;
             alpha *= 0.5;
           }
+        if (alpha < 1 && trial.valid)
+          trial = assemble(solution, true);
         if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON"))
           std::fprintf(stderr, "   alpha %.3e slope %.3e\n", alpha, slope);
         if (!trial.valid)

@@ -60,7 +60,7 @@ if(SOFTCRYSTAL_WITH_FEM)
   softcrystal_test(crystal_tests unit/test_crystal_fe.cc)
   target_link_libraries(crystal_tests PRIVATE sc_fem)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
-  foreach(command_test contact_command table_command study_command)
+  foreach(command_test contact_command table_command study_command fe_crystal_command)
     softcrystal_test(${command_test}_tests pipeline/test_${command_test}.cc)
     target_link_libraries(${command_test}_tests PRIVATE sc_fit)
     add_dependencies(${command_test}_tests softcrystal)

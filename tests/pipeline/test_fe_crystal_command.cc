@@ -1,0 +1,142 @@
+// `softcrystal fe-crystal` end to end:
+//  - scenes/fe-small.prm (3 x 4 + 2 x 3 disks) to 25 % strain and back:
+//    the DEM's columns and snapshots, the VTU collection, force balance
+//    (bottom-wall = top-wall force within 1 % once loaded), the pair
+//    fraction rising under compression as in the DEM, a small
+//    stabilisation energy;
+//  - a 2 x 2 + 1 crystal: the same curve under mpirun -np 2 as in one
+//    process, and with the stabilisation halved (it does not set the
+//    answer).
+#include "common/files.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <regex>
+
+namespace fs = std::filesystem;
+using namespace softcrystal;
+
+namespace
+{
+  const std::string exe = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+
+  int run(const std::string &command, const fs::path &err)
+  {
+    const std::string line = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
+                             command + " > /dev/null 2> '" + err.string() + "'";
+    return WEXITSTATUS(std::system(line.c_str()));
+  }
+
+  std::vector<double> column(const CsvRows &rows, const std::string &name, const std::string &phase = "")
+  {
+    std::vector<double> values;
+    for (const auto &row : rows.rows)
+      if (phase.empty() || row.fields[rows.column("phase")] == phase)
+        values.push_back(std::stod(row.fields[rows.column(name)]));
+    return values;
+  }
+
+  /// fe-small.prm with absolute paths, `extra` appended.
+  fs::path small_scene(const fs::path &folder, const std::string &crystal, const std::string &extra)
+  {
+    std::string text = read_file(source_path("scenes/fe-small.prm"));
+    text = std::regex_replace(text, std::regex("materials\\.prm"), source_path("scenes/materials.prm").string());
+    text = std::regex_replace(text, std::regex("\\.\\./results/default/contact-table\\.csv"),
+                              source_path("results/default/contact-table.csv").string());
+    if (!crystal.empty())
+      text = std::regex_replace(text, std::regex("  set nx = 3\n  set ny = 4\n"), crystal);
+    const fs::path file = folder / "scene.prm";
+    write_file_atomically(file, text + extra);
+    return file;
+  }
+} // namespace
+
+TEST(FeCrystalCommand, SmallCrystalToTwentyFivePercentAndBack)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_small";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const fs::path scene = small_scene(folder, "", "");
+  ASSERT_EQ(run(exe + " fe-crystal '" + scene.string() + "' --out '" + (folder / "out").string() + "'",
+                folder / "err"),
+            0)
+    << read_file(folder / "err");
+  const fs::path out  = folder / "out";
+  const CsvRows  rows = parse_csv(read_file(out / "stress_strain.csv"), "stress_strain.csv");
+  EXPECT_EQ(rows.header_line.rfind("strain,stress_kPa,", 0), 0u);
+  for (const char *name : {"newton_iterations", "stabilisation_energy_fraction", "pair_fraction"})
+    EXPECT_GE(rows.column(name), 0) << name;
+
+  const std::vector<double> strain = column(rows, "strain", "loading"),
+                            top    = column(rows, "stress_kPa", "loading"),
+                            bottom = column(rows, "stress_bottom_kPa", "loading"),
+                            pairs  = column(rows, "pair_fraction", "loading"),
+                            stabilisation = column(rows, "stabilisation_energy_fraction", "loading");
+  ASSERT_FALSE(strain.empty());
+  EXPECT_NEAR(strain.back(), 0.25, 1e-9);
+  for (std::size_t k = 0; k < strain.size(); ++k)
+    if (strain[k] >= 0.05)
+      EXPECT_NEAR(bottom[k] / top[k], 1, 0.01) << "strain " << strain[k];
+  EXPECT_GT(*std::max_element(pairs.begin(), pairs.end()), pairs.front() + 0.2);
+  EXPECT_LT(stabilisation.back(), 0.05);
+  const std::vector<double> unloading = column(rows, "strain", "unloading");
+  ASSERT_FALSE(unloading.empty());
+  EXPECT_NEAR(unloading.back(), 0, 1e-9);
+
+  for (const char *label : {"initial", "eps05", "eps10", "eps15", "eps20", "eps25", "unloaded"})
+    {
+      EXPECT_TRUE(fs::exists(out / "snapshots" / (std::string(label) + ".csv"))) << label;
+      EXPECT_TRUE(fs::exists(out / "vtu" / ("crystal_" + std::string(label) + "_000.pvtu"))) << label;
+    }
+  for (const char *name : {"vtu/crystal.pvd", "shape_factor.csv", "timing.txt", "stress_strain.png"})
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  // Snapshot rows: one per disk, the DEM's columns.
+  const CsvRows snapshot = parse_csv(read_file(out / "snapshots" / "eps25.csv"), "eps25.csv");
+  EXPECT_EQ(snapshot.rows.size(), 18u);
+  EXPECT_GE(snapshot.column("x_mm"), 0);
+  fs::remove_all(folder);
+}
+
+TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_ranks";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::string crystal = "  set nx = 2\n  set ny = 2\n";
+  const std::string loading = "subsection Loading\n  set max strain = 0.1\n  set unload = false\nend\n";
+  const auto curve = [&](const std::string &name, const std::string &launcher, const double stabilisation) {
+    fs::create_directories(folder / name);
+    const fs::path scene =
+      small_scene(folder / name, crystal,
+                  loading + "subsection FE crystal\n  set stabilisation = " + std::to_string(stabilisation) +
+                    "\n  set strain step = 0.02\nend\n");
+    EXPECT_EQ(run(launcher + exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" +
+                    (folder / name / "out").string() + "'",
+                  folder / name / "err"),
+              0)
+      << read_file(folder / name / "err");
+    const fs::path file = folder / name / "out" / "stress_strain.csv";
+    return fs::exists(file) ? column(parse_csv(read_file(file), file.string()), "stress_kPa")
+                            : std::vector<double>();
+  };
+  const std::vector<double> one  = curve("one", "", 0.01);
+  const std::vector<double> two  = curve("two", "mpirun -np 2 --oversubscribe ", 0.01);
+  const std::vector<double> half = curve("half", "", 0.005);
+  ASSERT_EQ(one.size(), 6u);
+  ASSERT_EQ(two.size(), one.size());
+  ASSERT_EQ(half.size(), one.size());
+  for (std::size_t k = 1; k < one.size(); ++k)
+    {
+      // Two ranks: the same equations, assembled in another order; Newton
+      // stops at 1e-7 E' r, so the curves agree to about that.
+      EXPECT_NEAR(two[k] / one[k], 1, 1e-5) << k;
+      // Half the stabilisation: the answer moves by less than 2 %.
+      if (k >= 2)
+        EXPECT_NEAR(half[k] / one[k], 1, 0.02) << k;
+    }
+  fs::remove_all(folder);
+}
