@@ -14,6 +14,29 @@ namespace softcrystal
 {
   using namespace dealii;
 
+  DofTable make_dof_table(const DoFHandler<2> &dof_handler, const Mapping<2> &mapping)
+  {
+    const FiniteElement<2> &fe = dof_handler.get_fe();
+    const unsigned          n  = dof_handler.n_dofs();
+    DofTable                table{std::vector<Point<2>>(n), std::vector<unsigned>(n, 0),
+                   std::vector<unsigned>(n, 0)};
+    const Quadrature<2> support(fe.get_unit_support_points());
+    FEValues<2>         values(mapping, fe, support, update_quadrature_points);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        values.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned i = 0; i < dofs.size(); ++i)
+          {
+            table.support_point[dofs[i]] = values.quadrature_point(i);
+            table.component[dofs[i]]     = fe.system_to_component_index(i).first;
+            table.body[dofs[i]]          = cell->material_id();
+          }
+      }
+    return table;
+  }
+
   std::vector<BodyBoundary> collect_body_boundaries(const DoFHandler<2>         &dof_handler,
                                                     const Mapping<2>            &mapping,
                                                     const unsigned               degree,

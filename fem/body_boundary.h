@@ -47,6 +47,17 @@ namespace softcrystal
     double                    node_spacing = 0; ///< smallest face length / degree
   };
 
+  /// Reference position, vector component and body (cell material id) of
+  /// every degree of freedom, from the mapping's support points (all cells
+  /// are present on every rank of a shared triangulation).
+  struct DofTable
+  {
+    std::vector<dealii::Point<2>> support_point;
+    std::vector<unsigned>         component, body;
+  };
+
+  DofTable make_dof_table(const dealii::DoFHandler<2> &dof_handler, const dealii::Mapping<2> &mapping);
+
   /// Which body a boundary face (cell, face number) belongs to, or -1 if it
   /// takes no part in contact.
   using FaceBody =

@@ -224,25 +224,10 @@ namespace softcrystal
         owned_ = dof_handler_.locally_owned_dofs();
         const unsigned n = dof_handler_.n_dofs();
 
-        // Reference position, component and body of every degree of freedom
-        // (all cells are present on every rank of a shared triangulation).
-        support_point_.assign(n, Point<2>());
-        component_.assign(n, 0);
-        body_of_dof_.assign(n, 0);
-        const Quadrature<2> support(fe_.get_unit_support_points());
-        FEValues<2>         support_values(mapping_, fe_, support, update_quadrature_points);
-        std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            support_values.reinit(cell);
-            cell->get_dof_indices(dofs);
-            for (unsigned i = 0; i < dofs.size(); ++i)
-              {
-                support_point_[dofs[i]] = support_values.quadrature_point(i);
-                component_[dofs[i]]     = fe_.system_to_component_index(i).first;
-                body_of_dof_[dofs[i]]   = cell->material_id();
-              }
-          }
+        DofTable table = make_dof_table(dof_handler_, mapping_);
+        support_point_ = std::move(table.support_point);
+        component_     = std::move(table.component);
+        body_of_dof_   = std::move(table.body);
 
         // Dirichlet: u_x = 0 on the symmetry lines, u_y prescribed on the cuts.
         const ComponentMask x_only = fe_.component_mask(FEValuesExtractors::Scalar(0));

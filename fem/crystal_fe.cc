@@ -198,39 +198,52 @@ namespace softcrystal
       {
         const TimerOutput::Scope scope(timer_, "mesh (Gmsh, read)");
         const double             smallest = s_.crystal.smallest_radius();
-        std::array<std::string, 2> files;
+        // Per species two meshes: lattice neighbours of one species (the
+        // identical disks that meet in the pattern) alternate between them,
+        // the second a little coarser, so that slave nodes do not march over
+        // master nodes in step (the contact cell's identical-disk rule).
+        std::array<std::array<std::string, 2>, 2> files; // [species][parity]
         for (unsigned species = 0; species < 2; ++species)
-          {
-            if (s_.crystal.count(Species(species)) == 0)
-              continue;
-            std::filesystem::path file;
-            if (rank_ == 0)
-              {
-                FullDiskMeshSettings mesh;
-                mesh.radius        = s_.crystal.radius[species];
-                mesh.boundary_size = s_.boundary_size * smallest / mesh.radius;
-                mesh.centre_size   = std::max(s_.centre_size, mesh.boundary_size);
-                const std::string name = std::string(species == 0 ? "large" : "small") + ".msh";
-                file = s_.output_folder.empty()
-                         ? std::filesystem::temp_directory_path() /
-                             ("softcrystal_crystal_" + std::to_string(::getpid()) + "_" + name)
-                         : s_.output_folder / name;
-                write_full_disk_mesh(mesh, file);
-              }
-            files[species] = Utilities::MPI::broadcast(comm_, file.string(), 0);
-          }
+          for (unsigned parity = 0; parity < 2; ++parity)
+            {
+              if (s_.crystal.count(Species(species)) == 0)
+                continue;
+              std::filesystem::path file;
+              if (rank_ == 0)
+                {
+                  const double         coarsening = parity == 0 ? 1.0 : s_.neighbour_mesh_coarsening;
+                  FullDiskMeshSettings mesh;
+                  mesh.radius        = s_.crystal.radius[species];
+                  mesh.boundary_size = coarsening * s_.boundary_size * smallest / mesh.radius;
+                  mesh.centre_size   = std::max(s_.centre_size, mesh.boundary_size);
+                  const std::string name =
+                    std::string(species == 0 ? "large" : "small") + (parity == 0 ? "" : "_coarser") + ".msh";
+                  file = s_.output_folder.empty()
+                           ? std::filesystem::temp_directory_path() /
+                               ("softcrystal_crystal_" + std::to_string(::getpid()) + "_" + name)
+                           : s_.output_folder / name;
+                  write_full_disk_mesh(mesh, file);
+                }
+              files[species][parity] = Utilities::MPI::broadcast(comm_, file.string(), 0);
+            }
+        const double a = s_.crystal.lattice_constant;
         std::vector<CrystalBodyMesh> bodies;
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
-            const Disk &disk = s_.crystal.disks[b];
-            bodies.push_back({files[int(disk.species)], Point<2>(disk.x, disk.y), b * golden_angle});
+            const Disk  &disk  = s_.crystal.disks[b];
+            const double shift = disk.species == Species::large ? 0.0 : 0.5 * a;
+            const long   i = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
+                       j = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
+            const unsigned parity = a > 0 ? unsigned(std::abs(i + j) % 2) : 0;
+            bodies.push_back({files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle});
           }
         read_crystal_mesh(bodies, triangulation_);
         MPI_Barrier(comm_);
         if (rank_ == 0 && s_.output_folder.empty())
-          for (const auto &file : files)
-            if (!file.empty())
-              std::filesystem::remove(file);
+          for (const auto &species : files)
+            for (const auto &file : species)
+              if (!file.empty())
+                std::filesystem::remove(file);
         triangulation_.refine_global(s_.refinements);
       }
 
@@ -245,23 +258,10 @@ namespace softcrystal
         dof_handler_.distribute_dofs(fe_);
         owned_ = dof_handler_.locally_owned_dofs();
         const unsigned n = dof_handler_.n_dofs();
-        support_point_.assign(n, Point<2>());
-        component_.assign(n, 0);
-        body_of_dof_.assign(n, 0);
-        const Quadrature<2> support(fe_.get_unit_support_points());
-        FEValues<2>         support_values(mapping_, fe_, support, update_quadrature_points);
-        std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            support_values.reinit(cell);
-            cell->get_dof_indices(dofs);
-            for (unsigned i = 0; i < dofs.size(); ++i)
-              {
-                support_point_[dofs[i]] = support_values.quadrature_point(i);
-                component_[dofs[i]]     = fe_.system_to_component_index(i).first;
-                body_of_dof_[dofs[i]]   = cell->material_id();
-              }
-          }
+        DofTable table = make_dof_table(dof_handler_, mapping_);
+        support_point_ = std::move(table.support_point);
+        component_     = std::move(table.component);
+        body_of_dof_   = std::move(table.body);
         std::vector<Point<2>> centres;
         for (const auto &disk : s_.crystal.disks)
           centres.emplace_back(disk.x, disk.y);
@@ -279,7 +279,7 @@ namespace softcrystal
         const double r = s_.crystal.smallest_radius();
         viscosity_     = s_.stabilisation * soft_modulus_ / (r * r);
         residual_tolerance_ = s_.newton_tolerance * soft_modulus_ * r * std::sqrt(double(n_bodies_));
-        near_zone_          = (std::getenv("SOFTCRYSTAL_NEAR_ZONE") ? std::atof(std::getenv("SOFTCRYSTAL_NEAR_ZONE")) : s_.near_contact_zone) * r;
+        near_zone_          = s_.near_contact_zone * r;
         smallest_spacing_   = INFINITY;
         for (const auto &b : boundaries_)
           smallest_spacing_ = std::min(smallest_spacing_, b.node_spacing);
@@ -499,18 +499,6 @@ namespace softcrystal
         std::vector<Candidate> found = broad_phase(u);
         const bool rebuild = !pattern_ready_ || !covers(pattern_candidates_, found);
         candidates_ = std::move(found);
-        if (std::getenv("SOFTCRYSTAL_DEBUG_GAPS"))
-          for (const auto &c : candidates_)
-            {
-              double smallest = INFINITY, at_x = 0, at_y = 0;
-              Vector<double> zero(u.size());
-              for (const unsigned k : c.nodes)
-                {
-                  const NodeContact nc = node_contact(c, boundaries_[c.slave].nodes[k], zero);
-                  if (nc.gap < smallest) { smallest = nc.gap; at_x = nc.x[0]; at_y = nc.x[1]; }
-                }
-              std::fprintf(stderr, "candidate %u -> %d: %zu nodes %zu faces, min gap at u=0 %.3e at (%.3f, %.3f)\n", c.slave, c.master, c.nodes.size(), c.faces.size(), smallest, at_x, at_y);
-            }
         if (rebuild)
           {
             pattern_candidates_ = candidates_;
@@ -665,6 +653,9 @@ namespace softcrystal
                 }
             return e;
           }
+        closed_.resize(candidates_.size(), 0);
+        Utilities::MPI::max(closed_, comm_, closed_);
+        e.pairs          = std::count(closed_.begin(), closed_.end(), 1);
         e.residual_norm  = rhs_.l2_norm();
         e.strain_energy  = Utilities::MPI::sum(e.strain_energy, comm_);
         e.contact_energy = Utilities::MPI::sum(e.contact_energy, comm_);
@@ -673,8 +664,6 @@ namespace softcrystal
           f = Utilities::MPI::sum(f, comm_);
         e.penetration = Utilities::MPI::max(e.penetration, comm_);
         e.active      = Utilities::MPI::sum(e.active, comm_);
-        if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON") && with_matrix)
-          std::fprintf(stderr, "      active %u penetration %.3e contact energy %.3e viscous %.3e\n", e.active, e.penetration, e.contact_energy, e.viscous_energy);
         if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
           {
             e.valid = false;
@@ -688,7 +677,8 @@ namespace softcrystal
         using ADHelper = Differentiation::AD::EnergyFunctional<
           Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
         using ADNumber = typename ADHelper::ad_type;
-        std::vector<int> closed(candidates_.size(), 0);
+        std::vector<int> &closed = closed_;
+        closed.assign(candidates_.size(), 0);
         for (unsigned index = 0; index < candidates_.size(); ++index)
           for (const unsigned k : candidates_[index].nodes)
             {
@@ -775,8 +765,6 @@ namespace softcrystal
                 helper.compute_linearization(hessian);
               distribute(hessian, gradient, dofs, with_matrix);
             }
-        Utilities::MPI::max(closed, comm_, closed);
-        e.pairs = std::count(closed.begin(), closed.end(), 1);
       }
 
       void distribute(const FullMatrix<double> &local_matrix, const Vector<double> &local_rhs,
@@ -789,35 +777,10 @@ namespace softcrystal
       }
 
       // ------------------------------------------------------ Newton, Uzawa
-      void debug_tangent()
-      {
-        Evaluation e0 = assemble(solution_, true);
-        PETScWrappers::MPI::Vector r0(rhs_);
-        Vector<double> v(solution_.size());
-        for (unsigned i = 0; i < v.size(); ++i)
-          v[i] = std::sin(1.7 * i + 0.3) * 1e-3;
-        PETScWrappers::MPI::Vector pv(owned_, comm_), Kv(owned_, comm_);
-        for (auto i : owned_) pv[i] = v[i];
-        pv.compress(VectorOperation::insert);
-        matrix_.vmult(Kv, pv);
-        const double h = 1e-4;
-        Vector<double> up(solution_), um(solution_);
-        up.add(h, v); um.add(-h, v);
-        Evaluation ep = assemble(up, false); PETScWrappers::MPI::Vector rp(rhs_);
-        Evaluation em = assemble(um, false); PETScWrappers::MPI::Vector rm(rhs_);
-        rp -= rm; rp /= (-2 * h); // K v = -(drhs)
-        std::fprintf(stderr, "tangent check: |Kv| %.6e |fd| %.6e |diff| %.6e  dE %.6e slope %.6e\n", Kv.l2_norm(), rp.l2_norm(), [&]{ PETScWrappers::MPI::Vector d(Kv); d -= rp; return d.l2_norm();}(), (ep.potential()-em.potential())/(2*h), -(r0*pv));
-        // per-dof worst
-        double worst = 0; unsigned at = 0;
-        for (auto i : owned_) { double d = std::abs(Kv[i]-rp[i]); if (d > worst) {worst = d; at = i;} }
-        std::fprintf(stderr, "  worst dof %u (%.3f, %.3f) diff %.3e Kv %.3e fd %.3e\n", at, support_point_[at][0], support_point_[at][1], worst, double(Kv[at]), double(rp[at]));
-        assemble(solution_, true);
-      }
-
       NewtonReport<Evaluation> newton()
       {
         return newton_with_line_search<Evaluation>(
-          solution_, residual_tolerance_, s_.max_newton,
+          solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_), s_.max_newton,
           [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
           [this](const double previous_alpha) {
             // A cut step means a body flew: the next tangent is assembled
@@ -832,25 +795,10 @@ namespace softcrystal
                 ghost_ = false;
                 assemble(solution_, true);
               }
-            if (std::getenv("SOFTCRYSTAL_DEBUG_TANGENT")) debug_tangent();
             const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
             SolverControl                    control(1, 0);
             PETScWrappers::SparseDirectMUMPS solver(control, comm_);
             solver.solve(matrix_, update_, rhs_);
-            if (std::getenv("SOFTCRYSTAL_DEBUG_STEP"))
-              {
-                const Vector<double> d(update_);
-                for (unsigned b = 0; b < n_bodies_; ++b)
-                  {
-                    double mx = 0, my = 0, big = 0, rot = 0; unsigned count = 0;
-                    for (unsigned i = 0; i < d.size(); ++i)
-                      if (body_of_dof_[i] == b) {
-                        if (component_[i] == 0) { mx += d[i]; ++count; } else my += d[i];
-                        big = std::max(big, std::abs(d[i])); }
-                    for (unsigned k = 0; k < 8; ++k) rot += rotation_gauges_[b].derivative[k] * d[rotation_gauges_[b].dofs[k]];
-                    std::fprintf(stderr, "     body %u: mean du (%.2e, %.2e) max %.2e rotation %.2e\n", b, mx / count, my / count, big, rot);
-                  }
-              }
             return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
           });
       }
@@ -880,10 +828,6 @@ namespace softcrystal
                  " outer iterations";
         return false;
       }
-
-      /// Forces below this are "zero" for the Uzawa test [N/mm]: a part in
-      /// 1e6 of E'_soft r.
-      double force_floor() const { return 1e-6 * soft_modulus_ * s_.crystal.smallest_radius(); }
 
       void update_multipliers()
       {
@@ -939,7 +883,6 @@ namespace softcrystal
             update_candidates(solution_);
             FeCrystalState attempt;
             Evaluation     settled;
-            step_dissipation_ = 0;
             std::string    reason;
             bool           ok = solve_load_state(attempt, settled, reason);
             for (unsigned redo = 0; ok && redo < 3 && missed_contact(); ++redo)
@@ -1157,9 +1100,10 @@ namespace softcrystal
       std::vector<double> lambda3_;
       double near_zone_ = 0; ///< open nodes closer than this stiffen the tangent [mm]
       bool   ghost_     = false; ///< ... now
+      std::vector<int> closed_; ///< per candidate: a node of it in contact (this rank)
       double soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
       double displacement_ = 0, step_ = 0, last_increment_ = 0;
-      double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, step_dissipation_ = 0;
+      double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0;
       Evaluation last_settled_;
 
       std::vector<std::pair<double, std::string>> records_;

@@ -57,6 +57,7 @@ namespace softcrystal
     double   boundary_size = 0.2;  ///< element size on the rims / smallest radius
     double   centre_size   = 0.45; ///< element size inside a disk / its radius
     unsigned refinements   = 0;
+    double   neighbour_mesh_coarsening = 1.13; ///< every other lattice site's mesh is this much coarser
 
     double   stabilisation         = 1e-2; ///< c = this x E'_soft / r^2
     double   rotation_stabilisation = 1;   ///< k = this x E' R^2 on each disk's rotation increment
@@ -64,11 +65,12 @@ namespace softcrystal
     double   contact_smoothing     = 1e-3; ///< pressure ramp x0 = this x E'_slave (augmented_penalty.h)
     double   penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
     unsigned max_uzawa             = 10;
-    double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks)
+    double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
+    double   equilibrium_tolerance = 1e-3; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton            = 30;
     unsigned max_step_cuts         = 8;
     double   broad_phase_margin    = 0.3;  ///< / smallest radius
-    double   near_contact_zone     = 0.01; ///< open nodes this close (/ smallest radius) stiffen Newton's tangent
+    double   near_contact_zone     = 0; ///< open nodes this close (/ smallest radius) stiffen Newton's tangent
 
     std::filesystem::path output_folder; ///< meshes, VTU/PVD (empty: none)
     bool                  write_vtu = true;

@@ -15,8 +15,6 @@
 #include <deal.II/lac/vector.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <utility>
 
@@ -60,9 +58,6 @@ namespace softcrystal
             return report;
           }
         ++report.iterations;
-        if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON"))
-          std::fprintf(stderr, "newton %u residual %.3e potential %.9e\n", report.iterations,
-                       current.residual_norm, current.potential());
         const std::pair<dealii::Vector<double>, double> update = solve(previous_alpha);
         const dealii::Vector<double> &step      = update.first;
         const double                  slope     = update.second;
@@ -87,8 +82,6 @@ namespace softcrystal
           }
         if (alpha < 1 && trial.valid)
           trial = assemble(solution, true);
-        if (std::getenv("SOFTCRYSTAL_DEBUG_NEWTON"))
-          std::fprintf(stderr, "   alpha %.3e slope %.3e\n", alpha, slope);
         if (!trial.valid)
           {
             report.reason = trial.error;

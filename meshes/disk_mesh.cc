@@ -9,7 +9,9 @@
 
 #include <gmsh.h>
 
+#include <array>
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -58,6 +60,41 @@ namespace softcrystal
       gmsh::model::mesh::field::setNumber(threshold, "DistMin", near_distance);
       gmsh::model::mesh::field::setNumber(threshold, "DistMax", far_distance);
       gmsh::model::mesh::field::setAsBackgroundMesh(threshold);
+    }
+
+    /// Appends one body's mesh to the lists create_triangulation takes:
+    /// vertices moved by `place`, cell vertices in `order`, material id
+    /// `body`, each boundary line with boundary_of(id) and manifold_of(id)
+    /// of its Gmsh boundary id.
+    void append_body(const dealii::Triangulation<2>                              &mesh,
+                     const std::function<dealii::Point<2>(const dealii::Point<2> &)> &place,
+                     const std::array<unsigned, 4> &order, const unsigned body,
+                     const std::function<unsigned(unsigned)> &boundary_of,
+                     const std::function<unsigned(unsigned)> &manifold_of,
+                     std::vector<dealii::Point<2>> &vertices, std::vector<dealii::CellData<2>> &cells,
+                     dealii::SubCellData &faces)
+    {
+      const unsigned offset = vertices.size();
+      for (const auto &v : mesh.get_vertices())
+        vertices.push_back(place(v));
+      for (const auto &cell : mesh.active_cell_iterators())
+        {
+          dealii::CellData<2> data;
+          for (unsigned i = 0; i < 4; ++i)
+            data.vertices[i] = offset + cell->vertex_index(order[i]);
+          data.material_id = body;
+          cells.push_back(data);
+          for (const unsigned f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                dealii::CellData<1> line;
+                line.vertices[0] = offset + cell->face(f)->vertex_index(0);
+                line.vertices[1] = offset + cell->face(f)->vertex_index(1);
+                line.boundary_id = boundary_of(cell->face(f)->boundary_id());
+                line.manifold_id = manifold_of(cell->face(f)->boundary_id());
+                faces.boundary_lines.push_back(line);
+              }
+        }
     }
   } // namespace
 
@@ -160,29 +197,14 @@ namespace softcrystal
               throw InputError(body.file.string(), "cannot open mesh", "a readable .msh file");
             in.read_msh(stream);
           }
-        const unsigned offset = vertices.size();
-        const double   c = std::cos(body.rotation), s = std::sin(body.rotation);
-        for (const auto &v : mesh->get_vertices())
-          vertices.emplace_back(body.centre[0] + c * v[0] - s * v[1],
-                                body.centre[1] + s * v[0] + c * v[1]);
-        for (const auto &cell : mesh->active_cell_iterators())
-          {
-            CellData<2> data;
-            for (unsigned i = 0; i < 4; ++i)
-              data.vertices[i] = offset + cell->vertex_index(i);
-            data.material_id = b;
-            cells.push_back(data);
-            for (const unsigned f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  CellData<1> line;
-                  line.vertices[0] = offset + cell->face(f)->vertex_index(0);
-                  line.vertices[1] = offset + cell->face(f)->vertex_index(1);
-                  line.boundary_id = boundary::contact;
-                  line.manifold_id = b + 1;
-                  faces.boundary_lines.push_back(line);
-                }
-          }
+        const double c = std::cos(body.rotation), s = std::sin(body.rotation);
+        append_body(
+          *mesh,
+          [&](const Point<2> &v) {
+            return Point<2>(body.centre[0] + c * v[0] - s * v[1], body.centre[1] + s * v[0] + c * v[1]);
+          },
+          {0, 1, 2, 3}, b, [](unsigned) { return boundary::contact; }, [b](unsigned) { return b + 1; },
+          vertices, cells, faces);
       }
     triangulation.create_triangulation(vertices, cells, faces);
     for (unsigned b = 0; b < bodies.size(); ++b)
@@ -217,32 +239,14 @@ namespace softcrystal
       {
         Triangulation<2> body;
         read_disk_mesh(bodies[b].file, bodies[b].radius, body);
-        const bool     mirrored = b == 1;
-        const unsigned offset   = vertices.size();
-        for (const auto &v : body.get_vertices())
-          vertices.emplace_back(v[0], mirrored ? -v[1] : v[1]);
+        const bool mirrored = b == 1;
         // Mirroring y swaps the rows of a cell's lexicographic vertex order.
-        const std::array<unsigned, 4> order = mirrored ? std::array<unsigned, 4>{2, 3, 0, 1}
-                                                       : std::array<unsigned, 4>{0, 1, 2, 3};
-        for (const auto &cell : body.active_cell_iterators())
-          {
-            CellData<2> data;
-            for (unsigned i = 0; i < 4; ++i)
-              data.vertices[i] = offset + cell->vertex_index(order[i]);
-            data.material_id = b;
-            cells.push_back(data);
-            for (const unsigned f : cell->face_indices())
-              if (cell->face(f)->at_boundary())
-                {
-                  CellData<1> line;
-                  line.vertices[0] = offset + cell->face(f)->vertex_index(0);
-                  line.vertices[1] = offset + cell->face(f)->vertex_index(1);
-                  line.boundary_id = body_boundary(b, cell->face(f)->boundary_id());
-                  line.manifold_id =
-                    cell->face(f)->boundary_id() == boundary::contact ? b + 1 : numbers::flat_manifold_id;
-                  faces.boundary_lines.push_back(line);
-                }
-          }
+        append_body(
+          body, [&](const Point<2> &v) { return Point<2>(v[0], mirrored ? -v[1] : v[1]); },
+          mirrored ? std::array<unsigned, 4>{2, 3, 0, 1} : std::array<unsigned, 4>{0, 1, 2, 3}, b,
+          [b](unsigned id) { return body_boundary(b, id); },
+          [b](unsigned id) { return id == boundary::contact ? b + 1 : numbers::flat_manifold_id; },
+          vertices, cells, faces);
       }
     triangulation.create_triangulation(vertices, cells, faces);
     for (unsigned b = 0; b < bodies.size(); ++b)

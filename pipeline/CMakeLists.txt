@@ -1,5 +1,5 @@
 # The scene reader (deal.II ParameterHandler) and the softcrystal command.
-add_library(sc_pipeline STATIC scene.cc stages.cc table_stage.cc figures.cc)
+add_library(sc_pipeline STATIC scene.cc stages.cc table_stage.cc figures.cc comparison.cc)
 target_compile_definitions(sc_pipeline PRIVATE SOFTCRYSTAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(sc_pipeline PUBLIC sc_dem sc_fit sc_fem sc_dealii)
 

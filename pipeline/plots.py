@@ -32,6 +32,24 @@ if kind == "convergence":
     fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
     sys.exit(0)
 
+if kind == "comparison":
+    # FE crystal, DEM and minimiser on the same axes (pipeline/comparison.h).
+    rows = list(csv.DictReader(open(folder)))
+    def values(name):
+        return [float(r[name]) if r[name] else float("nan") for r in rows]
+    strain = values("strain")
+    fig, (ax, dx) = plt.subplots(2, 1, figsize=(6, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation")):
+        ax.plot(strain, values(name), "-o" if name == "fe_kPa" else "-", ms=3, label=label)
+    ax.set_ylabel("nominal stress [kPa]"); ax.grid(alpha=0.3); ax.legend(fontsize=8)
+    ax.set_title(folder.parent.name + ": FE against DEM and minimiser (loading)")
+    for name, label in (("dem_vs_fe", "(DEM - FE) / FE"), ("em_vs_fe", "(minimiser - FE) / FE")):
+        dx.plot(strain, [100 * v for v in values(name)], label=label)
+    dx.axhline(0, color="k", lw=0.6); dx.set_xlabel("nominal strain"); dx.set_ylabel("difference [%]")
+    dx.grid(alpha=0.3); dx.legend(fontsize=8)
+    fig.tight_layout(); fig.savefig(folder.with_suffix(".png"), dpi=110)
+    sys.exit(0)
+
 if kind == "study":
     # Study summary: each metric against the first swept parameter.
     path = folder

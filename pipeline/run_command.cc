@@ -7,6 +7,7 @@
 #include "common/files.h"
 #include "dem/contact_laws.h"
 #include "figures.h"
+#include "comparison.h"
 #include "convergence.h"
 #include "pipeline.h"
 #include "table_stage.h"
@@ -25,6 +26,8 @@ namespace softcrystal
 {
   int run_dem(const Scene &scene, const std::filesystem::path &out, bool pictures, bool quiet);
   int run_em(const Scene &scene, const std::filesystem::path &out, bool pictures);
+  int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, bool pictures,
+                           bool quiet);
 
   namespace
   {
@@ -111,11 +114,16 @@ namespace softcrystal
         md << "No FE rows: the laws come from `" << table_file.filename().string() << "`.\n\n";
       if (fs::exists(out / "stress_strain.png"))
         md << "## Stress-strain\n\n![stress-strain](stress_strain.png)\n\n";
-      for (const std::string stage : {"dem", "em"})
+      if (fs::exists(out / "comparison.csv"))
+        md << "## FE crystal against DEM and minimiser\n\n![comparison](comparison.png)\n\n```\n"
+           << read_file(out / "comparison.txt") << "```\n\nThe values: `comparison.csv`. The DEM and the "
+              "minimiser use one force-overlap law per contact; the FE crystal resolves every disk.\n\n";
+      for (const std::string stage : {"dem", "em", "fe-crystal"})
         {
           if (!fs::exists(out / stage / "stress_strain.csv"))
             continue;
-          md << "## " << (stage == "dem" ? "DEM" : "Energy minimisation") << "\n\n";
+          md << "## " << (stage == "dem" ? "DEM" : stage == "em" ? "Energy minimisation" : "FE crystal")
+             << "\n\n";
           md << "![" << stage << " stress-strain](" << stage << "/stress_strain.png) ![" << stage
              << " pair fraction](" << stage << "/pair_fraction.png)\n\n![" << stage
              << " shape factor](" << stage << "/shape_factor.png)\n\nSnapshots (0, 15, 25 % strain, unloaded):\n\n";
@@ -215,6 +223,18 @@ namespace softcrystal
           {
             stages.push_back(run_stage("em", out, content_hash(em_stage_inputs(scene)),
                                        [&](const fs::path &dir) { run_em(scene, dir, pictures); }));
+            announce(stages.back());
+          }
+        if (scene.output.fe_crystal)
+          {
+            stages.push_back(run_stage("fe-crystal", out, content_hash(fe_crystal_stage_inputs(scene)),
+                                       [&](const fs::path &dir) { run_fe_crystal_stage(scene, dir, pictures, true); }));
+            announce(stages.back());
+            const auto start = std::chrono::steady_clock::now();
+            write_comparison(out, pictures);
+            stages.push_back({"comparison", true,
+                              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                              "ran"});
             announce(stages.back());
           }
         if (options.convergence)

@@ -102,6 +102,22 @@ namespace softcrystal
     return out.str();
   }
 
+  std::string fe_crystal_stage_inputs(const Scene &scene)
+  {
+    std::ostringstream out;
+    crystal_and_materials(out, scene);
+    const FeCrystalSettings &f = scene.fe_crystal;
+    out << "loading " << exact_string(f.max_strain) << ' ' << f.unload << " plane "
+        << to_string(f.plane) << '\n'
+        << "fe crystal " << f.degree << ' ' << exact_string(f.boundary_size) << ' '
+        << exact_string(f.centre_size) << ' ' << f.refinements << ' ' << exact_string(f.strain_step)
+        << ' ' << exact_string(f.stabilisation) << ' ' << exact_string(f.penalty_factor) << ' '
+        << exact_string(f.penetration_tolerance) << ' ' << f.max_step_cuts << '\n';
+    structure(out, scene.structure);
+    out << "code " << code_version() << '\n';
+    return out.str();
+  }
+
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,
                         const std::string &key,
                         const std::function<void(const std::filesystem::path &)> &work)

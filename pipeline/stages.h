@@ -23,6 +23,8 @@ namespace softcrystal
   /// The canonical text of the settings a stage reads (hashed into its key).
   std::string dem_stage_inputs(const Scene &scene);
   std::string em_stage_inputs(const Scene &scene);
+  /// The FE crystal reads no contact table: crystal, materials, its solver.
+  std::string fe_crystal_stage_inputs(const Scene &scene);
   /// The table rows the scene's crystal uses, with their sources.
   std::string table_stage_inputs(const Scene &scene);
 

@@ -66,8 +66,10 @@ TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
       EXPECT_LT(std::abs(state.side_force_N), 1e-9 * state.top_force_N);
       // (The trapezoid overestimates the first interval, F ~ delta^1.16.)
       if (state.strain >= 0.1)
-        EXPECT_NEAR((state.elastic_energy_mJ + state.dissipated_mJ) / state.wall_work_mJ, 1, 0.015)
-          << "strain " << state.strain;
+        {
+          EXPECT_NEAR((state.elastic_energy_mJ + state.dissipated_mJ) / state.wall_work_mJ, 1, 0.015)
+            << "strain " << state.strain;
+        }
       EXPECT_LT(state.stabilisation_energy_fraction(), 0.01);
       // The disk's centroid sits half-way between the walls.
       EXPECT_NEAR(state.centroid_y[0], R * (1 - state.strain), 1e-3 * R);
