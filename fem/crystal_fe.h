@@ -7,24 +7,32 @@
 // Newton minimises
 //
 //   Pi(u) = sum_bodies integral W(F) dA                       (elastic)
-//         + sum_contacts sum_k w_k psi(g_k(u); lambda_k)       (augmented penalty)
-//         + c/2 integral |u - u_n|^2 dA                        (pseudo-viscous)
+//         + sum_contacts sum_k w_k psi(g_k(u); lambda_k)       (augmented penalty, C1-smoothed)
+//         + c/2 integral |u - u_p|^2 dA + k/2 sum_b (theta_b - theta_b,p)^2   (pseudo-viscous)
 //
-// per unit thickness.  Contacts: a broad phase by body bounding boxes (plus
-// a margin) lists the body pairs and body-wall pairs that can touch; the
-// narrow phase is the pair solver's: slave boundary nodes (the softer body;
-// one material: the smaller disk; identical disks: the lower index) against
-// the master body's current boundary faces (node-to-segment, consistent
-// tangent by AD), or against the wall plane.  Uzawa updates lambda until
-// the wall force and the penetration settle.
+// per unit thickness, u_p the predicted motion (the last increment
+// extrapolated; at the first step the disks translated with the affine
+// compression of their centres).  Contacts: a broad phase by body bounding
+// boxes (plus a margin) lists the body pairs and body-wall pairs that can
+// touch; the narrow phase is the pair solver's: slave boundary nodes (the
+// softer body; one material: the smaller disk; identical disks: the lower
+// index) against the master body's current boundary faces (node-to-segment,
+// consistent tangent by AD), or against the wall plane.  Uzawa updates
+// lambda until no node penetrates more than a fraction of the node spacing.
 //
-// The pseudo-viscous term (like Abaqus' *STATIC, STABILIZE) is what lets
-// Newton pass the pattern transformation (a buckling-like instability) and
-// the rigid rotation of frictionless disks (a zero-stiffness mode):
-// c = stabilisation * E'_soft / r^2 (r the smallest radius).  Its work
-// sum c |u - u_n|^2 dA is reported as a fraction of the strain energy.
-// The seeded imperfection: the lattice builder's position jitter, and each
-// disk's mesh rotated by k * golden angle so that no two meshes align.
+// The pseudo-viscous terms let Newton pass the pattern transformation (a
+// buckling-like instability) and hold bodies that few closed contacts
+// leave free (a floating small disk, the rigid rotation of a frictionless
+// disk, measured by four rim nodes): c = stabilisation E'_soft / r^2 (r the
+// smallest radius), k = rotation_stabilisation E' R^2.  Pulling towards the
+// predicted rather than the last motion keeps their force small on smooth
+// paths; each reported state is relaxed by one more solve about itself.
+// Their work sum 2 x (their energy at convergence) is reported as a
+// fraction of the strain energy.  Seeded imperfection: the lattice
+// builder's position jitter, each disk's mesh rotated by k x golden angle,
+// and every other lattice site's mesh 13 % coarser (identical neighbours
+// then never have matching nodes).  Newton stops at |residual| <= 1e-7
+// E'_soft r sqrt(N) or 1e-3 of the top-wall force (per unit thickness).
 //
 // Forces for the whole cylinder of thickness t [N]; nominal stress =
 // top-wall force / (box width t), strain = top-wall displacement / H.

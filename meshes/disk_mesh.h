@@ -1,4 +1,5 @@
-// Gmsh meshes of the FE contact cell (physics brief, section 4): the half
+// Gmsh meshes of the FE contact cell (physics brief, section 4) and of the
+// FE crystal (full disks, placed and rotated): for the cell, the half
 // disk facing the contact, or the quarter disk with the mirror symmetry
 // about the line of centres, radius R, contact point at the origin and the
 // centre at (0, R); quadrilaterals, graded towards the contact point.
