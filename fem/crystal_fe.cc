@@ -785,7 +785,7 @@ namespace softcrystal
           [this](const double previous_alpha) {
             // A cut step means a body flew: the next tangent is assembled
             // with the near-contact stiffness (ghost), a full step drops it.
-            if (previous_alpha < 1 && !ghost_)
+            if (near_zone_ > 0 && previous_alpha < 1 && !ghost_)
               {
                 ghost_ = true;
                 assemble(solution_, true);
