@@ -8,6 +8,7 @@
 #include <deal.II/fe/fe.h>
 #include <deal.II/fe/fe_values.h>
 
+#include <algorithm>
 #include <map>
 
 namespace softcrystal
@@ -36,6 +37,78 @@ namespace softcrystal
       }
     return table;
   }
+
+  namespace
+  {
+    /// Chain the faces (nodes in parameter order) into one closed loop;
+    /// empty if they do not close (an open boundary, a body with a hole).
+    SurfaceLoop surface_loop(const BodyBoundary &body, const std::map<types::global_dof_index, unsigned> &node_of_x_dof,
+                             const std::vector<Point<2>> &support_point)
+    {
+      SurfaceLoop loop;
+      if (body.faces.empty())
+        return loop;
+      std::vector<std::vector<unsigned>> ordered(body.faces.size()); // face nodes by xi
+      std::multimap<unsigned, unsigned> faces_at_vertex;
+      for (unsigned f = 0; f < body.faces.size(); ++f)
+        {
+          const BoundaryFace   &face = body.faces[f];
+          std::vector<unsigned> order(face.x_dof.size());
+          for (unsigned k = 0; k < order.size(); ++k)
+            order[k] = k;
+          std::sort(order.begin(), order.end(),
+                    [&](unsigned a, unsigned b) { return face.segment.xi[a] < face.segment.xi[b]; });
+          for (const unsigned k : order)
+            {
+              const auto it = node_of_x_dof.find(face.x_dof[k]);
+              if (it == node_of_x_dof.end())
+                return loop;
+              ordered[f].push_back(it->second);
+            }
+          faces_at_vertex.insert({ordered[f].front(), f});
+          faces_at_vertex.insert({ordered[f].back(), f});
+        }
+      std::vector<unsigned> chain = ordered[0];
+      std::vector<bool>     used(body.faces.size(), false);
+      used[0] = true;
+      std::vector<std::pair<unsigned, unsigned>> face_span = {{0, 0}}; // face, first chain index
+      for (unsigned step = 1; step < body.faces.size(); ++step)
+        {
+          const unsigned end  = chain.back();
+          int            next = -1;
+          for (auto [it, last] = faces_at_vertex.equal_range(end); it != last; ++it)
+            if (!used[it->second])
+              next = int(it->second);
+          if (next < 0)
+            return SurfaceLoop();
+          used[next] = true;
+          std::vector<unsigned> nodes = ordered[next];
+          if (nodes.front() != end)
+            std::reverse(nodes.begin(), nodes.end());
+          face_span.push_back({unsigned(next), unsigned(chain.size() - 1)});
+          chain.insert(chain.end(), nodes.begin() + 1, nodes.end());
+        }
+      if (chain.back() != chain.front() || chain.size() != body.nodes.size() + 1)
+        return SurfaceLoop();
+      chain.pop_back();
+      loop.nodes = chain;
+      loop.segments_of_face.resize(body.faces.size());
+      const unsigned per_face = ordered[0].size() - 1;
+      for (const auto &[face, first] : face_span)
+        for (unsigned k = 0; k < per_face; ++k)
+          loop.segments_of_face[face].push_back((first + k) % chain.size());
+      // Counter-clockwise (positive area): the outward normal is (t_y, -t_x).
+      double area = 0;
+      for (unsigned i = 0; i < chain.size(); ++i)
+        {
+          const Point<2> &a = support_point[body.nodes[chain[i]].x_dof];
+          const Point<2> &b = support_point[body.nodes[chain[(i + 1) % chain.size()]].x_dof];
+          area += a[0] * b[1] - b[0] * a[1];
+        }
+      loop.segment.orientation = area > 0 ? 1 : -1;
+      return loop;
+    }
+  } // namespace
 
   std::vector<BodyBoundary> collect_body_boundaries(const DoFHandler<2>         &dof_handler,
                                                     const Mapping<2>            &mapping,
@@ -114,7 +187,10 @@ namespace softcrystal
             }
         }
     for (unsigned b = 0; b < bodies.size(); ++b)
-      bodies[b].node_spacing = smallest[b] / degree;
+      {
+        bodies[b].node_spacing = smallest[b] / degree;
+        bodies[b].loop         = surface_loop(bodies[b], node_of_x_dof[b], support_point);
+      }
     return bodies;
   }
 } // namespace softcrystal

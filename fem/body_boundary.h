@@ -40,11 +40,29 @@ namespace softcrystal
     bool                            owned  = false;
   };
 
+  /// A closed boundary as one loop of its nodes, the C1 master surface
+  /// (node_to_segment.h, SplineSegment): segment i runs from loop node i to
+  /// i + 1, shaped by i - 1 and i + 2 (modulo the loop's length).
+  struct SurfaceLoop
+  {
+    std::vector<unsigned>              nodes;   ///< indices into BodyBoundary::nodes, in order
+    SplineSegment                      segment; ///< orientation: outward normal
+    std::vector<std::vector<unsigned>> segments_of_face; ///< per face: its loop segments
+
+    bool     closed() const { return !nodes.empty(); }
+    unsigned control_node(const unsigned segment, const unsigned k) const ///< k = 0..3
+    {
+      const unsigned n = nodes.size();
+      return nodes[(segment + n - 1 + k) % n];
+    }
+  };
+
   struct BodyBoundary
   {
     std::vector<BoundaryFace> faces;
     std::vector<BoundaryNode> nodes;
     double                    node_spacing = 0; ///< smallest face length / degree
+    SurfaceLoop               loop; ///< empty if the boundary is not one closed curve
   };
 
   /// Reference position, vector component and body (cell material id) of
@@ -74,6 +92,14 @@ namespace softcrystal
                                                     const FaceBody         &face_body,
                                                     const std::vector<dealii::Point<2>> &centres);
 
+  /// The control points' dofs (x then y of P0..P3) and current positions
+  /// of a loop's spline segment.
+  struct SplineNodes
+  {
+    std::array<dealii::types::global_dof_index, 8> dofs{};
+    std::vector<std::array<double, 2>>             x;
+  };
+
   /// Current position of the node with these dofs: reference + u.
   inline std::array<double, 2> current_position(const std::vector<dealii::Point<2>> &support_point,
                                                 const dealii::types::global_dof_index x_dof,
@@ -92,5 +118,21 @@ namespace softcrystal
     for (unsigned k = 0; k < face.x_dof.size(); ++k)
       nodes.push_back(current_position(support_point, face.x_dof[k], face.y_dof[k], u));
     return nodes;
+  }
+
+  /// The control points of spline segment `segment` of a closed boundary.
+  inline SplineNodes spline_nodes(const BodyBoundary &body, const unsigned segment,
+                                  const std::vector<dealii::Point<2>> &support_point,
+                                  const dealii::Vector<double>        &u)
+  {
+    SplineNodes result;
+    for (unsigned k = 0; k < 4; ++k)
+      {
+        const BoundaryNode &node = body.nodes[body.loop.control_node(segment, k)];
+        result.dofs[2 * k]     = node.x_dof;
+        result.dofs[2 * k + 1] = node.y_dof;
+        result.x.push_back(current_position(support_point, node.x_dof, node.y_dof, u));
+      }
+    return result;
   }
 } // namespace softcrystal

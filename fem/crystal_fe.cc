@@ -269,6 +269,10 @@ namespace softcrystal
           dof_handler_, mapping_, s_.degree, support_point_, owned_,
           [](const DoFHandler<2>::active_cell_iterator &cell, unsigned) { return int(cell->material_id()); },
           centres);
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          if (!boundaries_[b].loop.closed())
+            throw NumericalError("FE crystal: the boundary of disk " + std::to_string(b) +
+                                 " is not one closed curve (mesh)");
         constraints_.clear();
         constraints_.close(); // the walls and the stabilisation hold the bodies
         make_rotation_gauges();
@@ -279,7 +283,6 @@ namespace softcrystal
         const double r = s_.crystal.smallest_radius();
         viscosity_     = s_.stabilisation * soft_modulus_ / (r * r);
         residual_tolerance_ = s_.newton_tolerance * soft_modulus_ * r * std::sqrt(double(n_bodies_));
-        near_zone_          = s_.near_contact_zone * r;
         smallest_spacing_   = INFINITY;
         for (const auto &b : boundaries_)
           smallest_spacing_ = std::min(smallest_spacing_, b.node_spacing);
@@ -289,6 +292,7 @@ namespace softcrystal
         solution_.reinit(n);
         previous_.reinit(n);
         reference_.reinit(n);
+        start_.reinit(n);
         lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
       }
 
@@ -341,12 +345,19 @@ namespace softcrystal
             if (c.against_wall())
               continue;
             std::vector<types::global_dof_index> master;
+            const BodyBoundary                  &surface = boundaries_[c.master];
             for (const unsigned f : c.faces)
-              {
-                const auto &face = boundaries_[c.master].faces[f];
-                master.insert(master.end(), face.x_dof.begin(), face.x_dof.end());
-                master.insert(master.end(), face.y_dof.begin(), face.y_dof.end());
-              }
+              for (const unsigned segment : surface.loop.segments_of_face[f])
+                {
+                  // A segment's control points span two faces (cells):
+                  // they couple among themselves too.
+                  const auto control = spline_nodes(surface, segment, support_point_, solution_);
+                  master.insert(master.end(), control.dofs.begin(), control.dofs.end());
+                  for (const auto i : control.dofs)
+                    if (owned_.is_element(i))
+                      for (const auto j : control.dofs)
+                        dsp.add(i, j);
+                }
             for (const unsigned k : c.nodes)
               {
                 const BoundaryNode &node = boundaries_[c.slave].nodes[k];
@@ -520,33 +531,34 @@ namespace softcrystal
             contact.normal[1]    = wall.ny;
             return contact;
           }
-        // The closest master face (those the node projects onto inside
-        // first); faces whose middle node is far are skipped cheaply.
-        const auto &faces = boundaries_[c.master].faces;
-        const double reach = 4 * boundaries_[c.master].node_spacing * s_.degree;
-        Projection   best;
+        // The closest master segment (those the node projects onto inside
+        // first) of the smooth surface over the candidate faces; segments
+        // whose start node is far are skipped cheaply.
+        const BodyBoundary &master = boundaries_[c.master];
+        const double        reach  = 4 * master.node_spacing * s_.degree;
+        Projection          best;
         for (const unsigned f : c.faces)
-          {
-            const auto  &face = faces[f];
-            const auto   mid  = current_position(support_point_, face.x_dof.back(), face.y_dof.back(), u);
-            const double dx = mid[0] - contact.x[0], dy = mid[1] - contact.x[1];
-            if (dx * dx + dy * dy > reach * reach)
-              continue;
-            const Projection p = project(face.segment, contact.x, current_nodes(support_point_, face, u));
-            if ((p.on_segment && !best.on_segment) ||
-                (p.on_segment == best.on_segment && p.distance < best.distance))
-              {
-                best         = p;
-                contact.face = f;
-              }
-          }
+          for (const unsigned segment : master.loop.segments_of_face[f])
+            {
+              const SplineNodes control = spline_nodes(master, segment, support_point_, u);
+              const double      dx = control.x[1][0] - contact.x[0], dy = control.x[1][1] - contact.x[1];
+              if (dx * dx + dy * dy > reach * reach)
+                continue;
+              const Projection p = project(master.loop.segment, contact.x, control.x);
+              if ((p.on_segment && !best.on_segment) ||
+                  (p.on_segment == best.on_segment && p.distance < best.distance))
+                {
+                  best         = p;
+                  contact.face = int(segment);
+                }
+            }
         if (contact.face < 0)
           return contact;
         contact.xi         = best.xi;
         contact.on_segment = best.on_segment;
         double n[2];
-        contact.gap = segment_gap(faces[contact.face].segment, contact.xi, contact.x,
-                                  current_nodes(support_point_, faces[contact.face], u), n);
+        contact.gap = segment_gap(master.loop.segment, contact.xi, contact.x,
+                                  spline_nodes(master, contact.face, support_point_, u).x, n);
         contact.normal[0] = n[0];
         contact.normal[1] = n[1];
         return contact;
@@ -619,9 +631,12 @@ namespace softcrystal
           {
             if (!gauge.owned || !e.valid)
               continue;
+            // About the step's start, not the prediction: frictionless
+            // disks have no rotational stiffness, so an extrapolated
+            // rotation would keep turning them step after step.
             double rotation = 0;
             for (unsigned i = 0; i < 8; ++i)
-              rotation += gauge.derivative[i] * du[gauge.dofs[i]];
+              rotation += gauge.derivative[i] * (u[gauge.dofs[i]] - start_[gauge.dofs[i]]);
             e.viscous_energy += 0.5 * gauge.stiffness * rotation * rotation;
             const std::vector<types::global_dof_index> dofs(gauge.dofs.begin(), gauge.dofs.end());
             Vector<double>     local_rhs(8);
@@ -689,78 +704,55 @@ namespace softcrystal
               const NodeContact contact = node_contact(c, node, u);
               const double      lambda  = multiplier(c, k);
               const double      p       = c.penalty.pressure(contact.gap, lambda);
-              // An open node close to contact lends its penalty stiffness to
-              // the tangent only (not to the residual): a body held by few
-              // closed contacts is otherwise free along them, and a Newton
-              // step would fly it into its other neighbours.  Newton stays
-              // exact (the residual is), only its steps get shorter.
-              const bool near = ghost_ && p <= 0 && with_matrix && contact.gap < near_zone_ &&
-                                (c.against_wall() || contact.face >= 0);
-              if (p <= 0 && !near)
+              if (p <= 0)
                 continue;
               const double w = node.weight;
-              if (!near)
-                {
-                  closed[index] = 1;
-                  e.contact_energy += w * c.penalty.potential(contact.gap, lambda);
-                  e.penetration = std::max(e.penetration, -contact.gap);
-                  ++e.active;
-                }
+              closed[index] = 1;
+              e.contact_energy += w * c.penalty.potential(contact.gap, lambda);
+              e.penetration = std::max(e.penetration, -contact.gap);
+              ++e.active;
               if (c.against_wall())
                 {
-                  if (!near)
-                    e.wall_force[c.wall()] += p * w;
+                  e.wall_force[c.wall()] += p * w;
                   const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
                   Vector<double>     local_rhs(2);
                   FullMatrix<double> local_matrix(2, 2);
                   for (unsigned i = 0; i < 2; ++i)
                     {
-                      local_rhs(i) = near ? 0.0 : p * contact.normal[i] * w;
+                      local_rhs(i) = p * contact.normal[i] * w;
                       for (unsigned j = 0; j < 2; ++j)
-                        local_matrix(i, j) = (near ? c.penalty.epsilon : c.penalty.stiffness(contact.gap, lambda)) *
-                                             contact.normal[i] * contact.normal[j] * w;
+                        local_matrix(i, j) =
+                          c.penalty.stiffness(contact.gap, lambda) * contact.normal[i] * contact.normal[j] * w;
                     }
                   distribute(local_matrix, local_rhs, dofs, with_matrix);
                   continue;
                 }
-              // Node-to-segment by AD: the slave node, then the face's nodes.
-              const BoundaryFace &face = boundaries_[c.master].faces[contact.face];
+              // Node-to-segment by AD: the slave node, then the segment's control points.
+              const BodyBoundary &master  = boundaries_[c.master];
+              const SplineNodes   control = spline_nodes(master, contact.face, support_point_, u);
               std::vector<types::global_dof_index> dofs      = {node.x_dof, node.y_dof};
               std::vector<double>                  positions = {contact.x[0], contact.x[1]};
-              for (unsigned m = 0; m < face.x_dof.size(); ++m)
-                {
-                  dofs.push_back(face.x_dof[m]);
-                  dofs.push_back(face.y_dof[m]);
-                  const auto x = current_position(support_point_, face.x_dof[m], face.y_dof[m], u);
-                  positions.push_back(x[0]);
-                  positions.push_back(x[1]);
-                }
+              dofs.insert(dofs.end(), control.dofs.begin(), control.dofs.end());
+              for (const auto &x : control.x)
+                positions.insert(positions.end(), x.begin(), x.end());
               ADHelper helper(dofs.size());
               helper.register_dof_values(positions);
               const std::vector<ADNumber>  &ad    = helper.get_sensitive_dof_values();
               const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
               std::vector<std::array<ADNumber, 2>> nodes;
-              for (unsigned m = 0; m < face.x_dof.size(); ++m)
+              for (unsigned m = 0; m < 4; ++m)
                 nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
               const ADNumber xi = contact.on_segment
-                                    ? closest_parameter(face.segment, ADNumber(contact.xi), slave, nodes, 2)
+                                    ? closest_parameter(master.loop.segment, ADNumber(contact.xi), slave, nodes, 2)
                                     : ADNumber(contact.xi);
-              const ADNumber gap = segment_gap(face.segment, xi, slave, nodes);
-              // Near: eps/2 (g - g(u))^2 has gradient 0 and Hessian eps grad g grad g^T.
-              const double   reference = near ? c.penalty.epsilon * contact.gap : lambda;
-              const ADNumber trial     = reference - c.penalty.epsilon * gap;
-              if (near)
-                helper.register_energy_functional(w * trial * trial / (2 * c.penalty.epsilon));
-              else
-                helper.register_energy_functional(
-                  w * c.penalty.potential_of_trial(trial, c.penalty.trial(contact.gap, lambda)));
+              const ADNumber gap = segment_gap(master.loop.segment, xi, slave, nodes);
+              const ADNumber trial = lambda - c.penalty.epsilon * gap;
+              helper.register_energy_functional(
+                w * c.penalty.potential_of_trial(trial, c.penalty.trial(contact.gap, lambda)));
               Vector<double>     gradient(dofs.size());
               FullMatrix<double> hessian(dofs.size(), dofs.size());
-              if (!near)
-                {
-                  helper.compute_residual(gradient);
-                  gradient *= -1.0;
-                }
+              helper.compute_residual(gradient);
+              gradient *= -1.0;
               if (with_matrix)
                 helper.compute_linearization(hessian);
               distribute(hessian, gradient, dofs, with_matrix);
@@ -779,28 +771,51 @@ namespace softcrystal
       // ------------------------------------------------------ Newton, Uzawa
       NewtonReport<Evaluation> newton()
       {
+        shift_ = 0;
         return newton_with_line_search<Evaluation>(
           solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_), s_.max_newton,
           [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
-          [this](const double previous_alpha) {
-            // A cut step means a body flew: the next tangent is assembled
-            // with the near-contact stiffness (ghost), a full step drops it.
-            if (near_zone_ > 0 && previous_alpha < 1 && !ghost_)
+          [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); });
+      }
+
+      /// The Newton step of the tangent shifted by mu diag(K) (Levenberg-
+      /// Marquardt): past a buckling-like instability the tangent is
+      /// indefinite and its plain step climbs to a saddle or throws a disk
+      /// across its neighbours.  mu grows (x 4) while the line search cuts
+      /// the step or the step is no descent direction, and falls (/ 4, to
+      /// 0) while full steps are taken, so Newton ends quadratic and the
+      /// equilibrium (the residual) is untouched: only the path to it.
+      std::pair<Vector<double>, double> shifted_newton_step(const double previous_alpha)
+      {
+        if (previous_alpha < 1)
+          shift_ = std::max(s_.newton_shift, 4 * shift_);
+        else
+          shift_ = shift_ > 4 * s_.newton_shift ? shift_ / 4 : 0.0;
+        std::map<types::global_dof_index, double> diagonal;
+        double applied = 0;
+        for (unsigned attempt = 0;; ++attempt)
+          {
+            if (shift_ != applied)
               {
-                ghost_ = true;
-                assemble(solution_, true);
+                if (diagonal.empty())
+                  for (const auto i : owned_)
+                    diagonal[i] = std::abs(matrix_.diag_element(i));
+                for (const auto &[i, d] : diagonal)
+                  matrix_.add(i, i, (shift_ - applied) * d);
+                matrix_.compress(VectorOperation::add);
+                applied = shift_;
               }
-            else if (previous_alpha == 1 && ghost_)
-              {
-                ghost_ = false;
-                assemble(solution_, true);
-              }
-            const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
-            SolverControl                    control(1, 0);
-            PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-            solver.solve(matrix_, update_, rhs_);
-            return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
-          });
+            {
+              const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
+              SolverControl                    control(1, 0);
+              PETScWrappers::SparseDirectMUMPS solver(control, comm_);
+              solver.solve(matrix_, update_, rhs_);
+            }
+            const double slope = -(rhs_ * update_);
+            if (slope < 0 || attempt == s_.max_shift_increases)
+              return std::make_pair(Vector<double>(update_), slope);
+            shift_ = std::max(s_.newton_shift, 10 * shift_);
+          }
       }
 
       /// Uzawa over Newton at the current wall position; the state is
@@ -878,6 +893,7 @@ namespace softcrystal
             const auto           saved_multipliers = multipliers_;
             const auto           saved_lambda3     = lambda3_;
             set_top_wall(next);
+            start_ = solution_;
             predict(next);
             reference_ = solution_; // the stabilisation pulls towards the predicted motion
             update_candidates(solution_);
@@ -925,25 +941,39 @@ namespace softcrystal
         displacement_ = target;
         set_top_wall(target);
         // Relax the reported state: the stabilisation pulled towards the
-        // predicted motion; one more solve about the converged state leaves
-        // only a fraction c / (c + k) of its force (the wall forces balance).
+        // predicted motion; each more solve about the converged state
+        // leaves only a fraction c / (c + k) of its force.  Repeated until
+        // the top and bottom walls balance (the only vertical forces at
+        // equilibrium: the side walls are frictionless planes).
+        // The relaxation solves use a tenth of the stabilisation: a nearly
+        // free mode (a disk held by fresh, soft contacts) gives back only
+        // c / (c + k) of its viscous force per solve.
+        const double stepping_viscosity = viscosity_;
+        viscosity_ *= s_.relaxation_stabilisation;
+        for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations; ++relaxation_solve)
+          {
+            reference_ = solution_;
+            start_     = solution_;
+            FeCrystalState relaxation;
+            Evaluation     settled;
+            std::string    reason;
+            const Vector<double> saved = solution_;
+            if (!solve_load_state(relaxation, settled, reason))
+              {
+                solution_ = saved;
+                break;
+              }
+            dissipated_ += 2 * settled.viscous_energy;
+            last_settled_ = settled;
+            state.newton_iterations += relaxation.newton_iterations;
+            state.uzawa_iterations += relaxation.uzawa_iterations;
+            const double top = settled.wall_force[3], bottom = settled.wall_force[2];
+            if (std::abs(bottom - top) <= s_.balance_tolerance * std::abs(top))
+              break;
+          }
+        viscosity_ = stepping_viscosity;
         reference_ = solution_;
-        {
-          FeCrystalState relaxation;
-          Evaluation     settled;
-          std::string    reason;
-          const Vector<double> saved = solution_;
-          if (solve_load_state(relaxation, settled, reason))
-            {
-              dissipated_ += 2 * settled.viscous_energy;
-              last_settled_ = settled;
-              state.newton_iterations += relaxation.newton_iterations;
-              state.uzawa_iterations += relaxation.uzawa_iterations;
-            }
-          else
-            solution_ = saved;
-          reference_ = solution_;
-        }
+        start_     = solution_;
         measure(last_settled_, state);
         return "";
       }
@@ -1095,11 +1125,10 @@ namespace softcrystal
 
       PETScWrappers::MPI::SparseMatrix matrix_;
       PETScWrappers::MPI::Vector       rhs_, update_;
-      Vector<double> solution_, previous_, reference_; ///< whole vectors on every rank
+      Vector<double> solution_, previous_, reference_, start_; ///< whole vectors on every rank
 
       std::vector<double> lambda3_;
-      double near_zone_ = 0; ///< open nodes closer than this stiffen the tangent [mm]
-      bool   ghost_     = false; ///< ... now
+      double shift_ = 0; ///< Levenberg-Marquardt mu of the current Newton solve
       std::vector<int> closed_; ///< per candidate: a node of it in contact (this rank)
       double soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
       double displacement_ = 0, step_ = 0, last_increment_ = 0;

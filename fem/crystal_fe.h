@@ -8,16 +8,21 @@
 //
 //   Pi(u) = sum_bodies integral W(F) dA                       (elastic)
 //         + sum_contacts sum_k w_k psi(g_k(u); lambda_k)       (augmented penalty, C1-smoothed)
-//         + c/2 integral |u - u_p|^2 dA + k/2 sum_b (theta_b - theta_b,p)^2   (pseudo-viscous)
+//         + c/2 integral |u - u_p|^2 dA + k/2 sum_b (theta_b - theta_b,n)^2   (pseudo-viscous)
 //
 // per unit thickness, u_p the predicted motion (the last increment
 // extrapolated; at the first step the disks translated with the affine
-// compression of their centres).  Contacts: a broad phase by body bounding
+// compression of their centres), theta_b,n a disk's rotation at the step's
+// start.  Contacts: a broad phase by body bounding
 // boxes (plus a margin) lists the body pairs and body-wall pairs that can
-// touch; the narrow phase is the pair solver's: slave boundary nodes (the
-// softer body; one material: the smaller disk; identical disks: the lower
-// index) against the master body's current boundary faces (node-to-segment,
-// consistent tangent by AD), or against the wall plane.  Uzawa updates
+// touch; the narrow phase: slave boundary nodes (the softer body; one
+// material: the smaller disk; identical disks: the lower index) against a
+// C1 spline through the master body's current boundary nodes
+// (node_to_segment.h: the FE faces' kinks, dented by the slave nodes, made
+// Newton cycle), consistent tangent by AD, or against the wall plane.
+// Newton's step comes from the tangent shifted by mu diag(K)
+// (Levenberg-Marquardt, mu > 0 only after cut steps): past the
+// instability the tangent is indefinite.  Uzawa updates
 // lambda until no node penetrates more than a fraction of the node spacing.
 //
 // The pseudo-viscous terms let Newton pass the pattern transformation (a
@@ -26,13 +31,14 @@
 // disk, measured by four rim nodes): c = stabilisation E'_soft / r^2 (r the
 // smallest radius), k = rotation_stabilisation E' R^2.  Pulling towards the
 // predicted rather than the last motion keeps their force small on smooth
-// paths; each reported state is relaxed by one more solve about itself.
+// paths; each reported state is relaxed by more solves about itself, at a
+// tenth of c, until the top and bottom wall forces balance (0.2 %).
 // Their work sum 2 x (their energy at convergence) is reported as a
 // fraction of the strain energy.  Seeded imperfection: the lattice
 // builder's position jitter, each disk's mesh rotated by k x golden angle,
 // and every other lattice site's mesh 13 % coarser (identical neighbours
 // then never have matching nodes).  Newton stops at |residual| <= 1e-7
-// E'_soft r sqrt(N) or 1e-3 of the top-wall force (per unit thickness).
+// E'_soft r sqrt(N) or 1e-4 of the top-wall force (per unit thickness).
 //
 // Forces for the whole cylinder of thickness t [N]; nominal stress =
 // top-wall force / (box width t), strain = top-wall displacement / H.
@@ -74,11 +80,15 @@ namespace softcrystal
     double   penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
     unsigned max_uzawa             = 10;
     double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
-    double   equilibrium_tolerance = 1e-3; ///< ... <= this x the top-wall force (per unit thickness)
+    double   equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton            = 30;
+    unsigned max_relaxations       = 4;     ///< solves about the reported state (stabilisation x
+    double   relaxation_stabilisation = 0.1; ///< this), until ...
+    double   balance_tolerance     = 2e-3;  ///< ... |bottom - top wall force| <= this x top
     unsigned max_step_cuts         = 8;
     double   broad_phase_margin    = 0.3;  ///< / smallest radius
-    double   near_contact_zone     = 0; ///< open nodes this close (/ smallest radius) stiffen Newton's tangent
+    double   newton_shift          = 1e-3; ///< first Levenberg-Marquardt mu (tangent + mu diag) after a cut step
+    unsigned max_shift_increases   = 6;    ///< x 10 each while a step is no descent direction
 
     std::filesystem::path output_folder; ///< meshes, VTU/PVD (empty: none)
     bool                  write_vtu = true;

@@ -7,7 +7,9 @@
 // the step length the line search took last time (1 at the first step).  The step length
 // alpha is halved (at most 10 times) until the potential decreases by the
 // Armijo condition, or the residual norm decreases: near convergence the
-// potential no longer resolves the change.
+// potential no longer resolves the change.  SOFTCRYSTAL_TRACE_NEWTON=1 in
+// the environment prints every iteration (residual, step length,
+// potential) to stderr: the first thing to read when a solve stalls.
 #pragma once
 
 #include "common/errors.h"
@@ -15,6 +17,8 @@
 #include <deal.II/lac/vector.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <utility>
 
@@ -88,6 +92,9 @@ namespace softcrystal
             solution      = start;
             return report;
           }
+        if (std::getenv("SOFTCRYSTAL_TRACE_NEWTON"))
+          std::fprintf(stderr, "newton %u: residual %.3e -> %.3e alpha %g potential %.9e\n", report.iterations,
+                       residual, trial.residual_norm, alpha, trial.potential());
         current        = trial;
         previous_alpha = alpha;
       }

@@ -17,6 +17,7 @@
 
 #include <deal.II/base/point.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -99,9 +100,50 @@ namespace softcrystal
     return p;
   }
 
-  /// Newton steps on xi towards the closest point of `slave`.
+  /// A C1 master surface: the uniform Catmull-Rom cubic between boundary
+  /// nodes P1 and P2 of a closed loop, shaped by their neighbours P0, P3,
+  ///   x(xi) = sum_k B_k(xi) P_k,  B = ((-xi + 2xi^2 - xi^3), (2 - 5xi^2 + 3xi^3),
+  ///                                    (xi + 4xi^2 - 3xi^3), (-xi^2 + xi^3)) / 2.
+  /// It passes through every node and its tangent, (P2 - P0) / 2 at P1, is
+  /// the same on both segments that meet there, so the closest-point gap
+  /// and its normal are continuous across nodes.  The FE faces (C0 at
+  /// their vertices) are not: a soft master dented by a slave node gets a
+  /// concave kink at the vertex, where the projection jumps between faces
+  /// and Newton cycles (two identical soft disks in the FE crystal).
+  struct SplineSegment
+  {
+    double orientation = 1; ///< n = orientation (t_y, -t_x) / |t|
+  };
+
   template <typename Number>
-  Number closest_parameter(const MasterSegment &segment, Number xi, const std::array<Number, 2> &slave,
+  SegmentPoint<Number> evaluate_segment(const SplineSegment &, const Number &xi,
+                                        const std::vector<std::array<Number, 2>> &nodes)
+  {
+    const Number xi2 = xi * xi, xi3 = xi2 * xi;
+    const Number B[4]   = {0.5 * (-xi + 2.0 * xi2 - xi3), 0.5 * (2.0 - 5.0 * xi2 + 3.0 * xi3),
+                         0.5 * (xi + 4.0 * xi2 - 3.0 * xi3), 0.5 * (xi3 - xi2)};
+    const Number dB[4]  = {0.5 * (-1.0 + 4.0 * xi - 3.0 * xi2), 0.5 * (-10.0 * xi + 9.0 * xi2),
+                          0.5 * (1.0 + 8.0 * xi - 9.0 * xi2), 0.5 * (3.0 * xi2 - 2.0 * xi)};
+    const Number ddB[4] = {0.5 * (4.0 - 6.0 * xi), 0.5 * (-10.0 + 18.0 * xi), 0.5 * (8.0 - 18.0 * xi),
+                           0.5 * (6.0 * xi - 2.0)};
+    SegmentPoint<Number> p;
+    p.xi = xi;
+    for (unsigned c = 0; c < 2; ++c)
+      {
+        p.x[c] = p.tangent[c] = p.curvature[c] = 0.0;
+        for (unsigned k = 0; k < 4; ++k)
+          {
+            p.x[c]         = p.x[c] + B[k] * nodes[k][c];
+            p.tangent[c]   = p.tangent[c] + dB[k] * nodes[k][c];
+            p.curvature[c] = p.curvature[c] + ddB[k] * nodes[k][c];
+          }
+      }
+    return p;
+  }
+
+  /// Newton steps on xi towards the closest point of `slave`.
+  template <typename Segment, typename Number>
+  Number closest_parameter(const Segment &segment, Number xi, const std::array<Number, 2> &slave,
                            const std::vector<std::array<Number, 2>> &nodes, const unsigned steps)
   {
     for (unsigned i = 0; i < steps; ++i)
@@ -119,8 +161,8 @@ namespace softcrystal
   }
 
   /// Signed normal gap of `slave` to the segment at parameter xi.
-  template <typename Number>
-  Number segment_gap(const MasterSegment &segment, const Number &xi, const std::array<Number, 2> &slave,
+  template <typename Segment, typename Number>
+  Number segment_gap(const Segment &segment, const Number &xi, const std::array<Number, 2> &slave,
                      const std::vector<std::array<Number, 2>> &nodes, Number *normal = nullptr)
   {
     const SegmentPoint<Number> p = evaluate_segment(segment, xi, nodes);
@@ -146,7 +188,8 @@ namespace softcrystal
     bool   on_segment = false;
   };
 
-  inline Projection project(const MasterSegment &segment, const std::array<double, 2> &slave,
+  template <typename Segment>
+  Projection project(const Segment &segment, const std::array<double, 2> &slave,
                             const std::vector<std::array<double, 2>> &nodes, const double slack = 1e-6)
   {
     Projection result;

@@ -11,8 +11,10 @@
 //   vtu/crystal.pvd    the deformed crystal with stress (ParaView)
 //   timing.txt         dofs, cells, wall time, TimerOutput sections
 //
-// A run that fails numerically keeps stress_strain.partial.csv and the
-// last good state (vtu/crystal_last_good), and exits 1.  Collective under
+// stress_strain.partial.csv holds the states so far while the run goes
+// (an interrupted or timed-out run keeps them); a run that fails
+// numerically keeps it and the last good state (vtu/crystal_last_good),
+// and exits 1.  Collective under
 // mpirun (rank 0 writes).
 #include "commands.h"
 #include "common/files.h"
@@ -73,6 +75,7 @@ namespace softcrystal
                     s.max_penetration_mm, s.stabilisation_energy_fraction(),
                     s.loading ? "loading" : "unloading");
       rows += line;
+      write_file_atomically(out / "stress_strain.partial.csv", rows);
       if (!s.label.empty())
         {
           SnapshotData snapshot;
@@ -115,6 +118,7 @@ namespace softcrystal
     write_file_atomically(out / "timing.txt", timing.str());
     write_file_atomically(out / "shape_factor.csv", structure.csv());
     write_file_atomically(out / "stress_strain.csv", rows);
+    std::filesystem::remove(out / "stress_strain.partial.csv");
     if (pictures)
       write_snapshot_collection(out, labels);
     make_figures("fe-crystal", out, pictures);

@@ -1,9 +1,11 @@
 // `softcrystal fe-crystal` end to end:
-//  - scenes/fe-small.prm (3 x 4 + 2 x 3 disks) to 5 % strain and back (the
-//    solver does not yet pass the first large-large contacts near 8 %):
+//  - scenes/fe-small.prm (4 x 3 + 3 x 2 disks) to 5 % strain and back:
 //    the DEM's columns and snapshots, the VTU collection, force balance
 //    (bottom-wall = top-wall force within 1.5 % once loaded), a small
 //    stabilisation energy;
+//  - the same crystal to 25 %: through the pattern transformation, the
+//    walls in balance within 1 %, small disks pairing up as in the DEM of
+//    the same scene;
 //  - a 2 x 2 + 1 crystal to 6 %: the same curve under mpirun -np 2 as in
 //    one process, and with the stabilisation halved (it does not set the
 //    answer).
@@ -48,7 +50,7 @@ namespace
     text = std::regex_replace(text, std::regex("\\.\\./results/default/contact-table\\.csv"),
                               source_path("results/default/contact-table.csv").string());
     if (!crystal.empty())
-      text = std::regex_replace(text, std::regex("  set nx = 3\n  set ny = 4\n"), crystal);
+      text = std::regex_replace(text, std::regex("  set nx = 4\n  set ny = 3\n"), crystal);
     const fs::path file = folder / "scene.prm";
     write_file_atomically(file, text + extra);
     return file;
@@ -80,8 +82,10 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
   ASSERT_FALSE(strain.empty());
   EXPECT_NEAR(strain.back(), 0.05, 1e-9);
   for (std::size_t k = 0; k < strain.size(); ++k)
-    if (strain[k] >= 0.02)
-      EXPECT_NEAR(bottom[k] / top[k], 1, 0.015) << "strain " << strain[k];
+    {
+      if (strain[k] >= 0.02)
+        EXPECT_NEAR(bottom[k] / top[k], 1, 0.015) << "strain " << strain[k];
+    }
   for (std::size_t k = 1; k < strain.size(); ++k)
     EXPECT_GT(top[k], top[k - 1]) << "strain " << strain[k];
   EXPECT_EQ(pairs.size(), strain.size());
@@ -97,10 +101,57 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
     }
   for (const char *name : {"vtu/crystal.pvd", "shape_factor.csv", "timing.txt", "stress_strain.png"})
     EXPECT_TRUE(fs::exists(out / name)) << name;
+  EXPECT_FALSE(fs::exists(out / "stress_strain.partial.csv")); // kept only while running or after a failure
   // Snapshot rows: one per disk, the DEM's columns.
   const CsvRows snapshot = parse_csv(read_file(out / "snapshots" / "eps05.csv"), "eps05.csv");
   EXPECT_EQ(snapshot.rows.size(), 18u);
   EXPECT_GE(snapshot.column("x_mm"), 0);
+  fs::remove_all(folder);
+}
+
+TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_small_25";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const fs::path scene =
+    small_scene(folder, "",
+                "subsection Loading\n  set max strain = 0.25\n  set unload = false\nend\n"
+                // Coarser than the scene's 0.3 r rims, for CI's time: the
+                // same transformation (measured: 25 % in about 3 minutes).
+                "subsection FE crystal\n  set boundary size = 0.4\n  set strain step = 0.0125\nend\n");
+  ASSERT_EQ(run(exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" + (folder / "fe").string() + "'",
+                folder / "err"),
+            0)
+    << read_file(folder / "err");
+  ASSERT_EQ(run(exe + " dem '" + scene.string() + "' --no-pictures --out '" + (folder / "dem").string() + "'",
+                folder / "dem_err"),
+            0)
+    << read_file(folder / "dem_err");
+  const CsvRows fe  = parse_csv(read_file(folder / "fe" / "stress_strain.csv"), "fe");
+  const CsvRows dem = parse_csv(read_file(folder / "dem" / "stress_strain.csv"), "dem");
+  const std::vector<double> strain = column(fe, "strain"), top = column(fe, "stress_kPa"),
+                            bottom = column(fe, "stress_bottom_kPa"), pairs = column(fe, "pair_fraction"),
+                            stabilisation = column(fe, "stabilisation_energy_fraction");
+  ASSERT_FALSE(strain.empty());
+  EXPECT_NEAR(strain.back(), 0.25, 1e-9);
+  for (std::size_t k = 0; k < strain.size(); ++k)
+    {
+      if (strain[k] >= 0.02)
+        EXPECT_NEAR(bottom[k] / top[k], 1, 0.01) << "strain " << strain[k];
+    }
+  for (std::size_t k = 1; k < strain.size(); ++k)
+    EXPECT_GT(top[k], top[k - 1]) << "strain " << strain[k];
+  EXPECT_LT(stabilisation.back(), 0.05);
+  // No pairs before the transformation, pairs at 25 %: in both models.
+  const std::vector<double> dem_strain = column(dem, "strain", "loading"),
+                            dem_pairs  = column(dem, "pair_fraction", "loading");
+  ASSERT_FALSE(dem_pairs.empty());
+  EXPECT_EQ(pairs.front(), 0.0);
+  EXPECT_EQ(dem_pairs.front(), 0.0);
+  EXPECT_GT(dem_pairs.back(), 0.3);
+  EXPECT_GT(pairs.back(), 0.3);
+  EXPECT_TRUE(fs::exists(folder / "fe" / "snapshots" / "eps25.csv"));
   fs::remove_all(folder);
 }
 
@@ -139,7 +190,9 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
       EXPECT_NEAR(two[k] / one[k], 1, 1e-5) << k;
       // Half the stabilisation: the answer moves by less than 2 %.
       if (k >= 2)
-        EXPECT_NEAR(half[k] / one[k], 1, 0.02) << k;
+        {
+          EXPECT_NEAR(half[k] / one[k], 1, 0.02) << k;
+        }
     }
   fs::remove_all(folder);
 }

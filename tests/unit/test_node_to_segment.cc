@@ -1,0 +1,202 @@
+// Contact geometry of node_to_segment.h: the C1 spline master surface
+// (SplineSegment) of the FE crystal against the C0 FE faces.
+//
+//   - the spline passes through its nodes and its tangent is continuous
+//     from one segment to the next;
+//   - on a dented master (one node pushed in, as a slave node pushes a
+//     soft disk) the gap normal of a point moving past the dented node
+//     jumps on the FE faces but not on the spline: the jump Newton cycled
+//     on in the FE crystal;
+//   - the AD derivatives of the gap (projection included) with respect to
+//     the slave and the control points equal finite differences.
+#include "fem/node_to_segment.h"
+
+#include <deal.II/differentiation/ad.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace softcrystal;
+
+namespace
+{
+  using Point2 = std::array<double, 2>;
+
+  /// Nodes on a circle of radius R, counter-clockwise, node `dent` pulled
+  /// in radially by `depth`.
+  std::vector<Point2> circle_nodes(const unsigned n, const double R, const int dent = -1, const double depth = 0)
+  {
+    std::vector<Point2> nodes;
+    for (unsigned k = 0; k < n; ++k)
+      {
+        const double angle = 2 * M_PI * k / n, radius = int(k) == dent ? R - depth : R;
+        nodes.push_back({radius * std::cos(angle), radius * std::sin(angle)});
+      }
+    return nodes;
+  }
+
+  std::vector<Point2> control_points(const std::vector<Point2> &loop, const unsigned segment)
+  {
+    const unsigned n = loop.size();
+    return {loop[(segment + n - 1) % n], loop[segment], loop[(segment + 1) % n], loop[(segment + 2) % n]};
+  }
+
+  struct Gap
+  {
+    double gap = INFINITY, normal[2] = {0, 0};
+  };
+
+  /// The closest-point gap of `x` over pieces (node lists) of one kind of segment.
+  template <typename Segment>
+  Gap closest_gap(const Segment &segment, const std::vector<std::vector<Point2>> &pieces, const Point2 &x)
+  {
+    Gap        best;
+    Projection closest;
+    for (const auto &nodes : pieces)
+      {
+        const Projection p = project(segment, x, nodes);
+        if ((p.on_segment && !closest.on_segment) ||
+            (p.on_segment == closest.on_segment && p.distance < closest.distance))
+          {
+            closest  = p;
+            best.gap = segment_gap(segment, p.xi, x, nodes, best.normal);
+          }
+      }
+    return best;
+  }
+
+  /// Over the spline segments of a loop.
+  Gap spline_gap(const std::vector<Point2> &loop, const Point2 &x)
+  {
+    std::vector<std::vector<Point2>> pieces;
+    for (unsigned s = 0; s < loop.size(); ++s)
+      pieces.push_back(control_points(loop, s));
+    return closest_gap(SplineSegment(), pieces, x);
+  }
+
+  /// Over the loop's quadratic FE faces (nodes 2k, 2k+2 and the middle
+  /// 2k+1; counter-clockwise, so the default orientation is outward).
+  Gap face_gap(const std::vector<Point2> &loop, const Point2 &x)
+  {
+    MasterSegment face;
+    face.xi = {0.0, 1.0, 0.5};
+    std::vector<std::vector<Point2>> pieces;
+    for (unsigned f = 0; 2 * f < loop.size(); ++f)
+      pieces.push_back({loop[2 * f], loop[(2 * f + 2) % loop.size()], loop[2 * f + 1]});
+    return closest_gap(face, pieces, x);
+  }
+
+  double angle_between(const double a[2], const double b[2])
+  {
+    return std::acos(std::min(1.0, a[0] * b[0] + a[1] * b[1]));
+  }
+} // namespace
+
+TEST(SplineSurface, PassesThroughItsNodesWithAContinuousTangent)
+{
+  const auto          loop = circle_nodes(24, 5.1, 7, 0.05);
+  const SplineSegment segment;
+  for (unsigned s = 0; s < loop.size(); ++s)
+    {
+      const auto                 nodes = control_points(loop, s);
+      const SegmentPoint<double> start = evaluate_segment(segment, 0.0, nodes);
+      const SegmentPoint<double> end   = evaluate_segment(segment, 1.0, nodes);
+      const SegmentPoint<double> next  = evaluate_segment(segment, 0.0, control_points(loop, (s + 1) % loop.size()));
+      for (unsigned c = 0; c < 2; ++c)
+        {
+          EXPECT_NEAR(start.x[c], nodes[1][c], 1e-14);
+          EXPECT_NEAR(end.x[c], nodes[2][c], 1e-14);
+          EXPECT_NEAR(end.tangent[c], next.tangent[c], 1e-13);
+        }
+    }
+}
+
+TEST(SplineSurface, GapOfACircleConvergesAtAboutThirdOrder)
+{
+  // A point just outside the circle: gap -> distance to the circle.
+  double previous = 0;
+  for (const unsigned n : {24u, 48u, 96u})
+    {
+      const auto   loop  = circle_nodes(n, 5.1);
+      const double angle = 0.37, radius = 5.15;
+      const double error = std::abs(spline_gap(loop, {radius * std::cos(angle), radius * std::sin(angle)}).gap - 0.05);
+      if (previous > 0)
+        {
+          EXPECT_GT(previous / error, 5.0) << n << " nodes"; // 8 for third order (the FD tangents)
+        }
+      EXPECT_LT(error, 2e-3);
+      previous = error;
+    }
+}
+
+TEST(SplineSurface, NormalIsContinuousPastADentedNodeWhereTheFaceNormalJumps)
+{
+  // 24 nodes = 12 quadratic faces; node 8 (a face vertex) dented by 2 % of
+  // R, as a slave node dents a soft master.  A point 1e-3 R inside the
+  // surface moves along the surface past node 8.
+  const double R    = 5.1;
+  const auto   loop = circle_nodes(24, R, 8, 0.02 * R);
+  const double node_angle = 2 * M_PI * 8 / 24, radius = R - 0.021 * R;
+  double       largest_spline_turn = 0, largest_face_turn = 0;
+  Gap          spline_before, face_before;
+  const unsigned steps = 400;
+  for (unsigned i = 0; i <= steps; ++i)
+    {
+      const double angle = node_angle + 0.05 * (double(i) / steps - 0.5);
+      const Point2 x     = {radius * std::cos(angle), radius * std::sin(angle)};
+      const Gap    spline = spline_gap(loop, x), face = face_gap(loop, x);
+      if (i > 0)
+        {
+          largest_spline_turn = std::max(largest_spline_turn, angle_between(spline.normal, spline_before.normal));
+          largest_face_turn   = std::max(largest_face_turn, angle_between(face.normal, face_before.normal));
+        }
+      spline_before = spline;
+      face_before   = face;
+    }
+  // The faces' normal jumps by the dent's kink (several degrees) in one
+  // step; the spline's turns by a small fraction of a degree per step.
+  EXPECT_GT(largest_face_turn, 0.05);
+  EXPECT_LT(largest_spline_turn, 0.01 * largest_face_turn);
+}
+
+TEST(SplineSurface, AdDerivativesOfTheGapEqualFiniteDifferences)
+{
+  using Number = Sacado::Fad::DFad<double>;
+  const auto loop  = circle_nodes(24, 5.1, 4, 0.08);
+  const auto nodes = control_points(loop, 4);
+  const SplineSegment segment;
+  const Point2        slave = {5.0 * std::cos(2 * M_PI * 4.4 / 24), 5.0 * std::sin(2 * M_PI * 4.4 / 24)};
+  const auto gap_at = [&](const std::array<double, 10> &x) {
+    const std::vector<Point2> control = {{x[2], x[3]}, {x[4], x[5]}, {x[6], x[7]}, {x[8], x[9]}};
+    const Projection          p       = project(segment, {x[0], x[1]}, control);
+    EXPECT_TRUE(p.on_segment);
+    return segment_gap(segment, p.xi, Point2{x[0], x[1]}, control);
+  };
+  std::array<double, 10> x = {slave[0], slave[1]};
+  for (unsigned k = 0; k < 4; ++k)
+    {
+      x[2 + 2 * k] = nodes[k][0];
+      x[3 + 2 * k] = nodes[k][1];
+    }
+  // AD: a few Newton steps on xi from the converged value carry dxi/du.
+  std::vector<Number> ad(10);
+  for (unsigned i = 0; i < 10; ++i)
+    ad[i] = Number(10, i, x[i]);
+  const std::array<Number, 2>          ad_slave = {ad[0], ad[1]};
+  std::vector<std::array<Number, 2>>   ad_nodes;
+  for (unsigned k = 0; k < 4; ++k)
+    ad_nodes.push_back({ad[2 + 2 * k], ad[3 + 2 * k]});
+  const double xi0 = project(segment, slave, nodes).xi;
+  const Number xi  = closest_parameter(segment, Number(xi0), ad_slave, ad_nodes, 2);
+  const Number gap = segment_gap(segment, xi, ad_slave, ad_nodes);
+  EXPECT_NEAR(gap.val(), gap_at(x), 1e-12);
+  const double h = 1e-6;
+  for (unsigned i = 0; i < 10; ++i)
+    {
+      auto plus = x, minus = x;
+      plus[i] += h;
+      minus[i] -= h;
+      EXPECT_NEAR(gap.dx(i), (gap_at(plus) - gap_at(minus)) / (2 * h), 1e-7) << "dof " << i;
+    }
+}
