@@ -1059,6 +1059,7 @@ namespace softcrystal
       // -------------------------------------------------------------- output
       void report(FeCrystalState &state, const double done, FeCrystalResult &result)
       {
+        state.dofs = dof_handler_.n_dofs();
         if (!state.label.empty())
           write_vtu(state.label);
         result.states.push_back(state);

@@ -111,6 +111,7 @@ namespace softcrystal
     unsigned uzawa_iterations  = 0;
     unsigned substeps          = 0;
     unsigned contacts          = 0; ///< active contact pairs (bodies and walls)
+    unsigned dofs              = 0; ///< of the whole crystal
     std::string label;              ///< snapshot label, or empty
     std::vector<double> centroid_x, centroid_y; ///< deformed centroids per disk [mm]
 

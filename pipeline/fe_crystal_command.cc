@@ -9,7 +9,8 @@
 //   snapshots/         initial, eps05 ... eps25, unloaded: CSV (DEM columns,
 //                      disk centre = centroid of the deformed body), PNG
 //   vtu/crystal.pvd    the deformed crystal with stress (ParaView)
-//   timing.txt         dofs, cells, wall time, TimerOutput sections
+//   timing.txt         dofs, cells, wall time, TimerOutput sections (while
+//                      running: disks and dofs)
 //
 // stress_strain.partial.csv holds the states so far while the run goes
 // (an interrupted or timed-out run keeps them); a run that fails
@@ -29,6 +30,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <sstream>
 
@@ -51,6 +53,7 @@ namespace softcrystal
     const double   area        = crystal.box.width * crystal.thickness; // mm^2
 
     std::string       rows = fe_crystal_row_header() + "\n";
+    const std::size_t header_size = rows.size();
     StructureRecorder structure(scene.structure);
     Progress          progress("fe-crystal " + scene.name);
     std::vector<std::string> labels;
@@ -76,6 +79,9 @@ namespace softcrystal
                     s.loading ? "loading" : "unloading");
       rows += line;
       write_file_atomically(out / "stress_strain.partial.csv", rows);
+      if (rows.size() == header_size + std::strlen(line)) // the first state: the size of the run
+        write_file_atomically(out / "timing.txt", "disks: " + std::to_string(crystal.disks.size()) +
+                                                    "\ndofs: " + std::to_string(s.dofs) + "\nrunning\n");
       if (!s.label.empty())
         {
           SnapshotData snapshot;
