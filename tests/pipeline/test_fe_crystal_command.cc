@@ -5,7 +5,8 @@
 //    stabilisation energy;
 //  - the same crystal to 25 %: through the pattern transformation, the
 //    walls in balance within 1 %, small disks pairing up as in the DEM of
-//    the same scene;
+//    the same scene, and the same curve and pairing strain with half the
+//    stabilisation;
 //  - a 2 x 2 + 1 crystal to 6 %: the same curve under mpirun -np 2 as in
 //    one process, and with the stabilisation halved (it does not set the
 //    answer).
@@ -84,7 +85,9 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
   for (std::size_t k = 0; k < strain.size(); ++k)
     {
       if (strain[k] >= 0.02)
-        EXPECT_NEAR(bottom[k] / top[k], 1, 0.015) << "strain " << strain[k];
+        {
+          EXPECT_NEAR(bottom[k] / top[k], 1, 0.015) << "strain " << strain[k];
+        }
     }
   for (std::size_t k = 1; k < strain.size(); ++k)
     EXPECT_GT(top[k], top[k - 1]) << "strain " << strain[k];
@@ -114,22 +117,30 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_small_25";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const fs::path scene =
-    small_scene(folder, "",
-                "subsection Loading\n  set max strain = 0.25\n  set unload = false\nend\n"
-                // Coarser than the scene's 0.3 r rims, for CI's time: the
-                // same transformation (measured: 25 % in about 3 minutes).
-                "subsection FE crystal\n  set boundary size = 0.4\n  set strain step = 0.0125\nend\n");
-  ASSERT_EQ(run(exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" + (folder / "fe").string() + "'",
-                folder / "err"),
+  // Coarser than the scene's 0.3 r rims, for CI's time: the same
+  // transformation (measured: 25 % in about 3 minutes).
+  const auto scene = [&](const std::string &name, const double stabilisation) {
+    fs::create_directories(folder / name);
+    return small_scene(folder / name, "",
+                       "subsection Loading\n  set max strain = 0.25\n  set unload = false\nend\n"
+                       "subsection FE crystal\n  set boundary size = 0.4\n  set strain step = 0.0125\n"
+                       "  set stabilisation = " +
+                         std::to_string(stabilisation) + "\nend\n");
+  };
+  for (const auto &[name, stabilisation] : {std::pair<std::string, double>{"fe", 0.05}, {"half", 0.025}})
+    ASSERT_EQ(run(exe + " fe-crystal '" + scene(name, stabilisation).string() + "' --no-pictures --out '" +
+                    (folder / name / "out").string() + "'",
+                  folder / name / "err"),
+              0)
+      << read_file(folder / name / "err");
+  ASSERT_EQ(run(exe + " dem '" + scene("dem", 0.05).string() + "' --no-pictures --out '" +
+                  (folder / "dem" / "out").string() + "'",
+                folder / "dem" / "err"),
             0)
-    << read_file(folder / "err");
-  ASSERT_EQ(run(exe + " dem '" + scene.string() + "' --no-pictures --out '" + (folder / "dem").string() + "'",
-                folder / "dem_err"),
-            0)
-    << read_file(folder / "dem_err");
-  const CsvRows fe  = parse_csv(read_file(folder / "fe" / "stress_strain.csv"), "fe");
-  const CsvRows dem = parse_csv(read_file(folder / "dem" / "stress_strain.csv"), "dem");
+    << read_file(folder / "dem" / "err");
+  const CsvRows fe   = parse_csv(read_file(folder / "fe" / "out" / "stress_strain.csv"), "fe");
+  const CsvRows half = parse_csv(read_file(folder / "half" / "out" / "stress_strain.csv"), "half");
+  const CsvRows dem  = parse_csv(read_file(folder / "dem" / "out" / "stress_strain.csv"), "dem");
   const std::vector<double> strain = column(fe, "strain"), top = column(fe, "stress_kPa"),
                             bottom = column(fe, "stress_bottom_kPa"), pairs = column(fe, "pair_fraction"),
                             stabilisation = column(fe, "stabilisation_energy_fraction");
@@ -138,20 +149,30 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   for (std::size_t k = 0; k < strain.size(); ++k)
     {
       if (strain[k] >= 0.02)
-        EXPECT_NEAR(bottom[k] / top[k], 1, 0.01) << "strain " << strain[k];
+        {
+          EXPECT_NEAR(bottom[k] / top[k], 1, 0.01) << "strain " << strain[k];
+        }
     }
   for (std::size_t k = 1; k < strain.size(); ++k)
     EXPECT_GT(top[k], top[k - 1]) << "strain " << strain[k];
   EXPECT_LT(stabilisation.back(), 0.05);
   // No pairs before the transformation, pairs at 25 %: in both models.
-  const std::vector<double> dem_strain = column(dem, "strain", "loading"),
-                            dem_pairs  = column(dem, "pair_fraction", "loading");
+  const std::vector<double> dem_pairs = column(dem, "pair_fraction", "loading");
   ASSERT_FALSE(dem_pairs.empty());
   EXPECT_EQ(pairs.front(), 0.0);
   EXPECT_EQ(dem_pairs.front(), 0.0);
   EXPECT_GT(dem_pairs.back(), 0.3);
   EXPECT_GT(pairs.back(), 0.3);
-  EXPECT_TRUE(fs::exists(folder / "fe" / "snapshots" / "eps25.csv"));
+  EXPECT_TRUE(fs::exists(folder / "fe" / "out" / "snapshots" / "eps25.csv"));
+  // Half the stabilisation, through the transformation: the same curve
+  // (measured within 0.6 %) and the pairs at the same strain.
+  const std::vector<double> half_top = column(half, "stress_kPa"), half_pairs = column(half, "pair_fraction");
+  ASSERT_EQ(half_top.size(), top.size());
+  for (std::size_t k = 1; k < top.size(); ++k)
+    {
+      EXPECT_NEAR(half_top[k] / top[k], 1, 0.02) << "strain " << strain[k];
+      EXPECT_EQ(half_pairs[k] > 0.3, pairs[k] > 0.3) << "strain " << strain[k];
+    }
   fs::remove_all(folder);
 }
 
