@@ -99,7 +99,7 @@ namespace softcrystal
     {
       double                gap = INFINITY;
       Tensor<1, 2>          normal;
-      int                   face = -1;
+      int                   face = -1; ///< the master loop's spline segment (-1: none, or a wall)
       double                xi   = 0;
       bool                  on_segment = true;
       std::array<double, 2> x{};
