@@ -370,8 +370,7 @@ namespace softcrystal
         for (unsigned f = 0; f < faces.size(); ++f)
           {
             const Projection p = project(faces[f].segment, c.x, current_nodes(faces[f], u));
-            if ((p.on_segment && !best.on_segment) ||
-                (p.on_segment == best.on_segment && p.distance < best.distance))
+            if (p.better_than(best))
               {
                 best   = p;
                 c.face = f;

@@ -545,8 +545,7 @@ namespace softcrystal
               if (dx * dx + dy * dy > reach * reach)
                 continue;
               const Projection p = project(master.loop.segment, contact.x, control.x);
-              if ((p.on_segment && !best.on_segment) ||
-                  (p.on_segment == best.on_segment && p.distance < best.distance))
+              if (p.better_than(best))
                 {
                   best         = p;
                   contact.face = int(segment);

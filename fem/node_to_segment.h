@@ -186,6 +186,13 @@ namespace softcrystal
     double xi       = 0.5;
     double distance = std::numeric_limits<double>::infinity();
     bool   on_segment = false;
+
+    /// The better master point of a slave node: one it projects onto
+    /// inside a segment beats one clamped to an end; then the nearer.
+    bool better_than(const Projection &other) const
+    {
+      return (on_segment && !other.on_segment) || (on_segment == other.on_segment && distance < other.distance);
+    }
   };
 
   template <typename Segment>

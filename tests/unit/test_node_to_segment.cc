@@ -56,8 +56,7 @@ namespace
     for (const auto &nodes : pieces)
       {
         const Projection p = project(segment, x, nodes);
-        if ((p.on_segment && !closest.on_segment) ||
-            (p.on_segment == closest.on_segment && p.distance < closest.distance))
+        if (p.better_than(closest))
           {
             closest  = p;
             best.gap = segment_gap(segment, p.xi, x, nodes, best.normal);
