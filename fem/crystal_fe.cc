@@ -8,7 +8,9 @@
 //       Newton (energy line search) with the pseudo-viscous term about
 //       the sub-step's start u_n; a contact the broad phase missed
 //       (penetration outside the candidates) re-solves the sub-step;
-//       a failed Newton or an inverted element halves the sub-step;
+//       a failed Newton, an inverted element or a strain energy that grew
+//       by more than the top wall's work (a spurious state) halves the
+//       sub-step; the next sub-step extrapolates the last one's motion;
 //     measure wall forces, energies, centroids; VTU at snapshot strains.
 #include "crystal_fe.h"
 
@@ -290,7 +292,7 @@ namespace softcrystal
         rhs_.reinit(owned_, comm_);
         update_.reinit(owned_, comm_);
         solution_.reinit(n);
-        previous_.reinit(n);
+        step_motion_.reinit(n);
         reference_.reinit(n);
         start_.reinit(n);
         lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
@@ -907,13 +909,18 @@ namespace softcrystal
               }
             state.newton_iterations += attempt.newton_iterations;
             state.uzawa_iterations += attempt.uzawa_iterations;
+            // Work of the top wall over the sub-step (trapezoid; negative
+            // while unloading) against the growth of the strain energy.
+            const double force = settled.wall_force[3];
+            const double work  = 0.5 * (force + last_top_force_) * increment;
+            if (ok)
+              ok = energy_balanced(settled, work, reason);
             if (ok)
               {
-                previous_       = saved_solution;
+                step_motion_ = solution_;
+                step_motion_ -= saved_solution;
                 last_increment_ = increment;
-                // Work of the top wall (trapezoid) and of the stabilisation.
-                const double force = settled.wall_force[3];
-                wall_work_ += 0.5 * (force + last_top_force_) * std::abs(increment);
+                wall_work_ += work;
                 last_top_force_ = force;
                 dissipated_ += 2 * settled.viscous_energy;
                 displacement_ = next;
@@ -963,7 +970,8 @@ namespace softcrystal
                 break;
               }
             dissipated_ += 2 * settled.viscous_energy;
-            last_settled_ = settled;
+            last_settled_   = settled;
+            last_top_force_ = settled.wall_force[3]; // the next sub-step's trapezoid starts here
             state.newton_iterations += relaxation.newton_iterations;
             state.uzawa_iterations += relaxation.uzawa_iterations;
             const double top = settled.wall_force[3], bottom = settled.wall_force[2];
@@ -977,22 +985,40 @@ namespace softcrystal
         return "";
       }
 
+      /// The wall is the only source of energy: a sub-step whose strain
+      /// energy grows by more than the wall's work (the stabilisation only
+      /// dissipates) converged to a spurious state - a body folded or pushed
+      /// through a neighbour from a bad prediction - and is refused.  The
+      /// tolerance covers the trapezoid's error in a step that snaps.
+      bool energy_balanced(const Evaluation &settled, const double work, std::string &reason) const
+      {
+        const double growth = settled.strain_energy - last_settled_.strain_energy;
+        const double allowed =
+          work + s_.energy_balance_tolerance * (std::abs(work) + 1e-3 * last_settled_.strain_energy);
+        if (growth <= allowed)
+          return true;
+        std::ostringstream out;
+        out << "energy from nowhere: the strain energy grew by " << growth << " mJ/mm, the top wall did "
+            << work << " mJ/mm";
+        reason = out.str();
+        return false;
+      }
+
       void set_top_wall(const double displacement)
       {
         walls_.walls[3].py = s_.crystal.box.height - displacement;
       }
 
-      /// Extrapolate the last increment; the first step moves the disks
+      /// Extrapolate the last sub-step's motion (not the relaxation solves
+      /// after it: their motion is a correction, not a trend, and pushed
+      /// disks into each other when extrapolated); the first step moves the disks
       /// rigidly with the affine compression of their centres (as rigid
       /// disks would), so that every contact starts closed.
       void predict(const double next)
       {
         if (last_increment_ != 0)
           {
-            const double   ratio = (next - displacement_) / last_increment_;
-            Vector<double> increment(solution_);
-            increment -= previous_;
-            solution_.add(ratio, increment);
+            solution_.add((next - displacement_) / last_increment_, step_motion_);
             return;
           }
         const double height = s_.crystal.box.height;
@@ -1125,7 +1151,8 @@ namespace softcrystal
 
       PETScWrappers::MPI::SparseMatrix matrix_;
       PETScWrappers::MPI::Vector       rhs_, update_;
-      Vector<double> solution_, previous_, reference_, start_; ///< whole vectors on every rank
+      Vector<double> solution_, step_motion_, reference_, start_; ///< whole vectors on every rank
+      // step_motion_: the last converged sub-step's displacement change
 
       std::vector<double> lambda3_;
       double shift_ = 0; ///< Levenberg-Marquardt mu of the current Newton solve
@@ -1164,6 +1191,8 @@ namespace softcrystal
       require(s.stabilisation >= 0 && s.stabilisation < 1,
               "stabilisation = " + short_string(s.stabilisation), "0 <= stabilisation < 1");
       require(s.penalty_factor > 0, "penalty factor = " + short_string(s.penalty_factor), "> 0");
+      require(s.energy_balance_tolerance >= 0,
+              "energy balance tolerance = " + short_string(s.energy_balance_tolerance), ">= 0");
       require(s.broad_phase_margin > 0, "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");
     }
   } // namespace

@@ -86,6 +86,8 @@ namespace softcrystal
     double   relaxation_stabilisation = 0.1; ///< this), until ...
     double   balance_tolerance     = 2e-3;  ///< ... |bottom - top wall force| <= this x top
     unsigned max_step_cuts         = 8;
+    double   energy_balance_tolerance = 0.25; ///< a sub-step whose strain energy grows by more than
+                                              ///< (1 + this) x the top wall's work is refused
     double   broad_phase_margin    = 0.3;  ///< / smallest radius
     double   newton_shift          = 1e-3; ///< first Levenberg-Marquardt mu (tangent + mu diag) after a cut step
     unsigned max_shift_increases   = 6;    ///< x 10 each while a step is no descent direction

@@ -195,8 +195,20 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
               0)
       << read_file(folder / name / "err");
     const fs::path file = folder / name / "out" / "stress_strain.csv";
-    return fs::exists(file) ? column(parse_csv(read_file(file), file.string()), "stress_kPa")
-                            : std::vector<double>();
+    if (!fs::exists(file))
+      return std::vector<double>();
+    // The top wall is the only source of energy: the strain energy never
+    // exceeds its work (a state that did was a folded disk, 20x the work,
+    // from an extrapolated relaxation; it went unseen for a session).
+    const auto table = parse_csv(read_file(file), file.string());
+    const std::vector<double> elastic = column(table, "elastic_J"), work = column(table, "wall_work_J"),
+                              dissipated = column(table, "dissipated_J");
+    for (std::size_t k = 1; k < elastic.size(); ++k)
+      {
+        EXPECT_LE(elastic[k], work[k]) << name << " state " << k;
+        EXPECT_NEAR((elastic[k] + dissipated[k]) / work[k], 1, 0.1) << name << " state " << k;
+      }
+    return column(table, "stress_kPa");
   };
   const std::vector<double> one  = curve("one", "", 0.01);
   const std::vector<double> two  = curve("two", "mpirun -np 2 --oversubscribe ", 0.01);
@@ -206,9 +218,10 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
   ASSERT_EQ(half.size(), one.size());
   for (std::size_t k = 1; k < one.size(); ++k)
     {
-      // Two ranks: the same equations, assembled in another order; Newton
-      // stops at 1e-7 E' r, so the curves agree to about that.
-      EXPECT_NEAR(two[k] / one[k], 1, 1e-5) << k;
+      // Two ranks: the same equations, assembled in another order, and the
+      // same sub-steps; Newton stops at a residual <= 1e-4 of the top-wall
+      // force (equilibrium tolerance), so the curves agree to that.
+      EXPECT_NEAR(two[k] / one[k], 1, 1e-4) << k;
       // Half the stabilisation: the answer moves by less than 2 %.
       if (k >= 2)
         {
