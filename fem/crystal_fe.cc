@@ -25,6 +25,7 @@
 #include "neo_hookean.h"
 #include "newton.h"
 #include "node_to_segment.h"
+#include "regularised_coulomb.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
@@ -75,13 +76,15 @@ namespace softcrystal
       double      strain_energy  = 0; ///< per unit thickness
       double      contact_energy = 0;
       double      viscous_energy = 0; ///< c/2 integral |u - u_n|^2
+      double      friction_energy = 0; ///< sum w D(slip): the step's frictional work
       double      residual_norm  = 0;
       std::array<double, 4> wall_force{}; ///< per wall, pressing on it, per unit thickness
+      double      side_friction = 0; ///< upward friction force of the side walls on the crystal
       double      penetration = 0;
       unsigned    active      = 0; ///< slave nodes in contact
       unsigned    pairs       = 0; ///< candidate contacts with a node in contact
 
-      double potential() const { return strain_energy + contact_energy + viscous_energy; }
+      double potential() const { return strain_energy + contact_energy + viscous_energy + friction_energy; }
     };
 
     /// A slave body against a master body (master >= 0) or wall (-1 - w):
@@ -92,6 +95,7 @@ namespace softcrystal
       int                   master = -1;
       std::vector<unsigned> nodes, faces;
       AugmentedPenalty      penalty;
+      RegularisedCoulomb    friction;
 
       bool against_wall() const { return master < 0; }
       int  wall() const { return -1 - master; }
@@ -295,6 +299,7 @@ namespace softcrystal
         step_motion_.reinit(n);
         reference_.reinit(n);
         start_.reinit(n);
+        slip_start_.reinit(n);
         lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
       }
 
@@ -433,6 +438,11 @@ namespace softcrystal
                 s_.contact_smoothing * modulus};
       }
 
+      RegularisedCoulomb friction_of(const unsigned slave) const
+      {
+        return {s_.friction, s_.friction_slip_scale * boundaries_[slave].node_spacing};
+      }
+
       /// Candidate contacts at u (every rank finds the same list).
       std::vector<Candidate> broad_phase(const Vector<double> &u) const
       {
@@ -466,7 +476,8 @@ namespace softcrystal
                 }
               if (c.nodes.empty() || c.faces.empty())
                 continue;
-              c.penalty = penalty_of(c.slave);
+              c.penalty  = penalty_of(c.slave);
+              c.friction = friction_of(c.slave);
               found.push_back(std::move(c));
             }
         for (unsigned b = 0; b < n_bodies_; ++b)
@@ -480,7 +491,8 @@ namespace softcrystal
                   c.nodes.push_back(k);
               if (c.nodes.empty())
                 continue;
-              c.penalty = penalty_of(b);
+              c.penalty  = penalty_of(b);
+              c.friction = friction_of(b);
               found.push_back(std::move(c));
             }
         return found;
@@ -570,6 +582,13 @@ namespace softcrystal
       {
         const auto it = multipliers_.find({c.slave, k, c.master});
         return it == multipliers_.end() ? 0.0 : it->second;
+      }
+
+      /// The pressure friction sees: frozen at the last outer iteration.
+      double slip_pressure(const Candidate &c, const unsigned k) const
+      {
+        const auto it = slip_pressures_.find({c.slave, k, c.master});
+        return it == slip_pressures_.end() ? 0.0 : it->second;
       }
 
       // ------------------------------------------------------------ assembly
@@ -676,8 +695,10 @@ namespace softcrystal
         e.strain_energy  = Utilities::MPI::sum(e.strain_energy, comm_);
         e.contact_energy = Utilities::MPI::sum(e.contact_energy, comm_);
         e.viscous_energy = Utilities::MPI::sum(e.viscous_energy, comm_);
+        e.friction_energy = Utilities::MPI::sum(e.friction_energy, comm_);
         for (auto &f : e.wall_force)
           f = Utilities::MPI::sum(f, comm_);
+        e.side_friction = Utilities::MPI::sum(e.side_friction, comm_);
         e.penetration = Utilities::MPI::max(e.penetration, comm_);
         e.active      = Utilities::MPI::sum(e.active, comm_);
         if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
@@ -725,6 +746,25 @@ namespace softcrystal
                         local_matrix(i, j) =
                           c.penalty.stiffness(contact.gap, lambda) * contact.normal[i] * contact.normal[j] * w;
                     }
+                  const double friction_pressure = slip_pressure(c, k);
+                  if (c.friction.active() && friction_pressure > 0)
+                    {
+                      // The wall does not move along itself: the slip is the node's.
+                      const std::array<double, 2> start = position(node, slip_start_);
+                      const double tangent[2] = {-contact.normal[1], contact.normal[0]};
+                      const double slip = (contact.x[0] - start[0]) * tangent[0] + (contact.x[1] - start[1]) * tangent[1];
+                      e.friction_energy += w * c.friction.dissipation_potential(slip, friction_pressure);
+                      const double traction = c.friction.traction(slip, friction_pressure),
+                                   stiffness = c.friction.stiffness(slip, friction_pressure);
+                      if (c.wall() < 2)
+                        e.side_friction += traction * tangent[1] * w;
+                      for (unsigned i = 0; i < 2; ++i)
+                        {
+                          local_rhs(i) += traction * tangent[i] * w;
+                          for (unsigned j = 0; j < 2; ++j)
+                            local_matrix(i, j) += stiffness * tangent[i] * tangent[j] * w;
+                        }
+                    }
                   distribute(local_matrix, local_rhs, dofs, with_matrix);
                   continue;
                 }
@@ -748,8 +788,17 @@ namespace softcrystal
                                     : ADNumber(contact.xi);
               const ADNumber gap = segment_gap(master.loop.segment, xi, slave, nodes);
               const ADNumber trial = lambda - c.penalty.epsilon * gap;
-              helper.register_energy_functional(
-                w * c.penalty.potential_of_trial(trial, c.penalty.trial(contact.gap, lambda)));
+              ADNumber energy = w * c.penalty.potential_of_trial(trial, c.penalty.trial(contact.gap, lambda));
+              const double friction_pressure = slip_pressure(c, k);
+              if (c.friction.active() && friction_pressure > 0)
+                {
+                  const ADNumber slip = segment_slip(master.loop.segment, xi, slave, nodes, position(node, slip_start_),
+                                                     spline_nodes(master, contact.face, support_point_, slip_start_).x);
+                  const ADNumber friction = w * c.friction.dissipation_potential(slip, friction_pressure);
+                  e.friction_energy += Differentiation::AD::ADNumberTraits<ADNumber>::get_scalar_value(friction);
+                  energy += friction;
+                }
+              helper.register_energy_functional(energy);
               Vector<double>     gradient(dofs.size());
               FullMatrix<double> hessian(dofs.size(), dofs.size());
               helper.compute_residual(gradient);
@@ -835,8 +884,10 @@ namespace softcrystal
             state.uzawa_iterations += 1;
             settled = newton_report.state;
             // Settled when no node penetrates more than the tolerance: the
-            // multipliers then only move the penetration, not the forces.
-            if (settled.penetration <= s_.penetration_tolerance * smallest_spacing_)
+            // multipliers then only move the penetration, not the forces;
+            // with friction also when its frozen pressure is the current one.
+            const bool friction_settled = update_slip_pressures();
+            if (settled.penetration <= s_.penetration_tolerance * smallest_spacing_ && friction_settled)
               return true;
             update_multipliers();
           }
@@ -859,6 +910,35 @@ namespace softcrystal
               else
                 multipliers_.erase({c.slave, k, c.master});
             }
+      }
+
+      /// Friction's pressure <- the current contact pressure; whether none
+      /// moved by more than the tolerance x the largest (all ranks agree).
+      bool update_slip_pressures()
+      {
+        if (s_.friction <= 0)
+          return true;
+        double change = 0, largest = 0;
+        std::map<MultiplierKey, double> updated;
+        for (const auto &c : candidates_)
+          for (const unsigned k : c.nodes)
+            {
+              const BoundaryNode &node = boundaries_[c.slave].nodes[k];
+              if (!node.owned)
+                continue;
+              const double p = c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
+              change  = std::max(change, std::abs(p - slip_pressure(c, k)));
+              largest = std::max(largest, p);
+              if (p > 0)
+                updated[{c.slave, k, c.master}] = p;
+            }
+        for (const auto &[key, p] : slip_pressures_) // contacts that left the candidates
+          if (!updated.count(key))
+            change = std::max(change, p);
+        slip_pressures_ = std::move(updated);
+        change  = Utilities::MPI::max(change, comm_);
+        largest = Utilities::MPI::max(largest, comm_);
+        return change <= s_.friction_pressure_tolerance * largest;
       }
 
       /// Any penetrating slave node the candidates missed (all ranks agree)?
@@ -892,9 +972,11 @@ namespace softcrystal
             const double next      = displacement_ + increment;
             const Vector<double> saved_solution    = solution_;
             const auto           saved_multipliers = multipliers_;
+            const auto           saved_slip_pressures = slip_pressures_;
             const auto           saved_lambda3     = lambda3_;
             set_top_wall(next);
-            start_ = solution_;
+            start_      = solution_;
+            slip_start_ = solution_;
             predict(next);
             reference_ = solution_; // the stabilisation pulls towards the predicted motion
             update_candidates(solution_);
@@ -923,6 +1005,7 @@ namespace softcrystal
                 wall_work_ += work;
                 last_top_force_ = force;
                 dissipated_ += 2 * settled.viscous_energy;
+                friction_work_ += settled.friction_energy;
                 displacement_ = next;
                 ++state.substeps;
                 last_settled_ = settled;
@@ -932,6 +1015,7 @@ namespace softcrystal
               }
             solution_    = saved_solution;
             multipliers_ = saved_multipliers;
+            slip_pressures_ = saved_slip_pressures;
             lambda3_     = saved_lambda3;
             set_top_wall(displacement_);
             step_ *= 0.5;
@@ -949,8 +1033,8 @@ namespace softcrystal
         // Relax the reported state: the stabilisation pulled towards the
         // predicted motion; each more solve about the converged state
         // leaves only a fraction c / (c + k) of its force.  Repeated until
-        // the top and bottom walls balance (the only vertical forces at
-        // equilibrium: the side walls are frictionless planes).
+        // the vertical forces of the walls balance: top = bottom + the side
+        // walls' friction (zero when frictionless).
         // The relaxation solves use a tenth of the stabilisation: a nearly
         // free mode (a disk held by fresh, soft contacts) gives back only
         // c / (c + k) of its viscous force per solve.
@@ -970,12 +1054,13 @@ namespace softcrystal
                 break;
               }
             dissipated_ += 2 * settled.viscous_energy;
+            friction_work_ += settled.friction_energy - last_settled_.friction_energy;
             last_settled_   = settled;
             last_top_force_ = settled.wall_force[3]; // the next sub-step's trapezoid starts here
             state.newton_iterations += relaxation.newton_iterations;
             state.uzawa_iterations += relaxation.uzawa_iterations;
             const double top = settled.wall_force[3], bottom = settled.wall_force[2];
-            if (std::abs(bottom - top) <= s_.balance_tolerance * std::abs(top))
+            if (std::abs(bottom + settled.side_friction - top) <= s_.balance_tolerance * std::abs(top))
               break;
           }
         viscosity_ = stepping_viscosity;
@@ -1035,9 +1120,11 @@ namespace softcrystal
         state.top_force_N       = t * e.wall_force[3];
         state.bottom_force_N    = t * e.wall_force[2];
         state.side_force_N      = t * (e.wall_force[0] + e.wall_force[1]);
+        state.side_friction_N   = t * e.side_friction;
         state.stress_kPa        = 1e3 * e.wall_force[3] / s_.crystal.box.width;
         state.elastic_energy_mJ = t * e.strain_energy;
         state.dissipated_mJ     = t * dissipated_;
+        state.friction_mJ       = t * friction_work_;
         state.wall_work_mJ      = t * wall_work_;
         state.max_penetration_mm = e.penetration;
         state.contacts          = e.pairs;
@@ -1148,10 +1235,15 @@ namespace softcrystal
       std::vector<Candidate> candidates_, pattern_candidates_;
       bool                   pattern_ready_ = false;
       std::map<MultiplierKey, double> multipliers_; ///< this rank's slave nodes [MPa]
+      std::map<MultiplierKey, double> slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
 
       PETScWrappers::MPI::SparseMatrix matrix_;
       PETScWrappers::MPI::Vector       rhs_, update_;
       Vector<double> solution_, step_motion_, reference_, start_; ///< whole vectors on every rank
+      // slip_start_: the last sub-step's start; friction's slip is measured
+      // from it through the relaxation solves (they belong to that step: a
+      // slip reset there would drop a sliding contact's traction)
+      Vector<double> slip_start_;
       // step_motion_: the last converged sub-step's displacement change
 
       std::vector<double> lambda3_;
@@ -1159,7 +1251,7 @@ namespace softcrystal
       std::vector<int> closed_; ///< per candidate: a node of it in contact (this rank)
       double soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
       double displacement_ = 0, step_ = 0, last_increment_ = 0;
-      double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0;
+      double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, friction_work_ = 0;
       Evaluation last_settled_;
 
       std::vector<std::pair<double, std::string>> records_;
@@ -1191,6 +1283,8 @@ namespace softcrystal
       require(s.stabilisation >= 0 && s.stabilisation < 1,
               "stabilisation = " + short_string(s.stabilisation), "0 <= stabilisation < 1");
       require(s.penalty_factor > 0, "penalty factor = " + short_string(s.penalty_factor), "> 0");
+      require(s.friction >= 0 && s.friction <= 10, "friction = " + short_string(s.friction), "0 <= mu <= 10");
+      require(s.friction_slip_scale > 0, "friction slip scale = " + short_string(s.friction_slip_scale), "> 0");
       require(s.energy_balance_tolerance >= 0,
               "energy balance tolerance = " + short_string(s.energy_balance_tolerance), ">= 0");
       require(s.broad_phase_margin > 0, "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");

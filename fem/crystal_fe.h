@@ -1,13 +1,16 @@
 // The FE crystal: every disk of a scene's crystal (dem/lattice.h, the same
 // builder as the DEM) as its own finite-strain neo-Hookean body, inside the
 // rigid box; the top wall is displacement-controlled to the maximum strain
-// (and back), the other walls are fixed.  Frictionless contact.
+// (and back), the other walls are fixed.  Frictionless contact, or
+// regularised Coulomb friction (mu, regularised_coulomb.h) at every
+// contact with the pressure frozen per outer iteration.
 //
 // Per load step (top wall moved by -Delta), at fixed multipliers lambda,
 // Newton minimises
 //
 //   Pi(u) = sum_bodies integral W(F) dA                       (elastic)
 //         + sum_contacts sum_k w_k psi(g_k(u); lambda_k)       (augmented penalty, C1-smoothed)
+//         + sum_contacts sum_k w_k mu p_k (sqrt(s_k^2 + eps^2) - eps)     (friction, s_k the step's slip)
 //         + c/2 integral |u - u_p|^2 dA + k/2 sum_b (theta_b - theta_b,n)^2   (pseudo-viscous)
 //
 // per unit thickness, u_p the predicted motion (the last increment
@@ -76,6 +79,10 @@ namespace softcrystal
     double   stabilisation         = 1e-2; ///< c = this x E'_soft / r^2
     double   rotation_stabilisation = 1;   ///< k = this x E' R^2 on each disk's rotation increment
     double   penalty_factor        = 20;   ///< epsilon = factor E'_slave / node spacing
+    double   friction              = 0;    ///< Coulomb mu, bodies and walls (regularised_coulomb.h)
+    double   friction_slip_scale   = 1e-3; ///< eps = this x the slave's node spacing
+    double   friction_pressure_tolerance = 5e-2; ///< outer iterations until friction's frozen pressure
+                                                 ///< is within this x the largest of the current
     double   contact_smoothing     = 1e-3; ///< pressure ramp x0 = this x E'_slave (augmented_penalty.h)
     double   penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
     unsigned max_uzawa             = 10;
@@ -104,9 +111,11 @@ namespace softcrystal
     double   top_force_N      = 0; ///< contact force of the top wall, along its normal
     double   bottom_force_N   = 0;
     double   side_force_N     = 0; ///< left + right walls
+    double   side_friction_N  = 0; ///< their friction on the crystal, upwards (top = bottom + this)
     double   stress_kPa       = 0; ///< top_force / (W t)
     double   elastic_energy_mJ = 0;
     double   dissipated_mJ    = 0; ///< pseudo-viscous work since the start
+    double   friction_mJ      = 0; ///< frictional work since the start
     double   max_penetration_mm = 0;
     double   wall_work_mJ     = 0; ///< integral of the top-wall force (trapezoid)
     unsigned newton_iterations = 0; ///< since the previous state

@@ -178,6 +178,28 @@ namespace softcrystal
     return (slave[0] - p.x[0]) * n0 + (slave[1] - p.x[1]) * n1;
   }
 
+  /// Tangential slip of `slave` over a step against the master point at
+  /// parameter xi, which moves with the master: (slave - slave_start) -
+  /// (x(xi) - x_start(xi)) along the unit tangent at xi [mm].  The master
+  /// point is the same material point at both ends of the step (the
+  /// segment's shape functions at xi), so a common translation slips 0.
+  template <typename Segment, typename Number>
+  Number segment_slip(const Segment &segment, const Number &xi, const std::array<Number, 2> &slave,
+                      const std::vector<std::array<Number, 2>> &nodes, const std::array<double, 2> &slave_start,
+                      const std::vector<std::array<double, 2>> &start_nodes)
+  {
+    std::vector<std::array<Number, 2>> start(start_nodes.size());
+    for (unsigned k = 0; k < start_nodes.size(); ++k)
+      start[k] = {Number(start_nodes[k][0]), Number(start_nodes[k][1])};
+    const SegmentPoint<Number> now = evaluate_segment(segment, xi, nodes), then = evaluate_segment(segment, xi, start);
+    using std::sqrt;
+    const Number length = sqrt(now.tangent[0] * now.tangent[0] + now.tangent[1] * now.tangent[1]);
+    Number slip = 0.0;
+    for (unsigned c = 0; c < 2; ++c)
+      slip = slip + ((slave[c] - slave_start[c]) - (now.x[c] - then.x[c])) * now.tangent[c] / length;
+    return slip;
+  }
+
   /// The closest point on the segment in double precision: xi* (clamped to
   /// [0, 1]) and its distance; xi* outside [-slack, 1 + slack] before
   /// clamping is flagged as off the segment.

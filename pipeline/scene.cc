@@ -548,6 +548,7 @@ namespace softcrystal
     crystal.penetration_tolerance = prm.get_double("penetration tolerance");
     crystal.max_step_cuts         = prm.get_integer("max step cuts");
     crystal.plane                 = scene.contact.plane;
+    crystal.friction              = scene.contact.friction; // the DEM's mu: one crystal
     crystal.max_strain            = scene.loading.max_strain;
     crystal.unload                = scene.loading.unload;
     crystal.crystal               = build_crystal(scene.crystal);

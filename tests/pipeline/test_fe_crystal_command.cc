@@ -78,6 +78,7 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
   const std::vector<double> strain = column(rows, "strain", "loading"),
                             top    = column(rows, "stress_kPa", "loading"),
                             bottom = column(rows, "stress_bottom_kPa", "loading"),
+                            side_friction = column(rows, "side_friction_kPa", "loading"),
                             pairs  = column(rows, "pair_fraction", "loading"),
                             stabilisation = column(rows, "stabilisation_energy_fraction", "loading");
   ASSERT_FALSE(strain.empty());
@@ -86,7 +87,9 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
     {
       if (strain[k] >= 0.02)
         {
-          EXPECT_NEAR(bottom[k] / top[k], 1, 0.015) << "strain " << strain[k];
+          // Vertical balance: the side walls carry friction (mu = 0.01).
+          EXPECT_NEAR((bottom[k] + side_friction[k]) / top[k], 1, 0.015) << "strain " << strain[k];
+          EXPECT_GT(side_friction[k], 0) << "strain " << strain[k];
         }
     }
   for (std::size_t k = 1; k < strain.size(); ++k)
@@ -143,6 +146,7 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   const CsvRows dem  = parse_csv(read_file(folder / "dem" / "out" / "stress_strain.csv"), "dem");
   const std::vector<double> strain = column(fe, "strain"), top = column(fe, "stress_kPa"),
                             bottom = column(fe, "stress_bottom_kPa"), pairs = column(fe, "pair_fraction"),
+                            side_friction = column(fe, "side_friction_kPa"),
                             stabilisation = column(fe, "stabilisation_energy_fraction");
   ASSERT_FALSE(strain.empty());
   EXPECT_NEAR(strain.back(), 0.25, 1e-9);
@@ -150,7 +154,7 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
     {
       if (strain[k] >= 0.02)
         {
-          EXPECT_NEAR(bottom[k] / top[k], 1, 0.01) << "strain " << strain[k];
+          EXPECT_NEAR((bottom[k] + side_friction[k]) / top[k], 1, 0.01) << "strain " << strain[k];
         }
     }
   for (std::size_t k = 1; k < strain.size(); ++k)
@@ -202,11 +206,12 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
     // from an extrapolated relaxation; it went unseen for a session).
     const auto table = parse_csv(read_file(file), file.string());
     const std::vector<double> elastic = column(table, "elastic_J"), work = column(table, "wall_work_J"),
-                              dissipated = column(table, "dissipated_J");
+                              dissipated = column(table, "dissipated_J"), friction = column(table, "friction_J");
     for (std::size_t k = 1; k < elastic.size(); ++k)
       {
         EXPECT_LE(elastic[k], work[k]) << name << " state " << k;
-        EXPECT_NEAR((elastic[k] + dissipated[k]) / work[k], 1, 0.1) << name << " state " << k;
+        EXPECT_NEAR((elastic[k] + dissipated[k] + friction[k]) / work[k], 1, 0.1) << name << " state " << k;
+        EXPECT_GT(friction[k], 0) << name << " state " << k; // the scene's mu = 0.01, as the DEM's
       }
     return column(table, "stress_kPa");
   };

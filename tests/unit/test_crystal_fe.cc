@@ -7,6 +7,8 @@
 //  - equilibrium: top-wall force = bottom-wall force;
 //  - energy: the work of the top wall (trapezoid) = stored elastic energy
 //    + the stabilisation's work, and the latter is a small fraction;
+//  - friction: a disk in a box as wide as it slides down the side walls,
+//    which then carry mu x their normal force (top - bottom wall force);
 //  - bad settings are refused with a one-line InputError.
 #include "fem/contact_cell.h"
 #include "fem/crystal_fe.h"
@@ -77,6 +79,45 @@ TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
     }
 }
 
+TEST(FeCrystal, SideWallFrictionCarriesMuTimesTheSideWallForce)
+{
+  // One disk in a box as wide as it: compressed from the top, it bulges
+  // into the side walls and slides down along them (its centre moves at
+  // half the top wall's speed), so with friction the side walls carry
+  // mu x their normal force upwards and the top wall must push that much
+  // harder than the bottom one: F_top - F_bottom = mu (F_left + F_right).
+  // Frictionless, the two are equal.
+  const double R = 5, mu = 0.2;
+  const auto snug = [&](const double friction) {
+    FeCrystalSettings s = one_disk(R, 0.12, 4);
+    s.crystal.box       = {2 * R, 2 * R};
+    s.crystal.disks[0].x = R;
+    s.boundary_size     = 0.1;
+    s.friction          = friction;
+    return run_fe_crystal(s);
+  };
+  const FeCrystalResult frictionless = snug(0), sliding = snug(mu);
+  ASSERT_TRUE(frictionless.failure.empty()) << frictionless.failure;
+  ASSERT_TRUE(sliding.failure.empty()) << sliding.failure;
+  ASSERT_EQ(sliding.states.size(), frictionless.states.size());
+  for (std::size_t k = 2; k < sliding.states.size(); ++k)
+    {
+      const FeCrystalState &f = frictionless.states[k], &s = sliding.states[k];
+      ASSERT_GT(s.side_force_N, 0.1 * s.top_force_N) << "the disk must press on the side walls";
+      EXPECT_NEAR(f.bottom_force_N / f.top_force_N, 1, 1e-3) << "strain " << f.strain;
+      EXPECT_NEAR((s.top_force_N - s.bottom_force_N) / (mu * s.side_force_N), 1, 0.01) << "strain " << s.strain;
+      EXPECT_NEAR(s.side_friction_N / (mu * s.side_force_N), 1, 1e-3) << "strain " << s.strain; // all sliding
+      EXPECT_EQ(f.side_friction_N, 0.0);
+      EXPECT_GT(s.top_force_N, f.top_force_N) << "strain " << s.strain;
+      EXPECT_EQ(f.friction_mJ, 0.0);
+      EXPECT_GT(s.friction_mJ, 0.0);
+      // Energy: the top wall's work = strain energy + stabilisation + friction
+      // (measured: the identity above within 0.3 %, the energy within 0.4 %).
+      EXPECT_NEAR((s.elastic_energy_mJ + s.dissipated_mJ + s.friction_mJ) / s.wall_work_mJ, 1, 0.01)
+        << "strain " << s.strain;
+    }
+}
+
 TEST(FeCrystal, RefusesBadSettings)
 {
   FeCrystalSettings s = one_disk(5, 0.1, 2);
@@ -84,6 +125,9 @@ TEST(FeCrystal, RefusesBadSettings)
   EXPECT_THROW(run_fe_crystal(s), InputError);
   s               = one_disk(5, 0.1, 2);
   s.stabilisation = -1;
+  EXPECT_THROW(run_fe_crystal(s), InputError);
+  s          = one_disk(5, 0.1, 2);
+  s.friction = -0.1;
   EXPECT_THROW(run_fe_crystal(s), InputError);
   s = one_disk(5, 0.1, 2);
   s.crystal.disks.clear();
