@@ -578,17 +578,17 @@ namespace softcrystal
       }
 
       using MultiplierKey = std::tuple<unsigned, unsigned, int>; ///< slave body, node, master
-      double multiplier(const Candidate &c, const unsigned k) const
+      static double held(const std::map<MultiplierKey, double> &values, const MultiplierKey &key)
       {
-        const auto it = multipliers_.find({c.slave, k, c.master});
-        return it == multipliers_.end() ? 0.0 : it->second;
+        const auto it = values.find(key);
+        return it == values.end() ? 0.0 : it->second;
       }
+      double multiplier(const Candidate &c, const unsigned k) const { return held(multipliers_, {c.slave, k, c.master}); }
 
       /// The pressure friction sees: frozen at the last outer iteration.
       double slip_pressure(const Candidate &c, const unsigned k) const
       {
-        const auto it = slip_pressures_.find({c.slave, k, c.master});
-        return it == slip_pressures_.end() ? 0.0 : it->second;
+        return held(slip_pressures_, {c.slave, k, c.master});
       }
 
       // ------------------------------------------------------------ assembly
@@ -886,54 +886,60 @@ namespace softcrystal
             // Settled when no node penetrates more than the tolerance: the
             // multipliers then only move the penetration, not the forces;
             // with friction also when its frozen pressure is the current one.
-            const bool friction_settled = update_slip_pressures();
+            const auto pressures        = contact_pressures();
+            const bool friction_settled = update_slip_pressures(pressures);
             if (settled.penetration <= s_.penetration_tolerance * smallest_spacing_ && friction_settled)
               return true;
-            update_multipliers();
+            update_multipliers(pressures);
           }
         reason = "the state did not settle (multipliers, stabilisation) in " + std::to_string(s_.max_uzawa) +
                  " outer iterations";
         return false;
       }
 
-      void update_multipliers()
+      /// The contact pressure of every owned candidate node at the current
+      /// solution and multipliers (0: open).
+      std::map<MultiplierKey, double> contact_pressures() const
       {
+        std::map<MultiplierKey, double> pressures;
         for (const auto &c : candidates_)
           for (const unsigned k : c.nodes)
             {
               const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-              if (!node.owned)
-                continue;
-              const double updated = c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
-              if (updated > 0)
-                multipliers_[{c.slave, k, c.master}] = updated;
-              else
-                multipliers_.erase({c.slave, k, c.master});
+              if (node.owned)
+                pressures[{c.slave, k, c.master}] =
+                  c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
             }
+        return pressures;
       }
 
-      /// Friction's pressure <- the current contact pressure; whether none
-      /// moved by more than the tolerance x the largest (all ranks agree).
-      bool update_slip_pressures()
+      /// Uzawa: lambda <- the current pressure.
+      void update_multipliers(const std::map<MultiplierKey, double> &pressures)
+      {
+        for (const auto &[key, p] : pressures)
+          if (p > 0)
+            multipliers_[key] = p;
+          else
+            multipliers_.erase(key);
+      }
+
+      /// Friction's pressure <- the current pressure; whether none moved by
+      /// more than the tolerance x the largest (all ranks agree).
+      bool update_slip_pressures(const std::map<MultiplierKey, double> &pressures)
       {
         if (s_.friction <= 0)
           return true;
         double change = 0, largest = 0;
         std::map<MultiplierKey, double> updated;
-        for (const auto &c : candidates_)
-          for (const unsigned k : c.nodes)
-            {
-              const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-              if (!node.owned)
-                continue;
-              const double p = c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
-              change  = std::max(change, std::abs(p - slip_pressure(c, k)));
-              largest = std::max(largest, p);
-              if (p > 0)
-                updated[{c.slave, k, c.master}] = p;
-            }
+        for (const auto &[key, p] : pressures)
+          {
+            change  = std::max(change, std::abs(p - held(slip_pressures_, key)));
+            largest = std::max(largest, p);
+            if (p > 0)
+              updated[key] = p;
+          }
         for (const auto &[key, p] : slip_pressures_) // contacts that left the candidates
-          if (!updated.count(key))
+          if (!pressures.count(key))
             change = std::max(change, p);
         slip_pressures_ = std::move(updated);
         change  = Utilities::MPI::max(change, comm_);
