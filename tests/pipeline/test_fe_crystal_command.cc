@@ -99,6 +99,22 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
   const std::vector<double> unloading = column(rows, "strain", "unloading");
   ASSERT_FALSE(unloading.empty());
   EXPECT_NEAR(unloading.back(), 0, 1e-9);
+  // Friction and the stabilisation only dissipate: unloading runs below
+  // loading at the same strain, and over the cycle the top wall's net work
+  // is what they dissipated plus what is still stored.
+  const std::vector<double> unloading_stress = column(rows, "stress_kPa", "unloading");
+  for (std::size_t u = 0; u + 1 < unloading.size(); ++u)
+    for (std::size_t k = 0; k < strain.size(); ++k)
+      if (std::abs(strain[k] - unloading[u]) < 1e-9 && strain[k] > 0)
+        {
+          EXPECT_LT(unloading_stress[u], top[k]) << "strain " << strain[k];
+        }
+  const auto last = [&](const char *name) { return column(rows, name).back(); };
+  EXPECT_GT(last("friction_J"), 0);
+  // (Within 1 % of the work at 5 %: the trapezoids' error; measured 0.3 %.)
+  const std::vector<double> work = column(rows, "wall_work_J");
+  EXPECT_NEAR(last("elastic_J") + last("dissipated_J") + last("friction_J"), last("wall_work_J"),
+              0.01 * *std::max_element(work.begin(), work.end()));
 
   for (const char *label : {"initial", "eps05", "unloaded"})
     {
