@@ -10,8 +10,7 @@
 //   - the AD derivatives of the gap (projection included) with respect to
 //     the slave and the control points equal finite differences.
 #include "fem/node_to_segment.h"
-
-#include <deal.II/differentiation/ad.h>
+#include "segment_derivatives.h"
 
 #include <gtest/gtest.h>
 
@@ -161,41 +160,17 @@ TEST(SplineSurface, NormalIsContinuousPastADentedNodeWhereTheFaceNormalJumps)
 
 TEST(SplineSurface, AdDerivativesOfTheGapEqualFiniteDifferences)
 {
-  using Number = Sacado::Fad::DFad<double>;
   const auto loop  = circle_nodes(24, 5.1, 4, 0.08);
   const auto nodes = control_points(loop, 4);
   const SplineSegment segment;
-  const Point2        slave = {5.0 * std::cos(2 * M_PI * 4.4 / 24), 5.0 * std::sin(2 * M_PI * 4.4 / 24)};
-  const auto gap_at = [&](const std::array<double, 10> &x) {
-    const std::vector<Point2> control = {{x[2], x[3]}, {x[4], x[5]}, {x[6], x[7]}, {x[8], x[9]}};
-    const Projection          p       = project(segment, {x[0], x[1]}, control);
-    EXPECT_TRUE(p.on_segment);
-    return segment_gap(segment, p.xi, Point2{x[0], x[1]}, control);
-  };
-  std::array<double, 10> x = {slave[0], slave[1]};
+  std::array<double, 10> x = {5.0 * std::cos(2 * M_PI * 4.4 / 24), 5.0 * std::sin(2 * M_PI * 4.4 / 24)};
   for (unsigned k = 0; k < 4; ++k)
     {
       x[2 + 2 * k] = nodes[k][0];
       x[3 + 2 * k] = nodes[k][1];
     }
-  // AD: a few Newton steps on xi from the converged value carry dxi/du.
-  std::vector<Number> ad(10);
-  for (unsigned i = 0; i < 10; ++i)
-    ad[i] = Number(10, i, x[i]);
-  const std::array<Number, 2>          ad_slave = {ad[0], ad[1]};
-  std::vector<std::array<Number, 2>>   ad_nodes;
-  for (unsigned k = 0; k < 4; ++k)
-    ad_nodes.push_back({ad[2 + 2 * k], ad[3 + 2 * k]});
-  const double xi0 = project(segment, slave, nodes).xi;
-  const Number xi  = closest_parameter(segment, Number(xi0), ad_slave, ad_nodes, 2);
-  const Number gap = segment_gap(segment, xi, ad_slave, ad_nodes);
-  EXPECT_NEAR(gap.val(), gap_at(x), 1e-12);
-  const double h = 1e-6;
-  for (unsigned i = 0; i < 10; ++i)
-    {
-      auto plus = x, minus = x;
-      plus[i] += h;
-      minus[i] -= h;
-      EXPECT_NEAR(gap.dx(i), (gap_at(plus) - gap_at(minus)) / (2 * h), 1e-7) << "dof " << i;
-    }
+  expect_ad_derivatives_equal_differences(
+    segment, x,
+    [&](const auto &xi, const auto &slave, const auto &control) { return segment_gap(segment, xi, slave, control); },
+    1e-7);
 }

@@ -11,8 +11,7 @@
 //     differences.
 #include "fem/node_to_segment.h"
 #include "fem/regularised_coulomb.h"
-
-#include <deal.II/differentiation/ad.h>
+#include "segment_derivatives.h"
 
 #include <gtest/gtest.h>
 
@@ -89,44 +88,21 @@ TEST(SegmentSlip, ZeroForACommonTranslationAndTheRelativeTangentialMotionOtherwi
 
 TEST(SegmentSlip, AdDerivativesEqualFiniteDifferences)
 {
-  using Number = Sacado::Fad::DFad<double>;
-  const SplineSegment segment;
-  const auto          start       = rim();
-  const Point2        slave_start = {4.99 * std::cos(0.12), 4.99 * std::sin(0.12)};
-  std::array<double, 10> x = {slave_start[0] + 0.004, slave_start[1] + 0.02};
-  const auto now = rim({0.001, -0.003});
+  const SplineSegment    segment;
+  const auto             start       = rim();
+  const Point2           slave_start = {4.99 * std::cos(0.12), 4.99 * std::sin(0.12)};
+  std::array<double, 10> x           = {slave_start[0] + 0.004, slave_start[1] + 0.02};
+  const auto             now         = rim({0.001, -0.003});
   for (unsigned k = 0; k < 4; ++k)
     {
       x[2 + 2 * k] = now[k][0] + 1e-3 * k;
       x[3 + 2 * k] = now[k][1] - 2e-3 * k;
     }
-  const auto slip_at = [&](const std::array<double, 10> &y) {
-    const std::vector<Point2> control = {{y[2], y[3]}, {y[4], y[5]}, {y[6], y[7]}, {y[8], y[9]}};
-    const Projection          p       = project(segment, {y[0], y[1]}, control);
-    return segment_slip(segment, p.xi, Point2{y[0], y[1]}, control, slave_start, start);
+  const auto slip = [&](const auto &xi, const auto &slave, const auto &control) {
+    return segment_slip(segment, xi, slave, control, slave_start, start);
   };
-  std::vector<Number> ad(10);
-  for (unsigned i = 0; i < 10; ++i)
-    ad[i] = Number(10, i, x[i]);
-  const std::array<Number, 2>        ad_slave = {ad[0], ad[1]};
-  std::vector<std::array<Number, 2>> ad_nodes;
-  std::vector<Point2>                control;
-  for (unsigned k = 0; k < 4; ++k)
-    {
-      ad_nodes.push_back({ad[2 + 2 * k], ad[3 + 2 * k]});
-      control.push_back({x[2 + 2 * k], x[3 + 2 * k]});
-    }
-  const double xi0  = project(segment, Point2{x[0], x[1]}, control).xi;
-  const Number xi   = closest_parameter(segment, Number(xi0), ad_slave, ad_nodes, 2);
-  const Number slip = segment_slip(segment, xi, ad_slave, ad_nodes, slave_start, start);
-  EXPECT_NEAR(slip.val(), slip_at(x), 1e-12);
-  EXPECT_GT(std::abs(slip.val()), 1e-3); // a real slip, not a trivial zero
-  const double h = 1e-6;
-  for (unsigned i = 0; i < 10; ++i)
-    {
-      auto plus = x, minus = x;
-      plus[i] += h;
-      minus[i] -= h;
-      EXPECT_NEAR(slip.dx(i), (slip_at(plus) - slip_at(minus)) / (2 * h), 1e-7) << "dof " << i;
-    }
+  const std::vector<Point2> control = {{x[2], x[3]}, {x[4], x[5]}, {x[6], x[7]}, {x[8], x[9]}};
+  EXPECT_GT(std::abs(slip(project(segment, {x[0], x[1]}, control).xi, Point2{x[0], x[1]}, control)),
+            1e-3); // a real slip, not a trivial zero
+  expect_ad_derivatives_equal_differences(segment, x, slip, 1e-7);
 }
