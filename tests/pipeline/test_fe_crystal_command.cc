@@ -251,3 +251,24 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
     }
   fs::remove_all(folder);
 }
+
+TEST(FeCrystalCommand, TheRunRerunsTheFeCrystalWhenFrictionChangesNotWhenTheLoadingRateDoes)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_cache";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const auto run_with = [&](const std::string &friction, const std::string &speed) {
+    small_scene(folder, "  set nx = 2\n  set ny = 2\n",
+                "subsection Loading\n  set max strain = 0.02\n  set unload = false\n  set wall speed = " + speed +
+                  "\nend\nsubsection Contact\n  set friction = " + friction +
+                  "\nend\nsubsection FE crystal\n  set strain step = 0.02\nend\n"
+                  "subsection Output\n  set stages = fe-crystal\nend\n");
+    const std::string line = "cd '" + folder.string() + "' && CI=1 " + exe + " run scene.prm --no-pictures > log 2> err";
+    EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 0) << read_file(folder / "err");
+    return read_file(folder / "log");
+  };
+  EXPECT_NE(run_with("0.01", "1").find("stage fe-crystal: ran"), std::string::npos);
+  EXPECT_NE(run_with("0.01", "2").find("stage fe-crystal: skipped"), std::string::npos); // the DEM's only
+  EXPECT_NE(run_with("0.02", "2").find("stage fe-crystal: ran"), std::string::npos);     // the FE's too
+  fs::remove_all(folder);
+}
