@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <future>
 #include <cmath>
 #include <filesystem>
 #include <regex>
@@ -146,12 +147,18 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
                        "  set stabilisation = " +
                          std::to_string(stabilisation) + "\nend\n");
   };
-  for (const auto &[name, stabilisation] : {std::pair<std::string, double>{"fe", 0.05}, {"half", 0.025}})
-    ASSERT_EQ(run(exe + " fe-crystal '" + scene(name, stabilisation).string() + "' --no-pictures --out '" +
-                    (folder / name / "out").string() + "'",
-                  folder / name / "err"),
-              0)
-      << read_file(folder / name / "err");
+  // The two FE runs side by side (the test's wall time is CI's longest).
+  const auto fe_run = [&](const std::string &name, const double stabilisation) {
+    const fs::path prm = scene(name, stabilisation);
+    return std::async(std::launch::async, [&folder, name, prm] {
+      return run(exe + " fe-crystal '" + prm.string() + "' --no-pictures --out '" + (folder / name / "out").string() +
+                   "'",
+                 folder / name / "err");
+    });
+  };
+  auto full = fe_run("fe", 0.05), halved = fe_run("half", 0.025);
+  ASSERT_EQ(full.get(), 0) << read_file(folder / "fe" / "err");
+  ASSERT_EQ(halved.get(), 0) << read_file(folder / "half" / "err");
   ASSERT_EQ(run(exe + " dem '" + scene("dem", 0.05).string() + "' --no-pictures --out '" +
                   (folder / "dem" / "out").string() + "'",
                 folder / "dem" / "err"),
