@@ -886,9 +886,11 @@ namespace softcrystal
             // Settled when no node penetrates more than the tolerance: the
             // multipliers then only move the penetration, not the forces;
             // with friction also when its frozen pressure is the current one.
-            const auto pressures        = contact_pressures();
-            const bool friction_settled = update_slip_pressures(pressures);
-            if (settled.penetration <= s_.penetration_tolerance * smallest_spacing_ && friction_settled)
+            const bool penetration_settled = settled.penetration <= s_.penetration_tolerance * smallest_spacing_;
+            if (penetration_settled && s_.friction <= 0)
+              return true; // frictionless: no pass over the nodes needed
+            const auto pressures = contact_pressures();
+            if (update_slip_pressures(pressures) && penetration_settled)
               return true;
             update_multipliers(pressures);
           }
