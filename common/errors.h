@@ -48,6 +48,16 @@ namespace softcrystal
     {}
   };
 
+  /// Raised on the other ranks when one rank's error ended a stage that
+  /// only it ran: that rank reports it; these exit quietly (code 1).
+  class PeerFailure : public std::runtime_error
+  {
+  public:
+    PeerFailure()
+      : std::runtime_error("another rank failed")
+    {}
+  };
+
   /// The shortest text that reads back as the same double, bit for bit.
   inline std::string exact_string(const double value)
   {

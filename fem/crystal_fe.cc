@@ -19,6 +19,7 @@
 #include "common/errors.h"
 #include "common/files.h"
 #include "deformed_output.h"
+#include "direct_solver.h"
 #include "dem/particles.h"
 #include "elastic_cell.h"
 #include "meshes/disk_mesh.h"
@@ -123,10 +124,10 @@ namespace softcrystal
     class CrystalProblem
     {
     public:
-      CrystalProblem(const FeCrystalSettings &settings, const CrystalObserver &observer)
+      CrystalProblem(const FeCrystalSettings &settings, const CrystalObserver &observer, const MPI_Comm comm)
         : s_(settings)
         , observer_(observer)
-        , comm_(MPI_COMM_WORLD)
+        , comm_(comm)
         , rank_(Utilities::MPI::this_mpi_process(comm_))
         , n_bodies_(settings.crystal.disks.size())
         , materials_{law_of(settings, Species::large), law_of(settings, Species::small)}
@@ -385,6 +386,7 @@ namespace softcrystal
                 dsp.add(i, j);
         SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, complete_index_set(n));
         matrix_.reinit(owned_, owned_, dsp, comm_);
+        linear_solver_.pattern_changed();
       }
 
       // ---------------------------------------------------------- broad phase
@@ -856,10 +858,8 @@ namespace softcrystal
                 applied = shift_;
               }
             {
-              const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
-              SolverControl                    control(1, 0);
-              PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-              solver.solve(matrix_, update_, rhs_);
+              const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
+              linear_solver_.solve(matrix_, update_, rhs_);
             }
             const double slope = -(rhs_ * update_);
             if (slope < 0 || attempt == s_.max_shift_increases)
@@ -1005,6 +1005,11 @@ namespace softcrystal
             const double work  = 0.5 * (force + last_top_force_) * increment;
             if (ok)
               ok = energy_balanced(settled, work, reason);
+            if (trace_newton())
+              std::fprintf(stderr, "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer)%s%s\n",
+                           displacement_ / s_.crystal.box.height, next / s_.crystal.box.height,
+                           ok ? "converged" : "cut", attempt.newton_iterations, attempt.uzawa_iterations,
+                           ok ? "" : ": ", ok ? "" : reason.c_str());
             if (ok)
               {
                 step_motion_ = solution_;
@@ -1247,6 +1252,7 @@ namespace softcrystal
 
       PETScWrappers::MPI::SparseMatrix matrix_;
       PETScWrappers::MPI::Vector       rhs_, update_;
+      DirectSolver                     linear_solver_{comm_, true};
       Vector<double> solution_, step_motion_, reference_, start_; ///< whole vectors on every rank
       // slip_start_: the last sub-step's start; friction's slip is measured
       // from it through the relaxation solves (they belong to that step: a
@@ -1299,7 +1305,8 @@ namespace softcrystal
     }
   } // namespace
 
-  FeCrystalResult run_fe_crystal(const FeCrystalSettings &settings, const CrystalObserver &observer)
+  FeCrystalResult run_fe_crystal(const FeCrystalSettings &settings, const CrystalObserver &observer,
+                                 const MPI_Comm comm)
   {
     validate(settings);
     if (!settings.output_folder.empty())
@@ -1310,7 +1317,7 @@ namespace softcrystal
           throw InputError(settings.output_folder.string(), "cannot create the output folder",
                            "a writable path");
       }
-    CrystalProblem problem(settings, observer);
+    CrystalProblem problem(settings, observer, comm);
     return problem.run();
   }
 } // namespace softcrystal

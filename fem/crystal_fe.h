@@ -52,6 +52,8 @@
 #include "dem/lattice.h"
 #include "fit/contact_table.h"
 
+#include <mpi.h>
+
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -146,8 +148,9 @@ namespace softcrystal
 
   /// Runs the compression.  Numerical failure after the allowed step cuts
   /// is returned in `failure` with the states so far (the last good state's
-  /// VTU written).  Collective over MPI_COMM_WORLD.  Throws InputError for
-  /// bad settings.
+  /// VTU written).  Collective over `comm` (a study runs each scene on one
+  /// rank: MPI_COMM_SELF).  Throws InputError for bad settings.
   FeCrystalResult run_fe_crystal(const FeCrystalSettings &settings,
-                                 const CrystalObserver   &observer = {});
+                                 const CrystalObserver   &observer = {},
+                                 MPI_Comm                 comm     = MPI_COMM_WORLD);
 } // namespace softcrystal

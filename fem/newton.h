@@ -6,14 +6,16 @@
 // vector on every rank) and the slope dPi/dalpha = -(rhs . du); it is told
 // the step length the line search took last time (1 at the first step).  The step length
 // alpha is halved (at most 10 times) until the potential decreases by the
-// Armijo condition, or the residual norm decreases: near convergence the
-// potential no longer resolves the change.  SOFTCRYSTAL_TRACE_NEWTON=1 in
+// Armijo condition, or the residual norm decreases while the potential
+// stays within its rounding noise: near convergence the potential no
+// longer resolves the change.  SOFTCRYSTAL_TRACE_NEWTON=1 in
 // the environment prints every iteration (residual, step length,
 // potential) to stderr: the first thing to read when a solve stalls.
 #pragma once
 
 #include "common/errors.h"
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/lac/vector.h>
 
 #include <algorithm>
@@ -32,6 +34,23 @@ namespace softcrystal
     std::string reason;
     Evaluation  state; ///< at the returned solution
   };
+
+  /// The relative rounding noise of a potential summed over ~1e5 cells
+  /// (sqrt(N) x machine epsilon ~ 1e-13), with a margin.
+  constexpr double potential_noise = 1e-10;
+
+  /// Whether SOFTCRYSTAL_TRACE_NEWTON asks for traces and this is the rank
+  /// that prints them (rank 0 of MPI_COMM_WORLD, or the only process).
+  inline bool trace_newton()
+  {
+    static const bool trace = [] {
+      if (!std::getenv("SOFTCRYSTAL_TRACE_NEWTON"))
+        return false;
+      return !dealii::Utilities::MPI::job_supports_mpi() ||
+             dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    }();
+    return trace;
+  }
 
   template <typename Evaluation, typename Assemble, typename Solve>
   NewtonReport<Evaluation> newton_with_line_search(dealii::Vector<double> &solution,
@@ -77,9 +96,16 @@ namespace softcrystal
             solution = start;
             solution.add(alpha, step);
             trial = assemble(solution, halving == 0);
-            const bool decrease = trial.valid &&
+            // The residual test may accept a step only where the potential
+            // no longer resolves it (a change below its rounding noise):
+            // a step that raises the potential and lowers the residual,
+            // alternating with one that does the opposite, is a 2-cycle
+            // about a kink of the contact set that never converges.
+            const double noise    = potential_noise * std::abs(potential);
+            const bool   decrease = trial.valid &&
                                   (trial.potential() <= potential + 1e-4 * alpha * std::min(slope, 0.0) ||
-                                   trial.residual_norm <= (1 - 1e-4 * alpha) * residual);
+                                   (trial.residual_norm <= (1 - 1e-4 * alpha) * residual &&
+                                    trial.potential() <= potential + noise));
             if (decrease || halving == 10)
               break;
             alpha *= 0.5;
@@ -92,7 +118,7 @@ namespace softcrystal
             solution      = start;
             return report;
           }
-        if (std::getenv("SOFTCRYSTAL_TRACE_NEWTON"))
+        if (trace_newton())
           std::fprintf(stderr, "newton %u: residual %.3e -> %.3e alpha %g potential %.9e\n", report.iterations,
                        residual, trial.residual_norm, alpha, trial.potential());
         current        = trial;

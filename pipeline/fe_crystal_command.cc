@@ -48,9 +48,9 @@ namespace softcrystal
   }
 
   int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, const bool pictures,
-                           const bool quiet)
+                           const bool quiet, const MPI_Comm comm)
   {
-    const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
     FeCrystalSettings settings = scene.fe_crystal;
     settings.output_folder     = out / "vtu";
     const Crystal &crystal     = settings.crystal;
@@ -107,7 +107,7 @@ namespace softcrystal
                     s.newton_iterations);
       progress.update(done, text);
     };
-    const FeCrystalResult result = run_fe_crystal(settings, observer);
+    const FeCrystalResult result = run_fe_crystal(settings, observer, comm);
     if (!root)
       {
         if (!result.failure.empty())
@@ -124,7 +124,7 @@ namespace softcrystal
     std::ostringstream timing;
     timing << "disks: " << crystal.disks.size() << "\ndofs: " << result.dofs
            << "\ncells: " << result.cells << "\nstates: " << result.states.size()
-           << "\nranks: " << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)
+           << "\nranks: " << dealii::Utilities::MPI::n_mpi_processes(comm)
            << "\nwall_seconds: " << result.wall_seconds << "\n\n" << result.timing;
     write_file_atomically(out / "timing.txt", timing.str());
     write_file_atomically(out / "shape_factor.csv", structure.csv());
@@ -157,7 +157,7 @@ namespace softcrystal
         const Scene scene = read_scene(o->scene);
         const std::filesystem::path out =
           o->out.empty() ? scene.output.folder / "fe-crystal" : std::filesystem::path(o->out);
-        return run_fe_crystal_stage(scene, out, !o->no_pictures, false);
+        return run_fe_crystal_stage(scene, out, !o->no_pictures, false, MPI_COMM_WORLD);
       };
     });
   }

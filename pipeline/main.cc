@@ -78,6 +78,10 @@ int main(int argc, char **argv)
         std::cerr << "error: " << e.what() << '\n';
       return 2;
     }
+  catch (const softcrystal::PeerFailure &)
+    {
+      return 1; // the failing rank said why
+    }
   catch (const softcrystal::NumericalError &e)
     {
       std::cerr << "error: numerical failure: " << e.what() << '\n';

@@ -6,6 +6,8 @@
 #include "scene.h"
 #include "stages.h"
 
+#include <mpi.h>
+
 #include <filesystem>
 #include <vector>
 
@@ -17,6 +19,10 @@ namespace softcrystal
     bool update_table = true; ///< false: the FE table stage ran already (studies)
     bool announce     = true; ///< a line per stage on stdout
     bool convergence  = false; ///< also measure error against run time (convergence.h)
+    /// The ranks that run this scene: the FE stages on all of them, the
+    /// rest on its rank 0 (`mpirun softcrystal run`: MPI_COMM_WORLD; each
+    /// scene of a study: its own rank, MPI_COMM_SELF).
+    MPI_Comm comm = MPI_COMM_WORLD;
   };
 
   /// Runs the scene into `out`; returns what each stage did.

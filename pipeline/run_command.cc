@@ -27,7 +27,7 @@ namespace softcrystal
   int run_dem(const Scene &scene, const std::filesystem::path &out, bool pictures, bool quiet);
   int run_em(const Scene &scene, const std::filesystem::path &out, bool pictures);
   int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, bool pictures,
-                           bool quiet);
+                           bool quiet, MPI_Comm comm);
 
   namespace
   {
@@ -178,9 +178,12 @@ namespace softcrystal
   {
     namespace fs        = std::filesystem;
     const bool pictures = options.pictures;
+    const MPI_Comm comm = options.comm;
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
         std::vector<StageReport> stages;
         const auto announce = [&](const StageReport &r) {
-          if (!options.announce)
+          if (!options.announce || rank != 0)
             return;
           std::cout << "stage " << r.name << ": " << r.note;
           if (r.ran)
@@ -200,9 +203,11 @@ namespace softcrystal
           const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           const fs::path table_file = scene.contact.table;
-          if (fe.fe_runs > 0 || !fs::exists(table_file.parent_path() /
-                                              (table_file.stem().string() + "-curves.png")))
-            make_figures("contact-curves", table_file, pictures && fe.fe_runs + fe.derived > 0);
+          on_root(comm, [&] {
+            if (fe.fe_runs > 0 || !fs::exists(table_file.parent_path() /
+                                                (table_file.stem().string() + "-curves.png")))
+              make_figures("contact-curves", table_file, pictures && fe.fe_runs + fe.derived > 0);
+          });
           stages.push_back({"fe-table", fe.fe_runs > 0, seconds,
                             fe.fe_runs > 0 ? "ran (" + std::to_string(fe.fe_runs) + " FE cells)"
                                            : "skipped (rows valid)"});
@@ -211,27 +216,28 @@ namespace softcrystal
         const std::string table_inputs = table_stage_inputs(scene);
         stages.push_back(run_stage("table", out, content_hash(table_inputs), [&](const fs::path &dir) {
           write_file_atomically(dir / "rows-used.txt", table_inputs);
-        }));
+        }, comm));
         announce(stages.back());
         if (scene.output.dem)
           {
             stages.push_back(run_stage("dem", out, content_hash(dem_stage_inputs(scene)),
-                                       [&](const fs::path &dir) { run_dem(scene, dir, pictures, true); }));
+                                       [&](const fs::path &dir) { run_dem(scene, dir, pictures, true); }, comm));
             announce(stages.back());
           }
         if (scene.output.em)
           {
             stages.push_back(run_stage("em", out, content_hash(em_stage_inputs(scene)),
-                                       [&](const fs::path &dir) { run_em(scene, dir, pictures); }));
+                                       [&](const fs::path &dir) { run_em(scene, dir, pictures); }, comm));
             announce(stages.back());
           }
         if (scene.output.fe_crystal)
           {
             stages.push_back(run_stage("fe-crystal", out, content_hash(fe_crystal_stage_inputs(scene)),
-                                       [&](const fs::path &dir) { run_fe_crystal_stage(scene, dir, pictures, true); }));
+                                       [&](const fs::path &dir) { run_fe_crystal_stage(scene, dir, pictures, true, comm); },
+                                       comm, StageRanks::all));
             announce(stages.back());
             const auto start = std::chrono::steady_clock::now();
-            write_comparison(out, pictures);
+            on_root(comm, [&] { write_comparison(out, pictures); });
             stages.push_back({"comparison", true,
                               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                               "ran"});
@@ -240,7 +246,7 @@ namespace softcrystal
         if (options.convergence)
           {
             const auto start = std::chrono::steady_clock::now();
-            run_convergence(scene, out, pictures);
+            on_root(comm, [&] { run_convergence(scene, out, pictures); });
             stages.push_back({"convergence", true,
                               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                               "ran"});
@@ -248,8 +254,10 @@ namespace softcrystal
           }
         // Report: always rewritten (cheap), from the stages' files.
         const auto start = std::chrono::steady_clock::now();
-        make_figures("report", out, pictures);
-        write_file_atomically(out / "REPORT.md", report_text(scene, stages, out));
+        on_root(comm, [&] {
+          make_figures("report", out, pictures);
+          write_file_atomically(out / "REPORT.md", report_text(scene, stages, out));
+        });
         stages.push_back({"report", true,
                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                           "ran"});
@@ -285,6 +293,10 @@ namespace softcrystal
         options.pictures    = !o->no_pictures;
         options.convergence = o->convergence;
         const std::vector<StageReport> stages = run_pipeline(scene, out, options);
+        int rank = 0;
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        if (rank != 0)
+          return 0;
         std::cout << "\nstage summary (" << out.string() << "):\n";
         for (const auto &s : stages)
           std::cout << "  " << std::left << std::setw(13) << s.name << std::setw(28) << s.note

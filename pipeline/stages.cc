@@ -1,11 +1,13 @@
 // Stage keys and the skip-or-run mechanism (see stages.h).
 #include "stages.h"
 
+#include "common/errors.h"
 #include "common/files.h"
 #include "dem/contact_laws.h"
 
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <sstream>
 
 namespace softcrystal
@@ -119,32 +121,77 @@ namespace softcrystal
     return out.str();
   }
 
+  namespace
+  {
+    /// Runs `work` where `mine` says, then agrees over `comm` on whether any
+    /// rank failed: the failing rank rethrows its error, the others PeerFailure.
+    void collectively(const MPI_Comm comm, const bool mine, const std::function<void()> &work)
+    {
+      std::exception_ptr error;
+      if (mine)
+        try
+          {
+            work();
+          }
+        catch (...)
+          {
+            error = std::current_exception();
+          }
+      int failed = error ? 1 : 0;
+      MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
+      if (error)
+        std::rethrow_exception(error);
+      if (failed)
+        throw PeerFailure();
+    }
+
+    bool is_root(const MPI_Comm comm)
+    {
+      int rank = 0;
+      MPI_Comm_rank(comm, &rank);
+      return rank == 0;
+    }
+  } // namespace
+
+  void on_root(const MPI_Comm comm, const std::function<void()> &work)
+  {
+    collectively(comm, is_root(comm), work);
+  }
+
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,
                         const std::string &key,
-                        const std::function<void(const std::filesystem::path &)> &work)
+                        const std::function<void(const std::filesystem::path &)> &work,
+                        const MPI_Comm comm, const StageRanks ranks)
   {
     namespace fs = std::filesystem;
-    StageReport  report;
+    StageReport report;
     report.name = name;
-    const fs::path done    = out / name;
-    const fs::path partial = out / (name + ".partial");
+    const fs::path done     = out / name;
+    const fs::path partial  = out / (name + ".partial");
     const fs::path key_file = done / "stage.key";
-    if (fs::exists(key_file) && read_file(key_file) == key)
+    // Every rank decides from the same file before rank 0 touches it.
+    const bool finished = fs::exists(key_file) && read_file(key_file) == key;
+    MPI_Barrier(comm);
+    if (finished)
       {
         report.note = "skipped (inputs unchanged)";
         return report;
       }
-    const auto      start = std::chrono::steady_clock::now();
-    std::error_code error;
-    fs::remove_all(partial, error);
-    fs::create_directories(partial, error);
-    if (error || !fs::is_directory(partial))
-      throw InputError(partial.string(), "cannot create the stage folder: " + error.message(),
-                       "a writable output folder");
-    work(partial);
-    write_file_atomically(partial / "stage.key", key);
-    fs::remove_all(done);
-    fs::rename(partial, done);
+    const auto start = std::chrono::steady_clock::now();
+    on_root(comm, [&] {
+      std::error_code error;
+      fs::remove_all(partial, error);
+      fs::create_directories(partial, error);
+      if (error || !fs::is_directory(partial))
+        throw InputError(partial.string(), "cannot create the stage folder: " + error.message(),
+                         "a writable output folder");
+    });
+    collectively(comm, ranks == StageRanks::all || is_root(comm), [&] { work(partial); });
+    on_root(comm, [&] {
+      write_file_atomically(partial / "stage.key", key);
+      fs::remove_all(done);
+      fs::rename(partial, done);
+    });
     report.ran     = true;
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     report.note    = "ran";

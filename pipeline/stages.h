@@ -13,6 +13,8 @@
 
 #include "scene.h"
 
+#include <mpi.h>
+
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -39,9 +41,24 @@ namespace softcrystal
   /// The number after "key:" in a stage's timing.txt (NaN if absent).
   double timing_value(const std::filesystem::path &timing_file, const std::string &key);
 
+  /// Who runs a stage under mpirun: every rank of the communicator (the
+  /// FE solvers), or its rank 0 alone (DEM, minimiser) while the others wait.
+  enum class StageRanks
+  {
+    all,
+    root
+  };
+
   /// Runs `work(folder)` into <out>/<name>.partial and renames it into
-  /// place, unless <out>/<name>/stage.key holds `key` already.
+  /// place, unless <out>/<name>/stage.key holds `key` already.  Collective
+  /// over `comm`: rank 0 keeps the folders; an error on one rank ends the
+  /// stage on all (the others throw PeerFailure).
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,
                         const std::string &key,
-                        const std::function<void(const std::filesystem::path &)> &work);
+                        const std::function<void(const std::filesystem::path &)> &work,
+                        MPI_Comm comm = MPI_COMM_SELF, StageRanks ranks = StageRanks::root);
+
+  /// `work()` on rank 0 of `comm` alone, the other ranks waiting; an error
+  /// there is rethrown on rank 0 and ends the others with PeerFailure.
+  void on_root(MPI_Comm comm, const std::function<void()> &work);
 } // namespace softcrystal

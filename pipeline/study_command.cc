@@ -264,6 +264,7 @@ namespace softcrystal
             options.pictures     = !o->no_pictures;
             options.update_table = false;
             options.announce     = false;
+            options.comm         = MPI_COMM_SELF; // this scene is this rank's alone
             run_pipeline(read_scene(scenes[k].file), scenes[k].out, options);
             seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             std::cout << "rank " << rank << ": " << scenes[k].name << " done (" << std::fixed

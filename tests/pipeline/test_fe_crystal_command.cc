@@ -279,3 +279,53 @@ TEST(FeCrystalCommand, TheRunRerunsTheFeCrystalWhenFrictionChangesNotWhenTheLoad
   EXPECT_NE(run_with("0.02", "2").find("stage fe-crystal: ran"), std::string::npos);     // the FE's too
   fs::remove_all(folder);
 }
+
+TEST(FeCrystalCommand, TheRunUnderMpirunRunsTheFeCrystalOnAllRanksAndTheRestOnce)
+{
+  // `mpirun -np 2 softcrystal run`: the FE crystal on both ranks, the DEM
+  // and the report on rank 0 alone (two ranks writing one DEM folder
+  // would race), one stage summary; the same files as one process.
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_mpirun";
+  fs::remove_all(folder);
+  const auto run_in = [&](const std::string &name, const std::string &launcher) {
+    const fs::path dir = folder / name;
+    fs::create_directories(dir);
+    small_scene(dir, "  set nx = 2\n  set ny = 2\n",
+                "subsection Loading\n  set max strain = 0.02\n  set unload = false\nend\n"
+                "subsection FE crystal\n  set strain step = 0.02\nend\n"
+                "subsection Output\n  set stages = dem, fe-crystal\nend\n");
+    const std::string line = "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
+                             launcher + exe + " run scene.prm --no-pictures --out out > log 2> err";
+    EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 0) << read_file(dir / "err");
+    return dir;
+  };
+  const fs::path one = run_in("one", ""), two = run_in("two", "mpirun -np 2 --oversubscribe ");
+  const std::string log = read_file(two / "log");
+  const auto count = [&](const std::string &text) {
+    std::size_t n = 0;
+    for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count("stage dem: ran"), 1u) << log;
+  EXPECT_EQ(count("stage fe-crystal: ran"), 1u) << log;
+  EXPECT_EQ(count("stage summary"), 1u) << log;
+  EXPECT_NE(read_file(two / "out" / "fe-crystal" / "timing.txt").find("ranks: 2"), std::string::npos);
+  EXPECT_TRUE(fs::exists(two / "out" / "REPORT.md"));
+  EXPECT_TRUE(fs::exists(two / "out" / "comparison.csv"));
+  // The DEM ran once, as in one process: the same file, bit for bit.
+  EXPECT_EQ(read_file(two / "out" / "dem" / "stress_strain.csv"), read_file(one / "out" / "dem" / "stress_strain.csv"));
+  const auto stress = [](const fs::path &dir) {
+    const fs::path file = dir / "out" / "fe-crystal" / "stress_strain.csv";
+    return column(parse_csv(read_file(file), file.string()), "stress_kPa");
+  };
+  const std::vector<double> fe_one = stress(one), fe_two = stress(two);
+  ASSERT_EQ(fe_one.size(), 2u);
+  ASSERT_EQ(fe_two.size(), fe_one.size());
+  EXPECT_NEAR(fe_two[1] / fe_one[1], 1, 1e-4); // the equilibrium tolerance, as above
+  // A second run under mpirun skips every stage on every rank.
+  run_in("two", "mpirun -np 2 --oversubscribe ");
+  EXPECT_NE(read_file(two / "log").find("stage fe-crystal: skipped"), std::string::npos);
+  EXPECT_NE(read_file(two / "log").find("stage dem: skipped"), std::string::npos);
+  fs::remove_all(folder);
+}
