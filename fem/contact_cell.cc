@@ -19,6 +19,7 @@
 #include "common/errors.h"
 #include "common/files.h"
 #include "deformed_output.h"
+#include "direct_solver.h"
 #include "neo_hookean.h"
 #include "node_to_segment.h"
 
@@ -267,6 +268,7 @@ namespace softcrystal
                 dsp.add(row, column);
         SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, relevant);
         matrix_.reinit(owned_, owned_, dsp, comm_);
+        linear_solver_.pattern_changed();
         rhs_.reinit(owned_, comm_);
         update_.reinit(owned_, comm_);
         solution_.reinit(n);
@@ -570,10 +572,8 @@ namespace softcrystal
           solution_, s_.newton_tolerance * force_scale_, s_.max_newton,
           [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
           [this](double) {
-            const TimerOutput::Scope         scope(timer_, "linear solve (MUMPS)");
-            SolverControl                    control(1, 0);
-            PETScWrappers::SparseDirectMUMPS solver(control, comm_);
-            solver.solve(matrix_, update_, rhs_);
+            const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
+            linear_solver_.solve(matrix_, update_, rhs_);
             return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
           });
       }
@@ -739,6 +739,7 @@ namespace softcrystal
       AffineConstraints<double>          constraints_;
 
       PETScWrappers::MPI::SparseMatrix matrix_;
+      DirectSolver                     linear_solver_{comm_, true}; ///< the tangent: a Hessian, symmetric
       PETScWrappers::MPI::Vector       rhs_, update_;
       Vector<double>                   solution_, previous_; ///< whole vectors on every rank
 

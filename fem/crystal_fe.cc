@@ -1048,22 +1048,32 @@ namespace softcrystal
         // leaves only a fraction c / (c + k) of its force.  Repeated until
         // the vertical forces of the walls balance: top = bottom + the side
         // walls' friction (zero when frictionless).
-        // The relaxation solves use a tenth of the stabilisation: a nearly
-        // free mode (a disk held by fresh, soft contacts) gives back only
-        // c / (c + k) of its viscous force per solve.
+        // The first relaxation solve takes a tenth of the stabilisation,
+        // the others a hundredth: a nearly free mode of stiffness k (a disk
+        // held by fresh, soft contacts) keeps c / (c + k) of its viscous
+        // force per solve, so a smaller c releases more of it; c stays
+        // > 0, which keeps a rattler's tangent regular (a thousandth left
+        // Newton without convergence in 30 iterations at every state of
+        // the 143-disk crystal).
         const double stepping_viscosity = viscosity_;
-        viscosity_ *= s_.relaxation_stabilisation;
         for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations; ++relaxation_solve)
           {
+            viscosity_ = stepping_viscosity * std::pow(s_.relaxation_stabilisation, std::min(relaxation_solve + 1, 2u));
             reference_ = solution_;
             start_     = solution_;
             FeCrystalState relaxation;
             Evaluation     settled;
             std::string    reason;
             const Vector<double> saved = solution_;
+            const auto saved_multipliers = multipliers_;
+            const auto saved_slip_pressures = slip_pressures_;
+            const auto saved_lambda3 = lambda3_;
             if (!solve_load_state(relaxation, settled, reason))
               {
-                solution_ = saved;
+                solution_       = saved;
+                multipliers_    = saved_multipliers;
+                slip_pressures_ = saved_slip_pressures;
+                lambda3_        = saved_lambda3;
                 break;
               }
             dissipated_ += 2 * settled.viscous_energy;

@@ -92,7 +92,7 @@ namespace softcrystal
     double   equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton            = 30;
     unsigned max_relaxations       = 4;     ///< solves about the reported state (stabilisation x
-    double   relaxation_stabilisation = 0.1; ///< this), until ...
+    double   relaxation_stabilisation = 0.1; ///< this, then this^2), until ...
     double   balance_tolerance     = 2e-3;  ///< ... |bottom - top wall force| <= this x top
     unsigned max_step_cuts         = 8;
     double   energy_balance_tolerance = 0.25; ///< a sub-step whose strain energy grows by more than
