@@ -9,7 +9,10 @@
 //    stabilisation;
 //  - a 2 x 2 + 1 crystal to 6 %: the same curve under mpirun -np 2 as in
 //    one process, and with the stabilisation halved (it does not set the
-//    answer).
+//    answer);
+//  - `softcrystal run` reruns the FE crystal for a new mu, not for a new
+//    loading rate; under mpirun it runs the FE crystal on both ranks and
+//    the DEM and the report once, with the files of one process.
 #include "common/files.h"
 #include "test_paths.h"
 
