@@ -970,6 +970,23 @@ namespace softcrystal
       }
 
       // ------------------------------------------------------ load stepping
+      /// What a failed solve must give back: the displacements, the contact
+      /// multipliers, friction's frozen pressures, the plane-stress state.
+      struct Checkpoint
+      {
+        Vector<double>                  solution;
+        std::map<MultiplierKey, double> multipliers, slip_pressures;
+        std::vector<double>             lambda3;
+      };
+      Checkpoint checkpoint() const { return {solution_, multipliers_, slip_pressures_, lambda3_}; }
+      void       restore(const Checkpoint &saved)
+      {
+        solution_       = saved.solution;
+        multipliers_    = saved.multipliers;
+        slip_pressures_ = saved.slip_pressures;
+        lambda3_        = saved.lambda3;
+      }
+
       std::string advance_to(const double target, const double spacing, FeCrystalState &state)
       {
         const double smallest = spacing / std::pow(2.0, s_.max_step_cuts);
@@ -978,10 +995,7 @@ namespace softcrystal
             const double direction = target > displacement_ ? 1.0 : -1.0;
             const double increment = direction * std::min(step_, std::abs(target - displacement_));
             const double next      = displacement_ + increment;
-            const Vector<double> saved_solution    = solution_;
-            const auto           saved_multipliers = multipliers_;
-            const auto           saved_slip_pressures = slip_pressures_;
-            const auto           saved_lambda3     = lambda3_;
+            const Checkpoint saved = checkpoint();
             set_top_wall(next);
             start_      = solution_;
             slip_start_ = solution_;
@@ -1013,7 +1027,7 @@ namespace softcrystal
             if (ok)
               {
                 step_motion_ = solution_;
-                step_motion_ -= saved_solution;
+                step_motion_ -= saved.solution;
                 last_increment_ = increment;
                 wall_work_ += work;
                 last_top_force_ = force;
@@ -1026,10 +1040,7 @@ namespace softcrystal
                   step_ = std::min(spacing, 1.5 * step_);
                 continue;
               }
-            solution_    = saved_solution;
-            multipliers_ = saved_multipliers;
-            slip_pressures_ = saved_slip_pressures;
-            lambda3_     = saved_lambda3;
+            restore(saved);
             set_top_wall(displacement_);
             step_ *= 0.5;
             if (step_ < smallest)
@@ -1064,16 +1075,10 @@ namespace softcrystal
             FeCrystalState relaxation;
             Evaluation     settled;
             std::string    reason;
-            const Vector<double> saved = solution_;
-            const auto saved_multipliers = multipliers_;
-            const auto saved_slip_pressures = slip_pressures_;
-            const auto saved_lambda3 = lambda3_;
+            const Checkpoint saved = checkpoint();
             if (!solve_load_state(relaxation, settled, reason))
               {
-                solution_       = saved;
-                multipliers_    = saved_multipliers;
-                slip_pressures_ = saved_slip_pressures;
-                lambda3_        = saved_lambda3;
+                restore(saved);
                 break;
               }
             dissipated_ += 2 * settled.viscous_energy;
