@@ -55,6 +55,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -827,7 +828,8 @@ namespace softcrystal
         return newton_with_line_search<Evaluation>(
           solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_), s_.max_newton,
           [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
-          [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); });
+          [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); },
+          s_.newton_stagnation_window);
       }
 
       /// The Newton step of the tangent shifted by mu diag(K) (Levenberg-
@@ -987,6 +989,83 @@ namespace softcrystal
         lambda3_        = saved.lambda3;
       }
 
+      /// Uzawa over Newton, then again while the contact search finds a
+      /// penetrating node the candidates missed.
+      bool solve_with_contact_search(FeCrystalState &attempt, Evaluation &settled, std::string &reason)
+      {
+        bool ok = solve_load_state(attempt, settled, reason);
+        for (unsigned redo = 0; ok && redo < 3 && missed_contact(); ++redo)
+          {
+            update_candidates(solution_);
+            ok = solve_load_state(attempt, settled, reason);
+          }
+        return ok;
+      }
+
+      /// A sub-step that failed at the stepping stabilisation c: a snap (the
+      /// crystal leaves a branch that has ended) or a start too far for
+      /// Newton.  Solved from the prediction with c x f^first_level (at
+      /// least f), then f times more each time it fails, until it
+      /// converges; then c is lowered a level per solve about the state just
+      /// reached, each solve a step of pseudo-time down the energy (the snap,
+      /// slowed by the viscosity), a level held for one more solve where the
+      /// lower fails.  The sub-step is done when a solve at c converges; its
+      /// dissipation is the viscous work of all these solves.  Only the
+      /// states at c are reported, so the raised stabilisation changes the
+      /// path through the snap, not the equilibria reached.
+      bool pass_snap(const Checkpoint &saved, const Vector<double> &prediction, const unsigned first_level,
+                     FeCrystalState &attempt, Evaluation &settled, std::string &reason, double &dissipation,
+                     unsigned &peak_level)
+      {
+        unsigned level = first_level > 0 ? first_level - 1 : 0; // raised before the first solve
+        const double stepping_viscosity = viscosity_;
+        const auto   at_level           = [&](const unsigned l) {
+          viscosity_ = stepping_viscosity * std::pow(s_.snap_stabilisation_factor, l);
+        };
+        const auto give_up = [&](const std::string &why) {
+          viscosity_ = stepping_viscosity;
+          reason     = level == 0 ? why
+                                  : why + " (stabilisation raised x " +
+                                      short_string(std::pow(s_.snap_stabilisation_factor, level)) + ")";
+          return false;
+        };
+        bool ok = false;
+        while (!ok && level < s_.max_snap_levels)
+          {
+            at_level(++level);
+            restore(saved);
+            solution_  = prediction;
+            reference_ = prediction;
+            update_candidates(solution_);
+            ok = solve_with_contact_search(attempt, settled, reason);
+          }
+        peak_level = level;
+        if (!ok)
+          return give_up(reason);
+        dissipation = 2 * settled.viscous_energy;
+        for (unsigned solves = 0; level > 0; ++solves)
+          {
+            if (solves == s_.max_snap_solves)
+              return give_up("the snap did not settle in " + std::to_string(s_.max_snap_solves) + " solves");
+            const Checkpoint here = checkpoint();
+            reference_            = solution_;
+            at_level(level - 1);
+            if (solve_with_contact_search(attempt, settled, reason))
+              --level;
+            else
+              {
+                restore(here);
+                reference_ = solution_;
+                at_level(level);
+                if (!solve_with_contact_search(attempt, settled, reason))
+                  return give_up(reason);
+              }
+            dissipation += 2 * settled.viscous_energy;
+          }
+        viscosity_ = stepping_viscosity;
+        return true;
+      }
+
       std::string advance_to(const double target, const double spacing, FeCrystalState &state)
       {
         const double smallest = spacing / std::pow(2.0, s_.max_step_cuts);
@@ -1001,28 +1080,39 @@ namespace softcrystal
             slip_start_ = solution_;
             predict(next);
             reference_ = solution_; // the stabilisation pulls towards the predicted motion
+            const Vector<double> prediction = solution_;
             update_candidates(solution_);
             FeCrystalState attempt;
             Evaluation     settled;
             std::string    reason;
-            bool           ok = solve_load_state(attempt, settled, reason);
-            for (unsigned redo = 0; ok && redo < 3 && missed_contact(); ++redo)
-              {
-                update_candidates(solution_);
-                ok = solve_load_state(attempt, settled, reason);
-              }
-            state.newton_iterations += attempt.newton_iterations;
-            state.uzawa_iterations += attempt.uzawa_iterations;
+            double         dissipation = 0;
+            unsigned       snap_level  = 0;
             // Work of the top wall over the sub-step (trapezoid; negative
             // while unloading) against the growth of the strain energy.
-            const double force = settled.wall_force[3];
-            const double work  = 0.5 * (force + last_top_force_) * increment;
+            const auto work_of = [&](const Evaluation &e) {
+              return 0.5 * (e.wall_force[3] + last_top_force_) * increment;
+            };
+            // Through a snap the sub-steps start at the stabilisation the
+            // last one needed (one level lower if that one needed no more):
+            // each level that fails first costs a whole Newton solve.
+            const unsigned start_level = snap_start_level_;
+            bool           ok          = start_level == 0 && solve_with_contact_search(attempt, settled, reason) &&
+                      energy_balanced(settled, work_of(settled), reason);
             if (ok)
-              ok = energy_balanced(settled, work, reason);
+              dissipation = 2 * settled.viscous_energy;
+            else
+              ok = pass_snap(saved, prediction, start_level, attempt, settled, reason, dissipation, snap_level) &&
+                   energy_balanced(settled, work_of(settled), reason);
+            snap_start_level_ = snap_level == start_level && snap_level > 0 ? snap_level - 1 : snap_level;
+            state.newton_iterations += attempt.newton_iterations;
+            state.uzawa_iterations += attempt.uzawa_iterations;
+            const double force = settled.wall_force[3];
+            const double work  = work_of(settled);
             if (trace_newton())
-              std::fprintf(stderr, "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer)%s%s\n",
+              std::fprintf(stderr, "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer, from %s, stabilisation x %g)%s%s\n",
                            displacement_ / s_.crystal.box.height, next / s_.crystal.box.height,
                            ok ? "converged" : "cut", attempt.newton_iterations, attempt.uzawa_iterations,
+                           prediction_used_.c_str(), std::pow(s_.snap_stabilisation_factor, snap_level),
                            ok ? "" : ": ", ok ? "" : reason.c_str());
             if (ok)
               {
@@ -1031,10 +1121,11 @@ namespace softcrystal
                 last_increment_ = increment;
                 wall_work_ += work;
                 last_top_force_ = force;
-                dissipated_ += 2 * settled.viscous_energy;
+                dissipated_ += dissipation;
                 friction_work_ += settled.friction_energy;
                 displacement_ = next;
                 ++state.substeps;
+                state.snap_substeps += snap_level > 0;
                 last_settled_ = settled;
                 if (attempt.newton_iterations <= 6 * attempt.uzawa_iterations)
                   step_ = std::min(spacing, 1.5 * step_);
@@ -1076,7 +1167,10 @@ namespace softcrystal
             Evaluation     settled;
             std::string    reason;
             const Checkpoint saved = checkpoint();
-            if (!solve_load_state(relaxation, settled, reason))
+            const bool       relaxed = solve_load_state(relaxation, settled, reason);
+            state.newton_iterations += relaxation.newton_iterations; // a failed solve's too
+            state.uzawa_iterations += relaxation.uzawa_iterations;
+            if (!relaxed)
               {
                 restore(saved);
                 break;
@@ -1085,8 +1179,6 @@ namespace softcrystal
             friction_work_ += settled.friction_energy - last_settled_.friction_energy;
             last_settled_   = settled;
             last_top_force_ = settled.wall_force[3]; // the next sub-step's trapezoid starts here
-            state.newton_iterations += relaxation.newton_iterations;
-            state.uzawa_iterations += relaxation.uzawa_iterations;
             const double top = settled.wall_force[3], bottom = settled.wall_force[2];
             if (std::abs(bottom + settled.side_friction - top) <= s_.balance_tolerance * std::abs(top))
               break;
@@ -1122,22 +1214,62 @@ namespace softcrystal
         walls_.walls[3].py = s_.crystal.box.height - displacement;
       }
 
-      /// Extrapolate the last sub-step's motion (not the relaxation solves
+      /// Newton's start, from the state of lowest potential among: the
+      /// last sub-step's motion extrapolated (not the relaxation solves
       /// after it: their motion is a correction, not a trend, and pushed
-      /// disks into each other when extrapolated); the first step moves the disks
-      /// rigidly with the affine compression of their centres (as rigid
-      /// disks would), so that every contact starts closed.
+      /// disks into each other when extrapolated) in full, by a half and by
+      /// a quarter, and the crystal compressed homogeneously by the wall's
+      /// increment (every node's height scaled, so that contacts keep their
+      /// overlap).  Near an instability a sub-step's motion is mostly disks
+      /// sliding along a soft mode; extrapolated in full it started chi053
+      /// 6 N/mm out of balance (27 Newton iterations for a 0.005 % strain
+      /// sub-step at 8 %), and the stabilisation, pulling towards the
+      /// prediction, fed energy into the crystal that the wall never did.
+      /// The first step moves the disks rigidly with the affine
+      /// compression of their centres (as rigid disks would), so that every
+      /// contact starts closed.
       void predict(const double next)
       {
-        if (last_increment_ != 0)
+        if (last_increment_ == 0)
           {
-            solution_.add((next - displacement_) / last_increment_, step_motion_);
+            const double height = s_.crystal.box.height;
+            for (unsigned dof = 0; dof < solution_.size(); ++dof)
+              if (component_[dof] == 1)
+                solution_[dof] = -next * s_.crystal.disks[body_of_dof_[dof]].y / height;
+            prediction_used_ = "disks moved with the affine compression";
             return;
           }
-        const double height = s_.crystal.box.height;
+        const TimerOutput::Scope     scope(timer_, "prediction");
+        const Vector<double>         start = solution_;
+        const std::vector<Candidate> kept  = candidates_;
+        const double                 ratio = (next - displacement_) / last_increment_;
+        Vector<double>               best;
+        double                       best_potential = std::numeric_limits<double>::infinity();
+        const auto                   consider = [&](const std::string &name) {
+          reference_  = solution_;
+          candidates_ = broad_phase(solution_);
+          const Evaluation e = assemble(solution_, false);
+          if (e.valid && e.potential() < best_potential)
+            {
+              best_potential  = e.potential();
+              best            = solution_;
+              prediction_used_ = name;
+            }
+        };
+        for (const double scale : {1.0, 0.5, 0.25})
+          {
+            solution_ = start;
+            solution_.add(scale * ratio, step_motion_);
+            consider("extrapolation x " + short_string(scale));
+          }
+        solution_ = start;
+        const double height = s_.crystal.box.height - displacement_;
         for (unsigned dof = 0; dof < solution_.size(); ++dof)
           if (component_[dof] == 1)
-            solution_[dof] = -next * s_.crystal.disks[body_of_dof_[dof]].y / height;
+            solution_[dof] -= (next - displacement_) * (support_point_[dof][1] + start[dof]) / height;
+        consider("homogeneous compression");
+        candidates_ = kept;
+        solution_   = best.size() ? best : start;
       }
 
       // ------------------------------------------------------------ measure
@@ -1278,6 +1410,8 @@ namespace softcrystal
       std::vector<double> lambda3_;
       double shift_ = 0; ///< Levenberg-Marquardt mu of the current Newton solve
       std::vector<int> closed_; ///< per candidate: a node of it in contact (this rank)
+      std::string prediction_used_; ///< for the trace
+      unsigned    snap_start_level_ = 0; ///< the stabilisation level the next sub-step starts at (pass_snap)
       double soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
       double displacement_ = 0, step_ = 0, last_increment_ = 0;
       double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, friction_work_ = 0;
@@ -1312,6 +1446,8 @@ namespace softcrystal
       require(s.stabilisation >= 0 && s.stabilisation < 1,
               "stabilisation = " + short_string(s.stabilisation), "0 <= stabilisation < 1");
       require(s.penalty_factor > 0, "penalty factor = " + short_string(s.penalty_factor), "> 0");
+      require(s.snap_stabilisation_factor > 1,
+              "snap stabilisation factor = " + short_string(s.snap_stabilisation_factor), "> 1");
       require(s.friction >= 0 && s.friction <= 10, "friction = " + short_string(s.friction), "0 <= mu <= 10");
       require(s.friction_slip_scale > 0, "friction slip scale = " + short_string(s.friction_slip_scale), "> 0");
       require(s.energy_balance_tolerance >= 0,

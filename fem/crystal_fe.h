@@ -91,10 +91,15 @@ namespace softcrystal
     double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
     double   equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton            = 30;
+    unsigned newton_stagnation_window = 10; ///< a solve gives up when its residual has not halved in
+                                            ///< this many iterations (newton.h; 0: never)
     unsigned max_relaxations       = 4;     ///< solves about the reported state (stabilisation x
     double   relaxation_stabilisation = 0.1; ///< this, then this^2), until ...
     double   balance_tolerance     = 2e-3;  ///< ... |bottom - top wall force| <= this x top
     unsigned max_step_cuts         = 8;
+    double   snap_stabilisation_factor = 4; ///< a failed sub-step is retried with the stabilisation
+    unsigned max_snap_levels       = 3;     ///< x this, x this^2 ... (at most this many times),
+    unsigned max_snap_solves       = 12;    ///< then lowered again a level per solve (at most this many)
     double   energy_balance_tolerance = 0.25; ///< a sub-step whose strain energy grows by more than
                                               ///< (1 + this) x the top wall's work is refused
     double   broad_phase_margin    = 0.3;  ///< / smallest radius
@@ -123,6 +128,7 @@ namespace softcrystal
     unsigned newton_iterations = 0; ///< since the previous state
     unsigned uzawa_iterations  = 0;
     unsigned substeps          = 0;
+    unsigned snap_substeps     = 0; ///< of them, passed with the stabilisation raised (pass_snap)
     unsigned contacts          = 0; ///< active contact pairs (bodies and walls)
     unsigned dofs              = 0; ///< of the whole crystal
     std::string label;              ///< snapshot label, or empty

@@ -44,7 +44,7 @@ namespace softcrystal
   {
     return "strain,stress_kPa,stress_bottom_kPa,stress_side_kPa,side_friction_kPa,elastic_J,dissipated_J,friction_J,"
            "wall_work_J,pair_fraction,zeta_small_mean,zeta_large_mean,newton_iterations,"
-           "uzawa_iterations,substeps,contacts,max_penetration_mm,stabilisation_energy_fraction,phase";
+           "uzawa_iterations,substeps,raised_substeps,contacts,max_penetration_mm,stabilisation_energy_fraction,phase";
   }
 
   int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, const bool pictures,
@@ -73,13 +73,13 @@ namespace softcrystal
       const ShapeFactors zeta = structure.record(configuration, walls, s.strain, s.loading);
       char line[640];
       std::snprintf(line, sizeof line,
-                    "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%.6g,%.6g,%s\n",
+                    "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.6g,%.6g,%s\n",
                     s.strain, 1e3 * s.top_force_N / area, 1e3 * s.bottom_force_N / area,
                     1e3 * s.side_force_N / (2 * crystal.box.height * (1 - s.strain) * crystal.thickness),
                     1e3 * s.side_friction_N / area,
                     1e-3 * s.elastic_energy_mJ, 1e-3 * s.dissipated_mJ, 1e-3 * s.friction_mJ, 1e-3 * s.wall_work_mJ,
                     pair_fraction(configuration), zeta.mean_small, zeta.mean_large,
-                    s.newton_iterations, s.uzawa_iterations, s.substeps, s.contacts,
+                    s.newton_iterations, s.uzawa_iterations, s.substeps, s.snap_substeps, s.contacts,
                     s.max_penetration_mm, s.stabilisation_energy_fraction(),
                     s.loading ? "loading" : "unloading");
       rows += line;

@@ -259,6 +259,12 @@ namespace softcrystal
       prm.declare_entry("penetration tolerance", exact_string(crystal.penetration_tolerance),
                         Patterns::Double(0, 1),
                         "Uzawa updates until no node penetrates more than this x node spacing");
+      prm.declare_entry("max newton iterations", std::to_string(crystal.max_newton), Patterns::Integer(1, 1000),
+                        "Newton iterations of one solve before its sub-step is cut");
+      prm.declare_entry("max stabilisation raises", std::to_string(crystal.max_snap_levels),
+                        Patterns::Integer(0, 10),
+                        "a sub-step that fails is retried with the stabilisation x 4, 16, ... up to "
+                        "this many times before it is halved (0: never; a snap passes this way)");
       prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts), Patterns::Integer(0, 20),
                         "halvings of a load step before the run fails (last good state saved)");
       prm.leave_subsection();
@@ -547,6 +553,8 @@ namespace softcrystal
     crystal.penalty_factor        = prm.get_double("penalty factor");
     crystal.penetration_tolerance = prm.get_double("penetration tolerance");
     crystal.max_step_cuts         = prm.get_integer("max step cuts");
+    crystal.max_newton            = prm.get_integer("max newton iterations");
+    crystal.max_snap_levels       = prm.get_integer("max stabilisation raises");
     crystal.plane                 = scene.contact.plane;
     crystal.friction              = scene.contact.friction; // the DEM's mu: one crystal
     crystal.max_strain            = scene.loading.max_strain;
