@@ -10,6 +10,8 @@
 //  - a 2 x 2 + 1 crystal to 6 %: the same curve under mpirun -np 2 as in
 //    one process, and with the stabilisation halved (it does not set the
 //    answer);
+//  - the same crystal with Newton held to 8 iterations: carried by the
+//    raised stabilisation to the same curve (without it the run fails);
 //  - `softcrystal run` reruns the FE crystal for a new mu, not for a new
 //    loading rate; under mpirun it runs the FE crystal on both ranks and
 //    the DEM and the report once, with the files of one process.
@@ -19,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <future>
 #include <cmath>
 #include <filesystem>
@@ -259,6 +262,61 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
           EXPECT_NEAR(half[k] / one[k], 1, 0.02) << k;
         }
     }
+  fs::remove_all(folder);
+}
+
+TEST(FeCrystalCommand, SubStepsThatFailAreCarriedByRaisedStabilisationToTheSameCurve)
+{
+  // The 2 x 2 + 1 crystal to 6 % in sub-steps of 2 %, Newton held to 8
+  // iterations and no step cuts: without raising the stabilisation the
+  // run fails at 2 -> 4 %; raised (x 4, 16, 64, then lowered again about
+  // the states reached) it must end at the unrestricted run's states.
+  // Measured: within 0.07 %; the unrestricted run itself raises it once,
+  // from 4 to 6 %, where the crystal snaps (its stress doubles).
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_raised";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::string crystal = "  set nx = 2\n  set ny = 2\n";
+  const std::string loading = "subsection Loading\n  set max strain = 0.06\n  set unload = false\nend\n";
+  const auto run_with = [&](const std::string &name, const std::string &settings) {
+    fs::create_directories(folder / name);
+    const fs::path scene = small_scene(folder / name, crystal,
+                                       loading + "subsection FE crystal\n  set strain step = 0.02\n" + settings +
+                                         "end\n");
+    return run(exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" +
+                 (folder / name / "out").string() + "'",
+               folder / name / "err");
+  };
+  const std::string restricted = "  set max newton iterations = 8\n  set max step cuts = 0\n";
+  ASSERT_EQ(run_with("free", ""), 0) << read_file(folder / "free" / "err");
+  EXPECT_EQ(run_with("never", restricted + "  set max stabilisation raises = 0\n"), 1);
+  EXPECT_NE(read_file(folder / "never" / "err").find("no convergence from strain 0.02 to 0.04"), std::string::npos)
+    << read_file(folder / "never" / "err");
+  ASSERT_EQ(run_with("raised", restricted), 0) << read_file(folder / "raised" / "err");
+
+  const auto table = [&](const std::string &name) {
+    const fs::path file = folder / name / "out" / "stress_strain.csv";
+    return parse_csv(read_file(file), file.string());
+  };
+  const CsvRows free = table("free"), raised = table("raised");
+  const std::vector<double> free_stress = column(free, "stress_kPa"), raised_stress = column(raised, "stress_kPa"),
+                            raised_bottom = column(raised, "stress_bottom_kPa"),
+                            raised_friction = column(raised, "side_friction_kPa");
+  ASSERT_EQ(free_stress.size(), 4u);
+  ASSERT_EQ(raised_stress.size(), free_stress.size());
+  for (std::size_t k = 1; k < free_stress.size(); ++k)
+    {
+      EXPECT_NEAR(raised_stress[k] / free_stress[k], 1, 2e-3) << "state " << k;
+      // The walls balance: top = bottom + the side walls' friction.
+      EXPECT_NEAR((raised_bottom[k] + raised_friction[k]) / raised_stress[k], 1, 0.01) << "state " << k;
+    }
+  const std::vector<double> raised_substeps = column(raised, "raised_substeps"),
+                            fraction        = column(raised, "stabilisation_energy_fraction");
+  EXPECT_GE(std::accumulate(raised_substeps.begin(), raised_substeps.end(), 0.0), 2.0);
+  EXPECT_GE(column(free, "raised_substeps").back(), 1.0) << "the snap from 4 to 6 %";
+  // The raised stabilisation dissipates more on the way (measured 21 % of
+  // the strain energy at 6 %, unrestricted 6 %): the path, not the states.
+  EXPECT_LT(fraction.back(), 0.3);
   fs::remove_all(folder);
 }
 

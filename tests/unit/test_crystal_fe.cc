@@ -9,8 +9,6 @@
 //    + the stabilisation's work, and the latter is a small fraction;
 //  - friction: a disk in a box as wide as it slides down the side walls,
 //    which then carry mu x their normal force (top - bottom wall force);
-//  - sub-steps Newton cannot finish at the stepping stabilisation are
-//    carried by the raised one to the states of an unrestricted run;
 //  - bad settings are refused with a one-line InputError.
 #include "fem/contact_cell.h"
 #include "fem/crystal_fe.h"
@@ -118,41 +116,6 @@ TEST(FeCrystal, SideWallFrictionCarriesMuTimesTheSideWallForce)
       EXPECT_NEAR((s.elastic_energy_mJ + s.dissipated_mJ + s.friction_mJ) / s.wall_work_mJ, 1, 0.01)
         << "strain " << s.strain;
     }
-}
-
-TEST(FeCrystal, SubStepsNewtonCannotFinishAreCarriedByRaisedStabilisationToTheSameStates)
-{
-  // Newton held to a few iterations fails the sub-steps at the stepping
-  // stabilisation (without the raised stabilisation and step cuts the
-  // run fails: the test exercises pass_snap).  Raised, then lowered again
-  // about the states reached, the stabilisation must end at the states of
-  // the unrestricted run: it changes the path, not the equilibria.
-  FeCrystalSettings unrestricted = one_disk(5, 0.1, 4);
-  unrestricted.boundary_size     = 0.1;
-  const FeCrystalResult reference = run_fe_crystal(unrestricted);
-  ASSERT_TRUE(reference.failure.empty()) << reference.failure;
-
-  FeCrystalSettings restricted = unrestricted;
-  restricted.max_newton        = 3;
-  restricted.max_step_cuts     = 0;
-  restricted.max_snap_levels   = 0;
-  EXPECT_FALSE(run_fe_crystal(restricted).failure.empty()) << "Newton must need more than 3 iterations";
-
-  restricted.max_snap_levels   = 3;
-  const FeCrystalResult carried = run_fe_crystal(restricted);
-  ASSERT_TRUE(carried.failure.empty()) << carried.failure;
-  ASSERT_EQ(carried.states.size(), reference.states.size());
-  unsigned snapped = 0;
-  for (std::size_t k = 1; k < carried.states.size(); ++k)
-    {
-      const FeCrystalState &c = carried.states[k], &r = reference.states[k];
-      snapped += c.snap_substeps;
-      EXPECT_NEAR(c.top_force_N / r.top_force_N, 1, 1e-3) << "strain " << c.strain;
-      EXPECT_NEAR(c.bottom_force_N / c.top_force_N, 1, 1e-3) << "strain " << c.strain;
-      EXPECT_NEAR(c.elastic_energy_mJ / r.elastic_energy_mJ, 1, 2e-3) << "strain " << c.strain;
-      EXPECT_GE(c.dissipated_mJ, r.dissipated_mJ) << "strain " << c.strain;
-    }
-  EXPECT_GT(snapped, 0u);
 }
 
 TEST(FeCrystal, RefusesBadSettings)
