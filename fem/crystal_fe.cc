@@ -828,8 +828,7 @@ namespace softcrystal
         return newton_with_line_search<Evaluation>(
           solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_), s_.max_newton,
           [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
-          [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); },
-          s_.newton_stagnation_window);
+          [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); });
       }
 
       /// The Newton step of the tangent shifted by mu diag(K) (Levenberg-

@@ -91,9 +91,6 @@ namespace softcrystal
     double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
     double   equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton            = 30;
-    unsigned newton_stagnation_window = 0; ///< a solve gives up when its residual has not halved in
-                                           ///< this many iterations (newton.h; 0: never; 10 moved the
-                                           ///< fe-small state at 10 % by 3 % with half the stabilisation)
     unsigned max_relaxations       = 4;     ///< solves about the reported state (stabilisation x
     double   relaxation_stabilisation = 0.1; ///< this, then this^2), until ...
     double   balance_tolerance     = 2e-3;  ///< ... |bottom - top wall force| <= this x top

@@ -11,11 +11,6 @@
 // longer resolves the change.  SOFTCRYSTAL_TRACE_NEWTON=1 in
 // the environment prints every iteration (residual, step length,
 // potential) to stderr: the first thing to read when a solve stalls.
-// With a stagnation window w > 0 the solve gives up early when its
-// smallest residual over the last w iterations is not half the smallest
-// before them: a Newton iteration that crawls along a direction of
-// negative curvature (residual stuck, potential falling linearly) would
-// otherwise spend all its iterations there.
 #pragma once
 
 #include "common/errors.h"
@@ -28,7 +23,6 @@
 #include <cstdlib>
 #include <string>
 #include <utility>
-#include <vector>
 
 namespace softcrystal
 {
@@ -61,13 +55,11 @@ namespace softcrystal
   template <typename Evaluation, typename Assemble, typename Solve>
   NewtonReport<Evaluation> newton_with_line_search(dealii::Vector<double> &solution,
                                                    const double tolerance, const unsigned max_iterations,
-                                                   Assemble &&assemble, Solve &&solve,
-                                                   const unsigned stagnation_window = 0)
+                                                   Assemble &&assemble, Solve &&solve)
   {
     NewtonReport<Evaluation> report;
     Evaluation               current = assemble(solution, true);
     double                   previous_alpha = 1;
-    std::vector<double>      residuals; // after each iteration, the start's first
     for (;;)
       {
         if (!current.valid)
@@ -80,20 +72,6 @@ namespace softcrystal
             report.converged = true;
             report.state     = current;
             return report;
-          }
-        residuals.push_back(current.residual_norm);
-        if (stagnation_window > 0 && residuals.size() > stagnation_window)
-          {
-            const auto   window_start = residuals.end() - stagnation_window;
-            const double before       = *std::min_element(residuals.begin(), window_start);
-            const double recent       = *std::min_element(window_start, residuals.end());
-            if (recent > 0.5 * before)
-              {
-                report.reason = "Newton stagnated: the residual " + short_string(recent) +
-                                " N/mm did not halve in " + std::to_string(stagnation_window) +
-                                " iterations (tolerance " + short_string(tolerance) + ")";
-                return report;
-              }
           }
         if (report.iterations == max_iterations)
           {

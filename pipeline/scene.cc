@@ -263,8 +263,10 @@ namespace softcrystal
                         "Newton iterations of one solve before its sub-step is cut");
       prm.declare_entry("max stabilisation raises", std::to_string(crystal.max_snap_levels),
                         Patterns::Integer(0, 10),
-                        "a sub-step that fails is retried with the stabilisation x 4, 16, ... up to "
-                        "this many times before it is halved (0: never; a snap passes this way)");
+                        "a sub-step that fails is retried with the stabilisation x " +
+                          exact_string(crystal.snap_stabilisation_factor) +
+                          " more each time, up to this many times, before it is halved (0: never; "
+                          "a snap passes this way)");
       prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts), Patterns::Integer(0, 20),
                         "halvings of a load step before the run fails (last good state saved)");
       prm.leave_subsection();

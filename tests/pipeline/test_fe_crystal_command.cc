@@ -63,6 +63,22 @@ namespace
     write_file_atomically(file, text + extra);
     return file;
   }
+
+  /// The 2 x 2 + 1 crystal to 6 % in strain steps of 2 %, `fe_settings`
+  /// added to its FE crystal section, run as folder/name/out under
+  /// `launcher` (empty: one process); the exit code.
+  int run_tiny_crystal(const fs::path &folder, const std::string &name, const std::string &fe_settings,
+                       const std::string &launcher = "")
+  {
+    fs::create_directories(folder / name);
+    const fs::path scene =
+      small_scene(folder / name, "  set nx = 2\n  set ny = 2\n",
+                  "subsection Loading\n  set max strain = 0.06\n  set unload = false\nend\n"
+                  "subsection FE crystal\n  set strain step = 0.02\n" + fe_settings + "end\n");
+    return run(launcher + exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" +
+                 (folder / name / "out").string() + "'",
+               folder / name / "err");
+  }
 } // namespace
 
 TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
@@ -214,17 +230,9 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_ranks";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const std::string crystal = "  set nx = 2\n  set ny = 2\n";
-  const std::string loading = "subsection Loading\n  set max strain = 0.06\n  set unload = false\nend\n";
   const auto curve = [&](const std::string &name, const std::string &launcher, const double stabilisation) {
-    fs::create_directories(folder / name);
-    const fs::path scene =
-      small_scene(folder / name, crystal,
-                  loading + "subsection FE crystal\n  set stabilisation = " + std::to_string(stabilisation) +
-                    "\n  set strain step = 0.02\nend\n");
-    EXPECT_EQ(run(launcher + exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" +
-                    (folder / name / "out").string() + "'",
-                  folder / name / "err"),
+    EXPECT_EQ(run_tiny_crystal(folder, name, "  set stabilisation = " + std::to_string(stabilisation) + "\n",
+                               launcher),
               0)
       << read_file(folder / name / "err");
     const fs::path file = folder / name / "out" / "stress_strain.csv";
@@ -276,23 +284,12 @@ TEST(FeCrystalCommand, SubStepsThatFailAreCarriedByRaisedStabilisationToTheSameC
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_raised";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const std::string crystal = "  set nx = 2\n  set ny = 2\n";
-  const std::string loading = "subsection Loading\n  set max strain = 0.06\n  set unload = false\nend\n";
-  const auto run_with = [&](const std::string &name, const std::string &settings) {
-    fs::create_directories(folder / name);
-    const fs::path scene = small_scene(folder / name, crystal,
-                                       loading + "subsection FE crystal\n  set strain step = 0.02\n" + settings +
-                                         "end\n");
-    return run(exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" +
-                 (folder / name / "out").string() + "'",
-               folder / name / "err");
-  };
   const std::string restricted = "  set max newton iterations = 8\n  set max step cuts = 0\n";
-  ASSERT_EQ(run_with("free", ""), 0) << read_file(folder / "free" / "err");
-  EXPECT_EQ(run_with("never", restricted + "  set max stabilisation raises = 0\n"), 1);
+  ASSERT_EQ(run_tiny_crystal(folder, "free", ""), 0) << read_file(folder / "free" / "err");
+  EXPECT_EQ(run_tiny_crystal(folder, "never", restricted + "  set max stabilisation raises = 0\n"), 1);
   EXPECT_NE(read_file(folder / "never" / "err").find("no convergence from strain 0.02 to 0.04"), std::string::npos)
     << read_file(folder / "never" / "err");
-  ASSERT_EQ(run_with("raised", restricted), 0) << read_file(folder / "raised" / "err");
+  ASSERT_EQ(run_tiny_crystal(folder, "raised", restricted), 0) << read_file(folder / "raised" / "err");
 
   const auto table = [&](const std::string &name) {
     const fs::path file = folder / name / "out" / "stress_strain.csv";
