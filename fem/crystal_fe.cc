@@ -1094,12 +1094,17 @@ namespace softcrystal
             // Through a snap the sub-steps start at the stabilisation the
             // last one needed (one level lower if that one needed no more):
             // each level that fails first costs a whole Newton solve.
-            const unsigned start_level = snap_start_level_;
+            // The snaps of the pattern transformation come while loading.
+            // While unloading a sub-step that fails is mostly one where
+            // contacts open (no snap: halving passes it), so the raised
+            // stabilisation waits there until halving has run out.
+            const bool     may_raise   = direction > 0 || step_ < 2 * smallest;
+            const unsigned start_level = may_raise ? snap_start_level_ : 0;
             bool           ok          = start_level == 0 && solve_with_contact_search(attempt, settled, reason) &&
                       energy_balanced(settled, work_of(settled), reason);
             if (ok)
               dissipation = 2 * settled.viscous_energy;
-            else
+            else if (may_raise)
               ok = pass_snap(saved, prediction, start_level, attempt, settled, reason, dissipation, snap_level) &&
                    energy_balanced(settled, work_of(settled), reason);
             snap_start_level_ = snap_level == start_level && snap_level > 0 ? snap_level - 1 : snap_level;

@@ -114,8 +114,8 @@ namespace softcrystal
         << "fe crystal " << f.degree << ' ' << exact_string(f.boundary_size) << ' '
         << exact_string(f.centre_size) << ' ' << f.refinements << ' ' << exact_string(f.strain_step)
         << ' ' << exact_string(f.stabilisation) << ' ' << exact_string(f.penalty_factor) << ' '
-        << exact_string(f.penetration_tolerance) << ' ' << f.max_step_cuts << " friction "
-        << exact_string(f.friction) << '\n';
+        << exact_string(f.penetration_tolerance) << ' ' << f.max_step_cuts << ' ' << f.max_newton << ' '
+        << f.max_snap_levels << " friction " << exact_string(f.friction) << '\n';
     structure(out, scene.structure);
     out << "code " << code_version() << '\n';
     return out.str();

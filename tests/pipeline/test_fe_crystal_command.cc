@@ -322,11 +322,12 @@ TEST(FeCrystalCommand, TheRunRerunsTheFeCrystalWhenFrictionChangesNotWhenTheLoad
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_cache";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const auto run_with = [&](const std::string &friction, const std::string &speed) {
+  const auto run_with = [&](const std::string &friction, const std::string &speed,
+                            const std::string &fe_settings = "") {
     small_scene(folder, "  set nx = 2\n  set ny = 2\n",
                 "subsection Loading\n  set max strain = 0.02\n  set unload = false\n  set wall speed = " + speed +
                   "\nend\nsubsection Contact\n  set friction = " + friction +
-                  "\nend\nsubsection FE crystal\n  set strain step = 0.02\nend\n"
+                  "\nend\nsubsection FE crystal\n  set strain step = 0.02\n" + fe_settings + "end\n"
                   "subsection Output\n  set stages = fe-crystal\nend\n");
     const std::string line = "cd '" + folder.string() + "' && CI=1 " + exe + " run scene.prm --no-pictures > log 2> err";
     EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 0) << read_file(folder / "err");
@@ -335,6 +336,15 @@ TEST(FeCrystalCommand, TheRunRerunsTheFeCrystalWhenFrictionChangesNotWhenTheLoad
   EXPECT_NE(run_with("0.01", "1").find("stage fe-crystal: ran"), std::string::npos);
   EXPECT_NE(run_with("0.01", "2").find("stage fe-crystal: skipped"), std::string::npos); // the DEM's only
   EXPECT_NE(run_with("0.02", "2").find("stage fe-crystal: ran"), std::string::npos);     // the FE's too
+  // Every solver setting of the scene's FE crystal section is in its key
+  // (each run changes one more).
+  std::string settings;
+  for (const char *setting : {"  set max newton iterations = 40\n", "  set max stabilisation raises = 2\n",
+                              "  set max step cuts = 6\n", "  set penetration tolerance = 0.02\n"})
+    {
+      settings += setting;
+      EXPECT_NE(run_with("0.02", "2", settings).find("stage fe-crystal: ran"), std::string::npos) << setting;
+    }
   fs::remove_all(folder);
 }
 
