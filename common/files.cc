@@ -2,6 +2,7 @@
 #include "files.h"
 
 #include "errors.h"
+#include "version.h"
 
 #include <cerrno>
 #include <charconv>
@@ -14,9 +15,12 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 
+#include <stdexcept>
+
 namespace softcrystal
 {
   extern const char *const code_version_text; // version.cc, generated per build
+  extern const char *const stage_code_text[][2]; // {stage, hash}..., {nullptr, nullptr}
 
   void write_file_atomically(const std::filesystem::path &path,
                              const std::string_view       content)
@@ -192,4 +196,12 @@ namespace softcrystal
   }
 
   std::string code_version() { return code_version_text; }
+
+  std::string stage_code_version(const std::string &stage)
+  {
+    for (std::size_t i = 0; stage_code_text[i][0] != nullptr; ++i)
+      if (stage == stage_code_text[i][0])
+        return stage_code_text[i][1];
+    throw std::logic_error("stage_code_version: no stage '" + stage + "' in cmake/version.cmake");
+  }
 } // namespace softcrystal

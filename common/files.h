@@ -71,6 +71,4 @@ namespace softcrystal
                       const std::string &where,
                       const std::string &name);
 
-  /// The code version compiled in (git describe at configure time).
-  std::string code_version();
 } // namespace softcrystal

@@ -22,11 +22,11 @@
 #include "direct_solver.h"
 #include "neo_hookean.h"
 #include "node_to_segment.h"
+#include "node_to_segment_ad.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/timer.h>
-#include <deal.II/differentiation/ad.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -475,9 +475,6 @@ namespace softcrystal
       /// node-to-segment by automatic differentiation of the node's energy.
       void assemble_contact(const Vector<double> &u, const bool with_matrix, Evaluation &e)
       {
-        using ADHelper = Differentiation::AD::EnergyFunctional<
-          Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
-        using ADNumber = typename ADHelper::ad_type;
         const ContactPass &pass = pass_;
         for (unsigned k = 0; k < boundaries_[pass.slave].nodes.size(); ++k)
           {
@@ -523,26 +520,16 @@ namespace softcrystal
                 positions.push_back(x[0]);
                 positions.push_back(x[1]);
               }
-            ADHelper helper(dofs.size());
-            helper.register_dof_values(positions);
-            const std::vector<ADNumber> &ad = helper.get_sensitive_dof_values();
-            const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
-            std::vector<std::array<ADNumber, 2>> nodes;
-            for (unsigned m = 0; m < face.x_dof.size(); ++m)
-              nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
-            // Newton steps in AD numbers from the converged xi carry
-            // d xi*/du exactly (an end point stays put).
-            const ADNumber xi = c.on_segment ? closest_parameter(face.segment, ADNumber(c.xi), slave, nodes, 2)
-                                             : ADNumber(c.xi);
-            const ADNumber gap      = segment_gap(face.segment, xi, slave, nodes);
-            const ADNumber pressure = multiplier - pass.penalty.epsilon * gap;
-            helper.register_energy_functional(w * pressure * pressure / (2 * pass.penalty.epsilon));
-            Vector<double>     gradient(dofs.size());
-            FullMatrix<double> hessian(dofs.size(), dofs.size());
-            helper.compute_residual(gradient);
-            gradient *= -1.0;
-            if (with_matrix)
-              helper.compute_linearization(hessian);
+            const double epsilon = pass.penalty.epsilon;
+            Vector<double>     gradient;
+            FullMatrix<double> hessian;
+            differentiate_node_to_segment(
+              face.segment, c.xi, c.on_segment, positions,
+              [&](const NodeToSegmentAD &ad) -> NodeToSegmentAD::Number {
+                const NodeToSegmentAD::Number pressure = multiplier - epsilon * ad.gap;
+                return w * pressure * pressure / (2 * epsilon);
+              },
+              with_matrix, gradient, hessian);
             distribute(hessian, gradient, dofs, with_matrix);
           }
       }

@@ -26,6 +26,7 @@
 #include "neo_hookean.h"
 #include "newton.h"
 #include "node_to_segment.h"
+#include "node_to_segment_ad.h"
 #include "regularised_coulomb.h"
 
 #include <deal.II/base/mpi.h>
@@ -714,9 +715,6 @@ namespace softcrystal
 
       void assemble_contact(const Vector<double> &u, const bool with_matrix, Evaluation &e)
       {
-        using ADHelper = Differentiation::AD::EnergyFunctional<
-          Differentiation::AD::NumberTypes::sacado_dfad_dfad, double>;
-        using ADNumber = typename ADHelper::ad_type;
         std::vector<int> &closed = closed_;
         closed.assign(candidates_.size(), 0);
         for (unsigned index = 0; index < candidates_.size(); ++index)
@@ -779,35 +777,30 @@ namespace softcrystal
               dofs.insert(dofs.end(), control.dofs.begin(), control.dofs.end());
               for (const auto &x : control.x)
                 positions.insert(positions.end(), x.begin(), x.end());
-              ADHelper helper(dofs.size());
-              helper.register_dof_values(positions);
-              const std::vector<ADNumber>  &ad    = helper.get_sensitive_dof_values();
-              const std::array<ADNumber, 2> slave = {ad[0], ad[1]};
-              std::vector<std::array<ADNumber, 2>> nodes;
-              for (unsigned m = 0; m < 4; ++m)
-                nodes.push_back({ad[2 + 2 * m], ad[3 + 2 * m]});
-              const ADNumber xi = contact.on_segment
-                                    ? closest_parameter(master.loop.segment, ADNumber(contact.xi), slave, nodes, 2)
-                                    : ADNumber(contact.xi);
-              const ADNumber gap = segment_gap(master.loop.segment, xi, slave, nodes);
-              const ADNumber trial = lambda - c.penalty.epsilon * gap;
-              ADNumber energy = w * c.penalty.potential_of_trial(trial, c.penalty.trial(contact.gap, lambda));
               const double friction_pressure = slip_pressure(c, k);
-              if (c.friction.active() && friction_pressure > 0)
-                {
-                  const ADNumber slip = segment_slip(master.loop.segment, xi, slave, nodes, position(node, slip_start_),
-                                                     spline_nodes(master, contact.face, support_point_, slip_start_).x);
-                  const ADNumber friction = w * c.friction.dissipation_potential(slip, friction_pressure);
-                  e.friction_energy += Differentiation::AD::ADNumberTraits<ADNumber>::get_scalar_value(friction);
-                  energy += friction;
-                }
-              helper.register_energy_functional(energy);
-              Vector<double>     gradient(dofs.size());
-              FullMatrix<double> hessian(dofs.size(), dofs.size());
-              helper.compute_residual(gradient);
-              gradient *= -1.0;
-              if (with_matrix)
-                helper.compute_linearization(hessian);
+              const bool   with_friction     = c.friction.active() && friction_pressure > 0;
+              const double trial_at_gap      = c.penalty.trial(contact.gap, lambda);
+              Vector<double>     gradient;
+              FullMatrix<double> hessian;
+              differentiate_node_to_segment(
+                master.loop.segment, contact.xi, contact.on_segment, positions,
+                [&](const NodeToSegmentAD &ad) -> NodeToSegmentAD::Number {
+                  const NodeToSegmentAD::Number trial = lambda - c.penalty.epsilon * ad.gap;
+                  NodeToSegmentAD::Number energy = w * c.penalty.potential_of_trial(trial, trial_at_gap);
+                  if (with_friction)
+                    {
+                      const NodeToSegmentAD::Number slip =
+                        segment_slip(master.loop.segment, ad.xi, ad.slave, ad.nodes, position(node, slip_start_),
+                                     spline_nodes(master, contact.face, support_point_, slip_start_).x);
+                      const NodeToSegmentAD::Number friction =
+                        w * c.friction.dissipation_potential(slip, friction_pressure);
+                      e.friction_energy +=
+                        Differentiation::AD::ADNumberTraits<NodeToSegmentAD::Number>::get_scalar_value(friction);
+                      energy += friction;
+                    }
+                  return energy;
+                },
+                with_matrix, gradient, hessian);
               distribute(hessian, gradient, dofs, with_matrix);
             }
       }

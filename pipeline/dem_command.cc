@@ -4,6 +4,7 @@
 // and prints particle_steps_per_s (for benchmarks).
 #include "commands.h"
 #include "common/files.h"
+#include "common/version.h"
 #include "dem/contact_laws.h"
 #include "dem/dem_run.h"
 #include "dem/output.h"

@@ -5,6 +5,7 @@
 // summary at the end.
 #include "commands.h"
 #include "common/files.h"
+#include "common/version.h"
 #include "dem/contact_laws.h"
 #include "figures.h"
 #include "comparison.h"

@@ -3,6 +3,7 @@
 
 #include "common/errors.h"
 #include "common/files.h"
+#include "common/version.h"
 #include "dem/contact_laws.h"
 
 #include <chrono>
@@ -79,7 +80,7 @@ namespace softcrystal
         << exact_string(d.overlap_limit) << ' ' << exact_string(d.energy_tolerance) << ' '
         << exact_string(d.output_interval) << '\n';
     structure(out, scene.structure);
-    out << table_stage_inputs(scene) << "code " << code_version() << '\n';
+    out << table_stage_inputs(scene) << "code " << stage_code_version("dem") << '\n';
     return out.str();
   }
 
@@ -100,7 +101,7 @@ namespace softcrystal
         << exact_string(m.f_inc) << ' ' << exact_string(m.f_dec) << ' '
         << exact_string(m.alpha_start) << ' ' << exact_string(m.f_alpha) << '\n';
     structure(out, scene.structure);
-    out << table_stage_inputs(scene) << "code " << code_version() << '\n';
+    out << table_stage_inputs(scene) << "code " << stage_code_version("em") << '\n';
     return out.str();
   }
 
@@ -117,7 +118,7 @@ namespace softcrystal
         << exact_string(f.penetration_tolerance) << ' ' << f.max_step_cuts << ' ' << f.max_newton << ' '
         << f.max_snap_levels << " friction " << exact_string(f.friction) << '\n';
     structure(out, scene.structure);
-    out << "code " << code_version() << '\n';
+    out << "code " << stage_code_version("fe-crystal") << '\n';
     return out.str();
   }
 

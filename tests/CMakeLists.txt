@@ -67,3 +67,10 @@ if(SOFTCRYSTAL_WITH_FEM)
     add_dependencies(${command_test}_tests softcrystal)
   endforeach()
 endif()
+
+# The per-stage code hashes in the stage keys (cmake/version.cmake): which
+# edits rerun which stage.
+add_test(NAME StageCodeVersions
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/stage_code_versions
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/stage_code_versions.cmake)

@@ -2,8 +2,10 @@
 // of the loading rate reruns only the DEM, a run killed during a stage
 // resumes at that stage and ends with the same results as an uninterrupted
 // run (half-written stage folders never look finished), and --convergence
-// puts error against run time of every stage into the report.
+// puts error against run time of every stage into the report.  Which source
+// edits change which stage's code hash: tests/cmake/stage_code_versions.cmake.
 #include "common/files.h"
+#include "common/version.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -153,4 +156,15 @@ TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
   EXPECT_NE(report.find("### Energy minimisation"), std::string::npos);
   EXPECT_NE(report.find("## Settings"), std::string::npos);
   fs::remove_all(folder);
+}
+
+TEST(Run, EachCachedStageHasItsOwnCodeHash)
+{
+  const std::string dem = stage_code_version("dem"), em = stage_code_version("em"),
+                    fe  = stage_code_version("fe-crystal");
+  EXPECT_EQ(dem.size(), 16u);
+  EXPECT_NE(dem, em);
+  EXPECT_NE(dem, fe);
+  EXPECT_NE(em, fe);
+  EXPECT_THROW(stage_code_version("report"), std::logic_error);
 }

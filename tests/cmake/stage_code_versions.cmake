@@ -1,0 +1,70 @@
+# Test of cmake/version.cmake's per-stage code hashes: on a copy of the
+# sources, a change to one file must change exactly the hashes of the
+# stages whose results depend on it, and undoing it must restore them
+# (content, not time stamps or git, decides).
+#
+# Run as: cmake -DSOURCE_DIR=<repo> -DWORK=<scratch folder> -P stage_code_versions.cmake
+cmake_minimum_required(VERSION 3.18) # IN_LIST
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+foreach(item CMakeLists.txt README.md cmake common fit dem fem meshes pipeline)
+  file(COPY ${SOURCE_DIR}/${item} DESTINATION ${WORK})
+endforeach()
+
+function(stage_hashes prefix)
+  execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${WORK} -DOUT=${WORK}/version.cc
+    -P ${WORK}/cmake/version.cmake RESULT_VARIABLE failed)
+  if(failed)
+    message(FATAL_ERROR "version.cmake failed on the copy")
+  endif()
+  file(READ ${WORK}/version.cc text)
+  foreach(stage dem em fe-crystal)
+    if(NOT text MATCHES "\"${stage}\", \"([0-9a-f]+)\"")
+      message(FATAL_ERROR "no hash for stage ${stage} in version.cc:\n${text}")
+    endif()
+    set(${prefix}_${stage} ${CMAKE_MATCH_1} PARENT_SCOPE)
+  endforeach()
+endfunction()
+
+# Appends a comment line to FILE, checks which stages changed (CHANGED, the
+# rest must not), then restores FILE and checks that all hashes are back.
+function(expect file)
+  cmake_parse_arguments(E "" "" "CHANGED" ${ARGN})
+  file(READ ${WORK}/${file} original)
+  file(APPEND ${WORK}/${file} "\n// edited by the test\n")
+  stage_hashes(after)
+  foreach(stage dem em fe-crystal)
+    if(stage IN_LIST E_CHANGED)
+      if(after_${stage} STREQUAL base_${stage})
+        message(FATAL_ERROR "editing ${file} left the ${stage} code hash unchanged")
+      endif()
+    elseif(NOT after_${stage} STREQUAL base_${stage})
+      message(FATAL_ERROR "editing ${file} changed the ${stage} code hash")
+    endif()
+  endforeach()
+  file(WRITE ${WORK}/${file} "${original}")
+  stage_hashes(restored)
+  foreach(stage dem em fe-crystal)
+    if(NOT restored_${stage} STREQUAL base_${stage})
+      message(FATAL_ERROR "restoring ${file} did not restore the ${stage} code hash")
+    endif()
+  endforeach()
+  message(STATUS "${file}: changed [${E_CHANGED}] as expected")
+endfunction()
+
+stage_hashes(base)
+if(base_dem STREQUAL base_em OR base_dem STREQUAL base_fe-crystal)
+  message(FATAL_ERROR "two stages share one code hash: ${base_dem} ${base_em} ${base_fe-crystal}")
+endif()
+expect(README.md)
+expect(pipeline/run_command.cc)
+expect(pipeline/comparison.cc)
+expect(fem/crystal_fe.cc CHANGED fe-crystal)
+expect(meshes/disk_mesh.cc CHANGED fe-crystal)
+expect(pipeline/dem_command.cc CHANGED dem)
+expect(pipeline/em_command.cc CHANGED em)
+expect(pipeline/fe_crystal_command.cc CHANGED fe-crystal)
+expect(dem/forces.cc CHANGED dem em fe-crystal)
+expect(pipeline/scene.cc CHANGED dem em fe-crystal)
+expect(common/files.cc CHANGED dem em fe-crystal)
+file(REMOVE_RECURSE ${WORK})
