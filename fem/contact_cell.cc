@@ -525,8 +525,9 @@ namespace softcrystal
             FullMatrix<double> hessian;
             differentiate_node_to_segment(
               face.segment, c.xi, c.on_segment, positions,
-              [&](const NodeToSegmentAD &ad) -> NodeToSegmentAD::Number {
-                const NodeToSegmentAD::Number pressure = multiplier - epsilon * ad.gap;
+              [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
+                using Number          = typename std::decay_t<decltype(ad)>::Number;
+                const Number pressure = multiplier - epsilon * ad.gap;
                 return w * pressure * pressure / (2 * epsilon);
               },
               with_matrix, gradient, hessian);

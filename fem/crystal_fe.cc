@@ -784,18 +784,17 @@ namespace softcrystal
               FullMatrix<double> hessian;
               differentiate_node_to_segment(
                 master.loop.segment, contact.xi, contact.on_segment, positions,
-                [&](const NodeToSegmentAD &ad) -> NodeToSegmentAD::Number {
-                  const NodeToSegmentAD::Number trial = lambda - c.penalty.epsilon * ad.gap;
-                  NodeToSegmentAD::Number energy = w * c.penalty.potential_of_trial(trial, trial_at_gap);
+                [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
+                  using Number       = typename std::decay_t<decltype(ad)>::Number;
+                  const Number trial = lambda - c.penalty.epsilon * ad.gap;
+                  Number energy      = w * c.penalty.potential_of_trial(trial, trial_at_gap);
                   if (with_friction)
                     {
-                      const NodeToSegmentAD::Number slip =
+                      const Number slip =
                         segment_slip(master.loop.segment, ad.xi, ad.slave, ad.nodes, position(node, slip_start_),
                                      spline_nodes(master, contact.face, support_point_, slip_start_).x);
-                      const NodeToSegmentAD::Number friction =
-                        w * c.friction.dissipation_potential(slip, friction_pressure);
-                      e.friction_energy +=
-                        Differentiation::AD::ADNumberTraits<NodeToSegmentAD::Number>::get_scalar_value(friction);
+                      const Number friction = w * c.friction.dissipation_potential(slip, friction_pressure);
+                      e.friction_energy += Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
                       energy += friction;
                     }
                   return energy;

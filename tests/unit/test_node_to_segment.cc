@@ -8,8 +8,12 @@
 //     jumps on the FE faces but not on the spline: the jump Newton cycled
 //     on in the FE crystal;
 //   - the AD derivatives of the gap (projection included) with respect to
-//     the slave and the control points equal finite differences.
+//     the slave and the control points equal finite differences;
+//   - the contact force and stiffness of differentiate_node_to_segment
+//     (the assembly's AD) equal -dE/dx and -d(force)/dx by differences, and
+//     its first-order residual (no matrix) equals the second-order one.
 #include "fem/node_to_segment.h"
+#include "fem/node_to_segment_ad.h"
 #include "segment_derivatives.h"
 
 #include <gtest/gtest.h>
@@ -173,4 +177,56 @@ TEST(SplineSurface, AdDerivativesOfTheGapEqualFiniteDifferences)
     segment, x,
     [&](const auto &xi, const auto &slave, const auto &control) { return segment_gap(segment, xi, slave, control); },
     1e-7);
+}
+
+TEST(SplineSurface, AdForceAndStiffnessOfAPenaltyEnergyEqualFiniteDifferences)
+{
+  const auto          loop  = circle_nodes(24, 5.1, 4, 0.08);
+  const auto          nodes = control_points(loop, 4);
+  const SplineSegment segment;
+  // A slave node inside the master (by about 0.07 mm at the dent): the penalty energy acts.
+  std::vector<double> x = {4.95 * std::cos(2 * M_PI * 4.4 / 24), 4.95 * std::sin(2 * M_PI * 4.4 / 24)};
+  for (const auto &node : nodes)
+    x.insert(x.end(), node.begin(), node.end());
+  const double stiffness_of_penalty = 3.0; // N/mm^2, any
+  const auto   energy = [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
+    return 0.5 * stiffness_of_penalty * ad.gap * ad.gap;
+  };
+  const auto projected = [&](const std::vector<double> &y) {
+    const std::vector<Point2> control = {{y[2], y[3]}, {y[4], y[5]}, {y[6], y[7]}, {y[8], y[9]}};
+    return project(segment, {y[0], y[1]}, control);
+  };
+  const auto plain_energy = [&](const std::vector<double> &y) {
+    const std::vector<Point2> control = {{y[2], y[3]}, {y[4], y[5]}, {y[6], y[7]}, {y[8], y[9]}};
+    const double gap = segment_gap(segment, projected(y).xi, Point2{y[0], y[1]}, control);
+    return 0.5 * stiffness_of_penalty * gap * gap;
+  };
+  const auto force_at = [&](const std::vector<double> &y, const bool with_matrix, dealii::FullMatrix<double> &matrix) {
+    const Projection p = projected(y);
+    EXPECT_TRUE(p.on_segment);
+    dealii::Vector<double> force;
+    differentiate_node_to_segment(segment, p.xi, p.on_segment, y, energy, with_matrix, force, matrix);
+    return force;
+  };
+  ASSERT_LT(segment_gap(segment, projected(x).xi, Point2{x[0], x[1]},
+                        std::vector<Point2>(nodes.begin(), nodes.end())), -0.01);
+  dealii::FullMatrix<double> stiffness, unused;
+  const dealii::Vector<double> force          = force_at(x, true, stiffness);
+  const dealii::Vector<double> residual_alone = force_at(x, false, unused);
+  const double         h              = 1e-6;
+  double               scale          = 0;
+  for (unsigned i = 0; i < x.size(); ++i)
+    scale = std::max(scale, std::abs(force[i]));
+  ASSERT_GT(scale, 0.01);
+  for (unsigned i = 0; i < x.size(); ++i)
+    {
+      EXPECT_NEAR(residual_alone[i], force[i], 1e-13 * scale) << "dof " << i;
+      auto plus = x, minus = x;
+      plus[i] += h;
+      minus[i] -= h;
+      EXPECT_NEAR(force[i], -(plain_energy(plus) - plain_energy(minus)) / (2 * h), 1e-7) << "dof " << i;
+      const dealii::Vector<double> force_plus = force_at(plus, false, unused), force_minus = force_at(minus, false, unused);
+      for (unsigned j = 0; j < x.size(); ++j)
+        EXPECT_NEAR(stiffness(j, i), -(force_plus[j] - force_minus[j]) / (2 * h), 1e-6) << "dofs " << j << ", " << i;
+    }
 }
