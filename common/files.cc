@@ -11,11 +11,10 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 #include <fcntl.h>
 #include <sys/stat.h>
-
-#include <stdexcept>
 
 namespace softcrystal
 {

@@ -70,5 +70,4 @@ namespace softcrystal
   double parse_double(const std::string &field,
                       const std::string &where,
                       const std::string &name);
-
 } // namespace softcrystal

@@ -53,7 +53,7 @@ function(expect file)
 endfunction()
 
 stage_hashes(base)
-if(base_dem STREQUAL base_em OR base_dem STREQUAL base_fe-crystal)
+if(base_dem STREQUAL base_em OR base_dem STREQUAL base_fe-crystal OR base_em STREQUAL base_fe-crystal)
   message(FATAL_ERROR "two stages share one code hash: ${base_dem} ${base_em} ${base_fe-crystal}")
 endif()
 expect(README.md)
