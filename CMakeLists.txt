@@ -16,6 +16,20 @@ add_compile_options(-Wall -Wextra)
 # the meshes and the command line need it.
 option(SOFTCRYSTAL_WITH_FEM "Build the deal.II parts (fem, meshes, pipeline)" ON)
 
+# Sanitized builds (bench/asan-tests, bench/fuzz): AddressSanitizer and
+# UndefinedBehaviorSanitizer on every target, and for SOFTCRYSTAL_FUZZ (clang)
+# libFuzzer's coverage and the fuzz targets of fuzz/ instead of the tests.
+option(SOFTCRYSTAL_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+option(SOFTCRYSTAL_FUZZ "Build the libFuzzer targets (clang; implies SOFTCRYSTAL_SANITIZE)" OFF)
+if(SOFTCRYSTAL_SANITIZE OR SOFTCRYSTAL_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SOFTCRYSTAL_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # The code version is regenerated at every build (cmake/version.cmake).
 execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
   -DOUT=${CMAKE_BINARY_DIR}/version.cc -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
@@ -51,4 +65,8 @@ if(SOFTCRYSTAL_WITH_FEM)
 endif()
 
 enable_testing()
-add_subdirectory(tests)
+if(SOFTCRYSTAL_FUZZ)
+  add_subdirectory(fuzz)
+else()
+  add_subdirectory(tests)
+endif()

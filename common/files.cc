@@ -70,12 +70,26 @@ namespace softcrystal
 
   std::string read_file(const std::filesystem::path &path)
   {
+    std::error_code error;
+    if (std::filesystem::is_directory(path, error))
+      throw InputError(path.string(), "is a directory", "a file");
+    if (!std::filesystem::exists(path, error))
+      throw InputError(path.string(), "no such file", "an existing, readable file");
     std::ifstream in(path, std::ios::binary);
     if (!in)
       throw InputError(path.string(), "cannot open file", "a readable file");
     std::ostringstream buffer;
     buffer << in.rdbuf();
-    return buffer.str();
+    if (in.bad())
+      throw InputError(path.string(), "read failed", "a readable file");
+    std::string text = buffer.str();
+    // A UTF-8 byte-order mark (editors on some systems write one) is not
+    // part of the text: every reader of scenes, tables and curves gets the
+    // same bytes with or without it.
+    static constexpr std::string_view bom = "\xEF\xBB\xBF";
+    if (text.compare(0, bom.size(), bom) == 0)
+      text.erase(0, bom.size());
+    return text;
   }
 
   Hasher &Hasher::add(const std::string_view bytes)

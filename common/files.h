@@ -19,7 +19,8 @@ namespace softcrystal
   void write_file_atomically(const std::filesystem::path &path,
                              std::string_view             content);
 
-  /// Reads a whole file; throws InputError naming the path if it cannot.
+  /// Reads a whole text file, less a leading UTF-8 byte-order mark; throws
+  /// InputError naming the path for a directory, a missing or unreadable file.
   std::string read_file(const std::filesystem::path &path);
 
   /// 64-bit FNV-1a hash of the bytes, as 16 hex digits.

@@ -37,16 +37,19 @@ namespace softcrystal
     /// Throws InputError naming `where`/<parameter> if a value is unusable.
     void validate(const std::string &where) const
     {
-      const auto positive = [&](double value, const char *parameter,
-                                const char *unit) {
-        if (!(value > 0) || !std::isfinite(value))
-          throw InputError(where + "/" + parameter,
-                           "= " + short_string(value),
-                           std::string("> 0 ") + unit + ", must be set");
+      // The ranges of real solids, from aerogel to osmium, from soft gels to
+      // diamond: outside them a value is a typo or a unit slip, and the
+      // masses, stiffnesses and time steps derived from it overflow.
+      const auto within = [&](double value, const char *parameter, const double lo,
+                              const double hi, const char *unit) {
+        if (!(value >= lo && value <= hi))
+          throw InputError(where + "/" + parameter, "= " + short_string(value),
+                           short_string(lo) + " to " + short_string(hi) + " " + unit +
+                             ", must be set");
       };
-      positive(c1, "c1", "MPa");
-      positive(bulk_modulus, "K", "MPa");
-      positive(density, "density", "t/mm^3");
+      within(c1, "c1", 1e-6, 1e6, "MPa");
+      within(bulk_modulus, "K", 1e-6, 1e7, "MPa");
+      within(density, "density", 1e-13, 1e-7, "t/mm^3");
     }
   };
 } // namespace softcrystal

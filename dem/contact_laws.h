@@ -15,7 +15,8 @@ namespace softcrystal
 {
   struct LawSet
   {
-    std::vector<PowerLawContact> laws;
+    using Law = PowerLawContact; ///< the contact law of the DEM (fit/contact_law.h)
+    std::vector<Law>             laws;
     std::vector<std::string>     labels;   ///< contact kind per law
     std::vector<std::string>     sources;  ///< the table row's source
     std::array<std::array<int, 2>, 2> pair_law{{{0, 0}, {0, 0}}};
@@ -25,10 +26,10 @@ namespace softcrystal
                              const Crystal      &crystal,
                              Plane               plane);
 
-    const PowerLawContact &pair(int species_a, int species_b) const
+    const Law &pair(int species_a, int species_b) const
     {
       return laws[pair_law[species_a][species_b]];
     }
-    const PowerLawContact &wall(int species) const { return laws[wall_law[species]]; }
+    const Law &wall(int species) const { return laws[wall_law[species]]; }
   };
 } // namespace softcrystal

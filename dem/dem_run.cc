@@ -147,6 +147,17 @@ namespace softcrystal
 
   DemRow DemSystem::row(const double initial_gap) const
   {
+    // A particle at NaN touches nothing, so a state gone non-finite can
+    // still show finite (zero) stresses: the positions are checked first.
+    for (std::size_t i = 0; i < particles_.size(); ++i)
+      if (!std::isfinite(particles_.x[i]) || !std::isfinite(particles_.y[i]))
+        {
+          std::ostringstream what;
+          what << "particle " << i << " at a non-finite position (x = " << particles_.x[i]
+               << ", y = " << particles_.y[i] << ") at wall displacement " << displacement_
+               << " mm: the contact forces overflowed (a law too stiff for its overlaps?)";
+          throw NumericalError(what.str());
+        }
     const Wall  &wall = walls_.walls[walls_.driven];
     const auto   s    = micro_stress();
     DemRow       r;
@@ -214,15 +225,45 @@ namespace softcrystal
                               const DemSettings &settings, const DemObserver &observer)
   {
     if (!(settings.time_step >= 0) || !(settings.safety > 0 && settings.safety <= 1) ||
-        !(settings.max_time_step > 0) || !(settings.output_interval > 0))
-      throw InputError("DEM", "time step, safety, max time step or output interval",
-                       "time step >= 0, 0 < safety <= 1, others > 0");
+        !(settings.max_time_step > 0) || !(settings.output_interval > 0) ||
+        !(settings.max_wall_travel > 0) || !(settings.max_steps >= 1))
+      throw InputError("DEM",
+                       "time step, safety, max time step, output interval, max wall travel or "
+                       "max steps",
+                       "time step >= 0, 0 < safety <= 1, max steps >= 1, others > 0");
     DemRunStats  stats;
     const auto   start   = Clock::now();
     const double gap0    = system.walls().gap();
     const double target  = loading.max_strain * gap0;
     const double speed   = loading.wall_speed;
     const double energy0 = system.kinetic_energy() + system.elastic_energy();
+
+    // The wall's travel per step is bounded as well as the contacts' frequency.
+    double smallest_radius = INFINITY;
+    for (const double r : system.particles().radius)
+      smallest_radius = std::min(smallest_radius, r);
+    const double travel_step = speed > 0 ? settings.max_wall_travel * smallest_radius / speed
+                                         : INFINITY;
+    const auto   bounded     = [&](const double step) { return std::min(step, travel_step); };
+    const auto   first_step  = [&] {
+      return bounded(settings.time_step > 0
+                          ? settings.time_step
+                          : std::min(settings.max_time_step, settings.safety * system.critical_step()));
+    };
+    // A run that would take for ever is refused before it writes anything.
+    {
+      const double path     = loading.unload ? 2 * target : target;
+      const double estimate = path / (speed * first_step());
+      if (!(speed > 0) || !(estimate <= settings.max_steps))
+        {
+          std::ostringstream what;
+          what << "about " << short_string(estimate) << " steps (path " << path << " mm at "
+               << speed << " mm/s, first step " << first_step() << " s)";
+          throw InputError("DEM", what.str(),
+                           "at most DEM/max steps = " + short_string(settings.max_steps) +
+                             ": a faster wall, a larger time step, or a higher max steps");
+        }
+    }
 
     const auto emit_row = [&](double dt) {
       const auto t0 = Clock::now();
@@ -261,9 +302,7 @@ namespace softcrystal
     std::size_t next_label = 0;
     bool        loading_phase = true;
     double      last_row_strain = 0;
-    double      dt = settings.time_step > 0
-                       ? settings.time_step
-                       : std::min(settings.max_time_step, settings.safety * system.critical_step());
+    double       dt          = first_step();
     const double total_path = loading.unload ? 2 * target : target;
 
     while (true)
@@ -324,10 +363,10 @@ namespace softcrystal
               break;
           }
         if (settings.time_step > 0)
-          dt = settings.time_step;
+          dt = bounded(settings.time_step);
         else
-          dt = std::min({settings.max_time_step, settings.safety * system.critical_step(),
-                         1.05 * dt});
+          dt = bounded(std::min({settings.max_time_step, settings.safety * system.critical_step(),
+                                 1.05 * dt}));
       }
     if (loading.unload && observer.snapshot)
       {

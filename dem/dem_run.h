@@ -56,7 +56,8 @@ namespace softcrystal
     /// Moves the driven wall along its inward normal by `distance` [mm].
     void move_driven_wall(double distance);
 
-    /// Current state as a row (measure() first for energy and stress).
+    /// Current state as a row (measure() first for energy and stress);
+    /// throws NumericalError if a particle's position is not finite.
     DemRow row(double initial_gap) const;
 
     double kinetic_energy() const;   ///< N mm

@@ -1,5 +1,11 @@
-// The contact force pass (see forces.h).
+// The contact force pass (see forces.h): one visitor of the contact walk
+// (contact_walk.h); pairs and walls share the per-contact kernel
+// (contact_kernels.h) and differ only in their geometry (branch lengths,
+// effective mass, what takes the reaction).
 #include "forces.h"
+
+#include "contact_kernels.h"
+#include "contact_walk.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,17 +25,213 @@ namespace softcrystal
     stiffness_.assign(particles.size(), 0);
   }
 
-  namespace
-  {
-    ContactResponse as_response(const ForceAndStiffness &fs) { return {0, fs.force, fs.stiffness}; }
-  } // namespace
-
   double critical_time_step(const double omega, const double damping_ratio)
   {
     if (!(omega > 0))
       return INFINITY;
     return 2 / omega * (std::sqrt(1 + damping_ratio * damping_ratio) - damping_ratio);
   }
+
+  namespace
+  {
+    /// One force pass: forces and torques, the frequency bound, the
+    /// per-particle stiffness and, when measuring, energy and stress.
+    template <bool friction, bool measure>
+    class ForcePass
+    {
+    public:
+      ForcePass(Particles &p, NeighbourList &list, const WallSet &walls, const LawSet &laws,
+                const ForceSettings &settings, std::vector<std::array<double, 4>> &wall_history,
+                double *omega2, double *stiffness, const double dt)
+        : p_(p)
+        , walls_(walls)
+        , laws_(laws)
+        , kernel_{settings.damping_ratio, settings.friction, settings.tangential_ratio, dt}
+        , pair_history_(list.history.data())
+        , wall_history_(wall_history)
+        , omega2_(omega2)
+        , stiffness_(stiffness)
+        , dt_(dt)
+      {}
+
+      void begin_particle(int) { fxi_ = fyi_ = ti_ = 0; }
+
+      void end_particle(const int i)
+      {
+        p_.fx[i] += fxi_;
+        p_.fy[i] += fyi_;
+        if (friction)
+          p_.torque[i] += ti_;
+      }
+
+      void pair(const PairCandidate &c)
+      {
+        const int i = c.i, j = c.j;
+        const int si = p_.species[i], sj = p_.species[j];
+        const LawSet::Law &law = laws_.pair(si, sj);
+        if (!c.touching())
+          {
+            pair_apart(c, law);
+            return;
+          }
+        const double dist    = std::sqrt(c.dist2);
+        const double overlap = c.reach - dist;
+        ContactMotion motion;
+        motion.nx  = c.dx / dist;
+        motion.ny  = c.dy / dist;
+        motion.dvx = p_.vx[i] - p_.vx[j];
+        motion.dvy = p_.vy[i] - p_.vy[j];
+        const double ai = p_.radius[i] - 0.5 * overlap, aj = p_.radius[j] - 0.5 * overlap;
+        if (friction)
+          motion.spin = ai * p_.omega[i] + aj * p_.omega[j];
+        const ContactResponse elastic = response(law, overlap);
+        const ContactForce    f       = kernel_.force<friction, measure, false>(
+          elastic, motion, p_.inv_mass[i] + p_.inv_mass[j], pair_history_[c.slot],
+          summary.damping_power, summary.slip_dissipation, summary.elastic_energy);
+        fxi_ += f.fx;
+        fyi_ += f.fy;
+        p_.fx[j] -= f.fx;
+        p_.fy[j] -= f.fy;
+        if (friction)
+          {
+            ti_ += -ai * f.tangential;
+            p_.torque[j] += -aj * f.tangential;
+          }
+        const double cross = p_.root_inv_mass[i] * p_.root_inv_mass[j];
+        omega2_[i] += elastic.stiffness * (p_.inv_mass[i] + cross);
+        omega2_[j] += elastic.stiffness * (p_.inv_mass[j] + cross);
+        stiffness_[i] += elastic.stiffness;
+        stiffness_[j] += elastic.stiffness;
+        count(f.normal, overlap / std::min(p_.radius[i], p_.radius[j]), i, j);
+        if (measure)
+          {
+            summary.elastic_energy += elastic.energy;
+            summary.stress_sum[0] += c.dx * f.fx;
+            summary.stress_sum[1] += c.dy * f.fy;
+            summary.stress_sum[2] += c.dx * f.fy;
+          }
+      }
+
+      void begin_wall(int) { wall_fx_ = wall_fy_ = 0; }
+
+      void end_wall(const int w)
+      {
+        summary.wall_force_x[w] = wall_fx_;
+        summary.wall_force_y[w] = wall_fy_;
+      }
+
+      void wall(const WallCandidate &c)
+      {
+        const int   i    = c.i;
+        const Wall &wall = walls_.walls[c.wall];
+        const auto &law  = laws_.wall(p_.species[i]);
+        double     &spring = wall_history_[i][c.wall];
+        ContactMotion motion;
+        motion.nx  = wall.nx;
+        motion.ny  = wall.ny;
+        motion.dvx = p_.vx[i] - wall.vx;
+        motion.dvy = p_.vy[i] - wall.vy;
+        if (!c.touching())
+          {
+            if (friction)
+              spring = 0;
+            // A wall about to touch within two steps sets the time step.
+            const double approach = -(motion.dvx * wall.nx + motion.dvy * wall.ny);
+            if (approach * 2 * dt_ > -c.overlap)
+              omega2_[i] += law.onset_stiffness() * p_.inv_mass[i];
+            return;
+          }
+        const double a = c.dist; // branch: centre to the wall surface
+        if (friction)
+          motion.spin = a * p_.omega[i];
+        const ContactResponse elastic = response(law, c.overlap);
+        const ContactForce    f =
+          kernel_.force<friction, measure, true>(elastic, motion, p_.inv_mass[i], spring, summary.damping_power,
+                                           summary.slip_dissipation, summary.elastic_energy);
+        p_.fx[i] += f.fx;
+        p_.fy[i] += f.fy;
+        wall_fx_ -= f.fx;
+        wall_fy_ -= f.fy;
+        if (friction)
+          p_.torque[i] += -a * f.tangential;
+        omega2_[i] += elastic.stiffness * p_.inv_mass[i];
+        stiffness_[i] += elastic.stiffness;
+        count(f.normal, c.overlap / p_.radius[i], i, -1 - c.wall);
+        if (measure)
+          {
+            summary.elastic_energy += elastic.energy;
+            // Branch from the centre to the contact on the wall: -a n.
+            summary.stress_sum[0] += a * wall.nx * f.fx;
+            summary.stress_sum[1] += a * wall.ny * f.fy;
+            summary.stress_sum[2] += a * wall.nx * f.fy;
+          }
+      }
+
+      ForceSummary summary;
+
+    private:
+      static ContactResponse response(const LawSet::Law &law, const double overlap)
+      {
+        if (measure)
+          return law.response(overlap);
+        const ForceAndStiffness fs = law.force_and_stiffness(overlap);
+        return {0, fs.force, fs.stiffness};
+      }
+
+      /// A listed pair not (yet) touching.
+      void pair_apart(const PairCandidate &c, const LawSet::Law &law)
+      {
+        const int i = c.i, j = c.j;
+        if (friction)
+          pair_history_[c.slot] = 0;
+        if (measure)
+          {
+            const double onset = law.onset_stiffness();
+            // Anticipated stiffness of listed pairs (within the skin): the
+            // minimiser's masses must not be caught out by a contact that
+            // forms during an increment.
+            stiffness_[i] += onset;
+            stiffness_[j] += onset;
+          }
+        // A pair about to touch within two steps sets the time step already:
+        // a stiff contact must not open with a step that is too long for it
+        // (hard disks pairing up during a snap).  gap ~ (dist^2 - reach^2) /
+        // (2 reach), approach ~ -(dv.d) / reach: no square root on this path,
+        // which most pairs take.
+        const double approach = -((p_.vx[i] - p_.vx[j]) * c.dx + (p_.vy[i] - p_.vy[j]) * c.dy);
+        if (approach > 0 && 4 * dt_ * approach > c.dist2 - c.reach * c.reach)
+          {
+            const double onset = law.onset_stiffness();
+            const double cross = p_.root_inv_mass[i] * p_.root_inv_mass[j];
+            omega2_[i] += onset * (p_.inv_mass[i] + cross);
+            omega2_[j] += onset * (p_.inv_mass[j] + cross);
+          }
+      }
+
+      void count(const double normal_force, const double overlap_ratio, const int i, const int j)
+      {
+        summary.normal_force_sum += normal_force;
+        ++summary.contacts;
+        if (overlap_ratio > summary.worst_overlap_ratio)
+          {
+            summary.worst_overlap_ratio = overlap_ratio;
+            summary.worst_i             = i;
+            summary.worst_j             = j;
+          }
+      }
+
+      Particles                           &p_;
+      const WallSet                       &walls_;
+      const LawSet                        &laws_;
+      const ContactKernel                  kernel_;
+      double *const                        pair_history_;
+      std::vector<std::array<double, 4>>  &wall_history_;
+      double *const                        omega2_;
+      double *const                        stiffness_;
+      const double                         dt_;
+      double fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
+    };
+  } // namespace
 
   ForceSummary ForceField::compute(Particles &particles, NeighbourList &list,
                                    const WallSet &walls, const double dt,
@@ -47,22 +249,7 @@ namespace softcrystal
   ForceSummary ForceField::compute_impl(Particles &p, NeighbourList &list,
                                         const WallSet &walls, const double dt)
   {
-    ForceSummary s;
-    const int    n      = static_cast<int>(p.size());
-    double *const fx    = p.fx.data();
-    double *const fy    = p.fy.data();
-    double *const tq    = p.torque.data();
-    const double *const x  = p.x.data();
-    const double *const y  = p.y.data();
-    const double *const vx = p.vx.data();
-    const double *const vy = p.vy.data();
-    const double *const w  = p.omega.data();
-    const double *const R  = p.radius.data();
-    const double *const im = p.inv_mass.data();
-    const double *const rim = p.root_inv_mass.data();
-    double *const       ks  = stiffness_.data();
-    const int *const    sp = p.species.data();
-    double *const       om2 = omega2_.data();
+    const std::size_t n = p.size();
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
     if (friction)
@@ -70,227 +257,34 @@ namespace softcrystal
     std::fill(omega2_.begin(), omega2_.end(), 0.0);
     std::fill(stiffness_.begin(), stiffness_.end(), 0.0);
 
-    const double zeta  = settings_.damping_ratio;
-    const double mu    = settings_.friction;
-    const double ratio = settings_.tangential_ratio;
-    double       damping_power = 0, slip = 0, worst = 0, normal_sum = 0;
-    long         contacts = 0;
-    const int   *first   = list.first.data();
-    const int   *partner = list.partner.data();
-    double      *hist    = list.history.data();
+    ForcePass<friction, measure> pass(p, list, walls, laws_, settings_, wall_history,
+                                      omega2_.data(), stiffness_.data(), dt);
+    visit_contacts(p, list, walls, pass);
+    ForceSummary &s = pass.summary;
 
-    for (int i = 0; i < n; ++i)
-      {
-        const double xi = x[i], yi = y[i], Ri = R[i];
-        const int    si = sp[i];
-        double       fxi = 0, fyi = 0, ti = 0;
-        for (int k = first[i]; k < first[i + 1]; ++k)
-          {
-            const int    j  = partner[k];
-            const double dx = xi - x[j], dy = yi - y[j];
-            const double reach = Ri + R[j];
-            const double dist2 = dx * dx + dy * dy;
-            if (dist2 >= reach * reach)
-              {
-                if (friction)
-                  hist[k] = 0;
-                if (measure)
-                  {
-                    // Anticipated stiffness of listed pairs (within the
-                    // skin): the minimiser's masses must not be caught out
-                    // by a contact that forms during an increment.
-                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].onset_stiffness();
-                    ks[i] += k1;
-                    ks[j] += k1;
-                  }
-                // A pair about to touch within two steps sets the time step
-                // already: a stiff contact must not open with a step that
-                // is too long for it (hard disks pairing up during a snap).
-                // gap ~ (dist^2 - reach^2) / (2 reach), approach ~ -(dv.d) / reach:
-                // no square root on this path, which most pairs take.
-                const double approach = -((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy);
-                if (approach > 0 && 4 * dt * approach > dist2 - reach * reach)
-                  {
-                    const double k1 = laws_.laws[laws_.pair_law[si][sp[j]]].onset_stiffness();
-                    const double cross = rim[i] * rim[j];
-                    om2[i] += k1 * (im[i] + cross);
-                    om2[j] += k1 * (im[j] + cross);
-                  }
-                continue;
-              }
-            const double dist    = std::sqrt(dist2);
-            const double overlap = reach - dist;
-            const double nx = dx / dist, ny = dy / dist;
-            const int    sj = sp[j];
-            const PowerLawContact &law = laws_.laws[laws_.pair_law[si][sj]];
-            const ContactResponse elastic =
-              measure ? law.response(overlap) : as_response(law.force_and_stiffness(overlap));
-            double fn = elastic.force;
-            const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
-            if (zeta > 0)
-              {
-                const double rate   = -(dvx * nx + dvy * ny);
-                const double m_eff  = 1 / (im[i] + im[j]);
-                double       f_damp = 2 * zeta * std::sqrt(elastic.stiffness * m_eff) * rate;
-                if (fn + f_damp < 0)
-                  f_damp = -fn; // no attraction
-                fn += f_damp;
-                damping_power += f_damp * rate;
-              }
-            double fxk = fn * nx, fyk = fn * ny, ft = 0;
-            if (friction)
-              {
-                const double tx = -ny, ty = nx;
-                const double ai = Ri - 0.5 * overlap, aj = R[j] - 0.5 * overlap;
-                const double vt = dvx * tx + dvy * ty - (ai * w[i] + aj * w[j]);
-                const double kt = ratio * elastic.stiffness;
-                hist[k] = coulomb_spring(hist[k], vt * dt, kt, mu * fn / kt, slip);
-                const double spring = hist[k];
-                ft      = -kt * spring;
-                fxk += ft * tx;
-                fyk += ft * ty;
-                ti += -ai * ft;
-                tq[j] += -aj * ft;
-                if (measure)
-                  s.elastic_energy += 0.5 * kt * spring * spring;
-              }
-            fxi += fxk;
-            fyi += fyk;
-            fx[j] -= fxk;
-            fy[j] -= fyk;
-            const double cross = rim[i] * rim[j];
-            om2[i] += elastic.stiffness * (im[i] + cross);
-            om2[j] += elastic.stiffness * (im[j] + cross);
-            ks[i] += elastic.stiffness;
-            ks[j] += elastic.stiffness;
-            normal_sum += fn;
-            ++contacts;
-            const double ratio_overlap = overlap / std::min(Ri, R[j]);
-            if (ratio_overlap > worst)
-              {
-                worst       = ratio_overlap;
-                s.worst_i   = i;
-                s.worst_j   = j;
-              }
-            if (measure)
-              {
-                s.elastic_energy += elastic.energy;
-                s.stress_sum[0] += dx * fxk;
-                s.stress_sum[1] += dy * fyk;
-                s.stress_sum[2] += dx * fyk;
-              }
-          }
-        fx[i] += fxi;
-        fy[i] += fyi;
-        if (friction)
-          tq[i] += ti;
-      }
-
-    // Walls.
-    for (int wi = 0; wi < 4; ++wi)
-      {
-        const Wall &wall = walls.walls[wi];
-        double      wfx = 0, wfy = 0;
-        for (int i = 0; i < n; ++i)
-          {
-            const double dist    = (x[i] - wall.px) * wall.nx + (y[i] - wall.py) * wall.ny;
-            const double overlap = R[i] - dist;
-            if (overlap <= 0)
-              {
-                if (friction)
-                  wall_history[i][wi] = 0;
-                const double approach = -((vx[i] - wall.vx) * wall.nx + (vy[i] - wall.vy) * wall.ny);
-                if (approach * 2 * dt > -overlap)
-                  om2[i] += laws_.laws[laws_.wall_law[sp[i]]].onset_stiffness() * im[i];
-                continue;
-              }
-            const PowerLawContact  &law     = laws_.laws[laws_.wall_law[sp[i]]];
-            const ContactResponse elastic =
-              measure ? law.response(overlap) : as_response(law.force_and_stiffness(overlap));
-            double fn = elastic.force;
-            const double dvx = vx[i] - wall.vx, dvy = vy[i] - wall.vy;
-            if (zeta > 0)
-              {
-                const double rate   = -(dvx * wall.nx + dvy * wall.ny);
-                double       f_damp = 2 * zeta * std::sqrt(elastic.stiffness / im[i]) * rate;
-                if (fn + f_damp < 0)
-                  f_damp = -fn;
-                fn += f_damp;
-                damping_power += f_damp * rate;
-              }
-            double fxk = fn * wall.nx, fyk = fn * wall.ny;
-            const double a = dist;
-            if (friction)
-              {
-                const double tx = -wall.ny, ty = wall.nx;
-                const double vt = dvx * tx + dvy * ty - a * w[i];
-                const double kt = ratio * elastic.stiffness;
-                wall_history[i][wi] =
-                  coulomb_spring(wall_history[i][wi], vt * dt, kt, mu * fn / kt, slip);
-                const double spring = wall_history[i][wi];
-                const double ft = -kt * spring;
-                fxk += ft * tx;
-                fyk += ft * ty;
-                tq[i] += -a * ft;
-                if (measure)
-                  s.elastic_energy += 0.5 * kt * spring * spring;
-              }
-            fx[i] += fxk;
-            fy[i] += fyk;
-            wfx -= fxk;
-            wfy -= fyk;
-            om2[i] += elastic.stiffness * im[i];
-            ks[i] += elastic.stiffness;
-            normal_sum += fn;
-            ++contacts;
-            const double ratio_overlap = overlap / R[i];
-            if (ratio_overlap > worst)
-              {
-                worst     = ratio_overlap;
-                s.worst_i = i;
-                s.worst_j = -1 - wi;
-              }
-            if (measure)
-              {
-                s.elastic_energy += elastic.energy;
-                // Branch from the centre to the contact on the wall: -a n.
-                s.stress_sum[0] += a * wall.nx * fxk;
-                s.stress_sum[1] += a * wall.ny * fyk;
-                s.stress_sum[2] += a * wall.nx * fyk;
-              }
-          }
-        s.wall_force_x[wi] = wfx;
-        s.wall_force_y[wi] = wfy;
-      }
-
+    // Body forces: background damping and gravity (tests).
     const double c = settings_.background_damping;
     if (c > 0)
-      for (int i = 0; i < n; ++i)
+      for (std::size_t i = 0; i < n; ++i)
         {
           const double m = p.mass[i];
-          fx[i] -= m * c * vx[i];
-          fy[i] -= m * c * vy[i];
-          damping_power += m * c * (vx[i] * vx[i] + vy[i] * vy[i]);
+          p.fx[i] -= m * c * p.vx[i];
+          p.fy[i] -= m * c * p.vy[i];
+          s.damping_power += m * c * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
         }
-
     if (settings_.gravity_x != 0 || settings_.gravity_y != 0)
-      for (int i = 0; i < n; ++i)
+      for (std::size_t i = 0; i < n; ++i)
         {
           const double m = p.mass[i];
-          fx[i] += m * settings_.gravity_x;
-          fy[i] += m * settings_.gravity_y;
-          s.body_power += m * (settings_.gravity_x * vx[i] + settings_.gravity_y * vy[i]);
+          p.fx[i] += m * settings_.gravity_x;
+          p.fy[i] += m * settings_.gravity_y;
+          s.body_power += m * (settings_.gravity_x * p.vx[i] + settings_.gravity_y * p.vy[i]);
         }
 
     double max_omega2 = 0;
-    for (int i = 0; i < n; ++i)
-      max_omega2 = std::max(max_omega2, om2[i]);
-    s.max_omega           = std::sqrt(max_omega2);
-    s.damping_power       = damping_power;
-    s.slip_dissipation    = slip;
-    s.worst_overlap_ratio = worst;
-    s.contacts            = contacts;
-    s.normal_force_sum    = normal_sum;
+    for (std::size_t i = 0; i < n; ++i)
+      max_omega2 = std::max(max_omega2, omega2_[i]);
+    s.max_omega = std::sqrt(max_omega2);
     return s;
   }
 } // namespace softcrystal

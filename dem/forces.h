@@ -8,7 +8,9 @@
 //            a = R - d/2 the branch length, t = (-n_y, n_x)
 //   torque   -a f_t on each body
 // Walls are planes with their own laws (a = R - d, the wall surface).
-// Background damping adds -m c v to every particle.
+// Background damping adds -m c v to every particle.  The walk over the
+// contacts is contact_walk.h and the per-contact force contact_kernels.h,
+// each written once for pairs and walls.
 //
 // The pass also bounds the highest frequency for the time step, from the
 // contacts present and those that close within two steps (Gershgorin
@@ -17,6 +19,7 @@
 // (sum_c branch (x) force, compressive positive).
 #pragma once
 
+#include "contact_kernels.h"
 #include "contact_laws.h"
 #include "neighbour_list.h"
 #include "particles.h"
@@ -84,30 +87,6 @@ namespace softcrystal
     std::vector<double>   omega2_;    ///< per-particle frequency bound
     std::vector<double>   stiffness_; ///< per-particle sum of kn
   };
-
-  /// One Coulomb-limited spring update: previous + increment, truncated to
-  /// |s| <= limit; adds the energy dissipated by sliding (the work of the
-  /// capped force along the path minus the change of stored energy, so
-  /// steady sliding dissipates mu f_n |increment| whatever the step) to
-  /// `dissipated` [N mm].  Returns the new spring displacement.
-  inline double coulomb_spring(const double previous, const double increment, const double kt,
-                        const double limit, double &dissipated)
-  {
-    const double trial = previous + increment;
-    if (std::abs(trial) <= limit && std::abs(previous) <= limit)
-      return trial;
-    // Work of the capped spring force along the path previous -> trial,
-    // minus the change of stored energy: exact for a straight path.
-    const auto work = [limit](double s) {
-      const double a = std::abs(s);
-      return a <= limit ? 0.5 * s * s : limit * a - 0.5 * limit * limit;
-    };
-    const double kept = std::clamp(trial, -limit, limit);
-    dissipated += kt * (work(trial) - work(previous)) +
-                  0.5 * kt * (previous * previous - kept * kept);
-    return kept;
-  }
-
 
   /// Critical velocity-Verlet step for the highest frequency w and damping
   /// ratio zeta: (2 / w) (sqrt(1 + zeta^2) - zeta).

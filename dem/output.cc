@@ -1,6 +1,8 @@
 // DEM output writers (see output.h).
 #include "output.h"
 
+#include "common/curve_rows.h"
+
 #include "common/files.h"
 #include "structure.h"
 
@@ -13,21 +15,29 @@
 
 namespace softcrystal
 {
-  std::string dem_row_header()
+  namespace
   {
-    return "time_s,strain,stress_kPa,stress_micro_kPa,kinetic_J,elastic_J,"
-           "dissipated_J,work_J,pair_fraction,dt_s,zeta_small_mean,zeta_large_mean,phase";
-  }
+    const CurveRows &dem_rows()
+    {
+      static const CurveRows rows(
+        "dem stress_strain.csv",
+        {{"time_s", "%.9g"}, {"strain", "%.9g"}, {"stress_kPa", "%.9g"},
+         {"stress_micro_kPa", "%.9g"}, {"kinetic_J", "%.9g"}, {"elastic_J", "%.9g"},
+         {"dissipated_J", "%.9g"}, {"work_J", "%.9g"}, {"pair_fraction", "%.6g"},
+         {"dt_s", "%.6g"}, {"zeta_small_mean", "%.6g"}, {"zeta_large_mean", "%.6g"},
+         {"phase", "%s"}});
+      return rows;
+    }
+  } // namespace
+
+  std::string dem_row_header() { return dem_rows().header(); }
 
   std::string dem_row_line(const DemRow &r)
   {
-    char line[512];
-    std::snprintf(line, sizeof line,
-                  "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%s", r.time_s,
-                  r.strain, r.stress_kPa, r.stress_micro_kPa, r.kinetic_J, r.elastic_J,
-                  r.dissipated_J, r.work_J, r.pair_fraction, r.dt_s, r.zeta_small_mean,
-                  r.zeta_large_mean, r.loading ? "loading" : "unloading");
-    return line;
+    return dem_rows().row({r.time_s, r.strain, r.stress_kPa, r.stress_micro_kPa, r.kinetic_J,
+                           r.elastic_J, r.dissipated_J, r.work_J, r.pair_fraction, r.dt_s,
+                           r.zeta_small_mean, r.zeta_large_mean,
+                           std::string(r.loading ? "loading" : "unloading")});
   }
 
   SnapshotData snapshot_of(const Particles &p, const WallSet &walls,

@@ -48,6 +48,9 @@ namespace softcrystal
     double                friction         = 0.01;   ///< Coulomb mu
     double                tangential_ratio = 0.1481; ///< kt / kn
     Plane                 plane            = Plane::stress;
+    /// A nearest-ratio approximated row is refused when its own error
+    /// estimate is larger (the table stage computes the row instead).
+    double max_approximation_error = 0.03;
   };
 } // namespace softcrystal
 
@@ -65,6 +68,12 @@ namespace softcrystal
     double overlap_limit      = 0.75;  ///< blow-up: overlap / smaller radius (soft pairs reach 0.5 in chi061)
     double energy_tolerance   = 0.02;  ///< blow-up: energy created / energy scale
     double output_interval    = 0.001; ///< strain between rows of stress_strain.csv
+    /// The driven wall moves at most this fraction of the smallest radius in
+    /// one step: a fast wall must not cross a disk between two force passes.
+    double max_wall_travel = 1e-3;
+    /// A run whose estimated step count (path / (speed * first step)) is
+    /// larger is refused before it starts, with the estimate.
+    double max_steps = 2e8;
   };
 } // namespace softcrystal
 

@@ -92,8 +92,12 @@ namespace softcrystal
       throw InputError(where,
                        "fit range [" + short_string(lo) + ", " + short_string(hi) + "] mm",
                        "delta-min < delta-max");
-    if (!(options.alpha_min >= 1 && options.alpha_max > options.alpha_min))
-      throw InputError(where, "alpha bounds", "1 <= alpha_min < alpha_max");
+    if (!(options.alpha_min >= 1 && options.alpha_max > options.alpha_min) ||
+        !std::isfinite(options.alpha_max))
+      throw InputError(where, "alpha bounds", "1 <= alpha_min < alpha_max, finite");
+    if (!(options.max_rms_rel_error > 0))
+      throw InputError(where, "max rms error " + short_string(options.max_rms_rel_error),
+                       "> 0");
 
     FitData data;
     for (std::size_t i = 0; i < curve.overlap_mm.size(); ++i)
@@ -114,12 +118,19 @@ namespace softcrystal
                          ", " + short_string(hi) + "] mm",
                        "at least 4 points with overlap > 0 (and force > 0 for "
                        "relative weights)");
-    // Absolute weights: scale to O(1) so that tolerances mean the same.
-    if (options.weights == FitWeights::absolute)
+    // Fit in nondimensional variables, d / d_max and f / f_max, so that the
+    // fit is the same for a curve in any units (forces of 1e300 or 1e-300
+    // N square to inf or 0 otherwise); the law is scaled back below.
+    const double overlap_scale = *std::max_element(data.d.begin(), data.d.end());
+    const double force_scale   = *std::max_element(data.f.begin(), data.f.end());
+    if (!(force_scale > 0) || !std::isfinite(force_scale) || !std::isfinite(overlap_scale))
+      throw InputError(where, "largest force in the fit range " + short_string(force_scale) + " N",
+                       "a finite, positive (repulsive) force");
+    for (std::size_t i = 0; i < data.d.size(); ++i)
       {
-        const double scale = *std::max_element(data.f.begin(), data.f.end());
-        for (auto &w : data.w)
-          w = scale > 0 ? 1.0 / scale : 1.0;
+        data.d[i] /= overlap_scale;
+        data.f[i] /= force_scale;
+        data.w[i] = options.weights == FitWeights::relative ? 1.0 / data.f[i] : 1.0;
       }
 
     std::vector<double> alpha = {0.5 * (options.alpha_min + options.alpha_max)};
@@ -153,20 +164,35 @@ namespace softcrystal
     }
     const LinearCoefficients k =
       best_coefficients(data.d, data.f, data.w, alpha[0]);
-    ContactFit fit;
     // alpha is irrelevant when k2 = 0 (a linear curve): report it as 1.
-    fit.law = PowerLawContact(k.k1, k.k2, k.k2 > 0 ? alpha[0] : 1.0);
-    double sum = 0;
+    const double          fitted_alpha = k.k2 > 0 ? alpha[0] : 1.0;
+    const PowerLawContact scaled(k.k1, k.k2, fitted_alpha);
+    if (!scaled.repels())
+      throw InputError(where, "the fit found no repulsive law (k1 = k2 = 0)",
+                       "a curve whose force grows with the overlap");
+    double sum = 0, largest = 0;
     for (std::size_t i = 0; i < data.d.size(); ++i)
       if (data.f[i] > 0)
         {
-          const double e = std::abs(fit.law.force(data.d[i]) - data.f[i]) / data.f[i];
+          const double e = std::abs(scaled.force(data.d[i]) - data.f[i]) / data.f[i];
           sum += e * e;
-          fit.max_rel_error = std::max(fit.max_rel_error, e);
+          largest = std::max(largest, e);
         }
+    ContactFit fit;
+    // f = F K1 (d / D) + F K2 (d / D)^alpha in the curve's units.
+    fit.law = PowerLawContact(k.k1 * force_scale / overlap_scale,
+                              k.k2 * force_scale / std::pow(overlap_scale, fitted_alpha),
+                              fitted_alpha);
+    fit.max_rel_error = largest;
     fit.rms_rel_error = std::sqrt(sum / data.d.size());
-    fit.delta_min_mm  = data.d.front();
-    fit.delta_max_mm  = data.d.back();
+    if (!(fit.rms_rel_error <= options.max_rms_rel_error))
+      throw InputError(where,
+                       "the law fits the curve with rms relative error " +
+                         short_string(100 * fit.rms_rel_error) + " %",
+                       "at most " + short_string(100 * options.max_rms_rel_error) +
+                         " % (a curve of the form k1 d + k2 d^alpha; or a larger bound)");
+    fit.delta_min_mm  = data.d.front() * overlap_scale;
+    fit.delta_max_mm  = data.d.back() * overlap_scale;
     fit.points        = data.d.size();
     fit.evaluations   = data.evaluations;
     fit.weights       = options.weights;

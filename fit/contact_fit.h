@@ -8,7 +8,10 @@
 // the default: small-overlap forces matter for the DEM) or not (absolute).
 // Points with zero force carry no relative error and are left out then.
 //
-// Reported quality: RMS and max relative error over the fitted range.
+// Reported quality: RMS and max relative error over the fitted range.  The
+// fit runs in nondimensional variables (d / d_max, f / f_max), so it is the
+// same in any units; a fit with no repulsion, or worse than the stated rms
+// bound, is refused with InputError instead of returned.
 #pragma once
 
 #include "contact_law.h"
@@ -35,11 +38,14 @@ namespace softcrystal
     FitWeights            weights   = FitWeights::relative;
     double                alpha_min = 1.0;
     double                alpha_max = 8.0;
+    /// A fit worse than this (rms relative error) is refused, not returned:
+    /// FE contact curves fit within 0.6-1.7 % (results/default).
+    double max_rms_rel_error = 0.05;
   };
 
   struct ContactFit
   {
-    PowerLawContact law{0, 0, 1};
+    PowerLawContact law{1, 0, 1}; ///< set by fit_contact_law
     double          rms_rel_error = 0;
     double          max_rel_error = 0;
     double          delta_min_mm  = 0; ///< the range actually fitted

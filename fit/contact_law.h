@@ -8,12 +8,28 @@
 // N/mm, k2 in N/mm^alpha, alpha >= 1.  Energy is the primitive: force and
 // stiffness are its derivatives, written out here once, and the DEM, the
 // minimiser, the fit and the analyses all call this one type.
+//
+// The contact-law concept.  A law is a small value type with only its
+// parameters and these members (HOOMD-blue's evaluator idea: the loop, the
+// virial and the book-keeping are written once, in dem/, for every law):
+//   energy(d), force(d), stiffness(d)      phi, f = phi', kn = f'  (0 for d <= 0)
+//   response(d), force_and_stiffness(d)    the same, sharing one evaluation
+//   onset_stiffness()                      lim kn(d), d -> 0+ (the time step)
+//   parameter_names(), parameters(),       its table-row fields, and the law
+//   from_parameters(values)                  built back from them (validated)
+//   describe()                             one line for provenance and reports
+// is_contact_law<Law> checks the members at compile time; the generic test
+// driver (tests/unit/test_contact_laws.cc) checks their physics for every
+// law and every case in tests/data/laws/.
 #pragma once
 
 #include "../common/errors.h"
 
+#include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 namespace softcrystal
 {
@@ -48,6 +64,25 @@ namespace softcrystal
     double k1() const { return k1_; }
     double k2() const { return k2_; }
     double alpha() const { return alpha_; }
+
+    /// Whether the law pushes at all: k1 > 0 or k2 > 0.  A law of k1 = k2 = 0
+    /// is a valid number triple but no contact; the table refuses it.
+    bool repels() const { return k1_ > 0 || k2_ > 0; }
+
+    /// The table row's columns of this law, in order.
+    static std::array<const char *, 3> parameter_names() { return {"k1", "k2", "alpha"}; }
+    std::array<double, 3>              parameters() const { return {k1_, k2_, alpha_}; }
+    static PowerLawContact             from_parameters(const std::array<double, 3> &values)
+    {
+      return PowerLawContact(values[0], values[1], values[2]);
+    }
+
+    /// "f = k1 d + k2 d^alpha, k1 = 1.3458 N/mm, k2 = 0.1264 N/mm^alpha, alpha = 2.9792"
+    std::string describe() const
+    {
+      return "f = k1 d + k2 d^alpha, k1 = " + short_string(k1_) + " N/mm, k2 = " +
+             short_string(k2_) + " N/mm^alpha, alpha = " + short_string(alpha_);
+    }
 
     /// phi(d) [N mm]: the elastic energy stored in the contact.
     double energy(const double overlap) const
@@ -121,4 +156,25 @@ namespace softcrystal
     double k2_;
     double alpha_;
   };
+
+  /// Whether Law has the members of the contact-law concept (see the top).
+  template <class Law, class = void>
+  struct is_contact_law : std::false_type
+  {};
+
+  template <class Law>
+  struct is_contact_law<
+    Law,
+    std::void_t<decltype(std::declval<const Law &>().energy(1.0)),
+                decltype(std::declval<const Law &>().force(1.0)),
+                decltype(std::declval<const Law &>().stiffness(1.0)),
+                decltype(std::declval<const Law &>().response(1.0).energy),
+                decltype(std::declval<const Law &>().force_and_stiffness(1.0).stiffness),
+                decltype(std::declval<const Law &>().onset_stiffness()),
+                decltype(Law::parameter_names()),
+                decltype(Law::from_parameters(std::declval<const Law &>().parameters())),
+                decltype(std::declval<const Law &>().describe())>> : std::true_type
+  {};
+
+  static_assert(is_contact_law<PowerLawContact>::value, "PowerLawContact is a contact law");
 } // namespace softcrystal

@@ -122,6 +122,9 @@ namespace softcrystal
              same_optional(a.thickness_mm, b.thickness_mm);
     }
 
+    /// Bounds of a table law's coefficients (see parse_row).
+    constexpr double max_k1 = 1e10, max_k2 = 1e15;
+
     ContactRow parse_row(const std::string &line, const std::string &where)
     {
       const auto fields = split_csv_line(line);
@@ -160,6 +163,17 @@ namespace softcrystal
           // Re-anchor the law's message at the file and line.
           throw InputError(where, e.what());
         }
+      // Every stage reads its laws through here: a law that does not push
+      // would let disks pass through each other (and the DEM divide by 0).
+      // Stiffer than steel cylinders (line-contact stiffness ~ E t ~ 1e6
+      // N/mm) by orders of magnitude is a unit slip, and overflows forces.
+      if (!(k1 <= max_k1) || !(k2 <= max_k2))
+        throw InputError(where, "k1 = " + fields[4] + ", k2 = " + fields[5],
+                         "k1 <= " + short_string(max_k1) + " N/mm and k2 <= " +
+                           short_string(max_k2) + " N/mm^alpha");
+      if (!row.law.repels())
+        throw InputError(where, "k1 = " + fields[4] + " and k2 = " + fields[5] + ": no repulsion",
+                         "k1 > 0 or k2 > 0");
       row.delta_min_mm  = optional_number(fields[7], where, "delta_min_mm");
       row.delta_max_mm  = optional_number(fields[8], where, "delta_max_mm");
       row.rms_rel_error = optional_number(fields[9], where, "rms_rel_error");
@@ -210,8 +224,14 @@ namespace softcrystal
             seen_header = true;
             continue;
           }
-        if (content.empty() || content[0] == '#')
+        if (content.empty())
           continue;
+        if (content[0] == '#')
+          {
+            // Comments are the rows' provenance: kept, where they stand.
+            table.comments_.push_back({seen_columns, table.rows_.size(), line});
+            continue;
+          }
         if (!seen_columns)
           {
             if (content != column_line())
@@ -239,10 +259,21 @@ namespace softcrystal
   std::string ContactTable::to_csv() const
   {
     std::ostringstream out;
-    out << header_line() << '\n' << column_line() << '\n';
-    for (const auto &row : rows_)
+    out << header_line() << '\n';
+    const auto comments_at = [&](const bool after_columns, const std::size_t row) {
+      for (const Comment &c : comments_)
+        if (c.after_columns == after_columns && (!after_columns || c.before_row == row))
+          out << c.text << '\n';
+    };
+    comments_at(false, 0);
+    out << column_line() << '\n';
+    for (std::size_t r = 0; r <= rows_.size(); ++r)
       {
-        const ContactKind &k = row.kind;
+        comments_at(true, r);
+        if (r == rows_.size())
+          break;
+        const ContactRow  &row = rows_[r];
+        const ContactKind &k   = row.kind;
         out << k.material_a << ',' << exact_string(k.radius_a) << ','
             << k.material_b << ',' << exact_string(k.radius_b) << ','
             << exact_string(row.law.k1()) << ',' << exact_string(row.law.k2())
@@ -259,6 +290,14 @@ namespace softcrystal
   void ContactTable::write(const std::filesystem::path &path) const
   {
     write_file_atomically(path, to_csv());
+  }
+
+  void ContactTable::set_max_approximation_error(const double fraction)
+  {
+    if (!(fraction >= 0) || !std::isfinite(fraction))
+      throw InputError(origin_, "max approximation error " + short_string(fraction),
+                       ">= 0 and finite");
+    max_approximation_error_ = fraction;
   }
 
   void ContactTable::add(const ContactRow &row)
@@ -444,6 +483,13 @@ namespace softcrystal
     const double     slope = std::abs(near.row.law.force(d) - other->row.law.force(d)) /
                          near.row.law.force(d) / std::abs(near.ratio - other->ratio);
     const double error = slope * std::abs(wanted_ratio - near.ratio);
+    if (!(error <= table.max_approximation_error()))
+      throw InputError(table.origin(),
+                       "no row for " + wanted.label() + "; the nearest-ratio approximation's "
+                         "estimated error is " + short_string(100 * error) + " %",
+                       "at most Contact/max approximation error = " +
+                         short_string(100 * table.max_approximation_error()) +
+                         " %: compute the row with `softcrystal table SCENE`");
     ContactRow   row   = near.row;
     row.source = "approx:nearest radius ratio " + short_string(near.ratio) + " (wanted " +
                  short_string(wanted_ratio) + ") scaled to " + short_string(size) +

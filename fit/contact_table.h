@@ -62,7 +62,7 @@ namespace softcrystal
   struct ContactRow
   {
     ContactKind           kind;
-    PowerLawContact       law{0, 0, 1};
+    PowerLawContact       law{1, 0, 1}; ///< set by whoever makes the row
     std::optional<double> delta_min_mm;
     std::optional<double> delta_max_mm;
     std::optional<double> rms_rel_error;
@@ -110,6 +110,8 @@ namespace softcrystal
   /// d = 0.1 R changes between the two rows of different ratios nearest to
   /// the wanted one (linear in the ratio), and written into `source`
   /// ("approx: ... est. error X %").  No estimate (a single ratio): no row.
+  /// An estimate above the table's max_approximation_error() throws
+  /// InputError naming it and `softcrystal table`, which computes the row.
   std::optional<ContactRow> nearest_ratio_pair(const ContactTable &, const ContactKind &, Plane,
                                                double);
 
@@ -128,6 +130,8 @@ namespace softcrystal
     static ContactTable parse(const std::string &text,
                               const std::string &where);
 
+    /// The file text: schema line, the comments read with the table where
+    /// they stood, the column line and the rows.
     std::string to_csv() const;
     /// Atomic write (temp file + rename).
     void write(const std::filesystem::path &path) const;
@@ -154,9 +158,24 @@ namespace softcrystal
     /// similar_pair, nearest_ratio_pair).
     void set_rules(std::vector<ScalingRule> rules) { rules_ = std::move(rules); }
 
+    /// The largest estimated error an approximation (nearest_ratio_pair) may
+    /// have; above it that rule refuses with InputError.
+    void   set_max_approximation_error(double fraction);
+    double max_approximation_error() const { return max_approximation_error_; }
+
   private:
+    /// A comment line of the file, rewritten where it stood.
+    struct Comment
+    {
+      bool        after_columns = false; ///< below the column line
+      std::size_t before_row    = 0;     ///< the row it precedes (rows_.size(): last)
+      std::string text;
+    };
+
     std::vector<ContactRow>  rows_;
+    std::vector<Comment>     comments_;
     std::string              origin_ = "(in memory)";
+    double                   max_approximation_error_ = 0.03;
     std::vector<ScalingRule> rules_  = {wall_from_identical_pair, similar_pair,
                                        nearest_ratio_pair};
   };

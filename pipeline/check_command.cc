@@ -55,7 +55,7 @@ namespace softcrystal
         const bool have_table = std::filesystem::exists(scene.contact.table);
         ContactTable table;
         if (have_table)
-          table = ContactTable::read(scene.contact.table);
+          table = scene.contact_table();
         std::cout << "table: " << scene.contact.table.string()
                   << (have_table ? "" : " (not there yet)") << '\n';
         std::cout << "contact kinds: " << kinds.size() << '\n';

@@ -7,6 +7,7 @@
 // after its step cuts writes DIR/curve.partial.csv (never curve.csv) and
 // exits 1 with the reason.  Works under mpirun: rank 0 writes the files.
 #include "commands.h"
+#include "options.h"
 #include "common/files.h"
 #include "fem/contact_cell.h"
 #include "fit/contact_fit.h"
@@ -50,7 +51,8 @@ namespace softcrystal
       std::vector<std::string> bodies;
       bool        wall = false, unload = false, no_vtu = false;
       std::string plane = "stress", out, materials;
-      double      thickness = 9, delta_max = -1;
+      double      thickness = 9;
+      std::optional<double> delta_max;
       ContactCellSettings cell;
     };
     auto  o   = std::make_shared<Options>();
@@ -60,24 +62,35 @@ namespace softcrystal
     cmd->add_flag("--wall", o->wall, "against the rigid frictionless wall");
     cmd->add_option("--plane", o->plane, "stress (default) or strain")
       ->check(CLI::IsMember({"stress", "strain"}));
-    cmd->add_option("--thickness", o->thickness, "cylinder length [mm] (default 9)");
+    cmd->add_option("--thickness", o->thickness, "cylinder length [mm] (default 9)")
+      ->check(positive_number());
     cmd->add_option("--delta-max", o->delta_max,
-                    "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 R_min)");
-    cmd->add_option("--points", o->cell.points, "overlaps reported (default 30)");
+                    "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 R_min)")
+      ->check(positive_number());
+    cmd->add_option("--points", o->cell.points, "overlaps reported (default 30)")->check(at_least(4));
     cmd->add_flag("--unload", o->unload, "unload back to zero too (unload.csv)");
-    cmd->add_option("--degree", o->cell.degree, "displacement degree (default 2)");
-    cmd->add_option("--refinements", o->cell.refinements, "global refinements of the mesh");
+    cmd->add_option("--degree", o->cell.degree, "displacement degree (default 2)")
+      ->check(finite_number(1, false, 4));
+    cmd->add_option("--refinements", o->cell.refinements, "global refinements of the mesh")
+      ->check(finite_number(0, false, 4));
     cmd->add_option("--contact-size", o->cell.mesh.contact_size,
-                    "element size at the contact point / R (default 0.05)");
-    cmd->add_option("--far-size", o->cell.mesh.far_size, "element size far from it / R (default 0.25)");
-    cmd->add_option("--grading", o->cell.mesh.grading, "distance / R over which the size grows");
+                    "element size at the contact point / R (default 0.05)")
+      ->check(finite_number(0, true, 1));
+    cmd->add_option("--far-size", o->cell.mesh.far_size, "element size far from it / R (default 0.25)")
+      ->check(finite_number(0, true, 2));
+    cmd->add_option("--grading", o->cell.mesh.grading, "distance / R over which the size grows")
+      ->check(positive_number());
     cmd->add_option("--penalty-factor", o->cell.penalty_factor,
-                    "penalty = factor E / h (default 20; results do not depend on it)");
+                    "penalty = factor E / h (default 20; results do not depend on it)")
+      ->check(positive_number());
     cmd->add_option("--force-tolerance", o->cell.force_tolerance,
-                    "augmented-Lagrangian stop: relative force change (default 1e-6)");
-    cmd->add_option("--max-newton", o->cell.max_newton, "Newton iterations per solve (default 25)");
+                    "augmented-Lagrangian stop: relative force change (default 1e-6)")
+      ->check(finite_number(0, true, 0.1));
+    cmd->add_option("--max-newton", o->cell.max_newton, "Newton iterations per solve (default 25)")
+      ->check(at_least(1));
     cmd->add_option("--max-step-cuts", o->cell.max_step_cuts,
-                    "halvings of a load step before the run fails (default 12)");
+                    "halvings of a load step before the run fails (default 12)")
+      ->check(finite_number(0, false, 40));
     cmd->add_flag("--no-vtu", o->no_vtu, "skip the VTU/PVD output");
     cmd->add_option("--materials", o->materials, "material library (default scenes/materials.prm)");
     cmd->add_option("--out", o->out, "output folder (default contact-<body>-<counter-body>)");
@@ -121,7 +134,7 @@ namespace softcrystal
         cell.radius    = bodies[0].radius;
         cell.plane     = plane_from_string(o->plane, "--plane");
         cell.thickness = o->thickness;
-        cell.delta_max = o->delta_max > 0 ? o->delta_max : default_delta_max(cell, 0.3);
+        cell.delta_max = o->delta_max ? *o->delta_max : default_delta_max(cell, 0.3);
         cell.unload    = o->unload;
         cell.write_vtu = !o->no_vtu;
         const std::filesystem::path folder =

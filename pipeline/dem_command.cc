@@ -3,6 +3,8 @@
 // summary; with --steps N --dt DT --no-output it runs exactly N fixed steps
 // and prints particle_steps_per_s (for benchmarks).
 #include "commands.h"
+#include "common/output_lock.h"
+#include "options.h"
 #include "common/files.h"
 #include "common/version.h"
 #include "dem/contact_laws.h"
@@ -41,7 +43,7 @@ namespace softcrystal
               const bool quiet)
   {
     const Crystal      crystal = build_crystal(scene.crystal);
-    const ContactTable table   = ContactTable::read(scene.contact.table);
+    const ContactTable table   = scene.contact_table();
     const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
     DemSystem system = make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
 
@@ -95,39 +97,46 @@ namespace softcrystal
     struct Options
     {
       std::string scene, out;
-      long        steps = 0;
-      double      dt    = 0;
+      std::optional<long>   steps;
+      std::optional<double> dt;
       bool        no_output = false, no_pictures = false;
     };
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("dem", "DEM compression run of a scene");
     cmd->add_option("scene", o->scene, "scene .prm file")->required();
     cmd->add_option("--out", o->out, "output folder (default: the scene's)");
-    cmd->add_option("--steps", o->steps, "run exactly N fixed steps (benchmark)");
-    cmd->add_option("--dt", o->dt, "fixed time step [s] for --steps");
-    cmd->add_flag("--no-output", o->no_output, "write nothing (benchmark)");
+    cmd->add_option("--steps", o->steps, "run exactly N fixed steps (benchmark)")->check(at_least(1));
+    cmd->add_option("--dt", o->dt, "fixed time step [s] for --steps")->check(positive_number());
+    cmd->add_flag("--no-output", o->no_output, "write nothing (benchmark; with --steps)");
     cmd->add_flag("--no-pictures", o->no_pictures, "snapshots as CSV only");
     cmd->callback([&action, o] {
       action = [o] {
         const Scene scene = read_scene(o->scene);
-        if (o->steps > 0 || o->dt > 0)
+        if (o->no_output && !o->steps)
+          throw InputError("dem", "--no-output without --steps",
+                           "--no-output only with --steps N --dt DT (a benchmark)");
+        if (o->steps || o->dt)
           {
-            if (!(o->steps > 0) || !(o->dt > 0))
+            if (!o->steps || !o->dt)
               throw InputError("dem", "--steps and --dt go together",
                                "--steps N > 0 --dt DT > 0");
+            if (!o->out.empty() || o->no_pictures)
+              throw InputError("dem", "--out or --no-pictures with --steps",
+                               "--steps writes nothing: leave them out");
             const Crystal      crystal = build_crystal(scene.crystal);
-            const ContactTable table   = ContactTable::read(scene.contact.table);
+            const ContactTable table   = scene.contact_table();
             const LawSet laws = LawSet::from_table(table, crystal, scene.contact.plane);
             DemSystem    system =
               make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
             const double rate =
-              run_fixed_steps(system, o->steps, o->dt, scene.loading.wall_speed);
-            std::cout << "particles: " << system.particles().size() << "\nsteps: " << o->steps
+              run_fixed_steps(system, *o->steps, *o->dt, scene.loading.wall_speed);
+            std::cout << "particles: " << system.particles().size() << "\nsteps: " << *o->steps
                       << "\nparticle_steps_per_s: " << rate << '\n';
             return 0;
           }
         const std::filesystem::path out =
           o->out.empty() ? scene.output.folder / "dem" : std::filesystem::path(o->out);
+        const OutputLock lock(out);
         return run_dem(scene, out, !o->no_pictures, false);
       };
     });

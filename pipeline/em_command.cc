@@ -4,6 +4,8 @@
 // zeta_large_mean,...), shape_factor.csv, snapshots (CSV, VTU, PNG) and
 // figures (stress-strain, shape-factor contour map, pair fraction).
 #include "commands.h"
+#include "common/output_lock.h"
+#include "common/curve_rows.h"
 #include "common/files.h"
 #include "dem/analysis.h"
 #include "dem/contact_laws.h"
@@ -24,14 +26,18 @@ namespace softcrystal
   int run_em(const Scene &scene, const std::filesystem::path &out, const bool pictures)
   {
     const Crystal      crystal = build_crystal(scene.crystal);
-    const ContactTable table   = ContactTable::read(scene.contact.table);
+    const ContactTable table   = scene.contact_table();
     const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
     DemSystem system =
       make_em_system(crystal, scene.densities(), laws, scene.dem.skin * crystal.smallest_radius());
 
-    std::string rows =
-      "strain,stress_kPa,iterations,residual,pair_fraction,zeta_small_mean,zeta_large_mean,"
-      "converged,stress_micro_kPa,energy_J,phase\n";
+    const CurveRows curve("em stress_strain.csv",
+                          {{"strain", "%.9g"}, {"stress_kPa", "%.9g"}, {"iterations", "%ld"},
+                           {"residual", "%.4g"}, {"pair_fraction", "%.6g"},
+                           {"zeta_small_mean", "%.6g"}, {"zeta_large_mean", "%.6g"},
+                           {"converged", "%ld"}, {"stress_micro_kPa", "%.9g"},
+                           {"energy_J", "%.9g"}, {"phase", "%s"}});
+    std::string rows = curve.header() + "\n";
     StructureRecorder        structure(scene.structure);
     std::vector<std::string> labels;
     Configuration            initial, unloaded;
@@ -40,12 +46,11 @@ namespace softcrystal
     observer.row = [&](const EmRow &r, const DemSystem &s) {
       const Configuration c    = s.configuration();
       const ShapeFactors  zeta = structure.record(c, s.walls(), r.strain, r.loading);
-      char                line[400];
-      std::snprintf(line, sizeof line, "%.9g,%.9g,%ld,%.4g,%.6g,%.6g,%.6g,%d,%.9g,%.9g,%s\n",
-                    r.strain, r.stress_kPa, r.iterations, r.residual, pair_fraction(c),
-                    zeta.mean_small, zeta.mean_large, r.converged ? 1 : 0, r.stress_micro_kPa,
-                    r.energy_J, r.loading ? "loading" : "unloading");
-      rows += line;
+      rows += curve.row({r.strain, r.stress_kPa, r.iterations, r.residual, pair_fraction(c),
+                         zeta.mean_small, zeta.mean_large, long(r.converged ? 1 : 0),
+                         r.stress_micro_kPa, r.energy_J,
+                         std::string(r.loading ? "loading" : "unloading")}) +
+              "\n";
     };
     observer.snapshot = [&](const std::string &label, const DemSystem &s) {
       write_snapshot(out, label, snapshot_of(s.particles(), s.walls(), crystal.material), pictures);
@@ -99,6 +104,7 @@ namespace softcrystal
         const Scene scene = read_scene(o->scene);
         const std::filesystem::path out =
           o->out.empty() ? scene.output.folder / "em" : std::filesystem::path(o->out);
+        const OutputLock lock(out);
         return run_em(scene, out, !o->no_pictures);
       };
     });

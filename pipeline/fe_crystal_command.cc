@@ -22,6 +22,8 @@
 // and exits 1.  Collective under
 // mpirun (rank 0 writes).
 #include "commands.h"
+#include "common/output_lock.h"
+#include "common/curve_rows.h"
 #include "common/files.h"
 #include "dem/analysis.h"
 #include "dem/output.h"
@@ -30,6 +32,7 @@
 #include "figures.h"
 #include "progress.h"
 #include "scene.h"
+#include "stages.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -40,12 +43,24 @@
 
 namespace softcrystal
 {
-  std::string fe_crystal_row_header()
+  namespace
   {
-    return "strain,stress_kPa,stress_bottom_kPa,stress_side_kPa,side_friction_kPa,elastic_J,dissipated_J,friction_J,"
-           "wall_work_J,pair_fraction,zeta_small_mean,zeta_large_mean,newton_iterations,"
-           "uzawa_iterations,substeps,raised_substeps,contacts,max_penetration_mm,stabilisation_energy_fraction,phase";
-  }
+    const CurveRows &fe_crystal_rows()
+    {
+      static const CurveRows rows(
+        "fe-crystal stress_strain.csv",
+        {{"strain", "%.9g"}, {"stress_kPa", "%.9g"}, {"stress_bottom_kPa", "%.9g"},
+         {"stress_side_kPa", "%.9g"}, {"side_friction_kPa", "%.9g"}, {"elastic_J", "%.9g"},
+         {"dissipated_J", "%.9g"}, {"friction_J", "%.9g"}, {"wall_work_J", "%.9g"},
+         {"pair_fraction", "%.6g"}, {"zeta_small_mean", "%.6g"}, {"zeta_large_mean", "%.6g"},
+         {"newton_iterations", "%ld"}, {"uzawa_iterations", "%ld"}, {"substeps", "%ld"},
+         {"raised_substeps", "%ld"}, {"contacts", "%ld"}, {"max_penetration_mm", "%.6g"},
+         {"stabilisation_energy_fraction", "%.6g"}, {"phase", "%s"}});
+      return rows;
+    }
+  } // namespace
+
+  std::string fe_crystal_row_header() { return fe_crystal_rows().header(); }
 
   int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, const bool pictures,
                            const bool quiet, const MPI_Comm comm)
@@ -71,20 +86,20 @@ namespace softcrystal
       WallSet walls          = WallSet::box(crystal.box);
       walls.walls[3].py      = crystal.box.height * (1 - s.strain);
       const ShapeFactors zeta = structure.record(configuration, walls, s.strain, s.loading);
-      char line[640];
-      std::snprintf(line, sizeof line,
-                    "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%u,%u,%u,%u,%.6g,%.6g,%s\n",
-                    s.strain, 1e3 * s.top_force_N / area, 1e3 * s.bottom_force_N / area,
-                    1e3 * s.side_force_N / (2 * crystal.box.height * (1 - s.strain) * crystal.thickness),
-                    1e3 * s.side_friction_N / area,
-                    1e-3 * s.elastic_energy_mJ, 1e-3 * s.dissipated_mJ, 1e-3 * s.friction_mJ, 1e-3 * s.wall_work_mJ,
-                    pair_fraction(configuration), zeta.mean_small, zeta.mean_large,
-                    s.newton_iterations, s.uzawa_iterations, s.substeps, s.snap_substeps, s.contacts,
-                    s.max_penetration_mm, s.stabilisation_energy_fraction(),
-                    s.loading ? "loading" : "unloading");
+      const std::string line =
+        fe_crystal_rows().row(
+          {s.strain, 1e3 * s.top_force_N / area, 1e3 * s.bottom_force_N / area,
+           1e3 * s.side_force_N / (2 * crystal.box.height * (1 - s.strain) * crystal.thickness),
+           1e3 * s.side_friction_N / area, 1e-3 * s.elastic_energy_mJ, 1e-3 * s.dissipated_mJ,
+           1e-3 * s.friction_mJ, 1e-3 * s.wall_work_mJ, pair_fraction(configuration),
+           zeta.mean_small, zeta.mean_large, long(s.newton_iterations), long(s.uzawa_iterations),
+           long(s.substeps), long(s.snap_substeps), long(s.contacts), s.max_penetration_mm,
+           s.stabilisation_energy_fraction(), std::string(s.loading ? "loading" : "unloading")}) +
+        "\n";
+      const bool first_state = rows.size() == header_size;
       rows += line;
       write_file_atomically(out / "stress_strain.partial.csv", rows);
-      if (rows.size() == header_size + std::strlen(line)) // the first state: the size of the run
+      if (first_state) // the size of the run
         write_file_atomically(out / "timing.txt", "disks: " + std::to_string(crystal.disks.size()) +
                                                     "\ndofs: " + std::to_string(s.dofs) + "\nrunning\n");
       if (!s.label.empty())
@@ -157,6 +172,8 @@ namespace softcrystal
         const Scene scene = read_scene(o->scene);
         const std::filesystem::path out =
           o->out.empty() ? scene.output.folder / "fe-crystal" : std::filesystem::path(o->out);
+        std::unique_ptr<OutputLock> lock; // rank 0 writes, so rank 0 holds it
+        on_root(MPI_COMM_WORLD, [&] { lock = std::make_unique<OutputLock>(out); });
         return run_fe_crystal_stage(scene, out, !o->no_pictures, false, MPI_COMM_WORLD);
       };
     });

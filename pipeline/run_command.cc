@@ -4,6 +4,7 @@
 // each stage skipped when its inputs are unchanged (stages.h), and a stage
 // summary at the end.
 #include "commands.h"
+#include "common/output_lock.h"
 #include "common/files.h"
 #include "common/version.h"
 #include "dem/contact_laws.h"
@@ -16,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
+#include <memory>
 #include <iostream>
 #include <sstream>
 
@@ -79,7 +81,7 @@ namespace softcrystal
          << " strain at " << scene.loading.wall_speed << " mm/s"
          << (scene.loading.unload ? ", then unloading" : "") << "\n\n## Contact laws used\n\n"
          << "| contact | k1 [N/mm] | k2 [N/mm^alpha] | alpha | source |\n|---|---|---|---|---|\n";
-      const ContactTable table = ContactTable::read(scene.contact.table);
+      const ContactTable table = scene.contact_table();
       const LawSet       laws  = LawSet::from_table(table, crystal, scene.contact.plane);
       for (std::size_t i = 0; i < laws.laws.size(); ++i)
         md << "| " << laws.labels[i] << " | " << laws.laws[i].k1() << " | " << laws.laws[i].k2()
@@ -182,6 +184,9 @@ namespace softcrystal
     const MPI_Comm comm = options.comm;
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
+    // One run per output folder: rank 0 holds the lock for the whole run.
+    std::unique_ptr<OutputLock> lock;
+    on_root(comm, [&] { lock = std::make_unique<OutputLock>(out); });
         std::vector<StageReport> stages;
         const auto announce = [&](const StageReport &r) {
           if (!options.announce || rank != 0)

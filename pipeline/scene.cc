@@ -5,6 +5,8 @@
 // every other entry, and the file is parsed strictly (unknown keys refused).
 #include "scene.h"
 
+#include "common/prm_text.h"
+
 #include "common/files.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -101,9 +103,9 @@ namespace softcrystal
       prm.declare_entry("ny", std::to_string(c.ny_large),
                         Patterns::Integer(1, 100000),
                         "large disks per column");
-      prm.declare_entry("R", exact_string(c.radius_large), Patterns::Double(0),
+      prm.declare_entry("R", exact_string(c.radius_large), Patterns::Double(1e-3, 1e4),
                         "large radius [mm]");
-      prm.declare_entry("r", exact_string(c.radius_small), Patterns::Double(0),
+      prm.declare_entry("r", exact_string(c.radius_small), Patterns::Double(1e-3, 1e4),
                         "small radius [mm] (ignored when chi is set)");
       prm.declare_entry("chi", "", Patterns::Anything(),
                         "size ratio r/R in (0, 1]; empty: use r");
@@ -112,7 +114,7 @@ namespace softcrystal
       prm.declare_entry("small material", c.small_material,
                         Patterns::Anything(), "material of the small disks");
       prm.declare_entry("thickness", exact_string(c.thickness),
-                        Patterns::Double(0), "cylinder length [mm]");
+                        Patterns::Double(1e-3, 1e4), "cylinder length [mm]");
       prm.declare_entry("imperfection", exact_string(c.imperfection),
                         Patterns::Double(0, 0.1),
                         "position jitter amplitude / R (uniform, fixed seed)");
@@ -125,7 +127,7 @@ namespace softcrystal
 
       prm.enter_subsection("Loading");
       prm.declare_entry("wall speed", exact_string(l.wall_speed),
-                        Patterns::Double(0), "top-wall speed [mm/s]");
+                        Patterns::Double(1e-6, 1e6), "top-wall speed [mm/s]");
       prm.declare_entry("max strain", exact_string(l.max_strain),
                         Patterns::Double(0, 0.6), "nominal strain to reach");
       prm.declare_entry("unload", l.unload ? "true" : "false",
@@ -142,22 +144,26 @@ namespace softcrystal
       prm.declare_entry("plane", to_string(k.plane),
                         Patterns::Selection("stress|strain"),
                         "2D model of the FE contacts");
+      prm.declare_entry("max approximation error", exact_string(k.max_approximation_error),
+                        Patterns::Double(0, 10),
+                        "refuse a nearest-ratio approximated row whose estimated error "
+                        "is larger (a fraction; `softcrystal table` computes the row)");
       prm.leave_subsection();
 
       const DemSettings d;
       prm.enter_subsection("DEM");
-      prm.declare_entry("time step", exact_string(d.time_step), Patterns::Double(0),
+      prm.declare_entry("time step", exact_string(d.time_step), Patterns::Double(0, 1),
                         "fixed time step [s]; 0: adaptive from the contacts present");
       prm.declare_entry("safety", exact_string(d.safety), Patterns::Double(1e-3, 1),
                         "adaptive step = safety * critical step of the stiffest contact");
       prm.declare_entry("max time step", exact_string(d.max_time_step),
-                        Patterns::Double(1e-12), "cap of the adaptive step [s]");
+                        Patterns::Double(1e-12, 1), "cap of the adaptive step [s]");
       prm.declare_entry("damping ratio", exact_string(d.damping_ratio),
                         Patterns::Double(0, 10),
                         "normal viscous damping as a ratio to critical, zeta: "
                         "force 2 zeta sqrt(kn m_eff) * approach speed");
       prm.declare_entry("background damping", exact_string(d.background_damping),
-                        Patterns::Double(0), "c [1/s]: force -m c v on every particle");
+                        Patterns::Double(0, 1e6), "c [1/s]: force -m c v on every particle");
       prm.declare_entry("skin", exact_string(d.skin), Patterns::Double(1e-3, 10),
                         "neighbour-list skin / smallest radius");
       prm.declare_entry("overlap limit", exact_string(d.overlap_limit),
@@ -169,6 +175,11 @@ namespace softcrystal
                         "exceeds this fraction of the energy scale");
       prm.declare_entry("output interval", exact_string(d.output_interval),
                         Patterns::Double(1e-6, 1), "strain between stress-strain rows");
+      prm.declare_entry("max wall travel", exact_string(d.max_wall_travel),
+                        Patterns::Double(1e-9, 0.1),
+                        "largest driven-wall travel in one step / smallest radius");
+      prm.declare_entry("max steps", exact_string(d.max_steps), Patterns::Double(1, 1e15),
+                        "refuse a run whose estimated step count is larger");
       prm.leave_subsection();
 
       const MinimiserSettings m;
@@ -342,11 +353,17 @@ namespace softcrystal
         }
     }
 
-    void parse_file(ParameterHandler &prm, const std::filesystem::path &file)
+    /// Parses a .prm file into `prm`: its text checked first (no repeated
+    /// entry or subsection, prm_text.h); skip_undefined for the probe pass.
+    void parse_file(ParameterHandler &prm, const std::filesystem::path &file,
+                    const bool skip_undefined = false)
     {
+      const std::string text = read_file(file);
+      check_prm_text(text, file.string());
       try
         {
-          prm.parse_input(file.string(), "", false, false);
+          std::istringstream in(text);
+          prm.parse_input(in, file.string(), "", skip_undefined);
         }
       catch (...)
         {
@@ -402,14 +419,7 @@ namespace softcrystal
     probe.enter_subsection("Materials");
     probe.declare_entry("library", "materials.prm", Patterns::Anything());
     probe.leave_subsection();
-    try
-      {
-        probe.parse_input(file.string(), "", true, false);
-      }
-    catch (...)
-      {
-        rethrow_parameter_error(file.string());
-      }
+    parse_file(probe, file, true);
     probe.enter_subsection("Materials");
     const std::string library_name = trim(probe.get("library"));
     probe.leave_subsection();
@@ -485,6 +495,7 @@ namespace softcrystal
     scene.contact.friction         = prm.get_double("friction");
     scene.contact.tangential_ratio = prm.get_double("tangential ratio");
     scene.contact.plane = plane_from_string(prm.get("plane"), file.string());
+    scene.contact.max_approximation_error = prm.get_double("max approximation error");
     prm.leave_subsection();
 
     prm.enter_subsection("DEM");
@@ -498,6 +509,8 @@ namespace softcrystal
     d.overlap_limit      = prm.get_double("overlap limit");
     d.energy_tolerance   = prm.get_double("energy tolerance");
     d.output_interval    = prm.get_double("output interval");
+    d.max_wall_travel    = prm.get_double("max wall travel");
+    d.max_steps          = prm.get_double("max steps");
     prm.leave_subsection();
 
     prm.enter_subsection("Minimiser");
@@ -580,6 +593,13 @@ namespace softcrystal
     scene.output.fe_crystal = stages.count("fe-crystal") > 0;
     prm.leave_subsection();
     return scene;
+  }
+
+  ContactTable Scene::contact_table() const
+  {
+    ContactTable table = ContactTable::read(contact.table);
+    table.set_max_approximation_error(contact.max_approximation_error);
+    return table;
   }
 
   std::array<double, 2> Scene::densities() const

@@ -60,6 +60,10 @@ namespace softcrystal
     std::array<double, 2> densities() const;
 
     const Material &material(const std::string &name) const;
+
+    /// The scene's contact table, read with the scene's rules (the cap on
+    /// approximated rows): every stage reads its laws through here.
+    ContactTable contact_table() const;
   };
 
   /// materials.at(name), or an InputError at `where` naming the defined ones.

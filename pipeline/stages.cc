@@ -6,6 +6,7 @@
 #include "common/version.h"
 #include "dem/contact_laws.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -38,6 +39,27 @@ namespace softcrystal
     }
   } // namespace
 
+  std::string result_listing(const std::filesystem::path &folder)
+  {
+    namespace fs = std::filesystem;
+    std::vector<std::string> lines;
+    std::error_code          error;
+    for (auto it = fs::recursive_directory_iterator(folder, error);
+         !error && it != fs::recursive_directory_iterator(); it.increment(error))
+      {
+        const std::string name = fs::relative(it->path(), folder).generic_string();
+        if (!it->is_regular_file() || name == "stage.key" || name == "stage.files")
+          continue;
+        lines.push_back(content_hash(read_file(it->path())) + ' ' + name + '\n');
+      }
+    std::sort(lines.begin(), lines.end(),
+              [](const std::string &a, const std::string &b) { return a.substr(17) < b.substr(17); });
+    std::string listing;
+    for (const auto &line : lines)
+      listing += line;
+    return listing;
+  }
+
   double timing_value(const std::filesystem::path &timing_file, const std::string &key)
   {
     if (!std::filesystem::exists(timing_file))
@@ -54,7 +76,7 @@ namespace softcrystal
   {
     std::ostringstream out;
     const Crystal      crystal = build_crystal(scene.crystal);
-    const ContactTable table   = ContactTable::read(scene.contact.table);
+    const ContactTable table   = scene.contact_table();
     const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
     for (std::size_t i = 0; i < laws.laws.size(); ++i)
       out << "law " << laws.labels[i] << ' ' << exact_string(laws.laws[i].k1()) << ' '
@@ -78,7 +100,8 @@ namespace softcrystal
         << exact_string(d.max_time_step) << ' ' << exact_string(d.damping_ratio) << ' '
         << exact_string(d.background_damping) << ' ' << exact_string(d.skin) << ' '
         << exact_string(d.overlap_limit) << ' ' << exact_string(d.energy_tolerance) << ' '
-        << exact_string(d.output_interval) << '\n';
+        << exact_string(d.output_interval) << ' ' << exact_string(d.max_wall_travel) << ' '
+        << exact_string(d.max_steps) << '\n';
     structure(out, scene.structure);
     out << table_stage_inputs(scene) << "code " << stage_code_version("dem") << '\n';
     return out.str();
@@ -159,6 +182,11 @@ namespace softcrystal
     collectively(comm, is_root(comm), work);
   }
 
+  void on_every_rank(const MPI_Comm comm, const std::function<void()> &work)
+  {
+    collectively(comm, true, work);
+  }
+
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,
                         const std::string &key,
                         const std::function<void(const std::filesystem::path &)> &work,
@@ -169,9 +197,13 @@ namespace softcrystal
     report.name = name;
     const fs::path done     = out / name;
     const fs::path partial  = out / (name + ".partial");
-    const fs::path key_file = done / "stage.key";
-    // Every rank decides from the same file before rank 0 touches it.
-    const bool finished = fs::exists(key_file) && read_file(key_file) == key;
+    const fs::path key_file   = done / "stage.key";
+    const fs::path files_file = done / "stage.files";
+    // Every rank decides from the same files before rank 0 touches them: the
+    // key, and every result file as it was written (a truncated or deleted
+    // result reruns the stage).
+    const bool finished = fs::exists(key_file) && read_file(key_file) == key &&
+                          fs::exists(files_file) && read_file(files_file) == result_listing(done);
     MPI_Barrier(comm);
     if (finished)
       {
@@ -189,6 +221,7 @@ namespace softcrystal
     });
     collectively(comm, ranks == StageRanks::all || is_root(comm), [&] { work(partial); });
     on_root(comm, [&] {
+      write_file_atomically(partial / "stage.files", result_listing(partial));
       write_file_atomically(partial / "stage.key", key);
       fs::remove_all(done);
       fs::rename(partial, done);

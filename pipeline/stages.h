@@ -6,9 +6,11 @@
 // settings it uses (not the whole file, so changing the loading rate reruns
 // the DEM but not the minimiser), the contact-table rows it uses, and the
 // code version.  A stage writes into <out>/<stage>.partial/ and renames it
-// to <out>/<stage>/ only when done, with its key in <stage>/stage.key: an
+// to <out>/<stage>/ only when done, with its key in <stage>/stage.key and
+// the hashes of its result files in <stage>/stage.files: an
 // interrupted run leaves no folder that looks finished, and the next run
-// resumes at the first stage whose key is missing or different.
+// resumes at the first stage whose key is missing or different or whose
+// result files are missing or changed.
 #pragma once
 
 #include "scene.h"
@@ -38,6 +40,11 @@ namespace softcrystal
     std::string note;
   };
 
+  /// "<content hash> <relative path>" of every file under a stage folder
+  /// (less stage.key and stage.files), by path: stage.files, written with
+  /// the key, so that a stage is trusted only while its results are intact.
+  std::string result_listing(const std::filesystem::path &folder);
+
   /// The number after "key:" in a stage's timing.txt (NaN if absent).
   double timing_value(const std::filesystem::path &timing_file, const std::string &key);
 
@@ -61,4 +68,8 @@ namespace softcrystal
   /// `work()` on rank 0 of `comm` alone, the other ranks waiting; an error
   /// there is rethrown on rank 0 and ends the others with PeerFailure.
   void on_root(MPI_Comm comm, const std::function<void()> &work);
+
+  /// `work()` on every rank of `comm`; an error on any rank is rethrown
+  /// there and ends the others with PeerFailure (no rank is left waiting).
+  void on_every_rank(MPI_Comm comm, const std::function<void()> &work);
 } // namespace softcrystal

@@ -17,6 +17,7 @@
 // the swept parameters) and DIR/summary.png.
 #include "commands.h"
 #include "common/files.h"
+#include "common/prm_text.h"
 #include "dem/analysis.h"
 #include "figures.h"
 #include "pipeline.h"
@@ -89,22 +90,6 @@ namespace softcrystal
     }
 
     /// "subsection A ... set b = v ... end" for one setting.
-    std::string override_text(const std::string &path, const std::string &value)
-    {
-      std::vector<std::string> parts;
-      std::stringstream        in(path);
-      std::string              part;
-      while (std::getline(in, part, '/'))
-        parts.push_back(trim(part));
-      std::string text;
-      for (std::size_t k = 0; k + 1 < parts.size(); ++k)
-        text += "subsection " + parts[k] + "\n";
-      text += "  set " + parts.back() + " = " + value + "\n";
-      for (std::size_t k = 0; k + 1 < parts.size(); ++k)
-        text += "end\n";
-      return text;
-    }
-
     struct StudyScene
     {
       std::string              name;
@@ -217,20 +202,23 @@ namespace softcrystal
           {
             StudyScene s;
             s.name = name + "-" + std::to_string(scenes.size());
-            std::string text = read_file(base) + "\n# study " + name + "\n";
+            std::vector<std::pair<std::string, std::string>> settings;
             for (const auto &f : fixed)
-              text += override_text(f.path, f.values.front());
+              settings.push_back({f.path, f.values.front()});
             for (std::size_t k = 0; k < sweep.size(); ++k)
               {
                 s.values.push_back(sweep[k].values[index[k]]);
-                text += override_text(sweep[k].path, sweep[k].values[index[k]]);
+                settings.push_back({sweep[k].path, sweep[k].values[index[k]]});
               }
             s.out  = out / s.name;
             s.file = out / "scenes" / (s.name + ".prm");
             if (!base_scene.library.empty())
-              text += override_text("Materials/library", fs::absolute(base_scene.library).string());
-            text += override_text("Contact/table", fs::absolute(table).string());
-            text += override_text("Output/folder", fs::absolute(s.out).string());
+              settings.push_back({"Materials/library", fs::absolute(base_scene.library).string()});
+            settings.push_back({"Contact/table", fs::absolute(table).string()});
+            settings.push_back({"Output/folder", fs::absolute(s.out).string()});
+            // The base scene's text with each setting edited in place.
+            const std::string text = "# study " + name + ": " + base.string() + " with its settings\n" +
+                                     with_overrides(read_file(base), settings);
             if (rank == 0)
               write_file_atomically(s.file, text);
             scenes.push_back(s);
@@ -251,12 +239,11 @@ namespace softcrystal
             if (rank == 0 && report.fe_runs > 0)
               std::cout << s.name << ": " << report.fe_runs << " FE cells\n";
           }
-        if (rank == 0)
-          make_figures("contact-curves", table, !o->no_pictures);
-        MPI_Barrier(comm);
+        on_root(comm, [&] { make_figures("contact-curves", table, !o->no_pictures); });
 
         // The scenes, shared among the ranks.
         std::vector<double> seconds(scenes.size(), 0.0);
+        on_every_rank(comm, [&] {
         for (std::size_t k = rank; k < scenes.size(); k += ranks)
           {
             const auto start = std::chrono::steady_clock::now();
@@ -270,6 +257,7 @@ namespace softcrystal
             std::cout << "rank " << rank << ": " << scenes[k].name << " done (" << std::fixed
                       << std::setprecision(1) << seconds[k] << " s)" << std::endl;
           }
+        });
         MPI_Allreduce(MPI_IN_PLACE, seconds.data(), seconds.size(), MPI_DOUBLE, MPI_SUM, comm);
         if (rank != 0)
           return 0;

@@ -2,6 +2,7 @@
 // contact table the scene needs, FE rows computed only where the table has
 // no valid row (pipeline/table_stage.h).  Prints what served each kind.
 #include "commands.h"
+#include "options.h"
 #include "scene.h"
 #include "table_stage.h"
 
@@ -25,10 +26,13 @@ namespace softcrystal
     auto *cmd = app.add_subcommand("table", "(re)generate the contact table a scene needs");
     cmd->add_option("scene", o->scene, "scene .prm file")->required();
     cmd->add_option("--out", o->out, "table CSV (default: the scene's Contact/table)");
-    cmd->add_flag("--convergence", o->convergence,
-                  "also run every FE cell at mesh levels 0, 1, 2: <table>-convergence.csv/.png");
+    auto *convergence = cmd->add_flag(
+      "--convergence", o->convergence,
+      "also run every FE cell at mesh levels 0, 1, 2: <table>-convergence.csv/.png");
     cmd->add_option("--levels", o->levels, "mesh levels of --convergence (default 0 1 2)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(finite_number(0, false, 4))
+      ->needs(convergence);
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
     cmd->callback([&action, o] {
       action = [o] {

@@ -20,6 +20,9 @@ function(softcrystal_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+softcrystal_test(common_tests unit/test_common.cc)
+target_link_libraries(common_tests PRIVATE sc_common)
+
 softcrystal_test(fit_tests
   unit/test_contact_law.cc
   unit/test_contact_table.cc)
@@ -44,7 +47,7 @@ if(SOFTCRYSTAL_WITH_FEM)
   add_dependencies(dem_scene_tests softcrystal)
 endif()
 target_sources(dem_tests PRIVATE unit/test_analysis.cc)
-target_sources(dem_verification_tests PRIVATE unit/test_minimiser.cc)
+target_sources(dem_verification_tests PRIVATE unit/test_minimiser.cc unit/test_contact_laws.cc)
 
 if(SOFTCRYSTAL_WITH_FEM)
   softcrystal_test(run_tests pipeline/test_run.cc)

@@ -4,6 +4,7 @@
 // single line "error: ..." on stderr containing the expected text, and no
 // results written.
 #include "common/files.h"
+#include "common/process.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
@@ -141,4 +142,60 @@ TEST(CheckCommand, EveryShippedSceneIsValid)
                                   entry.path().string() + "' > /dev/null";
       EXPECT_EQ(std::system(command.c_str()), 0) << entry.path();
     }
+}
+
+// A folder name is data, never a command: the figure step starts python
+// with an argument vector, so shell syntax in Output/folder (a scene is a
+// file people share) is one more character of the folder's name.
+TEST(FigureStep, ShellSyntaxInTheOutputFolderIsOnlyAName)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_shell_name";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  for (const std::string name : {"materials.prm", "published-table.csv"})
+    fs::copy_file(source_path("scenes/" + name), folder / name);
+  const std::string hostile = "out/q'; touch PWNED; echo '";
+  std::string       scene   = read_file(source_path("scenes/chi053.prm"));
+  scene += "subsection Output\n  set folder = " + hostile + "\nend\n";
+  for (const auto &[from, to] : {std::pair<std::string, std::string>{"set nx = 8", "set nx = 2"},
+                                 {"set ny = 10", "set ny = 2"},
+                                 {"set max strain = 0.25", "set max strain = 0.02"},
+                                 {"set unload     = true", "set unload     = false"}})
+    scene.replace(scene.find(from), from.size(), to);
+  std::ofstream(folder / "scene.prm") << scene;
+  const fs::path current = fs::current_path();
+  fs::current_path(folder);
+  const ProcessResult result = run_process(
+    {std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em", "scene.prm"});
+  fs::current_path(current);
+  EXPECT_TRUE(result.ok()) << result.output;
+  EXPECT_FALSE(fs::exists(folder / "PWNED")) << "the folder name was run as a command";
+  EXPECT_TRUE(fs::exists(folder / hostile / "em" / "stress_strain.png")) << result.output;
+  fs::remove_all(folder);
+}
+
+// A figure step that fails is a failed command with the script's reason,
+// not a warning and exit 0.
+TEST(FigureStep, AFailedFigureFailsTheCommandWithItsReason)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_figure_fails";
+  fs::remove_all(folder);
+  fs::create_directories(folder / "out" / "stress_strain.png"); // a folder where the PNG goes
+  for (const std::string name : {"materials.prm", "published-table.csv"})
+    fs::copy_file(source_path("scenes/" + name), folder / name);
+  std::string scene = read_file(source_path("scenes/chi053.prm"));
+  for (const auto &[from, to] : {std::pair<std::string, std::string>{"set nx = 8", "set nx = 2"},
+                                 {"set ny = 10", "set ny = 2"},
+                                 {"set max strain = 0.25", "set max strain = 0.01"}})
+    scene.replace(scene.find(from), from.size(), to);
+  std::ofstream(folder / "scene.prm") << scene;
+  const ProcessResult result =
+    run_process({std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em",
+                 (folder / "scene.prm").string(), "--out", (folder / "out").string()});
+  EXPECT_TRUE(result.started);
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.last_line().find("error: figures: em figures for"), std::string::npos)
+    << result.output;
+  EXPECT_NE(result.last_line().find("stress_strain.png"), std::string::npos) << result.output;
+  fs::remove_all(folder);
 }

@@ -3,6 +3,7 @@
 // exit code and metrics of stress_strain.csv (pattern formation, stress
 // drops, reversibility) -- the physics targets of the brief, section 7.
 #include "common/files.h"
+#include "common/prm_text.h"
 #include "dem/analysis.h"
 #include "test_paths.h"
 
@@ -37,13 +38,6 @@ namespace
         result.push_back({f[0], f[1], f[2], f[3], f[4], f[5], f[6]});
       }
     return result;
-  }
-
-  std::string replace_all(std::string text, const std::string &from, const std::string &to)
-  {
-    for (std::size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size())
-      text.replace(at, from.size(), to);
-    return text;
   }
 
   int run(const std::string &command)
@@ -105,13 +99,19 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
   fs::create_directories(folder);
   for (const std::string name : {"materials.prm", "published-table.csv"})
     fs::copy_file(source_path("scenes/" + name), folder / name);
-  std::string scene = read_file(source_path("scenes/" + c.scene)) + "\n" +
-                      replace_all(c.overrides, ";", "\n") + "\n";
+  std::vector<std::pair<std::string, std::string>> overrides;
+  std::stringstream                                in(c.overrides);
+  for (std::string setting; std::getline(in, setting, ';');)
+    {
+      const auto eq = setting.find('=');
+      overrides.push_back({trim(setting.substr(0, eq)), trim(setting.substr(eq + 1))});
+    }
+  std::string scene = with_overrides(read_file(source_path("scenes/" + c.scene)), overrides);
   if (!c.hard_ratio.empty())
     {
       std::ofstream(folder / "scene.prm") << scene;
       write_generated_table(folder, "scene.prm", std::stod(c.hard_ratio));
-      scene += "subsection Contact\nset table = generated-table.csv\nend\n";
+      scene = with_overrides(scene, {{"Contact/table", "generated-table.csv"}});
     }
   std::ofstream(folder / "scene.prm") << scene;
   const std::string err = (folder / "stderr.txt").string();

@@ -16,6 +16,7 @@
 //    loading rate; under mpirun it runs the FE crystal on both ranks and
 //    the DEM and the report once, with the files of one process.
 #include "common/files.h"
+#include "common/prm_text.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
@@ -50,7 +51,7 @@ namespace
     return values;
   }
 
-  /// fe-small.prm with absolute paths, `extra` appended.
+  /// fe-small.prm with absolute paths, the settings in `extra` (prm text) set.
   fs::path small_scene(const fs::path &folder, const std::string &crystal, const std::string &extra)
   {
     std::string text = read_file(source_path("scenes/fe-small.prm"));
@@ -60,7 +61,7 @@ namespace
     if (!crystal.empty())
       text = std::regex_replace(text, std::regex("  set nx = 4\n  set ny = 3\n"), crystal);
     const fs::path file = folder / "scene.prm";
-    write_file_atomically(file, text + extra);
+    write_file_atomically(file, with_overrides(text, prm_entries(extra)));
     return file;
   }
 

@@ -5,6 +5,7 @@
 // puts error against run time of every stage into the report.  Which source
 // edits change which stage's code hash: tests/cmake/stage_code_versions.cmake.
 #include "common/files.h"
+#include "common/prm_text.h"
 #include "common/version.h"
 #include "test_paths.h"
 
@@ -32,9 +33,11 @@ namespace
     for (const std::string f : {"materials.prm", "published-table.csv"})
       fs::copy_file(source_path("scenes/" + f), folder / f);
     std::ofstream(folder / "small.prm")
-      << read_file(source_path("scenes/chi053.prm"))
-      << "\nsubsection Crystal\n set nx = 4\n set ny = 5\nend\nsubsection Loading\n set wall speed = "
-      << speed << "\nend\nsubsection Minimiser\n set increment = 0.01\nend\n";
+      << with_overrides(read_file(source_path("scenes/chi053.prm")),
+                        {{"Crystal/nx", "4"},
+                         {"Crystal/ny", "5"},
+                         {"Loading/wall speed", speed},
+                         {"Minimiser/increment", "0.01"}});
     return folder;
   }
 
@@ -92,6 +95,58 @@ TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
   fs::remove_all(folder);
 }
 
+// A stage is trusted only while its result files are as it wrote them: a
+// truncated or deleted result reruns its stage (and the report keeps every
+// section), the others stay cached.
+TEST(Run, AStageWhoseResultFilesChangedOrWentMissingRunsAgain)
+{
+  const fs::path folder = prepare("integrity", "20");
+  run(folder);
+  const fs::path    results = folder / "results/small";
+  const std::string dem     = read_file(results / "dem/stress_strain.csv");
+  const std::string em      = read_file(results / "em/stress_strain.csv");
+  write_file_atomically(results / "dem/stress_strain.csv", dem.substr(0, dem.size() / 2));
+  fs::remove(results / "em/stress_strain.csv");
+  const std::string again = run(folder);
+  EXPECT_TRUE(stage_line(again, "table", "skipped")) << again;
+  EXPECT_TRUE(stage_line(again, "dem", "ran")) << again;
+  EXPECT_TRUE(stage_line(again, "em", "ran")) << again;
+  EXPECT_EQ(read_file(results / "dem/stress_strain.csv"), dem);
+  EXPECT_EQ(read_file(results / "em/stress_strain.csv"), em);
+  EXPECT_NE(read_file(results / "REPORT.md").find("## Energy minimisation"), std::string::npos);
+  // Restored, they are trusted again.
+  EXPECT_TRUE(stage_line(run(folder), "dem", "skipped"));
+  fs::remove_all(folder);
+}
+
+// Two runs into one output folder: the second is refused at once and names
+// the first; the first finishes with every file.
+TEST(Run, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstRuns)
+{
+  const fs::path folder = prepare("locked", "4");
+  const std::string first_log = (folder / "first.log").string();
+  const std::string started   = "cd '" + folder.string() + "' && ('" + binary +
+                              "' run small.prm --no-pictures > '" + first_log +
+                              "' 2>&1 & echo $! > pid)";
+  ASSERT_EQ(std::system(started.c_str()), 0);
+  // Wait for the first to hold the lock (it writes its pid into the lock file).
+  const fs::path lock = folder / "results/small/.softcrystal.lock";
+  for (int k = 0; k < 200 && !(fs::exists(lock) && fs::file_size(lock) > 0); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  const std::string second_log = (folder / "second.log").string();
+  const int status = std::system(("cd '" + folder.string() + "' && '" + binary +
+                                  "' run small.prm --no-pictures > '" + second_log + "' 2>&1")
+                                   .c_str());
+  const std::string second = read_file(second_log);
+  EXPECT_EQ(WEXITSTATUS(status), 2) << second;
+  EXPECT_NE(second.find("in use by another softcrystal run (pid "), std::string::npos) << second;
+  const std::string pid = trim(read_file(folder / "pid"));
+  std::system(("while kill -0 " + pid + " 2>/dev/null; do sleep 0.05; done").c_str());
+  EXPECT_TRUE(fs::exists(folder / "results/small/dem/stress_strain.csv")) << read_file(first_log);
+  EXPECT_TRUE(fs::exists(folder / "results/small/em/stress_strain.csv")) << read_file(first_log);
+  fs::remove_all(folder);
+}
+
 TEST(Run, KilledDuringAStageResumesThereWithTheSameResult)
 {
   const fs::path reference = prepare("reference", "4");
@@ -127,9 +182,11 @@ TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
 {
   // A 3 x 3 crystal, fast loading, L-BFGS: DEM and minimiser comparison runs.
   const fs::path folder = prepare("convergence", "8.0");
-  std::ofstream(folder / "small.prm", std::ios::app)
-    << "subsection Crystal\n set nx = 3\n set ny = 3\nend\n"
-       "subsection Minimiser\n set method = lbfgs\nend\n";
+  write_file_atomically(folder / "small.prm",
+                        with_overrides(read_file(folder / "small.prm"),
+                                       {{"Crystal/nx", "3"},
+                                        {"Crystal/ny", "3"},
+                                        {"Minimiser/method", "lbfgs"}}));
   const std::string log = (folder / "run.log").string();
   const int status = std::system(("cd '" + folder.string() + "' && CI=1 '" + binary +
                                   "' run small.prm --no-pictures --convergence > '" + log + "' 2>&1")

@@ -10,6 +10,7 @@
 //    resumes and the table (and the results) equal an uninterrupted run's;
 //  - two MPI ranks give the table of one.
 #include "common/files.h"
+#include "common/prm_text.h"
 #include "fit/contact_table.h"
 #include "test_paths.h"
 
@@ -36,9 +37,10 @@ namespace
     std::string scene = read_file(source_path("scenes/chi053.prm"));
     const std::string published = "set table    = published-table.csv";
     scene.replace(scene.find(published), published.size(), "set table    = fe-table.csv");
-    write_file_atomically(folder / "chi053.prm", scene + scene_extra);
+    write_file_atomically(folder / "chi053.prm", with_overrides(scene, prm_entries(scene_extra)));
     write_file_atomically(folder / "materials.prm",
-                          read_file(source_path("scenes/materials.prm")) + materials_extra);
+                          with_overrides(read_file(source_path("scenes/materials.prm")),
+                                         prm_entries(materials_extra)));
     return folder;
   }
 
@@ -119,9 +121,9 @@ TEST(TableCommand, SimilarityServesNewMaterialsAndSizesWithinOnePercentOfFe)
   std::string scene = read_file(folder / "chi053.prm");
   // The same crystal in rubber2, then the rubber crystal at twice the size.
   write_file_atomically(folder / "rubber2.prm",
-                        scene + "subsection Crystal\n  set large material = rubber2\nend\n");
+                        with_overrides(scene, {{"Crystal/large material", "rubber2"}}));
   write_file_atomically(folder / "double.prm",
-                        scene + "subsection Crystal\n  set R = 10.2\n  set r = 5.4\nend\n");
+                        with_overrides(scene, {{"Crystal/R", "10.2"}, {"Crystal/r", "5.4"}}));
   const std::string scaled = run(exe + " table rubber2.prm", folder);
   EXPECT_NE(scaled.find("(0 FE runs"), std::string::npos) << scaled;
   EXPECT_NE(scaled.find("scaled from"), std::string::npos) << scaled;

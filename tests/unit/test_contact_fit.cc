@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -165,4 +166,54 @@ TEST(ContactFit, RefusesDegenerateData)
   EXPECT_NE(refused("d,f\n0.1,1\n0.2,2\n0.3,3\n0.4,4\n").find("overlap_mm"),
             std::string::npos);
   EXPECT_NE(refused(header + "0.1,abc\n").find("not a number"), std::string::npos);
+}
+
+// The fit works in d / d_max and f / f_max: the same curve in any units
+// gives the same law in those units (forces of 1e300 N squared to inf, and
+// of 1e-300 N to 0, before).
+TEST(ContactFit, IsTheSameInAnyUnitsOfForceAndOverlap)
+{
+  const ContactRow        row  = published_rows().front();
+  const ForceOverlapCurve base = synthetic(row, 0, 1);
+  const ContactFit        ref  = fit_contact_law(base);
+  // (force unit, overlap unit) pairs whose k1 and k2 are representable.
+  for (const auto &[force_unit, overlap_unit] :
+       std::vector<std::pair<double, double>>{{1e300, 1}, {1e300, 1e3}, {1e-300, 1},
+                                              {1e-300, 1e-3}, {1e6, 1e-3}, {1, 1e3}})
+      {
+        ForceOverlapCurve curve = base;
+        for (auto &f : curve.force_N)
+          f *= force_unit;
+        for (auto &d : curve.overlap_mm)
+          d *= overlap_unit;
+        const ContactFit fit = fit_contact_law(curve);
+        EXPECT_NEAR(fit.law.alpha(), ref.law.alpha(), 1e-6 * ref.law.alpha());
+        EXPECT_NEAR(fit.rms_rel_error, ref.rms_rel_error, 1e-8);
+        const double d = 0.5 * curve.overlap_mm.back();
+        EXPECT_NEAR(fit.law.force(d) / force_unit, ref.law.force(d / overlap_unit), 1e-6 * ref.law.force(d / overlap_unit))
+          << force_unit << " " << overlap_unit;
+      }
+}
+
+// A curve the law cannot follow is refused with its error, not returned.
+TEST(ContactFit, RefusesAFitWorseThanItsBoundAndOneThatDoesNotRepel)
+{
+  ForceOverlapCurve curve = synthetic(published_rows().front(), 0, 1, 50);
+  for (std::size_t i = 0; i < curve.force_N.size(); i += 2)
+    curve.force_N[i] *= 3; // a saw tooth
+  try
+    {
+      fit_contact_law(curve);
+      ADD_FAILURE() << "a saw tooth fitted";
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("rms relative error"), std::string::npos) << e.what();
+    }
+  ContactFitOptions loose;
+  loose.max_rms_rel_error = 1;
+  EXPECT_NO_THROW(fit_contact_law(curve, loose)) << "a stated bound is the user's to loosen";
+  ForceOverlapCurve falling = synthetic(published_rows().front(), 0, 1, 20);
+  std::reverse(falling.force_N.begin(), falling.force_N.end());
+  EXPECT_THROW(fit_contact_law(falling), InputError);
 }

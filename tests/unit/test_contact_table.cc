@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 
 using namespace softcrystal;
 
@@ -187,4 +189,53 @@ TEST(ContactTable, RefusesMissingSchemaLine)
                                    "t.csv"),
                InputError);
   EXPECT_THROW(ContactTable::parse("", "t.csv"), InputError);
+}
+
+// The comments of a table are its rows' provenance: a rewrite keeps every
+// one where it stood, also when a row is added or replaced.
+TEST(ContactTable, RewritesKeepEveryCommentWhereItStood)
+{
+  const std::string text = read_file(source_path("scenes/published-table.csv"));
+  ContactTable      table = ContactTable::parse(text, "published-table.csv");
+  EXPECT_EQ(table.to_csv(), text) << "an unchanged table is rewritten byte for byte";
+  ContactTable with_note = ContactTable::parse(
+    text + "# a note about the rows below\nrubber,7,rubber,7,1,0.1,3,,,,stress,9,mine\n", "t.csv");
+  ContactRow row = with_note.rows().front();
+  row.kind       = ContactKind::pair("rubber", 9.0, "rubber", 9.0);
+  row.source     = "added";
+  with_note.add(row);
+  const std::string rewritten = with_note.to_csv();
+  for (std::istringstream in(text); !in.eof();)
+    {
+      std::string line;
+      std::getline(in, line);
+      if (line.rfind("#", 0) == 0)
+        {
+          EXPECT_NE(rewritten.find(line + "\n"), std::string::npos) << line;
+        }
+    }
+  EXPECT_NE(rewritten.find("# a note about the rows below\nrubber,7,"), std::string::npos) << rewritten;
+  EXPECT_NE(rewritten.find(",added\n"), std::string::npos);
+}
+
+// The nearest-ratio approximation stops at the table's bound and says why.
+TEST(ContactTable, AnApproximationBeyondItsBoundIsRefusedWithItsEstimate)
+{
+  ContactTable table = ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto   kind  = ContactKind::pair("rubber", 5.1, "ptfe", 5.1); // ratio 1: far from 1.65, 1.89
+  table.set_max_approximation_error(10);
+  const std::string source = table.lookup(kind, Plane::stress, 9).source;
+  EXPECT_NE(source.find("est. error"), std::string::npos) << source;
+  table.set_max_approximation_error(0.03);
+  try
+    {
+      table.lookup(kind, Plane::stress, 9);
+      ADD_FAILURE() << "served: " << source;
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("estimated error is"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("softcrystal table"), std::string::npos) << e.what();
+    }
+  EXPECT_THROW(table.set_max_approximation_error(NAN), InputError);
 }

@@ -336,3 +336,37 @@ TEST(DemSymmetry, SameInputGivesSameOutputBitForBit)
   for (std::size_t k = 0; k < a.size(); ++k)
     EXPECT_EQ(dem_row_line(a[k]), dem_row_line(b[k]));
 }
+
+// A fast wall is not allowed to cross a disk between two force passes: the
+// step bounds its travel, so 10 m/s gives every row of the curve.
+TEST(DemWall, AFastWallMovesAtMostItsTravelBoundPerStep)
+{
+  const Crystal   crystal = published_crystal(2, 2, 0.0, 1e-3);
+  LoadingSettings loading;
+  loading.max_strain = 0.02;
+  loading.unload     = false;
+  loading.wall_speed = 1e4; // 10 m/s
+  DemSettings dem;
+  dem.output_interval = 0.001;
+  DemSystem system = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal),
+                                     ContactSettings{}, dem);
+  std::vector<DemRow> rows;
+  DemObserver         observer;
+  observer.row = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
+  const DemRunStats stats = run_compression(system, loading, dem, observer);
+  EXPECT_EQ(rows.size(), 21u) << "one row per 0.1 % from 0 to 2 %";
+  EXPECT_LE(stats.max_dt * loading.wall_speed, dem.max_wall_travel * crystal.smallest_radius() * (1 + 1e-12));
+  // The estimate refuses what would never end.
+  loading.wall_speed = 1e-5;
+  DemSystem slow = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal),
+                                   ContactSettings{}, dem);
+  try
+    {
+      run_compression(slow, loading, dem, observer);
+      ADD_FAILURE() << "a run of ~1e8 steps started";
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("steps (path"), std::string::npos) << e.what();
+    }
+}

@@ -244,3 +244,26 @@ TEST(MinimiserRun, DemAndMinimiserGiveTheSameStressForTheSameConfiguration)
   EXPECT_DOUBLE_EQ(em.row(gap).stress_micro_kPa, dem.row(gap).stress_micro_kPa);
   EXPECT_DOUBLE_EQ(em.row(gap).elastic_J, dem.row(gap).elastic_J);
 }
+
+// A state gone non-finite is an error, never a row: a particle at NaN
+// touches nothing, so its stress alone could look fine.
+TEST(MinimiserRun, AStateThatGoesNonFiniteIsAnErrorNotARow)
+{
+  DemSystem system = small_crystal_system(0.0);
+  system.measure();
+  const double gap = system.walls().gap();
+  EXPECT_NO_THROW(system.row(gap));
+  system.particles().x[3] = NAN;
+  system.measure();
+  EXPECT_TRUE(std::isfinite(system.driven_wall_force())) << "the stress alone looks fine";
+  try
+    {
+      system.row(gap);
+      ADD_FAILURE() << "a row of a state with a NaN position";
+    }
+  catch (const NumericalError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("particle 3 at a non-finite position"), std::string::npos)
+        << e.what();
+    }
+}
