@@ -1,7 +1,7 @@
 // One writer for the curve files' rows (see curve_rows.h).
-#include "curve_rows.h"
+#include "common/curve_rows.h"
 
-#include "errors.h"
+#include "common/errors.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,8 +1,8 @@
 // Implementation of the shared file helpers (see files.h).
-#include "files.h"
+#include "common/files.h"
 
-#include "errors.h"
-#include "version.h"
+#include "common/errors.h"
+#include "common/version.h"
 
 #include <cerrno>
 #include <charconv>

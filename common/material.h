@@ -8,7 +8,7 @@
 // "rigid" stands for a rigid body (FE only).
 #pragma once
 
-#include "errors.h"
+#include "common/errors.h"
 
 #include <cmath>
 #include <string>

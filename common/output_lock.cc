@@ -1,7 +1,7 @@
 // One writer per output folder at a time (see output_lock.h).
-#include "output_lock.h"
+#include "common/output_lock.h"
 
-#include "errors.h"
+#include "common/errors.h"
 
 #include <cerrno>
 #include <chrono>

@@ -1,8 +1,8 @@
 // The text of a .prm file before deal.II reads it (see prm_text.h).
-#include "prm_text.h"
+#include "common/prm_text.h"
 
-#include "errors.h"
-#include "files.h"
+#include "common/errors.h"
+#include "common/files.h"
 
 #include <map>
 #include <sstream>

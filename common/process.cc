@@ -1,5 +1,5 @@
 // Starting another program without a shell (see process.h).
-#include "process.h"
+#include "common/process.h"
 
 #include <cerrno>
 #include <cstring>

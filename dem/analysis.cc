@@ -1,7 +1,7 @@
 // Structure analyses (see analysis.h).
-#include "analysis.h"
+#include "dem/analysis.h"
 
-#include "cell_grid.h"
+#include "dem/cell_grid.h"
 #include "common/errors.h"
 
 #include <cmath>

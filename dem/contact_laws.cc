@@ -1,5 +1,5 @@
 // Looking up the laws of a crystal (see contact_laws.h).
-#include "contact_laws.h"
+#include "dem/contact_laws.h"
 
 namespace softcrystal
 {

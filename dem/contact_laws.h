@@ -5,7 +5,7 @@
 #pragma once
 
 #include "fit/contact_table.h"
-#include "lattice.h"
+#include "dem/lattice.h"
 
 #include <array>
 #include <string>

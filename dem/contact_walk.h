@@ -18,8 +18,8 @@
 // end_particle(i), begin_wall(w), wall(const WallCandidate &), end_wall(w).
 #pragma once
 
-#include "neighbour_list.h"
-#include "particles.h"
+#include "dem/neighbour_list.h"
+#include "dem/particles.h"
 
 namespace softcrystal
 {

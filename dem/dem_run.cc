@@ -1,7 +1,7 @@
 // The DEM run (see dem_run.h).
-#include "dem_run.h"
+#include "dem/dem_run.h"
 
-#include "analysis.h"
+#include "dem/analysis.h"
 
 #include <algorithm>
 #include <chrono>

@@ -15,11 +15,11 @@
 // nominal strain = wall displacement / initial gap.  kPa, J in the rows.
 #pragma once
 
-#include "analysis.h"
-#include "forces.h"
-#include "neighbour_list.h"
-#include "particles.h"
-#include "settings.h"
+#include "dem/analysis.h"
+#include "dem/forces.h"
+#include "dem/neighbour_list.h"
+#include "dem/particles.h"
+#include "dem/settings.h"
 
 #include <functional>
 #include <string>

@@ -2,10 +2,10 @@
 // (contact_walk.h); pairs and walls share the per-contact kernel
 // (contact_kernels.h) and differ only in their geometry (branch lengths,
 // effective mass, what takes the reaction).
-#include "forces.h"
+#include "dem/forces.h"
 
-#include "contact_kernels.h"
-#include "contact_walk.h"
+#include "dem/contact_kernels.h"
+#include "dem/contact_walk.h"
 
 #include <algorithm>
 #include <cmath>

@@ -19,10 +19,10 @@
 // (sum_c branch (x) force, compressive positive).
 #pragma once
 
-#include "contact_kernels.h"
-#include "contact_laws.h"
-#include "neighbour_list.h"
-#include "particles.h"
+#include "dem/contact_kernels.h"
+#include "dem/contact_laws.h"
+#include "dem/neighbour_list.h"
+#include "dem/particles.h"
 
 #include <algorithm>
 #include <array>

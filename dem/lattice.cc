@@ -1,5 +1,5 @@
 // Lattice builder and the contact kinds a crystal needs (see lattice.h).
-#include "lattice.h"
+#include "dem/lattice.h"
 
 #include <algorithm>
 #include <cmath>

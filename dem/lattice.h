@@ -11,7 +11,7 @@
 // symmetric branch at the bifurcation.
 #pragma once
 
-#include "settings.h"
+#include "dem/settings.h"
 
 #include <array>
 #include <string>

@@ -1,5 +1,5 @@
 // FIRE 2.0 and L-BFGS minimisation of the contact energy (see minimiser.h).
-#include "minimiser.h"
+#include "dem/minimiser.h"
 
 #include <nlopt.hpp>
 

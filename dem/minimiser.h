@@ -19,8 +19,8 @@
 // energy-based line search stalls on round-off, FIRE polishes the forces.
 #pragma once
 
-#include "dem_run.h"
-#include "settings.h"
+#include "dem/dem_run.h"
+#include "dem/settings.h"
 
 #include <functional>
 #include <string>

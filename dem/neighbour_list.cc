@@ -1,7 +1,7 @@
 // Cell-list construction of the Verlet list (see neighbour_list.h).
-#include "neighbour_list.h"
+#include "dem/neighbour_list.h"
 
-#include "cell_grid.h"
+#include "dem/cell_grid.h"
 #include "common/errors.h"
 
 #include <algorithm>

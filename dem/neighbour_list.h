@@ -6,7 +6,7 @@
 // the build (then no pair outside it can have come into contact).
 #pragma once
 
-#include "particles.h"
+#include "dem/particles.h"
 
 #include <vector>
 

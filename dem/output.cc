@@ -1,10 +1,10 @@
 // DEM output writers (see output.h).
-#include "output.h"
+#include "dem/output.h"
 
 #include "common/curve_rows.h"
 
 #include "common/files.h"
-#include "structure.h"
+#include "dem/structure.h"
 
 #include <png.h>
 

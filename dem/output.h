@@ -6,9 +6,9 @@
 // drawn to scale inside the box, coloured by material.
 #pragma once
 
-#include "dem_run.h"
-#include "lattice.h"
-#include "particles.h"
+#include "dem/dem_run.h"
+#include "dem/lattice.h"
+#include "dem/particles.h"
 
 #include <array>
 #include <filesystem>

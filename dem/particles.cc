@@ -1,5 +1,5 @@
 // Particles and walls from a crystal (see particles.h).
-#include "particles.h"
+#include "dem/particles.h"
 
 #include <cmath>
 

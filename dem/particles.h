@@ -6,7 +6,7 @@
 // Positions mm, velocities mm/s, forces N (= t mm/s^2), torques N mm.
 #pragma once
 
-#include "lattice.h"
+#include "dem/lattice.h"
 
 #include <array>
 #include <vector>

@@ -1,5 +1,5 @@
 // Structure records (see structure.h).
-#include "structure.h"
+#include "dem/structure.h"
 
 #include <algorithm>
 #include <cstdio>

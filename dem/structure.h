@@ -4,9 +4,9 @@
 // cells, from the Voronoi tessellation of the centres clipped to the box.
 #pragma once
 
-#include "analysis.h"
-#include "particles.h"
-#include "voronoi.h"
+#include "dem/analysis.h"
+#include "dem/particles.h"
+#include "dem/voronoi.h"
 
 #include <string>
 

@@ -1,5 +1,5 @@
 // Voronoi cells and shape factors (see voronoi.h).
-#include "voronoi.h"
+#include "dem/voronoi.h"
 
 #include "common/errors.h"
 

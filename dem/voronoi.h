@@ -8,7 +8,7 @@
 // By default only interior cells count (cells that the box does not clip).
 #pragma once
 
-#include "analysis.h"
+#include "dem/analysis.h"
 
 #include <array>
 #include <vector>

@@ -1,6 +1,6 @@
 // Boundary faces and lumped boundary nodes of deformable bodies (see
 // body_boundary.h).
-#include "body_boundary.h"
+#include "fem/body_boundary.h"
 
 #include "common/errors.h"
 

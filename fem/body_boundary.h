@@ -12,7 +12,7 @@
 // sum_k w_k psi(g_k).  Lengths in mm.
 #pragma once
 
-#include "node_to_segment.h"
+#include "fem/node_to_segment.h"
 
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/point.h>

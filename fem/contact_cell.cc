@@ -10,19 +10,19 @@
 //   measure the forces and write the state.
 // The potential Newton minimises, at fixed multipliers, is
 //   Pi(u) = integral W(F) dA + integral_arc psi(g(u)) dS   (per unit thickness).
-#include "contact_cell.h"
+#include "fem/contact_cell.h"
 
-#include "augmented_penalty.h"
-#include "elastic_cell.h"
-#include "newton.h"
-#include "body_boundary.h"
+#include "fem/augmented_penalty.h"
+#include "fem/elastic_cell.h"
+#include "fem/newton.h"
+#include "fem/body_boundary.h"
 #include "common/errors.h"
 #include "common/files.h"
-#include "deformed_output.h"
-#include "direct_solver.h"
-#include "neo_hookean.h"
-#include "node_to_segment.h"
-#include "node_to_segment_ad.h"
+#include "fem/deformed_output.h"
+#include "fem/direct_solver.h"
+#include "fem/neo_hookean.h"
+#include "fem/node_to_segment.h"
+#include "fem/node_to_segment_ad.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>

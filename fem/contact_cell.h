@@ -26,9 +26,9 @@
 #pragma once
 
 #include "common/material.h"
-#include "fit/contact_table.h"
+#include "common/plane.h"
 #include "meshes/disk_mesh.h"
-#include "rigid_obstacle.h"
+#include "fem/rigid_obstacle.h"
 
 #include <filesystem>
 #include <functional>

@@ -12,22 +12,22 @@
 //       by more than the top wall's work (a spurious state) halves the
 //       sub-step; the next sub-step extrapolates the last one's motion;
 //     measure wall forces, energies, centroids; VTU at snapshot strains.
-#include "crystal_fe.h"
+#include "fem/crystal_fe.h"
 
-#include "augmented_penalty.h"
-#include "body_boundary.h"
+#include "fem/augmented_penalty.h"
+#include "fem/body_boundary.h"
 #include "common/errors.h"
 #include "common/files.h"
-#include "deformed_output.h"
-#include "direct_solver.h"
+#include "fem/deformed_output.h"
+#include "fem/direct_solver.h"
 #include "dem/particles.h"
-#include "elastic_cell.h"
+#include "fem/elastic_cell.h"
 #include "meshes/disk_mesh.h"
-#include "neo_hookean.h"
-#include "newton.h"
-#include "node_to_segment.h"
-#include "node_to_segment_ad.h"
-#include "regularised_coulomb.h"
+#include "fem/neo_hookean.h"
+#include "fem/newton.h"
+#include "fem/node_to_segment.h"
+#include "fem/node_to_segment_ad.h"
+#include "fem/regularised_coulomb.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>

@@ -50,7 +50,7 @@
 
 #include "common/material.h"
 #include "dem/lattice.h"
-#include "fit/contact_table.h"
+#include "common/plane.h"
 
 #include <mpi.h>
 

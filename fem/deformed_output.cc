@@ -1,5 +1,5 @@
 // VTU of a deformed FE body (see deformed_output.h).
-#include "deformed_output.h"
+#include "fem/deformed_output.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/fe/fe_values.h>

@@ -6,7 +6,7 @@
 // Units: mm, MPa.
 #pragma once
 
-#include "neo_hookean.h"
+#include "fem/neo_hookean.h"
 
 #include <deal.II/base/quadrature.h>
 #include <deal.II/dofs/dof_handler.h>

@@ -9,7 +9,7 @@
 // [mJ/mm per unit thickness]; throws NumericalError for an inverted element.
 #pragma once
 
-#include "neo_hookean.h"
+#include "fem/neo_hookean.h"
 
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/full_matrix.h>

@@ -1,5 +1,5 @@
 // Compressible neo-Hookean stress and tangent (see neo_hookean.h).
-#include "neo_hookean.h"
+#include "fem/neo_hookean.h"
 
 #include <cmath>
 #include <sstream>

@@ -14,7 +14,7 @@
 #pragma once
 
 #include "common/errors.h"
-#include "fit/contact_table.h"
+#include "common/plane.h"
 
 #include <deal.II/base/tensor.h>
 

@@ -13,7 +13,7 @@
 // forces, the residual's sign) and d2E/dx2 [N/mm].
 #pragma once
 
-#include "node_to_segment.h"
+#include "fem/node_to_segment.h"
 
 #include <deal.II/differentiation/ad.h>
 #include <deal.II/lac/full_matrix.h>

@@ -1,5 +1,5 @@
 // The contact-law fit (see contact_fit.h).
-#include "contact_fit.h"
+#include "fit/contact_fit.h"
 
 #include <nlopt.hpp>
 

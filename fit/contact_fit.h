@@ -14,9 +14,9 @@
 // bound, is refused with InputError instead of returned.
 #pragma once
 
-#include "contact_law.h"
-#include "contact_table.h"
-#include "curve.h"
+#include "fit/contact_law.h"
+#include "fit/contact_table.h"
+#include "fit/curve.h"
 
 #include <optional>
 #include <string>

@@ -23,7 +23,7 @@
 // law and every case in tests/data/laws/.
 #pragma once
 
-#include "../common/errors.h"
+#include "common/errors.h"
 
 #include <array>
 #include <cmath>

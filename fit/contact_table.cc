@@ -1,7 +1,7 @@
 // Reading, writing and looking up contact tables (see contact_table.h).
-#include "contact_table.h"
+#include "fit/contact_table.h"
 
-#include "../common/files.h"
+#include "common/files.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,20 +9,6 @@
 
 namespace softcrystal
 {
-  std::string to_string(const Plane plane)
-  {
-    return plane == Plane::stress ? "stress" : "strain";
-  }
-
-  Plane plane_from_string(const std::string &text, const std::string &where)
-  {
-    if (text == "stress")
-      return Plane::stress;
-    if (text == "strain")
-      return Plane::strain;
-    throw InputError(where, "plane = '" + text + "'", "stress|strain");
-  }
-
   bool same_radius(const double a, const double b)
   {
     if (std::isinf(a) || std::isinf(b))

@@ -14,7 +14,8 @@
 // names the pair and the table file.
 #pragma once
 
-#include "contact_law.h"
+#include "common/plane.h"
+#include "fit/contact_law.h"
 
 #include <filesystem>
 #include <functional>
@@ -25,16 +26,6 @@
 
 namespace softcrystal
 {
-  enum class Plane
-  {
-    stress,
-    strain
-  };
-
-  std::string to_string(Plane plane);
-  Plane       plane_from_string(const std::string &text,
-                                const std::string &where);
-
   /// A contact kind: two (material, radius) bodies, or one body and a wall.
   struct ContactKind
   {

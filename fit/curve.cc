@@ -1,5 +1,5 @@
 // Reading force-overlap curves (see curve.h).
-#include "curve.h"
+#include "fit/curve.h"
 
 #include "common/errors.h"
 #include "common/files.h"

@@ -1,8 +1,8 @@
 // Calibration of the neo-Hookean law to a uniaxial test (see material_fit.h).
-#include "material_fit.h"
+#include "fit/material_fit.h"
 
 #include "common/files.h"
-#include "uniaxial_neo_hookean.h"
+#include "fit/uniaxial_neo_hookean.h"
 
 #include <nlopt.hpp>
 

@@ -1,5 +1,5 @@
 // Gmsh half- and quarter-disk meshes (see disk_mesh.h).
-#include "disk_mesh.h"
+#include "meshes/disk_mesh.h"
 
 #include "common/errors.h"
 #include "common/files.h"

@@ -1,9 +1,9 @@
 // `softcrystal check SCENE.prm`: validates a scene and its contact table and
 // prints what the scene is (particles, box, chi) and, for every contact kind
 // it needs, whether the table holds a row (or a rule can serve one).
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/files.h"
-#include "scene.h"
+#include "pipeline/scene.h"
 
 #include <filesystem>
 #include <iomanip>

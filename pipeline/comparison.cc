@@ -1,9 +1,9 @@
 // FE crystal against DEM and minimiser (see comparison.h).
-#include "comparison.h"
+#include "pipeline/comparison.h"
 
 #include "common/errors.h"
 #include "common/files.h"
-#include "figures.h"
+#include "pipeline/figures.h"
 
 #include <cmath>
 #include <cstdio>

@@ -6,13 +6,13 @@
 // DIR/cell.pvd + VTU pieces (ParaView) and DIR/mesh.msh.  A run that fails
 // after its step cuts writes DIR/curve.partial.csv (never curve.csv) and
 // exits 1 with the reason.  Works under mpirun: rank 0 writes the files.
-#include "commands.h"
-#include "options.h"
+#include "pipeline/commands.h"
+#include "pipeline/options.h"
 #include "common/files.h"
 #include "fem/contact_cell.h"
 #include "fit/contact_fit.h"
-#include "progress.h"
-#include "scene.h"
+#include "pipeline/progress.h"
+#include "pipeline/scene.h"
 
 #include <deal.II/base/mpi.h>
 

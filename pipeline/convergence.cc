@@ -1,9 +1,9 @@
 // Error against run time of a scene's stages (see convergence.h).
-#include "convergence.h"
+#include "pipeline/convergence.h"
 
 #include "common/files.h"
-#include "figures.h"
-#include "stages.h"
+#include "pipeline/figures.h"
+#include "pipeline/stages.h"
 
 #include <algorithm>
 #include <functional>

@@ -10,7 +10,7 @@
 // Writes <out>/convergence/{dem,em}.csv (+ .png) and the runs' folders.
 #pragma once
 
-#include "scene.h"
+#include "pipeline/scene.h"
 
 #include <filesystem>
 #include <string>

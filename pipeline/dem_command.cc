@@ -2,19 +2,19 @@
 // scene, writing stress_strain.csv, snapshots (CSV, VTU, PNG) and a timing
 // summary; with --steps N --dt DT --no-output it runs exactly N fixed steps
 // and prints particle_steps_per_s (for benchmarks).
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/output_lock.h"
-#include "options.h"
+#include "pipeline/options.h"
 #include "common/files.h"
 #include "common/version.h"
 #include "dem/contact_laws.h"
 #include "dem/dem_run.h"
 #include "dem/output.h"
 #include "dem/structure.h"
-#include "figures.h"
-#include "partial.h"
-#include "progress.h"
-#include "scene.h"
+#include "pipeline/figures.h"
+#include "pipeline/partial.h"
+#include "pipeline/progress.h"
+#include "pipeline/scene.h"
 
 #include <cstdio>
 #include <iostream>

@@ -3,7 +3,7 @@
 // (strain,stress_kPa,iterations,residual,pair_fraction,zeta_small_mean,
 // zeta_large_mean,...), shape_factor.csv, snapshots (CSV, VTU, PNG) and
 // figures (stress-strain, shape-factor contour map, pair fraction).
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/output_lock.h"
 #include "common/curve_rows.h"
 #include "common/files.h"
@@ -12,10 +12,10 @@
 #include "dem/minimiser.h"
 #include "dem/output.h"
 #include "dem/structure.h"
-#include "figures.h"
-#include "partial.h"
-#include "progress.h"
-#include "scene.h"
+#include "pipeline/figures.h"
+#include "pipeline/partial.h"
+#include "pipeline/progress.h"
+#include "pipeline/scene.h"
 
 #include <cstdio>
 #include <iostream>

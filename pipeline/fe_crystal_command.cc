@@ -21,7 +21,7 @@
 // numerically keeps it and the last good state (vtu/crystal_last_good),
 // and exits 1.  Collective under
 // mpirun (rank 0 writes).
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/output_lock.h"
 #include "common/curve_rows.h"
 #include "common/files.h"
@@ -29,10 +29,10 @@
 #include "dem/output.h"
 #include "dem/structure.h"
 #include "fem/crystal_fe.h"
-#include "figures.h"
-#include "progress.h"
-#include "scene.h"
-#include "stages.h"
+#include "pipeline/figures.h"
+#include "pipeline/progress.h"
+#include "pipeline/scene.h"
+#include "pipeline/stages.h"
 
 #include <deal.II/base/mpi.h>
 

@@ -1,7 +1,7 @@
 // Figures by pipeline/plots.py (see figures.h).  python3 is started with an
 // argument vector, never through a shell: the folder comes from the command
 // line or a scene file, and may hold any character.
-#include "figures.h"
+#include "pipeline/figures.h"
 
 #include "common/errors.h"
 #include "common/process.h"

@@ -1,7 +1,7 @@
 // `softcrystal fit CURVE.csv` (contact law from a force-overlap curve) and
 // `softcrystal calibrate TEST.csv` (neo-Hookean law from a uniaxial test).
-#include "commands.h"
-#include "options.h"
+#include "pipeline/commands.h"
+#include "pipeline/options.h"
 #include "common/files.h"
 #include "fit/contact_fit.h"
 #include "fit/material_fit.h"

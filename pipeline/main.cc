@@ -2,7 +2,7 @@
 // line").  Errors become one line on stderr and an exit code:
 //   0 success, 2 bad input ("error: <where>: <what> (allowed: <range>)"),
 //   1 numerical failure.
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/errors.h"
 
 #include <deal.II/base/exceptions.h>

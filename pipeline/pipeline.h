@@ -3,8 +3,8 @@
 // stage skipped when its inputs are unchanged (stages.h).
 #pragma once
 
-#include "scene.h"
-#include "stages.h"
+#include "pipeline/scene.h"
+#include "pipeline/stages.h"
 
 #include <mpi.h>
 

@@ -3,16 +3,16 @@
 // scene's table lacks, table_stage.h) -> DEM and/or minimiser -> report,
 // each stage skipped when its inputs are unchanged (stages.h), and a stage
 // summary at the end.
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/output_lock.h"
 #include "common/files.h"
 #include "common/version.h"
 #include "dem/contact_laws.h"
-#include "figures.h"
-#include "comparison.h"
-#include "convergence.h"
-#include "pipeline.h"
-#include "table_stage.h"
+#include "pipeline/figures.h"
+#include "pipeline/comparison.h"
+#include "pipeline/convergence.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/table_stage.h"
 
 #include <chrono>
 #include <cstdio>
@@ -280,7 +280,7 @@ namespace softcrystal
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
     cmd->add_option("scene", o->scene, "scene .prm file");
-    cmd->add_option("--out", o->out, "output folder (default: results/<scene name>)");
+    cmd->add_option("--out", o->out, "output folder (default: out/<scene name>)");
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
     cmd->add_flag("--convergence", o->convergence,
                   "also error against run time: FE mesh levels, DEM time step and rate, "

@@ -3,7 +3,7 @@
 // Material names are not known in advance, so the Materials subsection is
 // pre-scanned for the names of its subsections; they are then declared like
 // every other entry, and the file is parsed strictly (unknown keys refused).
-#include "scene.h"
+#include "pipeline/scene.h"
 
 #include "common/prm_text.h"
 
@@ -284,7 +284,7 @@ namespace softcrystal
 
       prm.enter_subsection("Output");
       prm.declare_entry("folder", "", Patterns::Anything(),
-                        "output folder; empty: results/<scene name>");
+                        "output folder; empty: out/<scene name> (git ignores out/)");
       prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection("dem|em|fe-crystal"),
                         "what `softcrystal run` computes after the table: the DEM "
                         "compression, the energy minimisation, the FE crystal (then the "
@@ -583,7 +583,7 @@ namespace softcrystal
     prm.enter_subsection("Output");
     const std::string folder_name = trim(prm.get("folder"));
     scene.output.folder = folder_name.empty()
-                            ? std::filesystem::path("results") / scene.name
+                            ? std::filesystem::path("out") / scene.name
                             : std::filesystem::path(folder_name);
     std::set<std::string> stages;
     for (const std::string &stage : dealii::Utilities::split_string_list(prm.get("stages")))

@@ -1,5 +1,5 @@
 // Stage keys and the skip-or-run mechanism (see stages.h).
-#include "stages.h"
+#include "pipeline/stages.h"
 
 #include "common/errors.h"
 #include "common/files.h"

@@ -13,7 +13,7 @@
 // result files are missing or changed.
 #pragma once
 
-#include "scene.h"
+#include "pipeline/scene.h"
 
 #include <mpi.h>
 

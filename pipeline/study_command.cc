@@ -15,13 +15,13 @@
 // (scene k on rank k mod N); rank 0 writes DIR/summary.csv (peak stress,
 // pair fraction at the largest strain, stress drops, reversibility against
 // the swept parameters) and DIR/summary.png.
-#include "commands.h"
+#include "pipeline/commands.h"
 #include "common/files.h"
 #include "common/prm_text.h"
 #include "dem/analysis.h"
-#include "figures.h"
-#include "pipeline.h"
-#include "table_stage.h"
+#include "pipeline/figures.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/table_stage.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
@@ -155,7 +155,7 @@ namespace softcrystal
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("study", "a parameter study of scenes (MPI: scenes shared among ranks)");
     cmd->add_option("study", o->study, "study .prm file")->required();
-    cmd->add_option("--out", o->out, "output folder (default results/<study name>)");
+    cmd->add_option("--out", o->out, "output folder (default out/<study name>)");
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
     cmd->callback([&action, o] {
       action = [o] {
@@ -190,7 +190,7 @@ namespace softcrystal
         if (sweep.empty())
           throw InputError(study_file.string() + ": sweep", "empty", "at least one swept setting");
         const std::string name = study_file.stem().string();
-        const fs::path    out  = o->out.empty() ? fs::path("results") / name : fs::path(o->out);
+        const fs::path    out  = o->out.empty() ? fs::path("out") / name : fs::path(o->out);
         const fs::path    table = table_name.empty() ? out / "contact-table.csv" : folder / table_name;
         const Scene       base_scene = read_scene(base); // validates the base
 

@@ -1,10 +1,10 @@
 // `softcrystal table SCENE.prm [--out TABLE.csv] [--convergence]`: the
 // contact table the scene needs, FE rows computed only where the table has
 // no valid row (pipeline/table_stage.h).  Prints what served each kind.
-#include "commands.h"
-#include "options.h"
-#include "scene.h"
-#include "table_stage.h"
+#include "pipeline/commands.h"
+#include "pipeline/options.h"
+#include "pipeline/scene.h"
+#include "pipeline/table_stage.h"
 
 #include <deal.II/base/mpi.h>
 

@@ -1,10 +1,10 @@
 // The table stage (see table_stage.h).
-#include "table_stage.h"
+#include "pipeline/table_stage.h"
 
 #include "common/files.h"
 #include "dem/lattice.h"
 #include "fem/contact_cell.h"
-#include "figures.h"
+#include "pipeline/figures.h"
 #include "fit/contact_fit.h"
 
 #include <deal.II/base/mpi.h>

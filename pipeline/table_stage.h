@@ -22,7 +22,7 @@
 #pragma once
 
 #include "fit/contact_table.h"
-#include "scene.h"
+#include "pipeline/scene.h"
 
 #include <filesystem>
 #include <string>

@@ -12,7 +12,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace softcrystal;
@@ -101,7 +103,8 @@ TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
     << run.stderr_text;
   EXPECT_NE(run.stderr_text.find(c.expect), std::string::npos)
     << c.name << ": got " << run.stderr_text << " expected " << c.expect;
-  // Nothing half-written: no results folder in the case's folder.
+  // Nothing half-written: no output folder in the case's folder.
+  EXPECT_FALSE(fs::exists(folder / "out")) << c.name;
   EXPECT_FALSE(fs::exists(folder / "results")) << c.name;
   fs::remove_all(folder);
 }
@@ -197,5 +200,29 @@ TEST(FigureStep, AFailedFigureFailsTheCommandWithItsReason)
   EXPECT_NE(result.last_line().find("error: figures: em figures for"), std::string::npos)
     << result.output;
   EXPECT_NE(result.last_line().find("stress_strain.png"), std::string::npos) << result.output;
+  fs::remove_all(folder);
+}
+
+// A UTF-8 byte-order mark (some editors write one) is not part of the text:
+// a scene, a materials library, a table and a curve with one read as without.
+TEST(ByteOrderMark, ScenesTablesAndCurvesWithOneReadAsWithout)
+{
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_bom";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const std::string bom = "\xEF\xBB\xBF";
+  for (const auto &[name, shipped] : std::vector<std::pair<std::string, std::string>>{
+         {"chi053.prm", "scenes/chi053.prm"},
+         {"materials.prm", "scenes/materials.prm"},
+         {"published-table.csv", "scenes/published-table.csv"},
+         {"curve.csv", "tests/ref/contact_wall_rubber5.csv"}})
+    write_file_atomically(folder / name, bom + read_file(source_path(shipped)));
+  const std::string exe = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+  const ProcessResult check = run_process({exe, "check", (folder / "chi053.prm").string()});
+  EXPECT_TRUE(check.ok()) << check.output;
+  EXPECT_NE(check.output.find("missing rows: 0"), std::string::npos) << check.output;
+  const ProcessResult fit = run_process({exe, "fit", (folder / "curve.csv").string()});
+  EXPECT_TRUE(fit.ok()) << fit.output;
+  EXPECT_EQ(fit.output.rfind("k1=", 0), 0u) << fit.output;
   fs::remove_all(folder);
 }

@@ -63,8 +63,8 @@ TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
   const std::string first = run(folder);
   EXPECT_TRUE(stage_line(first, "dem", "ran")) << first;
   EXPECT_TRUE(stage_line(first, "em", "ran")) << first;
-  EXPECT_TRUE(fs::exists(folder / "results/small/REPORT.md"));
-  const std::string dem_before = read_file(folder / "results/small/dem/stress_strain.csv");
+  EXPECT_TRUE(fs::exists(folder / "out/small/REPORT.md"));
+  const std::string dem_before = read_file(folder / "out/small/dem/stress_strain.csv");
 
   const auto        start  = std::chrono::steady_clock::now();
   const std::string second = run(folder);
@@ -82,7 +82,7 @@ TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
   const std::string third = run(folder);
   EXPECT_TRUE(stage_line(third, "dem", "ran")) << third;
   EXPECT_TRUE(stage_line(third, "em", "skipped")) << third;
-  EXPECT_NE(read_file(folder / "results/small/dem/stress_strain.csv"), dem_before);
+  EXPECT_NE(read_file(folder / "out/small/dem/stress_strain.csv"), dem_before);
 
   // A material constant reaches both (it changes the masses of the DEM and,
   // through the table, would change the FE rows).
@@ -102,7 +102,7 @@ TEST(Run, AStageWhoseResultFilesChangedOrWentMissingRunsAgain)
 {
   const fs::path folder = prepare("integrity", "20");
   run(folder);
-  const fs::path    results = folder / "results/small";
+  const fs::path    results = folder / "out/small";
   const std::string dem     = read_file(results / "dem/stress_strain.csv");
   const std::string em      = read_file(results / "em/stress_strain.csv");
   write_file_atomically(results / "dem/stress_strain.csv", dem.substr(0, dem.size() / 2));
@@ -130,7 +130,7 @@ TEST(Run, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstRuns)
                               "' 2>&1 & echo $! > pid)";
   ASSERT_EQ(std::system(started.c_str()), 0);
   // Wait for the first to hold the lock (it writes its pid into the lock file).
-  const fs::path lock = folder / "results/small/.softcrystal.lock";
+  const fs::path lock = folder / "out/small/.softcrystal.lock";
   for (int k = 0; k < 200 && !(fs::exists(lock) && fs::file_size(lock) > 0); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   const std::string second_log = (folder / "second.log").string();
@@ -142,8 +142,8 @@ TEST(Run, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstRuns)
   EXPECT_NE(second.find("in use by another softcrystal run (pid "), std::string::npos) << second;
   const std::string pid = trim(read_file(folder / "pid"));
   std::system(("while kill -0 " + pid + " 2>/dev/null; do sleep 0.05; done").c_str());
-  EXPECT_TRUE(fs::exists(folder / "results/small/dem/stress_strain.csv")) << read_file(first_log);
-  EXPECT_TRUE(fs::exists(folder / "results/small/em/stress_strain.csv")) << read_file(first_log);
+  EXPECT_TRUE(fs::exists(folder / "out/small/dem/stress_strain.csv")) << read_file(first_log);
+  EXPECT_TRUE(fs::exists(folder / "out/small/em/stress_strain.csv")) << read_file(first_log);
   fs::remove_all(folder);
 }
 
@@ -151,7 +151,7 @@ TEST(Run, KilledDuringAStageResumesThereWithTheSameResult)
 {
   const fs::path reference = prepare("reference", "4");
   run(reference);
-  const std::string expected = read_file(reference / "results/small/dem/stress_strain.csv");
+  const std::string expected = read_file(reference / "out/small/dem/stress_strain.csv");
 
   const fs::path folder = prepare("killed", "4");
   const std::string pid_file = (folder / "pid").string();
@@ -159,21 +159,21 @@ TEST(Run, KilledDuringAStageResumesThereWithTheSameResult)
                "' run small.prm --no-pictures > run.log 2>&1 & echo $! > '" + pid_file + "')")
                 .c_str());
   // Wait until the DEM stage has started, then terminate the run.
-  for (int k = 0; k < 200 && !fs::exists(folder / "results/small/dem.partial"); ++k)
+  for (int k = 0; k < 200 && !fs::exists(folder / "out/small/dem.partial"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const std::string pid = read_file(pid_file);
   std::system(("kill -TERM " + pid + "; while kill -0 " + pid + " 2>/dev/null; do sleep 0.05; done")
                 .c_str());
-  ASSERT_TRUE(fs::exists(folder / "results/small/table/stage.key"));
-  EXPECT_FALSE(fs::exists(folder / "results/small/dem/stage.key"))
+  ASSERT_TRUE(fs::exists(folder / "out/small/table/stage.key"));
+  EXPECT_FALSE(fs::exists(folder / "out/small/dem/stage.key"))
     << "the DEM stage finished before the kill: make it longer";
 
   const std::string resumed = run(folder);
   EXPECT_TRUE(stage_line(resumed, "table", "skipped")) << resumed;
   EXPECT_TRUE(stage_line(resumed, "dem", "ran")) << resumed;
-  EXPECT_FALSE(fs::exists(folder / "results/small/dem.partial"));
-  EXPECT_EQ(read_file(folder / "results/small/dem/stress_strain.csv"), expected);
+  EXPECT_FALSE(fs::exists(folder / "out/small/dem.partial"));
+  EXPECT_EQ(read_file(folder / "out/small/dem/stress_strain.csv"), expected);
   fs::remove_all(folder);
   fs::remove_all(reference);
 }
@@ -195,7 +195,7 @@ TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
   EXPECT_TRUE(stage_line(read_file(log), "convergence", "ran")) << read_file(log);
   for (const std::string stage : {"dem", "em"})
     {
-      const fs::path csv = folder / "results" / "small" / "convergence" / (stage + ".csv");
+      const fs::path csv = folder / "out" / "small" / "convergence" / (stage + ".csv");
       const CsvRows  rows = parse_csv(read_file(csv), csv.string());
       ASSERT_EQ(rows.rows.size(), 3u) << stage; // reference, a cheaper variant, the scene
       EXPECT_EQ(rows.rows[0].fields[0], "reference");
@@ -208,7 +208,7 @@ TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
           EXPECT_GT(std::stod(row.fields[rows.column("wall_s")]), 0) << stage;
         }
     }
-  const std::string report = read_file(folder / "results" / "small" / "REPORT.md");
+  const std::string report = read_file(folder / "out" / "small" / "REPORT.md");
   EXPECT_NE(report.find("### DEM: the scene, twice the loading rate"), std::string::npos);
   EXPECT_NE(report.find("### Energy minimisation"), std::string::npos);
   EXPECT_NE(report.find("## Settings"), std::string::npos);

@@ -177,12 +177,12 @@ TEST(TableCommand, APipelineKilledInTheFeStageResumesToTheSameTable)
   const std::size_t rows_at_kill = ContactTable::read(folder / "fe-table.csv").rows().size();
   EXPECT_LT(rows_at_kill, ContactTable::read(whole / "fe-table.csv").rows().size())
     << "the kill came after the FE stage finished";
-  EXPECT_FALSE(fs::exists(folder / "results" / "chi053" / "em")); // never reached
+  EXPECT_FALSE(fs::exists(folder / "out" / "chi053" / "em")); // never reached
   const std::string resumed = run(exe + " run chi053.prm --no-pictures", folder);
   EXPECT_NE(resumed.find("stage fe-table: ran"), std::string::npos) << resumed;
   EXPECT_EQ(read_file(folder / "fe-table.csv"), read_file(whole / "fe-table.csv"));
-  EXPECT_EQ(read_file(folder / "results" / "chi053" / "em" / "stress_strain.csv"),
-            read_file(whole / "results" / "chi053" / "em" / "stress_strain.csv"));
+  EXPECT_EQ(read_file(folder / "out" / "chi053" / "em" / "stress_strain.csv"),
+            read_file(whole / "out" / "chi053" / "em" / "stress_strain.csv"));
   fs::remove_all(whole);
   fs::remove_all(folder);
 }
