@@ -77,6 +77,28 @@ namespace softcrystal
       ++fit.evaluations;
       return best_coefficients(fit.d, fit.f, fit.w, x[0]).residual;
     }
+    /// optimize(), with NLopt's own exceptions turned into the project's:
+    /// round-off at the optimum is success, anything else a refused fit.
+    void run_nlopt(nlopt::opt &optimiser, std::vector<double> &x, double &best,
+                   const std::string &where)
+    {
+      try
+        {
+          optimiser.optimize(x, best);
+        }
+      catch (const nlopt::roundoff_limited &)
+        {
+          // The search reached the round-off floor: x is as good as it gets.
+        }
+      catch (const std::exception &e)
+        {
+          throw InputError(where, std::string("the fit of alpha failed: ") + e.what(),
+                           "a curve of finite, positive forces growing with the overlap");
+        }
+      if (!std::isfinite(x[0]) || !std::isfinite(best))
+        throw InputError(where, "the fit of alpha found no finite optimum",
+                         "a curve of finite, positive forces growing with the overlap");
+    }
   } // namespace
 
   ContactFit fit_contact_law(const ForceOverlapCurve &curve,
@@ -142,8 +164,11 @@ namespace softcrystal
       global.set_min_objective(objective, &data);
       global.set_maxeval(300);
       global.set_xtol_abs(1e-6);
-      global.optimize(alpha, best);
+      run_nlopt(global, alpha, best, where);
     }
+    // DIRECT may return alpha a rounding beyond its bounds; NLopt then
+    // refuses the polish's start (found by fuzz/fuzz_curve.cc).
+    alpha[0] = std::clamp(alpha[0], options.alpha_min, options.alpha_max);
     {
       nlopt::opt local(nlopt::LN_NELDERMEAD, 1);
       local.set_lower_bounds(options.alpha_min);
@@ -153,14 +178,7 @@ namespace softcrystal
       local.set_ftol_abs(0);
       local.set_maxeval(2000);
       local.set_initial_step(std::max(1e-4, 1e-3 * alpha[0]));
-      try
-        {
-          local.optimize(alpha, best);
-        }
-      catch (const nlopt::roundoff_limited &)
-        {
-          // The polish reached the round-off floor: alpha is as good as it gets.
-        }
+      run_nlopt(local, alpha, best, where);
     }
     const LinearCoefficients k =
       best_coefficients(data.d, data.f, data.w, alpha[0]);

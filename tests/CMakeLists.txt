@@ -1,5 +1,6 @@
 # Unit, verification and regression tests (GoogleTest + CTest).
-# fast_tests need no deal.II; fem_tests and pipeline_tests do.
+# The test programs without deal.II (common, fit, dem) build and run in seconds; the FE
+# and command-line ones need deal.II and the softcrystal binary.
 include(GoogleTest)
 set(SOFTCRYSTAL_MPI_TESTS contact_tests crystal_tests)
 
@@ -20,42 +21,22 @@ function(softcrystal_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# softcrystal_test(NAME LIBRARY SOURCES...): one executable per area, linked
+# to the library it tests.
+# Without deal.II: the shared rules, the law and table, the DEM and minimiser.
 softcrystal_test(common_tests unit/test_common.cc)
 target_link_libraries(common_tests PRIVATE sc_common)
-
-softcrystal_test(fit_tests
-  unit/test_contact_law.cc
-  unit/test_contact_table.cc)
+softcrystal_test(fit_tests unit/test_contact_law.cc unit/test_contact_table.cc
+                 unit/test_contact_fit.cc unit/test_material_fit.cc)
 target_link_libraries(fit_tests PRIVATE sc_fit)
-target_sources(fit_tests PRIVATE unit/test_contact_fit.cc unit/test_material_fit.cc)
-
-softcrystal_test(dem_tests unit/test_lattice.cc)
+softcrystal_test(dem_tests unit/test_lattice.cc unit/test_analysis.cc)
 target_link_libraries(dem_tests PRIVATE sc_dem)
-
-if(SOFTCRYSTAL_WITH_FEM)
-  softcrystal_test(pipeline_tests pipeline/test_bad_input.cc)
-  target_link_libraries(pipeline_tests PRIVATE sc_common)
-  add_dependencies(pipeline_tests softcrystal)
-endif()
-
-softcrystal_test(dem_verification_tests unit/test_dem_verification.cc)
+softcrystal_test(dem_verification_tests unit/test_dem_verification.cc unit/test_minimiser.cc
+                 unit/test_contact_laws.cc)
 target_link_libraries(dem_verification_tests PRIVATE sc_dem)
 
 if(SOFTCRYSTAL_WITH_FEM)
-  softcrystal_test(dem_scene_tests pipeline/test_dem_scenes.cc)
-  target_link_libraries(dem_scene_tests PRIVATE sc_dem)
-  add_dependencies(dem_scene_tests softcrystal)
-endif()
-target_sources(dem_tests PRIVATE unit/test_analysis.cc)
-target_sources(dem_verification_tests PRIVATE unit/test_minimiser.cc unit/test_contact_laws.cc)
-
-if(SOFTCRYSTAL_WITH_FEM)
-  softcrystal_test(run_tests pipeline/test_run.cc)
-  target_link_libraries(run_tests PRIVATE sc_common)
-  add_dependencies(run_tests softcrystal)
-endif()
-
-if(SOFTCRYSTAL_WITH_FEM)
+  # The FE building blocks and solvers.
   softcrystal_test(fem_tests unit/test_neo_hookean.cc unit/test_disk_mesh.cc unit/test_node_to_segment.cc
                    unit/test_regularised_coulomb.cc)
   target_link_libraries(fem_tests PRIVATE sc_fem sc_meshes)
@@ -64,9 +45,10 @@ if(SOFTCRYSTAL_WITH_FEM)
   softcrystal_test(crystal_tests unit/test_crystal_fe.cc)
   target_link_libraries(crystal_tests PRIVATE sc_fem)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
-  foreach(command_test contact_command table_command study_command fe_crystal_command)
+  foreach(command_test bad_input dem_scenes run contact_command table_command study_command
+                       fe_crystal_command)
     softcrystal_test(${command_test}_tests pipeline/test_${command_test}.cc)
-    target_link_libraries(${command_test}_tests PRIVATE sc_fit)
+    target_link_libraries(${command_test}_tests PRIVATE sc_dem)
     add_dependencies(${command_test}_tests softcrystal)
   endforeach()
 endif()

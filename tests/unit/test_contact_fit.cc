@@ -1,6 +1,7 @@
 // Contact-law fit: recovers the published parameters from exact and noisy
 // synthetic curves, reproduces the data within its reported error, refuses
 // degenerate input, handles a linear curve.
+#include "common/files.h"
 #include "fit/contact_fit.h"
 #include "fit/contact_table.h"
 #include "test_paths.h"
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <random>
 
@@ -216,4 +218,27 @@ TEST(ContactFit, RefusesAFitWorseThanItsBoundAndOneThatDoesNotRepel)
   ForceOverlapCurve falling = synthetic(published_rows().front(), 0, 1, 20);
   std::reverse(falling.force_N.begin(), falling.force_N.end());
   EXPECT_THROW(fit_contact_law(falling), InputError);
+}
+
+// Inputs the fuzzer (bench/fuzz) found, kept as regression cases: each ends
+// in a fit or an InputError, never another exception or a crash.
+TEST(ContactFit, FuzzFindingsEndInAFitOrAnInputError)
+{
+  int cases = 0;
+  for (const auto &entry : std::filesystem::directory_iterator(source_path("tests/data/fuzz")))
+    {
+      if (entry.path().filename().string().rfind("curve-", 0) != 0)
+        continue;
+      ++cases;
+      try
+        {
+          const ContactFit fit = fit_contact_law(parse_curve(read_file(entry.path()), "fuzz"));
+          EXPECT_TRUE(std::isfinite(fit.law.k1()) && std::isfinite(fit.law.alpha()));
+          EXPECT_LE(fit.rms_rel_error, 0.05);
+        }
+      catch (const InputError &)
+        {
+        }
+    }
+  EXPECT_GT(cases, 0);
 }
