@@ -66,14 +66,13 @@ TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
   EXPECT_TRUE(fs::exists(folder / "out/small/REPORT.md"));
   const std::string dem_before = read_file(folder / "out/small/dem/stress_strain.csv");
 
-  const auto        start  = std::chrono::steady_clock::now();
+  // Tests assert what ran, never how long it took (a loaded or sanitized
+  // machine is slower): every stage skipped, the results untouched.
   const std::string second = run(folder);
-  const double      seconds =
-    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_TRUE(stage_line(second, "table", "skipped")) << second;
   EXPECT_TRUE(stage_line(second, "dem", "skipped")) << second;
   EXPECT_TRUE(stage_line(second, "em", "skipped")) << second;
-  EXPECT_LT(seconds, 5.0);
+  EXPECT_EQ(read_file(folder / "out/small/dem/stress_strain.csv"), dem_before);
 
   // The loading rate matters to the DEM only.
   std::string scene = read_file(folder / "small.prm");
