@@ -4,7 +4,6 @@
 #include "common/errors.h"
 
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 #include <ctime>
 #include <fcntl.h>

@@ -201,4 +201,23 @@ namespace softcrystal
       }
     return entries;
   }
+
+  std::vector<std::string> prm_subsections(const std::string &text, const std::string &parent)
+  {
+    std::vector<std::string> names;
+    std::vector<std::string> path;
+    for (const std::string &raw : split_lines(text))
+      {
+        const PrmLine line = classify(raw);
+        if (line.kind == PrmLine::subsection)
+          {
+            if (joined(path) == parent)
+              names.push_back(line.name);
+            path.push_back(line.name);
+          }
+        else if (line.kind == PrmLine::end && !path.empty())
+          path.pop_back();
+      }
+    return names;
+  }
 } // namespace softcrystal

@@ -30,4 +30,8 @@ namespace softcrystal
   /// The entries of a .prm text as (path, value): "subsection Crystal / set
   /// nx = 4 / end" gives ("Crystal/nx", "4"), for with_overrides().
   std::vector<std::pair<std::string, std::string>> prm_entries(const std::string &text);
+
+  /// The names of the subsections directly inside `parent` (a path such as
+  /// "Materials"), in the order they open.
+  std::vector<std::string> prm_subsections(const std::string &text, const std::string &parent);
 } // namespace softcrystal

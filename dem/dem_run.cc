@@ -239,10 +239,8 @@ namespace softcrystal
     const double energy0 = system.kinetic_energy() + system.elastic_energy();
 
     // The wall's travel per step is bounded as well as the contacts' frequency.
-    double smallest_radius = INFINITY;
-    for (const double r : system.particles().radius)
-      smallest_radius = std::min(smallest_radius, r);
-    const double travel_step = speed > 0 ? settings.max_wall_travel * smallest_radius / speed
+    const double travel_step = speed > 0
+                                 ? settings.max_wall_travel * system.particles().smallest_radius() / speed
                                          : INFINITY;
     const auto   bounded     = [&](const double step) { return std::min(step, travel_step); };
     const auto   first_step  = [&] {

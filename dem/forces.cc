@@ -51,7 +51,6 @@ namespace softcrystal
         , wall_history_(wall_history)
         , omega2_(omega2)
         , stiffness_(stiffness)
-        , dt_(dt)
       {}
 
       void begin_particle(int) { fxi_ = fyi_ = ti_ = 0; }
@@ -137,7 +136,7 @@ namespace softcrystal
               spring = 0;
             // A wall about to touch within two steps sets the time step.
             const double approach = -(motion.dvx * wall.nx + motion.dvy * wall.ny);
-            if (approach * 2 * dt_ > -c.overlap)
+            if (approach * 2 * kernel_.dt > -c.overlap)
               omega2_[i] += law.onset_stiffness() * p_.inv_mass[i];
             return;
           }
@@ -199,7 +198,7 @@ namespace softcrystal
         // (2 reach), approach ~ -(dv.d) / reach: no square root on this path,
         // which most pairs take.
         const double approach = -((p_.vx[i] - p_.vx[j]) * c.dx + (p_.vy[i] - p_.vy[j]) * c.dy);
-        if (approach > 0 && 4 * dt_ * approach > c.dist2 - c.reach * c.reach)
+        if (approach > 0 && 4 * kernel_.dt * approach > c.dist2 - c.reach * c.reach)
           {
             const double onset = law.onset_stiffness();
             const double cross = p_.root_inv_mass[i] * p_.root_inv_mass[j];
@@ -228,7 +227,6 @@ namespace softcrystal
       std::vector<std::array<double, 4>>  &wall_history_;
       double *const                        omega2_;
       double *const                        stiffness_;
-      const double                         dt_;
       double fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
     };
   } // namespace

@@ -18,10 +18,8 @@ namespace softcrystal
     /// never meets a criterion relative to its vanishing contact forces.
     double force_floor(const DemSystem &system)
     {
-      double rmin = INFINITY;
-      for (const double r : system.particles().radius)
-        rmin = std::min(rmin, r);
-      double floor = INFINITY;
+      const double rmin  = system.particles().smallest_radius();
+      double       floor = INFINITY;
       for (const auto &law : system.forces().laws().laws)
         floor = std::min(floor, law.force(1e-4 * rmin));
       return floor;

@@ -1,6 +1,7 @@
 // Particles and walls from a crystal (see particles.h).
 #include "dem/particles.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace softcrystal
@@ -33,6 +34,14 @@ namespace softcrystal
         p.species[i]     = species;
       }
     return p;
+  }
+
+  double Particles::smallest_radius() const
+  {
+    double smallest = INFINITY;
+    for (const double r : radius)
+      smallest = std::min(smallest, r);
+    return smallest;
   }
 
   void Particles::set_masses(const std::vector<double> &masses)

@@ -30,6 +30,9 @@ namespace softcrystal
     /// Replaces the masses (the minimiser's fictitious masses), keeping
     /// inv_mass and root_inv_mass consistent.
     void set_masses(const std::vector<double> &masses);
+
+    /// The smallest radius [mm] (inf for no particles).
+    double smallest_radius() const;
   };
 
   /// A rigid plane wall: point p on it, unit normal n into the box, velocity.

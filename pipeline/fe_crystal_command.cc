@@ -22,7 +22,6 @@
 // and exits 1.  Collective under
 // mpirun (rank 0 writes).
 #include "pipeline/commands.h"
-#include "common/output_lock.h"
 #include "common/curve_rows.h"
 #include "common/files.h"
 #include "dem/analysis.h"
@@ -172,8 +171,7 @@ namespace softcrystal
         const Scene scene = read_scene(o->scene);
         const std::filesystem::path out =
           o->out.empty() ? scene.output.folder / "fe-crystal" : std::filesystem::path(o->out);
-        std::unique_ptr<OutputLock> lock; // rank 0 writes, so rank 0 holds it
-        on_root(MPI_COMM_WORLD, [&] { lock = std::make_unique<OutputLock>(out); });
+        const auto lock = lock_on_root(MPI_COMM_WORLD, out);
         return run_fe_crystal_stage(scene, out, !o->no_pictures, false, MPI_COMM_WORLD);
       };
     });

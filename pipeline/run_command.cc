@@ -4,7 +4,6 @@
 // each stage skipped when its inputs are unchanged (stages.h), and a stage
 // summary at the end.
 #include "pipeline/commands.h"
-#include "common/output_lock.h"
 #include "common/files.h"
 #include "common/version.h"
 #include "dem/contact_laws.h"
@@ -17,7 +16,6 @@
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
-#include <memory>
 #include <iostream>
 #include <sstream>
 
@@ -185,8 +183,7 @@ namespace softcrystal
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
     // One run per output folder: rank 0 holds the lock for the whole run.
-    std::unique_ptr<OutputLock> lock;
-    on_root(comm, [&] { lock = std::make_unique<OutputLock>(out); });
+    const auto lock = lock_on_root(comm, out);
         std::vector<StageReport> stages;
         const auto announce = [&](const StageReport &r) {
           if (!options.announce || rank != 0)

@@ -47,26 +47,8 @@ namespace softcrystal
     /// Names of the subsections directly inside "subsection Materials".
     std::set<std::string> material_names_in(const std::string &text)
     {
-      std::set<std::string> names;
-      std::istringstream    in(text);
-      std::string           line;
-      std::vector<std::string> stack;
-      while (std::getline(in, line))
-        {
-          const auto hash = line.find('#');
-          const std::string content =
-            trim(hash == std::string::npos ? line : line.substr(0, hash));
-          if (content.rfind("subsection ", 0) == 0)
-            {
-              const std::string name = trim(content.substr(11));
-              if (stack.size() == 1 && stack[0] == "Materials")
-                names.insert(name);
-              stack.push_back(name);
-            }
-          else if (content == "end" && !stack.empty())
-            stack.pop_back();
-        }
-      return names;
+      const std::vector<std::string> names = prm_subsections(text, "Materials");
+      return {names.begin(), names.end()};
     }
 
     void declare_material(ParameterHandler &prm)
@@ -353,12 +335,11 @@ namespace softcrystal
         }
     }
 
-    /// Parses a .prm file into `prm`: its text checked first (no repeated
+    /// Parses the text of a .prm file into `prm`: checked first (no repeated
     /// entry or subsection, prm_text.h); skip_undefined for the probe pass.
-    void parse_file(ParameterHandler &prm, const std::filesystem::path &file,
-                    const bool skip_undefined = false)
+    void parse_text(ParameterHandler &prm, const std::string &text,
+                    const std::filesystem::path &file, const bool skip_undefined = false)
     {
-      const std::string text = read_file(file);
       check_prm_text(text, file.string());
       try
         {
@@ -402,10 +383,11 @@ namespace softcrystal
 
   std::map<std::string, Material> read_material_library(const std::filesystem::path &file)
   {
-    const std::set<std::string> names = material_names_in(read_file(file));
+    const std::string           text  = read_file(file);
+    const std::set<std::string> names = material_names_in(text);
     ParameterHandler            prm;
     declare(prm, names);
-    parse_file(prm, file);
+    parse_text(prm, text, file);
     return materials_of(prm, names);
   }
 
@@ -419,17 +401,19 @@ namespace softcrystal
     probe.enter_subsection("Materials");
     probe.declare_entry("library", "materials.prm", Patterns::Anything());
     probe.leave_subsection();
-    parse_file(probe, file, true);
+    parse_text(probe, text, file, true);
     probe.enter_subsection("Materials");
     const std::string library_name = trim(probe.get("library"));
     probe.leave_subsection();
 
     std::set<std::string>  names = material_names_in(text);
     std::filesystem::path  library;
+    std::string            library_text;
     if (!library_name.empty())
       {
-        library = resolve(folder, library_name);
-        for (const auto &name : material_names_in(read_file(library)))
+        library      = resolve(folder, library_name);
+        library_text = read_file(library);
+        for (const auto &name : material_names_in(library_text))
           names.insert(name);
       }
 
@@ -437,8 +421,8 @@ namespace softcrystal
     ParameterHandler prm;
     declare(prm, names);
     if (!library.empty())
-      parse_file(prm, library);
-    parse_file(prm, file);
+      parse_text(prm, library_text, library);
+    parse_text(prm, text, file);
 
     Scene scene;
     scene.file    = file;

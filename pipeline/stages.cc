@@ -182,6 +182,13 @@ namespace softcrystal
     collectively(comm, is_root(comm), work);
   }
 
+  std::unique_ptr<OutputLock> lock_on_root(const MPI_Comm comm, const std::filesystem::path &folder)
+  {
+    std::unique_ptr<OutputLock> lock;
+    on_root(comm, [&] { lock = std::make_unique<OutputLock>(folder); });
+    return lock;
+  }
+
   void on_every_rank(const MPI_Comm comm, const std::function<void()> &work)
   {
     collectively(comm, true, work);

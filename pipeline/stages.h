@@ -13,12 +13,14 @@
 // result files are missing or changed.
 #pragma once
 
+#include "common/output_lock.h"
 #include "pipeline/scene.h"
 
 #include <mpi.h>
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -68,6 +70,11 @@ namespace softcrystal
   /// `work()` on rank 0 of `comm` alone, the other ranks waiting; an error
   /// there is rethrown on rank 0 and ends the others with PeerFailure.
   void on_root(MPI_Comm comm, const std::function<void()> &work);
+
+  /// The output folder's lock (common/output_lock.h), taken by rank 0 of
+  /// `comm`, which does the writing; the other ranks hold nothing.  A refusal
+  /// on rank 0 ends the others with PeerFailure.
+  std::unique_ptr<OutputLock> lock_on_root(MPI_Comm comm, const std::filesystem::path &folder);
 
   /// `work()` on every rank of `comm`; an error on any rank is rethrown
   /// there and ends the others with PeerFailure (no rank is left waiting).

@@ -5,6 +5,7 @@
 // results written.
 #include "common/files.h"
 #include "common/process.h"
+#include "common/prm_text.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
@@ -147,25 +148,34 @@ TEST(CheckCommand, EveryShippedSceneIsValid)
     }
 }
 
+namespace
+{
+  /// A fresh `folder` with the 2 x 2 chi053 crystal as scene.prm (its
+  /// materials and published table beside it) and `settings` set in it.
+  void tiny_em_scene(const fs::path                                          &folder,
+                     const std::vector<std::pair<std::string, std::string>> &settings)
+  {
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    for (const std::string name : {"materials.prm", "published-table.csv"})
+      fs::copy_file(source_path("scenes/" + name), folder / name);
+    std::vector<std::pair<std::string, std::string>> all = {{"Crystal/nx", "2"}, {"Crystal/ny", "2"}};
+    all.insert(all.end(), settings.begin(), settings.end());
+    write_file_atomically(folder / "scene.prm",
+                          with_overrides(read_file(source_path("scenes/chi053.prm")), all));
+  }
+} // namespace
+
 // A folder name is data, never a command: the figure step starts python
 // with an argument vector, so shell syntax in Output/folder (a scene is a
 // file people share) is one more character of the folder's name.
 TEST(FigureStep, ShellSyntaxInTheOutputFolderIsOnlyAName)
 {
-  const fs::path folder = fs::temp_directory_path() / "softcrystal_shell_name";
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  for (const std::string name : {"materials.prm", "published-table.csv"})
-    fs::copy_file(source_path("scenes/" + name), folder / name);
+  const fs::path    folder  = fs::temp_directory_path() / "softcrystal_shell_name";
   const std::string hostile = "out/q'; touch PWNED; echo '";
-  std::string       scene   = read_file(source_path("scenes/chi053.prm"));
-  scene += "subsection Output\n  set folder = " + hostile + "\nend\n";
-  for (const auto &[from, to] : {std::pair<std::string, std::string>{"set nx = 8", "set nx = 2"},
-                                 {"set ny = 10", "set ny = 2"},
-                                 {"set max strain = 0.25", "set max strain = 0.02"},
-                                 {"set unload     = true", "set unload     = false"}})
-    scene.replace(scene.find(from), from.size(), to);
-  std::ofstream(folder / "scene.prm") << scene;
+  tiny_em_scene(folder, {{"Loading/max strain", "0.02"},
+                         {"Loading/unload", "false"},
+                         {"Output/folder", hostile}});
   const fs::path current = fs::current_path();
   fs::current_path(folder);
   const ProcessResult result = run_process(
@@ -182,16 +192,8 @@ TEST(FigureStep, ShellSyntaxInTheOutputFolderIsOnlyAName)
 TEST(FigureStep, AFailedFigureFailsTheCommandWithItsReason)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_figure_fails";
-  fs::remove_all(folder);
+  tiny_em_scene(folder, {{"Loading/max strain", "0.01"}});
   fs::create_directories(folder / "out" / "stress_strain.png"); // a folder where the PNG goes
-  for (const std::string name : {"materials.prm", "published-table.csv"})
-    fs::copy_file(source_path("scenes/" + name), folder / name);
-  std::string scene = read_file(source_path("scenes/chi053.prm"));
-  for (const auto &[from, to] : {std::pair<std::string, std::string>{"set nx = 8", "set nx = 2"},
-                                 {"set ny = 10", "set ny = 2"},
-                                 {"set max strain = 0.25", "set max strain = 0.01"}})
-    scene.replace(scene.find(from), from.size(), to);
-  std::ofstream(folder / "scene.prm") << scene;
   const ProcessResult result =
     run_process({std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em",
                  (folder / "scene.prm").string(), "--out", (folder / "out").string()});

@@ -165,3 +165,13 @@ TEST(RunProcess, ArgumentsReachTheProgramAsTheyAreWithoutAShell)
   EXPECT_FALSE(missing.start_error.empty());
   fs::remove_all(folder);
 }
+
+TEST(PrmText, SubsectionsDirectlyInsideAParent)
+{
+  const std::string text = "subsection Materials\n  set library = m.prm\n  subsection rubber # soft\n"
+                           "    set c1 = 1\n  end\n  # subsection commented\n  subsection ptfe\n"
+                           "    subsection inner\n    end\n  end\nend\nsubsection Crystal\nend\n";
+  EXPECT_EQ(prm_subsections(text, "Materials"), (std::vector<std::string>{"rubber", "ptfe"}));
+  EXPECT_EQ(prm_subsections(text, ""), (std::vector<std::string>{"Materials", "Crystal"}));
+  EXPECT_EQ(prm_subsections(text, "Materials/ptfe"), (std::vector<std::string>{"inner"}));
+}
