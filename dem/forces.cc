@@ -65,14 +65,13 @@ namespace softcrystal
 
       void pair(const PairCandidate &c)
       {
-        const int i = c.i, j = c.j;
-        const int si = p_.species[i], sj = p_.species[j];
-        const LawSet::Law &law = laws_.pair(si, sj);
         if (!c.touching())
           {
-            pair_apart(c, law);
+            pair_apart(c);
             return;
           }
+        const int          i = c.i, j = c.j;
+        const LawSet::Law &law = law_of(c);
         const double dist    = std::sqrt(c.dist2);
         const double overlap = c.reach - dist;
         ContactMotion motion;
@@ -178,14 +177,20 @@ namespace softcrystal
       }
 
       /// A listed pair not (yet) touching.
-      void pair_apart(const PairCandidate &c, const LawSet::Law &law)
+      /// Looked up only where it is used: most listed pairs do not touch.
+      const LawSet::Law &law_of(const PairCandidate &c) const
+      {
+        return laws_.pair(p_.species[c.i], p_.species[c.j]);
+      }
+
+      void pair_apart(const PairCandidate &c)
       {
         const int i = c.i, j = c.j;
         if (friction)
           pair_history_[c.slot] = 0;
         if (measure)
           {
-            const double onset = law.onset_stiffness();
+            const double onset = law_of(c).onset_stiffness();
             // Anticipated stiffness of listed pairs (within the skin): the
             // minimiser's masses must not be caught out by a contact that
             // forms during an increment.
@@ -200,7 +205,7 @@ namespace softcrystal
         const double approach = -((p_.vx[i] - p_.vx[j]) * c.dx + (p_.vy[i] - p_.vy[j]) * c.dy);
         if (approach > 0 && 4 * kernel_.dt * approach > c.dist2 - c.reach * c.reach)
           {
-            const double onset = law.onset_stiffness();
+            const double onset = law_of(c).onset_stiffness();
             const double cross = p_.root_inv_mass[i] * p_.root_inv_mass[j];
             omega2_[i] += onset * (p_.inv_mass[i] + cross);
             omega2_[j] += onset * (p_.inv_mass[j] + cross);
