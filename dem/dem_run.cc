@@ -293,11 +293,7 @@ namespace softcrystal
     emit_row(0);
     if (observer.snapshot)
       observer.snapshot("initial", system);
-    std::vector<std::pair<double, std::string>> labels;
-    for (int k = 1; k <= 5; ++k)
-      if (0.05 * k <= loading.max_strain + 1e-12)
-        labels.push_back({0.05 * k, "eps" + std::string(k < 2 ? "05" : std::to_string(5 * k))});
-    std::size_t next_label = 0;
+    SnapshotSchedule snapshots(loading.path(), 1e-12);
     bool        loading_phase = true;
     double      last_row_strain = 0;
     double       dt          = first_step();
@@ -333,16 +329,12 @@ namespace softcrystal
             emit_row(step_dt);
             last_row_strain = strain;
           }
-        if (loading_phase && next_label < labels.size() &&
-            strain >= labels[next_label].first - 1e-12)
-          {
-            if (observer.snapshot)
-              {
-                system.measure();
-                observer.snapshot(labels[next_label].second, system);
-              }
-            ++next_label;
-          }
+        if (loading_phase)
+          if (const std::string label = snapshots.due(strain); !label.empty() && observer.snapshot)
+            {
+              system.measure();
+              observer.snapshot(label, system);
+            }
         if (observer.progress && stats.steps % 2000 == 0)
           {
             const double done = (loading_phase ? system.wall_displacement()

@@ -323,14 +323,10 @@ namespace softcrystal
     const auto   start = std::chrono::steady_clock::now();
     const double gap0  = system.walls().gap();
     const std::vector<double> real_masses = system.particles().mass;
-    const int    steps = std::max(1, static_cast<int>(std::lround(loading.max_strain / settings.increment)));
+    const int    steps = static_cast<int>(loading.path().increments(settings.increment));
     const double step  = loading.max_strain * gap0 / steps;
     EmRunStats   stats;
-    std::vector<std::pair<double, std::string>> labels;
-    for (int k = 1; k <= 5; ++k)
-      if (0.05 * k <= loading.max_strain + 1e-12)
-        labels.push_back({0.05 * k, "eps" + std::string(k < 2 ? "05" : std::to_string(5 * k))});
-    std::size_t next_label = 0;
+    SnapshotSchedule snapshots(loading.path(), 1e-9);
     const int   total      = loading.unload ? 2 * steps : steps;
 
     const auto relax_and_report = [&](int done, bool loading_phase) {
@@ -386,13 +382,10 @@ namespace softcrystal
             if (!loading_phase && k == steps)
               system.move_driven_wall(-system.wall_displacement()); // land on 0 exactly
             const EmRow row = relax_and_report(++done, loading_phase);
-            if (loading_phase && next_label < labels.size() &&
-                row.strain >= labels[next_label].first - 1e-9)
-              {
-                if (observer.snapshot)
-                  observer.snapshot(labels[next_label].second, system);
-                ++next_label;
-              }
+            if (loading_phase)
+              if (const std::string label = snapshots.due(row.strain);
+                  !label.empty() && observer.snapshot)
+                observer.snapshot(label, system);
           }
       }
     if (loading.unload && observer.snapshot)

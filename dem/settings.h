@@ -5,6 +5,7 @@
 // Units: mm, s, N, MPa, t/mm^3.
 #pragma once
 
+#include "common/load_path.h"
 #include "fit/contact_table.h"
 
 #include <filesystem>
@@ -40,6 +41,8 @@ namespace softcrystal
     double wall_speed = 1.0;  ///< mm/s
     double max_strain = 0.25; ///< nominal
     bool   unload     = true;
+
+    LoadPath path() const { return {max_strain, unload}; }
   };
 
   struct ContactSettings

@@ -18,6 +18,7 @@
 #include "fem/body_boundary.h"
 #include "common/errors.h"
 #include "common/files.h"
+#include "common/load_path.h"
 #include "fem/deformed_output.h"
 #include "fem/direct_solver.h"
 #include "dem/particles.h"
@@ -153,7 +154,8 @@ namespace softcrystal
 
         const double height = s_.crystal.box.height;
         std::vector<double> targets; // top-wall displacements
-        const unsigned n_loading = std::max(1u, unsigned(std::lround(s_.max_strain / s_.strain_step)));
+        const LoadPath path{s_.max_strain, s_.unload, s_.snapshot_step};
+        const unsigned n_loading = path.increments(s_.strain_step);
         for (unsigned k = 1; k <= n_loading; ++k)
           targets.push_back(k * s_.max_strain / n_loading * height);
         if (s_.unload)
@@ -179,13 +181,8 @@ namespace softcrystal
                 break;
               }
             const double strain = displacement_ / height;
-            const double snap   = strain / s_.snapshot_step;
-            if (state.loading && std::abs(snap - std::round(snap)) < 1e-6 && std::round(snap) > 0)
-              {
-                char label[16];
-                std::snprintf(label, sizeof label, "eps%02d", int(std::lround(100 * strain)));
-                state.label = label;
-              }
+            if (state.loading)
+              state.label = path.label_at(strain, 1e-6 * s_.snapshot_step);
             if (!state.loading && k + 1 == targets.size())
               state.label = "unloaded";
             report(state, double(k + 1) / targets.size(), result);

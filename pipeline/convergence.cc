@@ -3,7 +3,7 @@
 
 #include "common/files.h"
 #include "pipeline/figures.h"
-#include "pipeline/stages.h"
+#include "pipeline/stage_registry.h"
 
 #include <algorithm>
 #include <functional>
@@ -14,8 +14,6 @@
 
 namespace softcrystal
 {
-  int run_dem(const Scene &scene, const std::filesystem::path &out, bool pictures, bool quiet);
-  int run_em(const Scene &scene, const std::filesystem::path &out, bool pictures);
 
   namespace
   {
@@ -65,10 +63,8 @@ namespace softcrystal
         {
           const fs::path dir = folder / (stage + "-" + v.label);
           fs::create_directories(dir);
-          if (stage == "dem")
-            run_dem(v.scene, dir, false, true);
-          else
-            run_em(v.scene, dir, false);
+          StageContext context{v.scene, folder, false};
+          find_stage(stage).run(context, dir);
         }
       const fs::path reference = folder / (stage + "-" + variants.front().label) / "stress_strain.csv";
       std::ostringstream csv;
@@ -120,7 +116,7 @@ namespace softcrystal
   {
     const fs::path folder = out / "convergence";
     fs::create_directories(folder);
-    if (scene.output.dem)
+    if (scene.output.stages.count("dem") > 0)
       {
         Scene reference = scene, faster = scene;
         reference.dem.safety = 0.5 * scene.dem.safety;
@@ -132,7 +128,7 @@ namespace softcrystal
                 },
                 scene, folder, pictures);
       }
-    if (scene.output.em)
+    if (scene.output.stages.count("em") > 0)
       {
         // The reference: L-BFGS (force stop, FIRE polish) 100x tighter; FIRE
         // that tight needs far more iterations than a scene allows.
@@ -147,5 +143,12 @@ namespace softcrystal
                 },
                 scene, folder, pictures);
       }
+  }
+
+  /// Stage convergence (pipeline/stages.registry).
+  StageOutcome run_convergence_stage(const StageContext &context, const std::filesystem::path &)
+  {
+    run_convergence(context.scene, context.out, context.pictures);
+    return {};
   }
 } // namespace softcrystal

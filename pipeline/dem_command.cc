@@ -15,6 +15,7 @@
 #include "pipeline/partial.h"
 #include "pipeline/progress.h"
 #include "pipeline/scene.h"
+#include "pipeline/stage_registry.h"
 
 #include <cstdio>
 #include <iostream>
@@ -90,6 +91,13 @@ namespace softcrystal
     if (!quiet)
       std::cout << "dem: " << scene.name << " -> " << out.string() << "\n" << timing.str();
     return 0;
+  }
+
+  /// Stage dem (pipeline/stages.registry).
+  StageOutcome run_dem_stage(const StageContext &context, const std::filesystem::path &folder)
+  {
+    run_dem(context.scene, folder, context.pictures, true);
+    return {};
   }
 
   void add_dem_command(CLI::App &app, Action &action)

@@ -16,6 +16,7 @@
 #include "pipeline/partial.h"
 #include "pipeline/progress.h"
 #include "pipeline/scene.h"
+#include "pipeline/stage_registry.h"
 
 #include <cstdio>
 #include <iostream>
@@ -85,6 +86,13 @@ namespace softcrystal
     make_figures("em", out, pictures);
     std::cout << "em: " << scene.name << " -> " << out.string() << "\n" << timing.str();
     return 0;
+  }
+
+  /// Stage em (pipeline/stages.registry).
+  StageOutcome run_em_stage(const StageContext &context, const std::filesystem::path &folder)
+  {
+    run_em(context.scene, folder, context.pictures);
+    return {};
   }
 
   void add_em_command(CLI::App &app, Action &action)

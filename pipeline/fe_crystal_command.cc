@@ -31,7 +31,7 @@
 #include "pipeline/figures.h"
 #include "pipeline/progress.h"
 #include "pipeline/scene.h"
-#include "pipeline/stages.h"
+#include "pipeline/stage_registry.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -61,7 +61,7 @@ namespace softcrystal
 
   std::string fe_crystal_row_header() { return fe_crystal_rows().header(); }
 
-  int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, const bool pictures,
+  int run_fe_crystal(const Scene &scene, const std::filesystem::path &out, const bool pictures,
                            const bool quiet, const MPI_Comm comm)
   {
     const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
@@ -154,6 +154,13 @@ namespace softcrystal
     return 0;
   }
 
+  /// Stage fe-crystal (pipeline/stages.registry): on every rank.
+  StageOutcome run_fe_crystal_stage(const StageContext &context, const std::filesystem::path &folder)
+  {
+    run_fe_crystal(context.scene, folder, context.pictures, true, context.comm);
+    return {};
+  }
+
   void add_fe_crystal_command(CLI::App &app, Action &action)
   {
     struct Options
@@ -172,7 +179,7 @@ namespace softcrystal
         const std::filesystem::path out =
           o->out.empty() ? scene.output.folder / "fe-crystal" : std::filesystem::path(o->out);
         const auto lock = lock_on_root(MPI_COMM_WORLD, out);
-        return run_fe_crystal_stage(scene, out, !o->no_pictures, false, MPI_COMM_WORLD);
+        return run_fe_crystal(scene, out, !o->no_pictures, false, MPI_COMM_WORLD);
       };
     });
   }

@@ -11,6 +11,7 @@
 #include "pipeline/comparison.h"
 #include "pipeline/convergence.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/stage_registry.h"
 #include "pipeline/table_stage.h"
 
 #include <chrono>
@@ -25,11 +26,6 @@
 
 namespace softcrystal
 {
-  int run_dem(const Scene &scene, const std::filesystem::path &out, bool pictures, bool quiet);
-  int run_em(const Scene &scene, const std::filesystem::path &out, bool pictures);
-  int run_fe_crystal_stage(const Scene &scene, const std::filesystem::path &out, bool pictures,
-                           bool quiet, MPI_Comm comm);
-
   namespace
   {
     /// A CSV file as a markdown table (numbers to 4 significant digits).
@@ -119,12 +115,11 @@ namespace softcrystal
         md << "## FE crystal against DEM and minimiser\n\n![comparison](comparison.png)\n\n```\n"
            << read_file(out / "comparison.txt") << "```\n\nThe values: `comparison.csv`. The DEM and the "
               "minimiser use one force-overlap law per contact; the FE crystal resolves every disk.\n\n";
-      for (const std::string stage : {"dem", "em", "fe-crystal"})
+      for (const std::string &stage : curve_stages())
         {
           if (!fs::exists(out / stage / "stress_strain.csv"))
             continue;
-          md << "## " << (stage == "dem" ? "DEM" : stage == "em" ? "Energy minimisation" : "FE crystal")
-             << "\n\n";
+          md << "## " << find_stage(stage).title << "\n\n";
           md << "![" << stage << " stress-strain](" << stage << "/stress_strain.png) ![" << stage
              << " pair fraction](" << stage << "/pair_fraction.png)\n\n![" << stage
              << " shape factor](" << stage << "/shape_factor.png)\n\nSnapshots (0, 15, 25 % strain, unloaded):\n\n";
@@ -184,86 +179,57 @@ namespace softcrystal
     MPI_Comm_rank(comm, &rank);
     // One run per output folder: rank 0 holds the lock for the whole run.
     const auto lock = lock_on_root(comm, out);
-        std::vector<StageReport> stages;
-        const auto announce = [&](const StageReport &r) {
-          if (!options.announce || rank != 0)
-            return;
-          std::cout << "stage " << r.name << ": " << r.note;
-          if (r.ran)
-            std::cout << " (" << std::fixed << std::setprecision(1) << r.seconds << " s)";
-          std::cout << std::endl;
-        };
+    std::vector<StageReport> stages;
+    const auto announce = [&](const StageReport &r) {
+      if (!options.announce || rank != 0)
+        return;
+      std::cout << "stage " << r.name << ": " << r.note;
+      if (r.ran)
+        std::cout << " (" << std::fixed << std::setprecision(1) << r.seconds << " s)";
+      std::cout << std::endl;
+    };
 
-        // Table: FE rows for the kinds the table lacks (cheap when cached),
-        // then every kind the crystal needs must be served.
-        if (options.update_table)
-        {
-          const auto start = std::chrono::steady_clock::now();
-          TableStageOptions table_options;
-          table_options.pictures    = pictures;
-          table_options.convergence = options.convergence;
-          const TableStageReport fe = update_contact_table(scene, scene.contact.table, table_options);
-          const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          const fs::path table_file = scene.contact.table;
-          on_root(comm, [&] {
-            if (fe.fe_runs > 0 || !fs::exists(table_file.parent_path() /
-                                                (table_file.stem().string() + "-curves.png")))
-              make_figures("contact-curves", table_file, pictures && fe.fe_runs + fe.derived > 0);
-          });
-          stages.push_back({"fe-table", fe.fe_runs > 0, seconds,
-                            fe.fe_runs > 0 ? "ran (" + std::to_string(fe.fe_runs) + " FE cells)"
-                                           : "skipped (rows valid)"});
-          announce(stages.back());
-        }
-        const std::string table_inputs = table_stage_inputs(scene);
-        stages.push_back(run_stage("table", out, content_hash(table_inputs), [&](const fs::path &dir) {
-          write_file_atomically(dir / "rows-used.txt", table_inputs);
-        }, comm));
+    // The registry's stages in order, each where the scene and the options
+    // call for it; the keyed ones skipped while their keys hold.
+    StageContext context{scene, out, pictures, comm};
+    context.options = {{"update-table", options.update_table}, {"convergence", options.convergence}};
+    // A key is taken when its stage's turn comes, after the stages before
+    // it ran: the table's rows are read once the FE table is up to date.
+    std::map<std::string, std::string> keys;
+    for (const StageDefinition &stage : stage_registry())
+      {
+        if (stage.kind == StageKind::keyed)
+          keys[stage.name] = content_hash(stage_inputs(stage, scene, keys));
+        if (!stage_wanted(stage, scene, context.options))
+          continue;
+        if (stage.kind == StageKind::keyed)
+          stages.push_back(run_stage(stage.name, out, keys.at(stage.name),
+                                     [&](const fs::path &folder) { stage.run(context, folder); },
+                                     comm, stage.ranks));
+        else
+          {
+            const auto   start = std::chrono::steady_clock::now();
+            StageOutcome outcome;
+            const auto   work = [&] { outcome = stage.run(context, out); };
+            if (stage.ranks == StageRanks::all)
+              work(); // collective itself
+            else
+              on_root(comm, work);
+            stages.push_back({stage.name, outcome.ran,
+                              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                              outcome.note.empty() ? "ran" : outcome.note});
+          }
         announce(stages.back());
-        if (scene.output.dem)
-          {
-            stages.push_back(run_stage("dem", out, content_hash(dem_stage_inputs(scene)),
-                                       [&](const fs::path &dir) { run_dem(scene, dir, pictures, true); }, comm));
-            announce(stages.back());
-          }
-        if (scene.output.em)
-          {
-            stages.push_back(run_stage("em", out, content_hash(em_stage_inputs(scene)),
-                                       [&](const fs::path &dir) { run_em(scene, dir, pictures); }, comm));
-            announce(stages.back());
-          }
-        if (scene.output.fe_crystal)
-          {
-            stages.push_back(run_stage("fe-crystal", out, content_hash(fe_crystal_stage_inputs(scene)),
-                                       [&](const fs::path &dir) { run_fe_crystal_stage(scene, dir, pictures, true, comm); },
-                                       comm, StageRanks::all));
-            announce(stages.back());
-            const auto start = std::chrono::steady_clock::now();
-            on_root(comm, [&] { write_comparison(out, pictures); });
-            stages.push_back({"comparison", true,
-                              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                              "ran"});
-            announce(stages.back());
-          }
-        if (options.convergence)
-          {
-            const auto start = std::chrono::steady_clock::now();
-            on_root(comm, [&] { run_convergence(scene, out, pictures); });
-            stages.push_back({"convergence", true,
-                              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                              "ran"});
-            announce(stages.back());
-          }
-        // Report: always rewritten (cheap), from the stages' files.
-        const auto start = std::chrono::steady_clock::now();
-        on_root(comm, [&] {
-          make_figures("report", out, pictures);
-          write_file_atomically(out / "REPORT.md", report_text(scene, stages, out));
-        });
-        stages.push_back({"report", true,
-                          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                          "ran"});
+      }
+    // Report: always rewritten (cheap), from the stages' files.
+    const auto start = std::chrono::steady_clock::now();
+    on_root(comm, [&] {
+      make_figures("report", out, pictures);
+      write_file_atomically(out / "REPORT.md", report_text(scene, stages, out));
+    });
+    stages.push_back({"report", true,
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                      "ran"});
     return stages;
   }
 

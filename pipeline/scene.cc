@@ -12,6 +12,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <cctype>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -267,7 +268,7 @@ namespace softcrystal
       prm.enter_subsection("Output");
       prm.declare_entry("folder", "", Patterns::Anything(),
                         "output folder; empty: out/<scene name> (git ignores out/)");
-      prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection("dem|em|fe-crystal"),
+      prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection(SOFTCRYSTAL_SELECTABLE_STAGES),
                         "what `softcrystal run` computes after the table: the DEM "
                         "compression, the energy minimisation, the FE crystal (then the "
                         "report compares them)");
@@ -350,6 +351,22 @@ namespace softcrystal
         {
           rethrow_parameter_error(file.string());
         }
+    }
+
+    /// Every entry of `prm` as (path, value), numbers printed exactly.
+    std::vector<std::pair<std::string, std::string>> canonical_entries(const ParameterHandler &prm)
+    {
+      std::ostringstream text;
+      prm.print_parameters(text, ParameterHandler::OutputStyle::ShortPRM);
+      std::vector<std::pair<std::string, std::string>> entries = prm_entries(text.str());
+      for (auto &[path, value] : entries)
+        {
+          const std::string trimmed = trim(value);
+          char             *end     = nullptr;
+          const double      number  = std::strtod(trimmed.c_str(), &end);
+          value = !trimmed.empty() && end && *end == '\0' ? exact_string(number) : trimmed;
+        }
+      return entries;
     }
 
     std::filesystem::path resolve(const std::filesystem::path &base_folder,
@@ -569,13 +586,11 @@ namespace softcrystal
     scene.output.folder = folder_name.empty()
                             ? std::filesystem::path("out") / scene.name
                             : std::filesystem::path(folder_name);
-    std::set<std::string> stages;
+    scene.output.stages.clear();
     for (const std::string &stage : dealii::Utilities::split_string_list(prm.get("stages")))
-      stages.insert(stage);
-    scene.output.dem        = stages.count("dem") > 0;
-    scene.output.em         = stages.count("em") > 0;
-    scene.output.fe_crystal = stages.count("fe-crystal") > 0;
+      scene.output.stages.insert(stage);
     prm.leave_subsection();
+    scene.entries = canonical_entries(prm);
     return scene;
   }
 

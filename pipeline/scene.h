@@ -19,15 +19,18 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace softcrystal
 {
   struct OutputSettings
   {
-    std::filesystem::path folder; ///< results/<scene name> unless set
-    bool                  dem = true, em = true; ///< stages `softcrystal run` runs
-    bool                  fe_crystal = false;
+    std::filesystem::path folder; ///< out/<scene name> unless set
+    /// The selectable stages `softcrystal run` runs (pipeline/stages.registry).
+    std::set<std::string> stages = {"dem", "em"};
   };
 
   /// How the table stage computes force-overlap curves (subsection
@@ -55,6 +58,11 @@ namespace softcrystal
     FeContactSettings               fe;
     FeCrystalSettings               fe_crystal; ///< crystal, materials, loading filled in
     OutputSettings                  output;
+    /// Every declared entry with the value in effect (the file's, the
+    /// library's or the default), as ("DEM/skin", canonical text): numbers
+    /// printed exactly (exact_string), so that 0.10 and 1e-1 are one value.
+    /// Stage keys hash the entries each stage reads (stage_registry.h).
+    std::vector<std::pair<std::string, std::string>> entries;
 
     /// Density per species of the crystal [t/mm^3].
     std::array<double, 2> densities() const;

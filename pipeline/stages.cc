@@ -14,31 +14,6 @@
 
 namespace softcrystal
 {
-  namespace
-  {
-    void crystal_and_materials(std::ostream &out, const Scene &scene)
-    {
-      const CrystalSettings &c = scene.crystal;
-      out << "crystal " << c.nx_large << ' ' << c.ny_large << ' ' << exact_string(c.radius_large)
-          << ' ' << exact_string(c.radius_small) << ' ' << c.large_material << ' '
-          << c.small_material << ' ' << exact_string(c.thickness) << ' '
-          << exact_string(c.imperfection) << ' ' << c.seed << ' '
-          << exact_string(c.initial_overlap) << '\n';
-      for (const auto &name : {c.large_material, c.small_material})
-        {
-          const Material &m = scene.material(name);
-          out << "material " << name << ' ' << exact_string(m.c1) << ' '
-              << exact_string(m.bulk_modulus) << ' ' << exact_string(m.density) << '\n';
-        }
-    }
-
-    void structure(std::ostream &out, const StructureSettings &a)
-    {
-      out << "analysis " << a.bins << ' ' << exact_string(a.zeta_min) << ' '
-          << exact_string(a.zeta_max) << ' ' << a.interior_only << '\n';
-    }
-  } // namespace
-
   std::string result_listing(const std::filesystem::path &folder)
   {
     namespace fs = std::filesystem;
@@ -82,66 +57,6 @@ namespace softcrystal
       out << "law " << laws.labels[i] << ' ' << exact_string(laws.laws[i].k1()) << ' '
           << exact_string(laws.laws[i].k2()) << ' ' << exact_string(laws.laws[i].alpha()) << ' '
           << laws.sources[i] << '\n';
-    return out.str();
-  }
-
-  std::string dem_stage_inputs(const Scene &scene)
-  {
-    std::ostringstream out;
-    crystal_and_materials(out, scene);
-    const LoadingSettings &l = scene.loading;
-    const ContactSettings &k = scene.contact;
-    const DemSettings     &d = scene.dem;
-    out << "loading " << exact_string(l.wall_speed) << ' ' << exact_string(l.max_strain) << ' '
-        << l.unload << '\n'
-        << "contact " << exact_string(k.friction) << ' ' << exact_string(k.tangential_ratio) << ' '
-        << to_string(k.plane) << '\n'
-        << "dem " << exact_string(d.time_step) << ' ' << exact_string(d.safety) << ' '
-        << exact_string(d.max_time_step) << ' ' << exact_string(d.damping_ratio) << ' '
-        << exact_string(d.background_damping) << ' ' << exact_string(d.skin) << ' '
-        << exact_string(d.overlap_limit) << ' ' << exact_string(d.energy_tolerance) << ' '
-        << exact_string(d.output_interval) << ' ' << exact_string(d.max_wall_travel) << ' '
-        << exact_string(d.max_steps) << '\n';
-    structure(out, scene.structure);
-    out << table_stage_inputs(scene) << "code " << stage_code_version("dem") << '\n';
-    return out.str();
-  }
-
-  std::string em_stage_inputs(const Scene &scene)
-  {
-    std::ostringstream out;
-    crystal_and_materials(out, scene);
-    // The quasi-static path does not depend on the wall speed or friction.
-    const MinimiserSettings &m = scene.minimiser;
-    out << "loading " << exact_string(scene.loading.max_strain) << ' ' << scene.loading.unload
-        << '\n'
-        << "plane " << to_string(scene.contact.plane) << " skin " << exact_string(scene.dem.skin)
-        << '\n'
-        << "minimiser " << static_cast<int>(m.method) << ' ' << exact_string(m.increment) << ' '
-        << exact_string(m.tolerance) << ' ' << m.max_iterations << ' ' << m.continue_unconverged
-        << ' ' << m.preconditioned << ' ' << exact_string(m.dt_start) << ' '
-        << exact_string(m.dt_max) << ' ' << exact_string(m.dt_min) << ' ' << m.n_delay << ' '
-        << exact_string(m.f_inc) << ' ' << exact_string(m.f_dec) << ' '
-        << exact_string(m.alpha_start) << ' ' << exact_string(m.f_alpha) << '\n';
-    structure(out, scene.structure);
-    out << table_stage_inputs(scene) << "code " << stage_code_version("em") << '\n';
-    return out.str();
-  }
-
-  std::string fe_crystal_stage_inputs(const Scene &scene)
-  {
-    std::ostringstream out;
-    crystal_and_materials(out, scene);
-    const FeCrystalSettings &f = scene.fe_crystal;
-    out << "loading " << exact_string(f.max_strain) << ' ' << f.unload << " plane "
-        << to_string(f.plane) << '\n'
-        << "fe crystal " << f.degree << ' ' << exact_string(f.boundary_size) << ' '
-        << exact_string(f.centre_size) << ' ' << f.refinements << ' ' << exact_string(f.strain_step)
-        << ' ' << exact_string(f.stabilisation) << ' ' << exact_string(f.penalty_factor) << ' '
-        << exact_string(f.penetration_tolerance) << ' ' << f.max_step_cuts << ' ' << f.max_newton << ' '
-        << f.max_snap_levels << " friction " << exact_string(f.friction) << '\n';
-    structure(out, scene.structure);
-    out << "code " << stage_code_version("fe-crystal") << '\n';
     return out.str();
   }
 

@@ -5,7 +5,7 @@
 // A stage's key is a content hash of exactly what it reads: the scene
 // settings it uses (not the whole file, so changing the loading rate reruns
 // the DEM but not the minimiser), the contact-table rows it uses, and the
-// code version.  A stage writes into <out>/<stage>.partial/ and renames it
+// code version; stage_registry.h derives it from the stage's definition.  A stage writes into <out>/<stage>.partial/ and renames it
 // to <out>/<stage>/ only when done, with its key in <stage>/stage.key and
 // the hashes of its result files in <stage>/stage.files: an
 // interrupted run leaves no folder that looks finished, and the next run
@@ -26,12 +26,8 @@
 
 namespace softcrystal
 {
-  /// The canonical text of the settings a stage reads (hashed into its key).
-  std::string dem_stage_inputs(const Scene &scene);
-  std::string em_stage_inputs(const Scene &scene);
-  /// The FE crystal reads no contact table: crystal, materials, its solver.
-  std::string fe_crystal_stage_inputs(const Scene &scene);
-  /// The table rows the scene's crystal uses, with their sources.
+  /// The table rows the scene's crystal uses, with their sources (the
+  /// "table rows" a stage reads, stage_registry.h).
   std::string table_stage_inputs(const Scene &scene);
 
   struct StageReport

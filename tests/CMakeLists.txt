@@ -44,6 +44,9 @@ if(SOFTCRYSTAL_WITH_FEM)
   target_link_libraries(contact_tests PRIVATE sc_fem)
   softcrystal_test(crystal_tests unit/test_crystal_fe.cc)
   target_link_libraries(crystal_tests PRIVATE sc_fem)
+  # The stage registry and the keys derived from it (in-process).
+  softcrystal_test(stage_keys_tests pipeline/test_stage_keys.cc)
+  target_link_libraries(stage_keys_tests PRIVATE sc_commands)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
   foreach(command_test bad_input dem_scenes run contact_command table_command study_command
                        fe_crystal_command)

@@ -6,6 +6,7 @@
 #include "common/errors.h"
 #include "common/files.h"
 #include "common/output_lock.h"
+#include "common/load_path.h"
 #include "common/prm_text.h"
 #include "common/process.h"
 
@@ -174,4 +175,37 @@ TEST(PrmText, SubsectionsDirectlyInsideAParent)
   EXPECT_EQ(prm_subsections(text, "Materials"), (std::vector<std::string>{"rubber", "ptfe"}));
   EXPECT_EQ(prm_subsections(text, ""), (std::vector<std::string>{"Materials", "Crystal"}));
   EXPECT_EQ(prm_subsections(text, "Materials/ptfe"), (std::vector<std::string>{"inner"}));
+}
+
+TEST(LoadPath, MarksEveryFivePercentUpToTheMaximumStrain)
+{
+  const LoadPath quarter{0.25, true};
+  const std::vector<SnapshotMark> marks = quarter.snapshot_marks();
+  ASSERT_EQ(marks.size(), 5u);
+  EXPECT_EQ(marks.front().label, "eps05");
+  EXPECT_EQ(marks.back().label, "eps25");
+  EXPECT_DOUBLE_EQ(marks[2].strain, 0.15);
+  EXPECT_EQ((LoadPath{0.3, false}.snapshot_marks().back().label), "eps30");
+  EXPECT_TRUE((LoadPath{0.04, false}.snapshot_marks().empty()));
+  EXPECT_EQ((LoadPath{0.24999, false}.snapshot_marks().size()), 4u);
+}
+
+TEST(LoadPath, IncrementsLandOnTheMaximumStrain)
+{
+  const LoadPath path{0.25, true};
+  EXPECT_EQ(path.increments(0.01), 25u);
+  EXPECT_EQ(path.increments(0.0099), 25u); // rounded, not floored
+  EXPECT_EQ(path.increments(1.0), 1u);     // at least one
+  EXPECT_EQ(path.label_at(0.15 + 1e-9, 1e-6), "eps15");
+  EXPECT_EQ(path.label_at(0.16, 1e-6), "");
+}
+
+TEST(LoadPath, ScheduleGivesEachLabelOnceWhenItsStrainIsReached)
+{
+  SnapshotSchedule schedule(LoadPath{0.1, true}, 1e-9);
+  EXPECT_EQ(schedule.due(0.02), "");
+  EXPECT_EQ(schedule.due(0.05 - 1e-12), "eps05"); // within the tolerance
+  EXPECT_EQ(schedule.due(0.06), "");              // once only
+  EXPECT_EQ(schedule.due(0.2), "eps10");
+  EXPECT_EQ(schedule.due(0.3), "");
 }

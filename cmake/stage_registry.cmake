@@ -1,0 +1,40 @@
+# Reads pipeline/stages.registry (the pipeline's stages, one a line, fields
+# separated by |; see its header) for the build and for version.cmake.
+#
+# read_stage_registry(FILE PREFIX) sets PREFIX_NAMES (the stages in order)
+# and, for each stage NAME, PREFIX_<NAME>_<FIELD> for the fields TITLE, KIND,
+# WHEN, CONSUMES, RANKS, CURVES, CODE, READS (NAME with - as _; CONSUMES and
+# CODE as CMake lists, READS as the text between the bars).
+set(SOFTCRYSTAL_STAGE_FIELDS NAME TITLE KIND WHEN CONSUMES RANKS CURVES CODE READS)
+
+function(read_stage_registry file prefix)
+  file(STRINGS ${file} lines)
+  set(names "")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "^[ \t]*(#|$)")
+      continue()
+    endif()
+    string(REPLACE "|" ";" fields "${line}")
+    list(LENGTH fields count)
+    if(NOT count EQUAL 9)
+      message(FATAL_ERROR "${file}: a stage line has ${count} fields, 9 expected: ${line}")
+    endif()
+    set(index 0)
+    foreach(field IN LISTS SOFTCRYSTAL_STAGE_FIELDS)
+      list(GET fields ${index} value)
+      string(STRIP "${value}" value)
+      set(${field} "${value}")
+      math(EXPR index "${index} + 1")
+    endforeach()
+    string(REPLACE "-" "_" id "${NAME}")
+    list(APPEND names ${NAME})
+    foreach(field TITLE KIND WHEN RANKS CURVES READS)
+      set(${prefix}_${id}_${field} "${${field}}" PARENT_SCOPE)
+    endforeach()
+    foreach(field CONSUMES CODE)
+      separate_arguments(value UNIX_COMMAND "${${field}}")
+      set(${prefix}_${id}_${field} "${value}" PARENT_SCOPE)
+    endforeach()
+  endforeach()
+  set(${prefix}_NAMES "${names}" PARENT_SCOPE)
+endfunction()

@@ -1,0 +1,13 @@
+// Stage comparison: the FE crystal's stress-strain curve against the DEM's
+// and the minimiser's, from their folders (comparison.h).
+#include "pipeline/comparison.h"
+#include "pipeline/stage_registry.h"
+
+namespace softcrystal
+{
+  StageOutcome run_comparison_stage(const StageContext &context, const std::filesystem::path &)
+  {
+    write_comparison(context.out, context.pictures);
+    return {};
+  }
+} // namespace softcrystal
