@@ -47,6 +47,7 @@ find_package(GTest REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(fit)
+add_subdirectory(geometry)
 add_subdirectory(dem)
 if(SOFTCRYSTAL_WITH_FEM)
   find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)

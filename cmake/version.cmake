@@ -48,8 +48,8 @@ endfunction()
 # the stage mechanism and registry, the pictures, and fit/ + dem/ (contact
 # table, lattice builder and structure analysis, used by all stages).  Each
 # keyed stage of pipeline/stages.registry adds its `code` files.
-set(shared CMakeLists.txt cmake/* common/* fit/* dem/* pipeline/CMakeLists.txt
-  pipeline/stages.registry pipeline/*.h pipeline/scene.cc pipeline/stages.cc
+set(shared CMakeLists.txt cmake/* common/* fit/* geometry/* dem/* pipeline/CMakeLists.txt
+  pipeline/stages.registry pipeline/*.h pipeline/scene.cc pipeline/parameters.cc pipeline/stages.cc
   pipeline/stage_registry.cc pipeline/figures.cc pipeline/plots.py)
 include(${CMAKE_CURRENT_LIST_DIR}/stage_registry.cmake)
 read_stage_registry(${SOURCE_DIR}/pipeline/stages.registry stage)

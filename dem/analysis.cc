@@ -28,7 +28,8 @@ namespace softcrystal
     for_each_close_pair(small.x, small.y, small.radius, margin,
                         [&paired](int i, int j, double, double, double) {
                           paired[i] = paired[j] = 1;
-                        });
+                        },
+                        c.periodic);
     long count = 0;
     for (const char p : paired)
       count += p;

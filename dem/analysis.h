@@ -8,6 +8,7 @@
 //   reversibility  RMS distance between two configurations / lattice constant
 #pragma once
 
+#include "geometry/domain.h"
 #include <vector>
 
 namespace softcrystal
@@ -17,6 +18,7 @@ namespace softcrystal
   {
     std::vector<double> x, y, radius;
     std::vector<int>    species;
+    PeriodicBox         periodic; ///< distances are minimum images where periodic
   };
 
   /// Default gap tolerance of pair_fraction, as a fraction of r.

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "fit/contact_table.h"
-#include "dem/lattice.h"
+#include "geometry/crystal.h"
 
 #include <array>
 #include <string>

@@ -3,7 +3,8 @@
 // them, and any law that needs the contacts of a particle first).
 //
 // It yields each candidate contact exactly once:
-//   a pair i < j of the neighbour list:   d = x_i - x_j [mm], |d|^2, reach R_i + R_j,
+//   a pair i < j of the neighbour list:   d = x_i - x_j [mm] (its minimum image in a
+//                                         periodic domain), |d|^2, reach R_i + R_j,
 //                                         touching when |d|^2 < reach^2;
 //   a particle i against a wall w:        dist = (x_i - p_w).n_w [mm], overlap R_i - dist,
 //                                         touching when overlap > 0;
@@ -44,7 +45,7 @@ namespace softcrystal
 
   template <class Visitor>
   void visit_contacts(const Particles &particles, const NeighbourList &list,
-                      const WallSet &walls, Visitor &visitor)
+                      const Domain &domain, Visitor &visitor)
   {
     const int           n       = static_cast<int>(particles.size());
     const double *const x       = particles.x.data();
@@ -59,15 +60,16 @@ namespace softcrystal
         for (int slot = first[i]; slot < first[i + 1]; ++slot)
           {
             const int    j  = partner[slot];
-            const double dx = xi - x[j], dy = yi - y[j];
+            double dx = xi - x[j], dy = yi - y[j];
+            domain.periodic.minimum_image(dx, dy);
             visitor.pair(PairCandidate{i, j, slot, dx, dy, dx * dx + dy * dy, ri + radius[j]});
           }
         visitor.end_particle(i);
       }
-    const int wall_count = static_cast<int>(walls.walls.size());
+    const int wall_count = static_cast<int>(domain.walls.size());
     for (int w = 0; w < wall_count; ++w)
       {
-        const Wall &wall = walls.walls[w];
+        const Wall &wall = domain.walls[w];
         visitor.begin_wall(w);
         for (int i = 0; i < n; ++i)
           {

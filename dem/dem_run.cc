@@ -19,7 +19,7 @@ namespace softcrystal
     }
   } // namespace
 
-  DemSystem::DemSystem(Particles particles, WallSet walls, LawSet laws,
+  DemSystem::DemSystem(Particles particles, Domain walls, LawSet laws,
                        const ForceSettings &forces, const double skin)
     : particles_(std::move(particles))
     , walls_(walls)
@@ -27,26 +27,39 @@ namespace softcrystal
     , forces_(std::move(laws), forces, particles_)
     , rotation_(forces.friction > 0 && forces.tangential_ratio > 0)
   {
-    list_.build(particles_);
+    if (walls_.periodic.any())
+      {
+        double largest = 0;
+        for (const double r : particles_.radius)
+          largest = std::max(largest, r);
+        walls_.validate_periodic(2 * largest + skin);
+      }
+    list_.build(particles_, walls_.periodic);
     summary_ = forces_.compute(particles_, list_, walls_, 0, true);
   }
 
   void DemSystem::set_wall_speed(const double speed)
   {
-    speed_      = speed;
-    Wall &wall  = walls_.walls[walls_.driven];
-    wall.vx     = speed * wall.nx;
-    wall.vy     = speed * wall.ny;
+    speed_ = speed;
+    if (walls_.driven < 0)
+      return; // the periodic height shrinks at `speed` (step)
+    Wall &wall = walls_.walls[walls_.driven];
+    wall.vx    = speed * wall.nx;
+    wall.vy    = speed * wall.ny;
   }
 
   double DemSystem::external_power() const
   {
     // Power the walls deliver to the particles: -(force on wall) . v_wall,
     // and that of gravity (tests only).
+    // A periodic height shrinking at speed strains every contact at
+    // speed / Ly: its power is sum_c d_y f_y speed / Ly.
     double power = summary_.body_power;
-    for (int w = 0; w < 4; ++w)
+    for (std::size_t w = 0; w < walls_.walls.size(); ++w)
       power -= summary_.wall_force_x[w] * walls_.walls[w].vx +
                summary_.wall_force_y[w] * walls_.walls[w].vy;
+    if (walls_.driven < 0)
+      power += summary_.stress_sum[1] * speed_ / walls_.periodic.ly;
     return power;
   }
 
@@ -67,12 +80,17 @@ namespace softcrystal
     if (rotation_)
       for (std::size_t i = 0; i < n; ++i)
         p.omega[i] += half * p.torque[i] * p.inv_inertia[i];
-    Wall &wall = walls_.walls[walls_.driven];
-    wall.px += dt * wall.vx;
-    wall.py += dt * wall.vy;
+    if (walls_.driven >= 0)
+      {
+        Wall &wall = walls_.walls[walls_.driven];
+        wall.px += dt * wall.vx;
+        wall.py += dt * wall.vy;
+      }
+    else
+      walls_.compress(dt * speed_, p.y);
     displacement_ += dt * speed_;
     if (list_.needs_rebuild(p))
-      list_.build(p);
+      list_.build(p, walls_.periodic);
     summary_ = forces_.compute(p, list_, walls_, dt, false);
     for (std::size_t i = 0; i < n; ++i)
       {
@@ -93,17 +111,22 @@ namespace softcrystal
   const ForceSummary &DemSystem::relax_forces(const bool with_energy)
   {
     if (list_.needs_rebuild(particles_))
-      list_.build(particles_);
+      list_.build(particles_, walls_.periodic);
     summary_ = forces_.compute(particles_, list_, walls_, 0, with_energy);
     return summary_;
   }
 
   void DemSystem::move_driven_wall(const double distance)
   {
-    Wall &wall = walls_.walls[walls_.driven];
-    wall.px += distance * wall.nx;
-    wall.py += distance * wall.ny;
+    walls_.compress(distance, particles_.y);
     displacement_ += distance;
+  }
+
+  void DemSystem::deform_periodic(const double scale_x, const double scale_y)
+  {
+    walls_.deform(scale_x, scale_y, particles_.x, particles_.y);
+    walls_.validate_periodic(2 * *std::max_element(particles_.radius.begin(), particles_.radius.end()) +
+                             list_.skin());
   }
 
   double DemSystem::kinetic_energy() const
@@ -121,7 +144,7 @@ namespace softcrystal
 
   Configuration DemSystem::configuration() const
   {
-    return {particles_.x, particles_.y, particles_.radius, particles_.species};
+    return {particles_.x, particles_.y, particles_.radius, particles_.species, walls_.periodic};
   }
 
   double DemSystem::pair_fraction() const { return softcrystal::pair_fraction(configuration()); }
@@ -135,6 +158,8 @@ namespace softcrystal
 
   double DemSystem::driven_wall_force() const
   {
+    if (walls_.driven < 0) // the load on the periodic height: sigma_yy Lx t
+      return summary_.stress_sum[1] / walls_.periodic.ly;
     const Wall &wall = walls_.walls[walls_.driven];
     return -(summary_.wall_force_x[walls_.driven] * wall.nx +
              summary_.wall_force_y[walls_.driven] * wall.ny);
@@ -158,8 +183,9 @@ namespace softcrystal
                << " mm: the contact forces overflowed (a law too stiff for its overlaps?)";
           throw NumericalError(what.str());
         }
-    const Wall  &wall = walls_.walls[walls_.driven];
-    const auto   s    = micro_stress();
+    // The load direction: the driven wall's normal, or y (periodic).
+    const Wall  wall = walls_.driven >= 0 ? walls_.walls[walls_.driven] : Wall{0, 0, 0, -1};
+    const auto  s    = micro_stress();
     DemRow       r;
     r.time_s           = time_;
     r.strain           = displacement_ / initial_gap;
@@ -184,7 +210,7 @@ namespace softcrystal
     forces.tangential_ratio   = contact.tangential_ratio;
     forces.damping_ratio      = settings.damping_ratio;
     forces.background_damping = settings.background_damping;
-    DemSystem system(Particles::from_crystal(crystal, density), WallSet::box(crystal.box),
+    DemSystem system(Particles::from_crystal(crystal, density), Domain::of(crystal),
                      laws, forces, settings.skin * crystal.smallest_radius());
     system.thickness = crystal.thickness;
     return system;
@@ -263,6 +289,7 @@ namespace softcrystal
         }
     }
 
+    double     energy_scale = 1e-9;
     const auto emit_row = [&](double dt) {
       const auto t0 = Clock::now();
       system.measure();
@@ -271,8 +298,11 @@ namespace softcrystal
       // Energy book-keeping: what the walls put in must be accounted for.
       const double stored  = system.kinetic_energy() + system.elastic_energy() - energy0;
       const double created = stored + system.dissipated() - system.work();
-      const double scale   = std::max({std::abs(system.work()), std::abs(stored) + system.dissipated(),
-                                     1e-9});
+      // The scale is the largest energy of the run so far: near the end of
+      // an unloading both the work and the stored energy return towards
+      // zero, and round-off of the peak's size must not read as a blow-up.
+      energy_scale = std::max({energy_scale, std::abs(system.work()), std::abs(stored) + system.dissipated()});
+      const double scale = energy_scale;
       if (created > settings.energy_tolerance * scale && scale > 1e-6)
         {
           std::ostringstream out;

@@ -41,7 +41,7 @@ namespace softcrystal
   class DemSystem
   {
   public:
-    DemSystem(Particles particles, WallSet walls, LawSet laws,
+    DemSystem(Particles particles, Domain walls, LawSet laws,
               const ForceSettings &forces, double skin);
 
     /// Sets the driven wall's speed along its inward normal [mm/s].
@@ -53,8 +53,13 @@ namespace softcrystal
     /// Forces (and energy, if asked) after the positions changed outside
     /// step(): rebuilds the neighbour list when needed (minimisers).
     const ForceSummary &relax_forces(bool with_energy = false);
-    /// Moves the driven wall along its inward normal by `distance` [mm].
+    /// Moves the driven wall along its inward normal by `distance` [mm]
+    /// (a periodic y: shortens the period, domain.h).
     void move_driven_wall(double distance);
+    /// Deforms a periodic domain homogeneously (Domain::deform), e.g. to
+    /// the strain state of another crystal; the load path's displacement is
+    /// not changed.  Forces are stale until the next pass.
+    void deform_periodic(double scale_x, double scale_y);
 
     /// Current state as a row (measure() first for energy and stress);
     /// throws NumericalError if a particle's position is not finite.
@@ -77,7 +82,7 @@ namespace softcrystal
 
     Particles           &particles() { return particles_; }
     const Particles     &particles() const { return particles_; }
-    const WallSet       &walls() const { return walls_; }
+    const Domain       &walls() const { return walls_; }
     const NeighbourList &neighbours() const { return list_; }
     const ForceField    &forces() const { return forces_; }
     const ForceSummary  &summary() const { return summary_; }
@@ -87,7 +92,7 @@ namespace softcrystal
     double external_power() const;
 
     Particles     particles_;
-    WallSet       walls_;
+    Domain       walls_;
     NeighbourList list_;
     ForceField    forces_;
     ForceSummary  summary_;

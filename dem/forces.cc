@@ -20,7 +20,6 @@ namespace softcrystal
     if (!(settings.friction >= 0) || !(settings.tangential_ratio >= 0) ||
         !(settings.damping_ratio >= 0) || !(settings.background_damping >= 0))
       throw InputError("DEM", "friction, tangential ratio and damping", ">= 0");
-    wall_history.assign(particles.size(), {0, 0, 0, 0});
     omega2_.assign(particles.size(), 0);
     stiffness_.assign(particles.size(), 0);
   }
@@ -40,18 +39,22 @@ namespace softcrystal
     class ForcePass
     {
     public:
-      ForcePass(Particles &p, NeighbourList &list, const WallSet &walls, const LawSet &laws,
-                const ForceSettings &settings, std::vector<std::array<double, 4>> &wall_history,
+      ForcePass(Particles &p, NeighbourList &list, const Domain &walls, const LawSet &laws,
+                const ForceSettings &settings, std::vector<double> &wall_history,
                 double *omega2, double *stiffness, const double dt)
         : p_(p)
         , walls_(walls)
         , laws_(laws)
         , kernel_{settings.damping_ratio, settings.friction, settings.tangential_ratio, dt}
         , pair_history_(list.history.data())
-        , wall_history_(wall_history)
+        , wall_history_(wall_history.data())
+        , wall_count_(static_cast<int>(walls.walls.size()))
         , omega2_(omega2)
         , stiffness_(stiffness)
-      {}
+      {
+        summary.wall_force_x.assign(walls.walls.size(), 0.0);
+        summary.wall_force_y.assign(walls.walls.size(), 0.0);
+      }
 
       void begin_particle(int) { fxi_ = fyi_ = ti_ = 0; }
 
@@ -102,12 +105,10 @@ namespace softcrystal
         stiffness_[j] += elastic.stiffness;
         count(f.normal, overlap / std::min(p_.radius[i], p_.radius[j]), i, j);
         if (measure)
-          {
-            summary.elastic_energy += elastic.energy;
-            summary.stress_sum[0] += c.dx * f.fx;
-            summary.stress_sum[1] += c.dy * f.fy;
-            summary.stress_sum[2] += c.dx * f.fy;
-          }
+          summary.elastic_energy += elastic.energy;
+        summary.stress_sum[0] += c.dx * f.fx;
+        summary.stress_sum[1] += c.dy * f.fy;
+        summary.stress_sum[2] += c.dx * f.fy;
       }
 
       void begin_wall(int) { wall_fx_ = wall_fy_ = 0; }
@@ -123,7 +124,7 @@ namespace softcrystal
         const int   i    = c.i;
         const Wall &wall = walls_.walls[c.wall];
         const auto &law  = laws_.wall(p_.species[i]);
-        double     &spring = wall_history_[i][c.wall];
+        double     &spring = wall_history_[i * wall_count_ + c.wall];
         ContactMotion motion;
         motion.nx  = wall.nx;
         motion.ny  = wall.ny;
@@ -156,13 +157,11 @@ namespace softcrystal
         stiffness_[i] += elastic.stiffness;
         count(f.normal, c.overlap / p_.radius[i], i, -1 - c.wall);
         if (measure)
-          {
-            summary.elastic_energy += elastic.energy;
-            // Branch from the centre to the contact on the wall: -a n.
-            summary.stress_sum[0] += a * wall.nx * f.fx;
-            summary.stress_sum[1] += a * wall.ny * f.fy;
-            summary.stress_sum[2] += a * wall.nx * f.fy;
-          }
+          summary.elastic_energy += elastic.energy;
+        // Branch from the centre to the contact on the wall: -a n.
+        summary.stress_sum[0] += a * wall.nx * f.fx;
+        summary.stress_sum[1] += a * wall.ny * f.fy;
+        summary.stress_sum[2] += a * wall.nx * f.fy;
       }
 
       ForceSummary summary;
@@ -225,11 +224,12 @@ namespace softcrystal
       }
 
       Particles                           &p_;
-      const WallSet                       &walls_;
+      const Domain                       &walls_;
       const LawSet                        &laws_;
       const ContactKernel                  kernel_;
       double *const                        pair_history_;
-      std::vector<std::array<double, 4>>  &wall_history_;
+      double *const                        wall_history_;
+      const int                            wall_count_;
       double *const                        omega2_;
       double *const                        stiffness_;
       double fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
@@ -237,7 +237,7 @@ namespace softcrystal
   } // namespace
 
   ForceSummary ForceField::compute(Particles &particles, NeighbourList &list,
-                                   const WallSet &walls, const double dt,
+                                   const Domain &walls, const double dt,
                                    const bool measure)
   {
     const bool friction = settings_.friction > 0 && settings_.tangential_ratio > 0;
@@ -250,7 +250,7 @@ namespace softcrystal
 
   template <bool friction, bool measure>
   ForceSummary ForceField::compute_impl(Particles &p, NeighbourList &list,
-                                        const WallSet &walls, const double dt)
+                                        const Domain &walls, const double dt)
   {
     const std::size_t n = p.size();
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
@@ -259,6 +259,7 @@ namespace softcrystal
       std::fill(p.torque.begin(), p.torque.end(), 0.0);
     std::fill(omega2_.begin(), omega2_.end(), 0.0);
     std::fill(stiffness_.begin(), stiffness_.end(), 0.0);
+    wall_history.resize(n * walls.walls.size(), 0.0);
 
     ForcePass<friction, measure> pass(p, list, walls, laws_, settings_, wall_history,
                                       omega2_.data(), stiffness_.data(), dt);

@@ -42,7 +42,7 @@ namespace softcrystal
 
   struct ForceSummary
   {
-    std::array<double, 4> wall_force_x{}, wall_force_y{}; ///< on each wall [N]
+    std::vector<double> wall_force_x, wall_force_y; ///< on each wall of the domain [N]
     double damping_power    = 0; ///< normal + background dissipation rate [N mm/s]
     double body_power       = 0; ///< power of gravity on the particles [N mm/s]
     double slip_dissipation = 0; ///< energy lost by sliding this pass [N mm]
@@ -53,7 +53,9 @@ namespace softcrystal
     double normal_force_sum = 0; ///< sum of normal forces over contacts [N]
     // measure = true only:
     double elastic_energy = 0;      ///< sum phi(d) + kt s^2 / 2 [N mm]
-    std::array<double, 3> stress_sum{}; ///< sum branch (x) force: xx, yy, xy [N mm]
+    /// sum branch (x) force: xx, yy, xy [N mm] (every pass: a periodic box's
+    /// deformation works against it)
+    std::array<double, 3> stress_sum{};
   };
 
   class ForceField
@@ -67,20 +69,21 @@ namespace softcrystal
     /// Zeroes and recomputes forces and torques; dt advances the tangential
     /// springs (0 leaves them as they are).  measure: energy, stress, pairs.
     ForceSummary compute(Particles &particles, NeighbourList &list,
-                         const WallSet &walls, double dt, bool measure);
+                         const Domain &walls, double dt, bool measure);
 
     /// Sum of the contact tangent stiffnesses of each particle [N/mm]
     /// (last pass; a measure pass adds k1 of listed pairs not yet touching),
     /// for the minimiser's preconditioning masses.
     const std::vector<double> &contact_stiffness() const { return stiffness_; }
 
-    /// Wall tangential springs, per particle and wall.
-    std::vector<std::array<double, 4>> wall_history;
+    /// Wall tangential springs [mm], particle i against wall w at
+    /// [i * walls + w] (sized by the first pass).
+    std::vector<double> wall_history;
 
   private:
     template <bool friction, bool measure>
     ForceSummary compute_impl(Particles &particles, NeighbourList &list,
-                              const WallSet &walls, double dt);
+                              const Domain &walls, double dt);
 
     LawSet                laws_;
     ForceSettings         settings_;

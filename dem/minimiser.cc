@@ -308,7 +308,7 @@ namespace softcrystal
   {
     ForceSettings forces;
     forces.friction = 0;
-    DemSystem system(Particles::from_crystal(crystal, density), WallSet::box(crystal.box), laws,
+    DemSystem system(Particles::from_crystal(crystal, density), Domain::of(crystal), laws,
                      forces, skin);
     system.thickness = crystal.thickness;
     return system;

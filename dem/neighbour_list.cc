@@ -30,7 +30,7 @@ namespace softcrystal
     return false;
   }
 
-  void NeighbourList::build(const Particles &p)
+  void NeighbourList::build(const Particles &p, const PeriodicBox &periodic)
   {
     const int n = static_cast<int>(p.size());
     for (int i = 0; i < n; ++i)
@@ -39,7 +39,8 @@ namespace softcrystal
                              " has a non-finite position (the run blew up)");
     std::vector<std::vector<int>> rows(n);
     for_each_close_pair(p.x, p.y, p.radius, skin_,
-                        [&rows](int i, int j, double, double, double) { rows[i].push_back(j); });
+                        [&rows](int i, int j, double, double, double) { rows[i].push_back(j); },
+                        periodic);
     for (auto &row : rows)
       std::sort(row.begin(), row.end());
 

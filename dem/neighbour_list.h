@@ -6,6 +6,7 @@
 // the build (then no pair outside it can have come into contact).
 #pragma once
 
+#include "geometry/domain.h"
 #include "dem/particles.h"
 
 #include <vector>
@@ -19,8 +20,9 @@ namespace softcrystal
 
     double skin() const { return skin_; }
     bool   needs_rebuild(const Particles &particles) const;
-    /// Rebuilds; the history of pairs in both lists is kept, others start at 0.
-    void build(const Particles &particles);
+    /// Rebuilds; the history of pairs in both lists is kept, others start at
+    /// 0.  Pairs are found through the minimum image of `periodic`.
+    void build(const Particles &particles, const PeriodicBox &periodic = {});
 
     std::size_t pairs() const { return partner.size(); }
     long        builds() const { return builds_; }

@@ -40,7 +40,7 @@ namespace softcrystal
                            std::string(r.loading ? "loading" : "unloading")});
   }
 
-  SnapshotData snapshot_of(const Particles &p, const WallSet &walls,
+  SnapshotData snapshot_of(const Particles &p, const Domain &walls,
                            const std::array<std::string, 2> &material)
   {
     SnapshotData s;
@@ -53,7 +53,9 @@ namespace softcrystal
     s.fy = p.fy;
     s.species  = p.species;
     s.material = material;
-    s.walls    = walls.walls;
+    s.domain   = walls;
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      walls.periodic.wrap(s.x[i], s.y[i]);
     return s;
   }
 
@@ -145,7 +147,7 @@ namespace softcrystal
 
   std::string snapshot_png(const SnapshotData &s, const int pixels)
   {
-    const auto box = wall_box(WallSet{s.walls});
+    const auto box = s.domain.extent();
     double     xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     for (std::size_t i = 0; i < s.x.size(); ++i)
       {
@@ -175,7 +177,7 @@ namespace softcrystal
     const unsigned char black[3] = {0, 0, 0};
     const auto to_px = [&](double x) { return static_cast<int>((x - xmin) * scale); };
     const auto to_py = [&](double y) { return height - 1 - static_cast<int>((y - ymin) * scale); };
-    for (const Wall &w : s.walls)
+    for (const Wall &w : s.domain.walls)
       for (int t = -1; t <= 1; ++t)
         {
           if (w.nx != 0)

@@ -3,11 +3,12 @@
 //
 // Snapshot CSV columns: id,x_mm,y_mm,radius_mm,material.  VTU: one vertex
 // per disk with radius, velocity, force and material id.  PNG: the disks
-// drawn to scale inside the box, coloured by material.
+// drawn to scale inside the box, coloured by material.  In a periodic
+// domain the positions are written wrapped into the period.
 #pragma once
 
 #include "dem/dem_run.h"
-#include "dem/lattice.h"
+#include "geometry/crystal.h"
 #include "dem/particles.h"
 
 #include <array>
@@ -26,10 +27,10 @@ namespace softcrystal
     std::vector<double> x, y, radius, vx, vy, fx, fy;
     std::vector<int>    species;
     std::array<std::string, 2> material;
-    std::array<Wall, 4>        walls;
+    Domain                     domain; ///< walls and periods (positions above wrapped into them)
   };
 
-  SnapshotData snapshot_of(const Particles &particles, const WallSet &walls,
+  SnapshotData snapshot_of(const Particles &particles, const Domain &walls,
                            const std::array<std::string, 2> &material);
 
   std::string snapshot_csv(const SnapshotData &snapshot);

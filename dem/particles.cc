@@ -57,32 +57,4 @@ namespace softcrystal
       }
   }
 
-  WallSet WallSet::box(const Box &box)
-  {
-    WallSet set;
-    set.walls[0] = {0, 0, 1, 0};
-    set.walls[1] = {box.width, 0, -1, 0};
-    set.walls[2] = {0, 0, 0, 1};
-    set.walls[3] = {0, box.height, 0, -1};
-    return set;
-  }
-
-  namespace
-  {
-    double distance(const Wall &a, const Wall &b)
-    {
-      return std::abs((b.px - a.px) * a.nx + (b.py - a.py) * a.ny);
-    }
-  } // namespace
-
-  double WallSet::gap() const { return distance(walls[driven], walls[opposite]); }
-
-  double WallSet::width() const
-  {
-    int others[2], k = 0;
-    for (int w = 0; w < 4; ++w)
-      if (w != driven && w != opposite)
-        others[k++] = w;
-    return distance(walls[others[0]], walls[others[1]]);
-  }
 } // namespace softcrystal

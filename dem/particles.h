@@ -6,7 +6,8 @@
 // Positions mm, velocities mm/s, forces N (= t mm/s^2), torques N mm.
 #pragma once
 
-#include "dem/lattice.h"
+#include "geometry/domain.h"
+#include "geometry/crystal.h"
 
 #include <array>
 #include <vector>
@@ -35,26 +36,4 @@ namespace softcrystal
     double smallest_radius() const;
   };
 
-  /// A rigid plane wall: point p on it, unit normal n into the box, velocity.
-  struct Wall
-  {
-    double px = 0, py = 0;
-    double nx = 0, ny = 0;
-    double vx = 0, vy = 0;
-  };
-
-  /// The four walls of a box [0, W] x [0, H]: left, right, bottom, top.
-  /// The top wall (index 3) is the driven one.
-  struct WallSet
-  {
-    std::array<Wall, 4> walls;
-    int                 driven = 3; ///< loaded along its normal
-    int                 opposite = 2;
-
-    static WallSet box(const Box &box);
-    /// Distance between the driven wall and its opposite [mm].
-    double gap() const;
-    /// Distance between the two other walls (the loaded width) [mm].
-    double width() const;
-  };
 } // namespace softcrystal

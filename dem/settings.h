@@ -6,6 +6,7 @@
 #pragma once
 
 #include "common/load_path.h"
+#include "geometry/crystal.h"
 #include "fit/contact_table.h"
 
 #include <filesystem>
@@ -13,27 +14,6 @@
 
 namespace softcrystal
 {
-  /// Large disks on the nodes of a square lattice, small disks at the
-  /// centres of its squares (two interpenetrating square lattices).
-  struct CrystalSettings
-  {
-    int         nx_large        = 8;   ///< large disks per row
-    int         ny_large        = 10;  ///< large disks per column
-    double      radius_large    = 5.1; ///< R, mm
-    double      radius_small    = 2.7; ///< r, mm (chi = r / R)
-    std::string large_material  = "rubber";
-    std::string small_material  = "ptfe";
-    double      thickness       = 9.0;  ///< cylinder length, mm
-    double      imperfection    = 1e-3; ///< position jitter / R (0: perfect)
-    /// Pre-compression for benchmarks and studies: the lattice constant is
-    /// shrunk by sqrt(2) * initial_overlap (the large-small overlap when
-    /// sqrt(2)(R + r) > 2R), the walls still touch the outer large disks.
-    double      initial_overlap = 0;    ///< mm
-    unsigned    seed            = 12345;
-
-    double chi() const { return radius_small / radius_large; }
-  };
-
   /// The top wall moves down at wall_speed to max_strain, then (if unload)
   /// back up to zero strain.  Nominal strain = top-wall displacement / H.
   struct LoadingSettings

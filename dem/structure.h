@@ -20,16 +20,13 @@ namespace softcrystal
     bool   interior_only = true; ///< cells not clipped by the box
   };
 
-  /// Box of the walls as [xmin, xmax, ymin, ymax] (axis-aligned walls).
-  std::array<double, 4> wall_box(const WallSet &walls);
-
   class StructureRecorder
   {
   public:
     explicit StructureRecorder(const StructureSettings &settings);
 
     /// Records one step; returns its shape factors (means for the rows).
-    ShapeFactors record(const Configuration &configuration, const WallSet &walls,
+    ShapeFactors record(const Configuration &configuration, const Domain &walls,
                         double strain, bool loading);
 
     static std::string header() { return "strain,zeta,probability,step,phase"; }

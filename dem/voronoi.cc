@@ -57,20 +57,51 @@ namespace softcrystal
     return perimeter * perimeter / (4 * M_PI * area);
   }
 
-  std::vector<VoronoiCell> voronoi_cells(const std::vector<double> &x,
-                                         const std::vector<double> &y,
-                                         const std::array<double, 4> &box)
+  std::vector<VoronoiCell> voronoi_cells(const std::vector<double> &x_in,
+                                         const std::vector<double> &y_in,
+                                         const std::array<double, 4> &box_in,
+                                         const PeriodicBox &periodic)
   {
+    // A periodic direction: the centres wrapped into the period and their
+    // images one period on either side, so that each centre's cell is cut
+    // by its neighbours across the boundary; cells are kept for the
+    // centres themselves, and only walls clip them.
+    const std::size_t   n = x_in.size();
+    std::vector<double> x = x_in, y = y_in;
+    for (std::size_t i = 0; i < n; ++i)
+      periodic.wrap(x[i], y[i]);
+    std::array<double, 4> box = box_in;
+    std::vector<double> shifts_x = {0}, shifts_y = {0};
+    if (periodic.x)
+      {
+        shifts_x = {0, -periodic.lx, periodic.lx};
+        box[0] = -periodic.lx, box[1] = 2 * periodic.lx;
+      }
+    if (periodic.y)
+      {
+        shifts_y = {0, -periodic.ly, periodic.ly};
+        box[2] = -periodic.ly, box[3] = 2 * periodic.ly;
+      }
+    for (const double sy : shifts_y)
+      for (const double sx : shifts_x)
+        if (sx != 0 || sy != 0)
+          for (std::size_t i = 0; i < n; ++i)
+            {
+              x.push_back(x[i] + sx);
+              y.push_back(y[i] + sy);
+            }
     std::vector<std::pair<Kernel::Point_2, int>> points;
     for (std::size_t i = 0; i < x.size(); ++i)
       points.push_back({Kernel::Point_2(x[i], y[i]), static_cast<int>(i)});
     Delaunay triangulation(points.begin(), points.end());
-    std::vector<VoronoiCell> cells(x.size());
+    std::vector<VoronoiCell> cells(n);
     const double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     const double eps  = 1e-9 * std::max(xmax - xmin, ymax - ymin);
     for (auto v = triangulation.finite_vertices_begin(); v != triangulation.finite_vertices_end(); ++v)
       {
         const int i = v->info();
+        if (i >= static_cast<int>(n))
+          continue; // an image
         Polygon   cell = {{xmin, ymin}, {xmax, ymin}, {xmax, ymax}, {xmin, ymax}};
         auto      around = triangulation.incident_vertices(v), done = around;
         if (around != nullptr)
@@ -97,7 +128,7 @@ namespace softcrystal
   ShapeFactors shape_factors(const Configuration &c, const std::array<double, 4> &box,
                              const bool interior_only)
   {
-    const auto   cells = voronoi_cells(c.x, c.y, box);
+    const auto   cells = voronoi_cells(c.x, c.y, box, c.periodic);
     ShapeFactors result;
     double       sum[2] = {0, 0};
     int          count[2] = {0, 0};

@@ -28,9 +28,12 @@ namespace softcrystal
   };
 
   /// Cells of all points, clipped to [xmin, xmax] x [ymin, ymax].
+  /// In a periodic direction the box is the period and no cell is clipped
+  /// there: the cells tile the period (images of the centres across it).
   std::vector<VoronoiCell> voronoi_cells(const std::vector<double> &x,
                                          const std::vector<double> &y,
-                                         const std::array<double, 4> &box);
+                                         const std::array<double, 4> &box,
+                                         const PeriodicBox &periodic = {});
 
   /// Shape-factor statistics of one configuration.
   struct ShapeFactors

@@ -21,7 +21,7 @@
 #include "common/load_path.h"
 #include "fem/deformed_output.h"
 #include "fem/direct_solver.h"
-#include "dem/particles.h"
+#include "geometry/domain.h"
 #include "fem/elastic_cell.h"
 #include "meshes/disk_mesh.h"
 #include "fem/neo_hookean.h"
@@ -134,7 +134,7 @@ namespace softcrystal
         , rank_(Utilities::MPI::this_mpi_process(comm_))
         , n_bodies_(settings.crystal.disks.size())
         , materials_{law_of(settings, Species::large), law_of(settings, Species::small)}
-        , walls_(WallSet::box(settings.crystal.box))
+        , walls_(Domain::box(settings.crystal.box))
         , triangulation_(comm_)
         , fe_(FE_Q<2>(QGaussLobatto<1>(settings.degree + 1)), 2)
         , mapping_(settings.degree)
@@ -1362,7 +1362,7 @@ namespace softcrystal
       const unsigned           rank_;
       const unsigned           n_bodies_;
       const std::array<NeoHookean, 2> materials_; ///< per Species
-      WallSet                  walls_;
+      Domain                  walls_;
 
       parallel::shared::Triangulation<2> triangulation_;
       const FESystem<2>                  fe_;
@@ -1425,6 +1425,9 @@ namespace softcrystal
       for (unsigned species = 0; species < 2; ++species)
         if (s.crystal.count(Species(species)) > 0)
           s.materials[species].validate("FE crystal/" + s.materials[species].name);
+      require(!s.crystal.periodic_x && !s.crystal.periodic_y, "a periodic crystal",
+              "a crystal in its box of walls (Crystal/periodic = none): the FE crystal has no "
+              "periodic constraints");
       require(s.max_strain > 0 && s.max_strain < 0.6, "max strain = " + short_string(s.max_strain),
               "0 < max strain < 0.6");
       require(s.strain_step > 0 && s.strain_step <= s.max_strain,

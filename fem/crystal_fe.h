@@ -1,4 +1,4 @@
-// The FE crystal: every disk of a scene's crystal (dem/lattice.h, the same
+// The FE crystal: every disk of a scene's crystal (geometry/crystal.h, the same
 // builder as the DEM) as its own finite-strain neo-Hookean body, inside the
 // rigid box; the top wall is displacement-controlled to the maximum strain
 // (and back), the other walls are fixed.  Frictionless contact, or
@@ -49,7 +49,7 @@
 #pragma once
 
 #include "common/material.h"
-#include "dem/lattice.h"
+#include "geometry/crystal.h"
 #include "common/plane.h"
 
 #include <mpi.h>

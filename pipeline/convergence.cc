@@ -63,7 +63,7 @@ namespace softcrystal
         {
           const fs::path dir = folder / (stage + "-" + v.label);
           fs::create_directories(dir);
-          StageContext context{v.scene, folder, false};
+          const StageContext context{v.scene, folder, false, MPI_COMM_SELF, {}};
           find_stage(stage).run(context, dir);
         }
       const fs::path reference = folder / (stage + "-" + variants.front().label) / "stress_strain.csv";

@@ -76,13 +76,13 @@ namespace softcrystal
     Progress          progress("fe-crystal " + scene.name);
     std::vector<std::string> labels;
     const auto observer = [&](const FeCrystalState &s, const double done) {
-      Configuration configuration{s.centroid_x, s.centroid_y, {}, {}};
+      Configuration configuration{s.centroid_x, s.centroid_y, {}, {}, {}};
       for (const auto &disk : crystal.disks)
         {
           configuration.radius.push_back(disk.radius);
           configuration.species.push_back(int(disk.species));
         }
-      WallSet walls          = WallSet::box(crystal.box);
+      Domain walls          = Domain::box(crystal.box);
       walls.walls[3].py      = crystal.box.height * (1 - s.strain);
       const ShapeFactors zeta = structure.record(configuration, walls, s.strain, s.loading);
       const std::string line =
@@ -111,7 +111,7 @@ namespace softcrystal
           snapshot.vx = snapshot.vy = snapshot.fx = snapshot.fy =
             std::vector<double>(crystal.disks.size(), 0.0);
           snapshot.material = crystal.material;
-          snapshot.walls    = walls.walls;
+          snapshot.domain   = walls;
           write_snapshot(out, s.label, snapshot, pictures);
           labels.push_back(s.label);
         }

@@ -191,8 +191,9 @@ namespace softcrystal
 
     // The registry's stages in order, each where the scene and the options
     // call for it; the keyed ones skipped while their keys hold.
-    StageContext context{scene, out, pictures, comm};
-    context.options = {{"update-table", options.update_table}, {"convergence", options.convergence}};
+    const StageContext context{
+      scene, out, pictures, comm,
+      {{"update-table", options.update_table}, {"convergence", options.convergence}}};
     // A key is taken when its stage's turn comes, after the stages before
     // it ran: the table's rows are read once the FE table is up to date.
     std::map<std::string, std::string> keys;

@@ -11,11 +11,12 @@
 #pragma once
 
 #include "common/material.h"
-#include "dem/lattice.h"
+#include "geometry/crystal.h"
 #include "dem/settings.h"
 #include "dem/structure.h"
 #include "fem/contact_cell.h"
 #include "fem/crystal_fe.h"
+#include "pipeline/parameters.h"
 
 #include <filesystem>
 #include <map>
@@ -26,23 +27,6 @@
 
 namespace softcrystal
 {
-  struct OutputSettings
-  {
-    std::filesystem::path folder; ///< out/<scene name> unless set
-    /// The selectable stages `softcrystal run` runs (pipeline/stages.registry).
-    std::set<std::string> stages = {"dem", "em"};
-  };
-
-  /// How the table stage computes force-overlap curves (subsection
-  /// "FE contact"): the contact-cell solver settings (bodies unset) and
-  /// the overlap range.
-  struct FeContactSettings
-  {
-    ContactCellSettings cell;
-    double              delta_max_fraction = 0.3;   ///< of R of the deforming body
-    double              rigid_limit        = 0.005; ///< rigid counter-body allowed below
-  };
-
   struct Scene
   {
     std::string                     name; ///< the file's stem

@@ -2,7 +2,7 @@
 #include "pipeline/table_stage.h"
 
 #include "common/files.h"
-#include "dem/lattice.h"
+#include "geometry/crystal.h"
 #include "fem/contact_cell.h"
 #include "pipeline/figures.h"
 #include "fit/contact_fit.h"

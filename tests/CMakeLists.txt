@@ -31,7 +31,7 @@ softcrystal_test(fit_tests unit/test_contact_law.cc unit/test_contact_table.cc
 target_link_libraries(fit_tests PRIVATE sc_fit)
 softcrystal_test(dem_tests unit/test_lattice.cc unit/test_analysis.cc)
 target_link_libraries(dem_tests PRIVATE sc_dem)
-softcrystal_test(dem_verification_tests unit/test_dem_verification.cc unit/test_minimiser.cc
+softcrystal_test(dem_verification_tests unit/test_dem_verification.cc unit/test_minimiser.cc unit/test_periodic.cc
                  unit/test_contact_laws.cc)
 target_link_libraries(dem_verification_tests PRIVATE sc_dem)
 

@@ -93,15 +93,15 @@ namespace
       std::set<std::string> rows_seen;
       while (std::getline(in, line))
         if (line.find(",stress,") != std::string::npos && line[0] != '#')
-          for (const std::string &soft : {"rubber", "soft"})
-            for (const std::string &hard : {"ptfe", "hard"})
+          for (const std::string soft : {"rubber", "soft"})
+            for (const std::string hard : {"ptfe", "hard"})
             {
               const std::string row = std::regex_replace(
                 std::regex_replace(line, std::regex("rubber"), soft), std::regex("ptfe"), hard);
               if (!rows_seen.insert(row).second)
                 continue;
-              for (const std::string &plane : {",stress,", ",strain,"})
-                for (const std::string &thickness : {"9,", "10,"})
+              for (const std::string plane : {",stress,", ",strain,"})
+                for (const std::string thickness : {"9,", "10,"})
                   {
                     const std::string variant =
                       std::regex_replace(row, std::regex(",stress,9,"), plane + thickness);
@@ -149,6 +149,7 @@ namespace
     static const std::map<std::string, std::vector<std::string>> special = {
       {"Crystal/chi", {"0.53", "0.6"}},
       {"Crystal/thickness", {"10"}},
+      {"Crystal/periodic", {"x", "xy"}},
       {"Crystal/large material", {"soft"}},
       {"Crystal/small material", {"hard"}},
       {"Contact/table", {"table-copy.csv"}},
@@ -214,7 +215,9 @@ TEST(StageRegistry, ReadsNameDeclaredEntriesAndConsumedStagesComeFirst)
       EXPECT_NE(stage.run, nullptr);
       EXPECT_EQ(seen.insert(stage.name).second, true) << "two stages " << stage.name;
       if (stage.kind == StageKind::keyed)
-        EXPECT_FALSE(stage.reads.empty()) << stage.name << " reads nothing: its key would never change";
+        {
+          EXPECT_FALSE(stage.reads.empty()) << stage.name << " reads nothing: its key would never change";
+        }
     }
   EXPECT_EQ(selectable_stages(), (std::vector<std::string>{"dem", "em", "fe-crystal"}));
   EXPECT_EQ(curve_stages(), (std::vector<std::string>{"dem", "em", "fe-crystal"}));
@@ -242,7 +245,9 @@ TEST(StageKeys, EachEntryRerunsExactlyTheStagesThatReadIt)
                           << ": give it one in alternatives()" << why;
       for (const auto &[other, other_value] : base.entries)
         if (other != path)
-          EXPECT_EQ(value_of(change->scene, other), other_value) << "changed too: " << other;
+          {
+            EXPECT_EQ(value_of(change->scene, other), other_value) << "changed too: " << other;
+          }
       std::set<std::string> expected = expected_stages(expectations, path);
       const bool rows_changed = table_stage_inputs(change->scene) != base_rows;
       if (rows_changed)
@@ -262,7 +267,7 @@ TEST(StageKeys, AResultDoesNotDependOnAnEntryItsStageDoesNotRead)
     const fs::path dir = fixture.folder / (stage + "-" + label);
     fs::remove_all(dir);
     fs::create_directories(dir);
-    StageContext context{scene, fixture.folder, false};
+    StageContext context{scene, fixture.folder, false, MPI_COMM_SELF, {}};
     testing::internal::CaptureStdout(); // the stages' summaries
     find_stage(stage).run(context, dir);
     testing::internal::GetCapturedStdout();

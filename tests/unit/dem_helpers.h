@@ -33,9 +33,9 @@ namespace softcrystal::testing
   }
 
   /// Walls far away from everything (free space).
-  inline WallSet far_walls()
+  inline Domain far_walls()
   {
-    WallSet w = WallSet::box({2e6, 2e6});
+    Domain w = Domain::box({2e6, 2e6});
     for (auto &wall : w.walls)
       {
         wall.px -= 1e6;

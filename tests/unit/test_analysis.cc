@@ -91,7 +91,7 @@ TEST(Analysis, StressDropsAndReversibility)
   EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 2.5, 3, 4, 3.95, 5}), 1); // 1.25 % is no drop
   EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 2.5, 3, 4, 3.9, 5}), 2);
   EXPECT_EQ(count_stress_drops({0, 1, 2, 3, 4}), 0);
-  Configuration a{{0, 1}, {0, 0}, {1, 1}, {0, 0}}, b{{0, 1}, {0.3, 0.4}, {1, 1}, {0, 0}};
+  Configuration a{{0, 1}, {0, 0}, {1, 1}, {0, 0}, {}}, b{{0, 1}, {0.3, 0.4}, {1, 1}, {0, 0}, {}};
   EXPECT_NEAR(rms_displacement(a, b, 2.0), std::sqrt((0.09 + 0.16) / 2) / 2, 1e-12);
 }
 

@@ -91,7 +91,7 @@ namespace
   }
 
   /// Walls that press on the outer disks (overlaps 0.02-0.04 mm).
-  WallSet tight_box() { return WallSet::box({3.99, 3.98}); }
+  Domain tight_box() { return Domain::box({3.99, 3.98}); }
 
   /// The packing in its box with the case's law everywhere, frictionless
   /// and undamped: its forces are the gradient of its energy.

@@ -95,7 +95,7 @@ namespace
     random_velocities(p, 20, 7);
     ForceSettings settings;
     settings.friction = 0;
-    DemSystem system(p, WallSet::box(crystal.box), published_laws(crystal), settings, 0.2);
+    DemSystem system(p, Domain::box(crystal.box), published_laws(crystal), settings, 0.2);
     system.measure();
     return system;
   }
@@ -145,7 +145,7 @@ namespace
     settings.friction           = friction;
     settings.damping_ratio      = 0.1;
     settings.background_damping = 5;
-    DemSystem    system(p, WallSet::box(crystal.box), published_laws(crystal), settings, 0.2);
+    DemSystem    system(p, Domain::box(crystal.box), published_laws(crystal), settings, 0.2);
     const double e0 = system.kinetic_energy() + system.elastic_energy();
     const double dt = 1e-5 * dt_scale;
     system.set_wall_speed(20); // mm/s: a fast push, so that dynamics matter
@@ -176,7 +176,7 @@ TEST(DemForces, ForceIsMinusEnergyGradient)
   ForceSettings settings;
   settings.friction = 0;
   // Walls pushed in so that wall contacts are tested too.
-  WallSet walls = WallSet::box(crystal.box);
+  Domain walls = Domain::box(crystal.box);
   walls.walls[1].px -= 0.3;
   walls.walls[3].py -= 0.4;
   DemSystem system(p, walls, published_laws(crystal), settings, 0.5);
@@ -220,7 +220,7 @@ namespace
     settings.damping_ratio    = 0.5;
     settings.gravity_x        = g * std::sin(angle);
     settings.gravity_y        = -g * std::cos(angle);
-    WallSet walls = far_walls();
+    Domain walls = far_walls();
     walls.walls[2].py = 0; // the slope
     DemSystem system(p, walls, uniform_laws(PowerLawContact(50, 0, 1)), settings, 0.1);
     const double dt = 0.05 * 2 * std::sqrt(p.mass[0] / (2 * 50.0));
@@ -272,7 +272,7 @@ namespace
   std::vector<DemRow> compress(const Crystal &crystal, const bool rotate)
   {
     Particles p     = Particles::from_crystal(crystal, {1.05e-9, 2.15e-9});
-    WallSet   walls = WallSet::box(crystal.box);
+    Domain   walls = Domain::box(crystal.box);
     if (rotate)
       {
         // (x, y) -> (-y, x) for positions, wall points and normals.

@@ -1,6 +1,6 @@
 // Lattice builder: touching, not compressed; box sizes; small disks touch
 // their four large neighbours; bad settings refused; contact kinds needed.
-#include "dem/lattice.h"
+#include "geometry/crystal.h"
 
 #include <gtest/gtest.h>
 

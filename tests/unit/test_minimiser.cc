@@ -41,9 +41,9 @@ namespace
   }
 
   /// Walls at x = 0 and x = length (others far), particles on y = 0.
-  WallSet channel(const double length)
+  Domain channel(const double length)
   {
-    WallSet w = far_walls();
+    Domain w = far_walls();
     w.walls[0].px = 0;
     w.walls[1].px = length;
     return w;

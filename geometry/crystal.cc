@@ -1,5 +1,5 @@
-// Lattice builder and the contact kinds a crystal needs (see lattice.h).
-#include "dem/lattice.h"
+// Lattice builder and the contact kinds a crystal needs (see crystal.h).
+#include "geometry/crystal.h"
 
 #include <algorithm>
 #include <cmath>
@@ -63,7 +63,10 @@ namespace softcrystal
     const double a =
       std::max(2 * R, std::sqrt(2.0) * (R + r)) - std::sqrt(2.0) * s.initial_overlap;
     crystal.lattice_constant = a;
-    crystal.box   = {(s.nx_large - 1) * a + 2 * R, (s.ny_large - 1) * a + 2 * R};
+    crystal.box   = {s.periodic_x ? s.nx_large * a : (s.nx_large - 1) * a + 2 * R,
+                     s.periodic_y ? s.ny_large * a : (s.ny_large - 1) * a + 2 * R};
+    crystal.periodic_x = s.periodic_x;
+    crystal.periodic_y = s.periodic_y;
     crystal.material = {s.large_material, s.small_material};
     crystal.radius   = {R, r};
     crystal.thickness = s.thickness;
@@ -71,8 +74,10 @@ namespace softcrystal
     for (int j = 0; j < s.ny_large; ++j)
       for (int i = 0; i < s.nx_large; ++i)
         crystal.disks.push_back({R + i * a, R + j * a, R, Species::large});
-    for (int j = 0; j + 1 < s.ny_large; ++j)
-      for (int i = 0; i + 1 < s.nx_large; ++i)
+    const int small_x = s.periodic_x ? s.nx_large : s.nx_large - 1;
+    const int small_y = s.periodic_y ? s.ny_large : s.ny_large - 1;
+    for (int j = 0; j < small_y; ++j)
+      for (int i = 0; i < small_x; ++i)
         crystal.disks.push_back(
           {R + (i + 0.5) * a, R + (j + 0.5) * a, r, Species::small});
 
@@ -114,8 +119,9 @@ namespace softcrystal
       for (std::size_t j = i; j < bodies.size(); ++j)
         kinds.push_back(ContactKind::pair(bodies[i].material, bodies[i].radius,
                                           bodies[j].material, bodies[j].radius));
-    for (const auto &body : bodies)
-      kinds.push_back(ContactKind::wall(body.material, body.radius));
+    if (!(crystal.periodic_x && crystal.periodic_y)) // a box with walls
+      for (const auto &body : bodies)
+        kinds.push_back(ContactKind::wall(body.material, body.radius));
     return kinds;
   }
 } // namespace softcrystal

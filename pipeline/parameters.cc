@@ -1,0 +1,366 @@
+// The scene subsections of the settings structs (see parameters.h).
+#include "pipeline/parameters.h"
+
+#include "common/errors.h"
+#include "common/files.h"
+
+namespace softcrystal::parameters
+{
+  namespace Patterns = dealii::Patterns;
+
+  namespace
+  {
+    std::filesystem::path resolve(const std::filesystem::path &base_folder, const std::string &name)
+    {
+      const std::filesystem::path p(name);
+      return p.is_absolute() ? p : base_folder / p;
+    }
+  } // namespace
+
+  void Subsection<CrystalSettings>::declare(ParameterHandler &prm)
+  {
+    const CrystalSettings c;
+    prm.declare_entry("nx", std::to_string(c.nx_large),
+                      Patterns::Integer(1, 100000),
+                      "large disks per row");
+    prm.declare_entry("ny", std::to_string(c.ny_large),
+                      Patterns::Integer(1, 100000),
+                      "large disks per column");
+    prm.declare_entry("R", exact_string(c.radius_large), Patterns::Double(1e-3, 1e4),
+                      "large radius [mm]");
+    prm.declare_entry("r", exact_string(c.radius_small), Patterns::Double(1e-3, 1e4),
+                      "small radius [mm] (ignored when chi is set)");
+    prm.declare_entry("chi", "", Patterns::Anything(),
+                      "size ratio r/R in (0, 1]; empty: use r");
+    prm.declare_entry("large material", c.large_material,
+                      Patterns::Anything(), "material of the large disks");
+    prm.declare_entry("small material", c.small_material,
+                      Patterns::Anything(), "material of the small disks");
+    prm.declare_entry("thickness", exact_string(c.thickness),
+                      Patterns::Double(1e-3, 1e4), "cylinder length [mm]");
+    prm.declare_entry("imperfection", exact_string(c.imperfection),
+                      Patterns::Double(0, 0.1),
+                      "position jitter amplitude / R (uniform, fixed seed)");
+    prm.declare_entry("initial overlap", exact_string(c.initial_overlap),
+                      Patterns::Double(0),
+                      "pre-compression [mm]: lattice constant shrunk by sqrt(2) times it");
+    prm.declare_entry("seed", std::to_string(c.seed),
+                      Patterns::Integer(0), "seed of the jitter");
+    prm.declare_entry("periodic", "none", Patterns::Selection("none|x|y|xy"),
+                      "periodic directions of the DEM and the minimiser: no walls there, "
+                      "the lattice tiles the period, a periodic y is loaded by shrinking "
+                      "the period (the FE crystal needs none)");
+  }
+
+  void Subsection<CrystalSettings>::parse(ParameterHandler &prm, CrystalSettings &c, [[maybe_unused]] const ParseContext &where)
+  {
+    c.nx_large         = prm.get_integer("nx");
+    c.ny_large         = prm.get_integer("ny");
+    c.radius_large     = prm.get_double("R");
+    c.radius_small     = prm.get_double("r");
+    const std::string chi = trim(prm.get("chi"));
+    if (!chi.empty())
+      {
+        const double value = parse_double(chi, where.file, "Crystal/chi");
+        if (!(value > 0 && value <= 1))
+          throw InputError(where.file, "Crystal/chi = " + chi, "(0, 1]");
+        c.radius_small = value * c.radius_large;
+      }
+    c.large_material = trim(prm.get("large material"));
+    c.small_material = trim(prm.get("small material"));
+    c.thickness      = prm.get_double("thickness");
+    c.imperfection   = prm.get_double("imperfection");
+    c.seed           = static_cast<unsigned>(prm.get_integer("seed"));
+    c.initial_overlap = prm.get_double("initial overlap");
+    const std::string periodic = prm.get("periodic");
+    c.periodic_x      = periodic == "x" || periodic == "xy";
+    c.periodic_y      = periodic == "y" || periodic == "xy";
+    try
+      {
+        validate(c);
+      }
+    catch (const InputError &e)
+      {
+        throw InputError(where.file, e.what());
+      }
+  }
+
+  void Subsection<LoadingSettings>::declare(ParameterHandler &prm)
+  {
+    const LoadingSettings l;
+    prm.declare_entry("wall speed", exact_string(l.wall_speed),
+                      Patterns::Double(1e-6, 1e6), "top-wall speed [mm/s]");
+    prm.declare_entry("max strain", exact_string(l.max_strain),
+                      Patterns::Double(0, 0.6), "nominal strain to reach");
+    prm.declare_entry("unload", l.unload ? "true" : "false",
+                      Patterns::Bool(), "move back up to zero strain");
+  }
+
+  void Subsection<LoadingSettings>::parse(ParameterHandler &prm, LoadingSettings &s, [[maybe_unused]] const ParseContext &where)
+  {
+    s.wall_speed = prm.get_double("wall speed");
+    s.max_strain = prm.get_double("max strain");
+    s.unload     = prm.get_bool("unload");
+    if (!(s.wall_speed > 0))
+      throw InputError(where.file, "Loading/wall speed = 0", "> 0 mm/s");
+    if (!(s.max_strain > 0))
+      throw InputError(where.file, "Loading/max strain = 0", "(0, 0.6]");
+  }
+
+  void Subsection<ContactSettings>::declare(ParameterHandler &prm)
+  {
+    const ContactSettings k;
+    prm.declare_entry("table", k.table.string(), Patterns::Anything(),
+                      "contact table CSV (relative to the scene file)");
+    prm.declare_entry("friction", exact_string(k.friction),
+                      Patterns::Double(0, 10), "Coulomb coefficient mu");
+    prm.declare_entry("tangential ratio", exact_string(k.tangential_ratio),
+                      Patterns::Double(0, 10), "kt / kn");
+    prm.declare_entry("plane", to_string(k.plane),
+                      Patterns::Selection("stress|strain"),
+                      "2D model of the FE contacts");
+    prm.declare_entry("max approximation error", exact_string(k.max_approximation_error),
+                      Patterns::Double(0, 10),
+                      "refuse a nearest-ratio approximated row whose estimated error "
+                      "is larger (a fraction; `softcrystal table` computes the row)");
+  }
+
+  void Subsection<ContactSettings>::parse(ParameterHandler &prm, ContactSettings &s, [[maybe_unused]] const ParseContext &where)
+  {
+    s.table                   = resolve(where.folder, trim(prm.get("table")));
+    s.friction                = prm.get_double("friction");
+    s.tangential_ratio        = prm.get_double("tangential ratio");
+    s.plane                   = plane_from_string(prm.get("plane"), where.file);
+    s.max_approximation_error = prm.get_double("max approximation error");
+  }
+
+  void Subsection<DemSettings>::declare(ParameterHandler &prm)
+  {
+    const DemSettings d;
+    prm.declare_entry("time step", exact_string(d.time_step), Patterns::Double(0, 1),
+                      "fixed time step [s]; 0: adaptive from the contacts present");
+    prm.declare_entry("safety", exact_string(d.safety), Patterns::Double(1e-3, 1),
+                      "adaptive step = safety * critical step of the stiffest contact");
+    prm.declare_entry("max time step", exact_string(d.max_time_step),
+                      Patterns::Double(1e-12, 1), "cap of the adaptive step [s]");
+    prm.declare_entry("damping ratio", exact_string(d.damping_ratio),
+                      Patterns::Double(0, 10),
+                      "normal viscous damping as a ratio to critical, zeta: "
+                      "force 2 zeta sqrt(kn m_eff) * approach speed");
+    prm.declare_entry("background damping", exact_string(d.background_damping),
+                      Patterns::Double(0, 1e6), "c [1/s]: force -m c v on every particle");
+    prm.declare_entry("skin", exact_string(d.skin), Patterns::Double(1e-3, 10),
+                      "neighbour-list skin / smallest radius");
+    prm.declare_entry("overlap limit", exact_string(d.overlap_limit),
+                      Patterns::Double(1e-3, 2),
+                      "blow-up if an overlap exceeds this fraction of the smaller radius");
+    prm.declare_entry("energy tolerance", exact_string(d.energy_tolerance),
+                      Patterns::Double(1e-9, 1),
+                      "blow-up if energy created (stored + dissipated - work) "
+                      "exceeds this fraction of the energy scale");
+    prm.declare_entry("output interval", exact_string(d.output_interval),
+                      Patterns::Double(1e-6, 1), "strain between stress-strain rows");
+    prm.declare_entry("max wall travel", exact_string(d.max_wall_travel),
+                      Patterns::Double(1e-9, 0.1),
+                      "largest driven-wall travel in one step / smallest radius");
+    prm.declare_entry("max steps", exact_string(d.max_steps), Patterns::Double(1, 1e15),
+                      "refuse a run whose estimated step count is larger");
+  }
+
+  void Subsection<DemSettings>::parse(ParameterHandler &prm, DemSettings &d, [[maybe_unused]] const ParseContext &where)
+  {
+    d.time_step          = prm.get_double("time step");
+    d.safety             = prm.get_double("safety");
+    d.max_time_step      = prm.get_double("max time step");
+    d.damping_ratio      = prm.get_double("damping ratio");
+    d.background_damping = prm.get_double("background damping");
+    d.skin               = prm.get_double("skin");
+    d.overlap_limit      = prm.get_double("overlap limit");
+    d.energy_tolerance   = prm.get_double("energy tolerance");
+    d.output_interval    = prm.get_double("output interval");
+    d.max_wall_travel    = prm.get_double("max wall travel");
+    d.max_steps          = prm.get_double("max steps");
+  }
+
+  void Subsection<MinimiserSettings>::declare(ParameterHandler &prm)
+  {
+    const MinimiserSettings m;
+    prm.declare_entry("method", "fire", Patterns::Selection("fire|lbfgs"),
+                      "FIRE 2.0 (default) or L-BFGS (NLopt LD_LBFGS)");
+    prm.declare_entry("increment", exact_string(m.increment), Patterns::Double(1e-6, 0.1),
+                      "strain per wall step");
+    prm.declare_entry("tolerance", exact_string(m.tolerance), Patterns::Double(1e-14, 1),
+                      "converged when max |F| < tolerance * mean contact force");
+    prm.declare_entry("max iterations", std::to_string(m.max_iterations),
+                      Patterns::Integer(1), "force evaluations allowed per increment");
+    prm.declare_entry("continue unconverged", m.continue_unconverged ? "true" : "false",
+                      Patterns::Bool(),
+                      "go on after an unconverged increment (marked in the output)");
+    prm.declare_entry("preconditioned", m.preconditioned ? "true" : "false", Patterns::Bool(),
+                      "FIRE masses proportional to each particle's contact stiffness");
+    prm.declare_entry("dt start", exact_string(m.dt_start), Patterns::Double(1e-6, 10),
+                      "FIRE initial step, x critical step");
+    prm.declare_entry("dt max", exact_string(m.dt_max), Patterns::Double(1e-6, 10),
+                      "FIRE largest step, x critical step");
+    prm.declare_entry("dt min", exact_string(m.dt_min), Patterns::Double(1e-9, 10),
+                      "FIRE smallest step, x critical step");
+    prm.declare_entry("delay steps", std::to_string(m.n_delay), Patterns::Integer(0),
+                      "FIRE N_delay");
+    prm.declare_entry("f inc", exact_string(m.f_inc), Patterns::Double(1, 2), "FIRE dt growth");
+    prm.declare_entry("f dec", exact_string(m.f_dec), Patterns::Double(0.01, 1), "FIRE dt cut");
+    prm.declare_entry("alpha start", exact_string(m.alpha_start), Patterns::Double(0, 1),
+                      "FIRE mixing at (re)start");
+    prm.declare_entry("f alpha", exact_string(m.f_alpha), Patterns::Double(0, 1),
+                      "FIRE mixing decay");
+  }
+
+  void Subsection<MinimiserSettings>::parse(ParameterHandler &prm, MinimiserSettings &m, [[maybe_unused]] const ParseContext &where)
+  {
+    m.method = prm.get("method") == "lbfgs" ? MinimiserMethod::lbfgs : MinimiserMethod::fire;
+    m.increment            = prm.get_double("increment");
+    m.tolerance            = prm.get_double("tolerance");
+    m.max_iterations       = prm.get_integer("max iterations");
+    m.continue_unconverged = prm.get_bool("continue unconverged");
+    m.preconditioned       = prm.get_bool("preconditioned");
+    m.dt_start             = prm.get_double("dt start");
+    m.dt_max               = prm.get_double("dt max");
+    m.dt_min               = prm.get_double("dt min");
+    m.n_delay              = prm.get_integer("delay steps");
+    m.f_inc                = prm.get_double("f inc");
+    m.f_dec                = prm.get_double("f dec");
+    m.alpha_start          = prm.get_double("alpha start");
+    m.f_alpha              = prm.get_double("f alpha");
+    if (!(m.dt_min <= m.dt_start && m.dt_start <= m.dt_max))
+      throw InputError(where.file, "Minimiser dt min/start/max", "dt min <= dt start <= dt max");
+  }
+
+  void Subsection<StructureSettings>::declare(ParameterHandler &prm)
+  {
+    const StructureSettings a;
+    prm.declare_entry("shape factor bins", std::to_string(a.bins), Patterns::Integer(1, 10000),
+                      "histogram bins of the Voronoi shape factor");
+    prm.declare_entry("shape factor min", exact_string(a.zeta_min), Patterns::Double(0),
+                      "histogram range, lower end");
+    prm.declare_entry("shape factor max", exact_string(a.zeta_max), Patterns::Double(0),
+                      "histogram range, upper end");
+    prm.declare_entry("all cells", a.interior_only ? "false" : "true", Patterns::Bool(),
+                      "count cells clipped by the box too (default: interior cells only)");
+  }
+
+  void Subsection<StructureSettings>::parse(ParameterHandler &prm, StructureSettings &s, [[maybe_unused]] const ParseContext &where)
+  {
+    s.bins          = prm.get_integer("shape factor bins");
+    s.zeta_min      = prm.get_double("shape factor min");
+    s.zeta_max      = prm.get_double("shape factor max");
+    s.interior_only = !prm.get_bool("all cells");
+    if (!(s.zeta_max > s.zeta_min))
+      throw InputError(where.file, "Analysis shape factor range", "min < max");
+  }
+
+  void Subsection<FeContactSettings>::declare(ParameterHandler &prm)
+  {
+    const FeContactSettings fe;
+    prm.declare_entry("degree", std::to_string(fe.cell.degree), Patterns::Integer(1, 4),
+                      "displacement degree of the contact-cell FE runs");
+    prm.declare_entry("refinements", std::to_string(fe.cell.refinements), Patterns::Integer(0, 6),
+                      "global refinements of the Gmsh contact-cell meshes");
+    prm.declare_entry("contact size", exact_string(fe.cell.mesh.contact_size), Patterns::Double(0),
+                      "element size at the contact point / R");
+    prm.declare_entry("far size", exact_string(fe.cell.mesh.far_size), Patterns::Double(0),
+                      "element size away from it / R");
+    prm.declare_entry("grading", exact_string(fe.cell.mesh.grading), Patterns::Double(0),
+                      "distance / R over which the element size grows");
+    prm.declare_entry("points", std::to_string(fe.cell.points), Patterns::Integer(4, 10000),
+                      "overlaps per force-overlap curve");
+    prm.declare_entry("delta max", exact_string(fe.delta_max_fraction), Patterns::Double(0.01, 0.8),
+                      "largest overlap / R of the deforming body (identical disks: each)");
+    prm.declare_entry("penalty factor", exact_string(fe.cell.penalty_factor), Patterns::Double(0),
+                      "contact penalty = factor E / h (augmented Lagrangian: the result does "
+                      "not depend on it)");
+    prm.declare_entry("rigid counter-body limit", exact_string(fe.rigid_limit),
+                      Patterns::Double(0, 1),
+                      "a much stiffer counter-body is taken rigid when its estimated force "
+                      "error 3 E_soft / E_hard is below this (0: never)");
+  }
+
+  void Subsection<FeContactSettings>::parse(ParameterHandler &prm, FeContactSettings &fe, [[maybe_unused]] const ParseContext &where)
+  {
+    fe.cell.degree              = prm.get_integer("degree");
+    fe.cell.refinements         = prm.get_integer("refinements");
+    fe.cell.mesh.contact_size   = prm.get_double("contact size");
+    fe.cell.mesh.far_size       = prm.get_double("far size");
+    fe.cell.mesh.grading        = prm.get_double("grading");
+    fe.cell.points              = prm.get_integer("points");
+    fe.delta_max_fraction       = prm.get_double("delta max");
+    fe.cell.penalty_factor      = prm.get_double("penalty factor");
+    fe.rigid_limit              = prm.get_double("rigid counter-body limit");
+  }
+
+  void Subsection<FeCrystalSettings>::declare(ParameterHandler &prm)
+  {
+    const FeCrystalSettings crystal;
+    prm.declare_entry("degree", std::to_string(crystal.degree), Patterns::Integer(1, 3),
+                      "displacement degree of the FE crystal");
+    prm.declare_entry("boundary size", exact_string(crystal.boundary_size), Patterns::Double(0.01, 1),
+                      "element size on the disk rims / the smallest radius");
+    prm.declare_entry("centre size", exact_string(crystal.centre_size), Patterns::Double(0.01, 1),
+                      "element size inside a disk / its radius");
+    prm.declare_entry("refinements", std::to_string(crystal.refinements), Patterns::Integer(0, 3),
+                      "global refinements of the crystal mesh");
+    prm.declare_entry("strain step", exact_string(crystal.strain_step), Patterns::Double(1e-5, 0.1),
+                      "strain between reported states (sub-stepped as needed)");
+    prm.declare_entry("stabilisation", exact_string(crystal.stabilisation), Patterns::Double(0, 0.5),
+                      "pseudo-viscous stabilisation c = this * E'_soft / r^2 (its work is "
+                      "reported as a fraction of the strain energy)");
+    prm.declare_entry("penalty factor", exact_string(crystal.penalty_factor), Patterns::Double(0),
+                      "contact penalty = factor E' / node spacing (augmented Lagrangian)");
+    prm.declare_entry("penetration tolerance", exact_string(crystal.penetration_tolerance),
+                      Patterns::Double(0, 1),
+                      "Uzawa updates until no node penetrates more than this x node spacing");
+    prm.declare_entry("max newton iterations", std::to_string(crystal.max_newton), Patterns::Integer(1, 1000),
+                      "Newton iterations of one solve before its sub-step is cut");
+    prm.declare_entry("max stabilisation raises", std::to_string(crystal.max_snap_levels),
+                      Patterns::Integer(0, 10),
+                      "a sub-step that fails is retried with the stabilisation x " +
+                        exact_string(crystal.snap_stabilisation_factor) +
+                        " more each time, up to this many times, before it is halved (0: never; "
+                        "a snap passes this way)");
+    prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts), Patterns::Integer(0, 20),
+                      "halvings of a load step before the run fails (last good state saved)");
+  }
+
+  void Subsection<FeCrystalSettings>::parse(ParameterHandler &prm, FeCrystalSettings &crystal, [[maybe_unused]] const ParseContext &where)
+  {
+    crystal.degree                = prm.get_integer("degree");
+    crystal.boundary_size         = prm.get_double("boundary size");
+    crystal.centre_size           = prm.get_double("centre size");
+    crystal.refinements           = prm.get_integer("refinements");
+    crystal.strain_step           = prm.get_double("strain step");
+    crystal.stabilisation         = prm.get_double("stabilisation");
+    crystal.penalty_factor        = prm.get_double("penalty factor");
+    crystal.penetration_tolerance = prm.get_double("penetration tolerance");
+    crystal.max_step_cuts         = prm.get_integer("max step cuts");
+    crystal.max_newton            = prm.get_integer("max newton iterations");
+    crystal.max_snap_levels       = prm.get_integer("max stabilisation raises");
+  }
+
+  void Subsection<OutputSettings>::declare(ParameterHandler &prm)
+  {
+    prm.declare_entry("folder", "", Patterns::Anything(),
+                      "output folder; empty: out/<scene name> (git ignores out/)");
+    prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection(SOFTCRYSTAL_SELECTABLE_STAGES),
+                      "what `softcrystal run` computes after the table: the DEM "
+                      "compression, the energy minimisation, the FE crystal (then the "
+                      "report compares them)");
+  }
+
+  void Subsection<OutputSettings>::parse(ParameterHandler &prm, OutputSettings &s, [[maybe_unused]] const ParseContext &where)
+  {
+    const std::string folder_name = trim(prm.get("folder"));
+    s.folder = folder_name.empty() ? std::filesystem::path("out") / where.scene_name
+                                   : std::filesystem::path(folder_name);
+    s.stages.clear();
+    for (const std::string &stage : dealii::Utilities::split_string_list(prm.get("stages")))
+      s.stages.insert(stage);
+  }
+} // namespace softcrystal::parameters
