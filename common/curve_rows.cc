@@ -12,7 +12,8 @@ namespace softcrystal
   CurveRows::CurveRows(std::string file_name, std::vector<Column> columns)
     : file_name_(std::move(file_name))
     , columns_(std::move(columns))
-  {}
+  {
+  }
 
   std::string CurveRows::header() const
   {

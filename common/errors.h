@@ -17,18 +17,16 @@ namespace softcrystal
   class InputError : public std::runtime_error
   {
   public:
-    InputError(const std::string &where,
-               const std::string &what,
-               const std::string &allowed = "")
+    InputError(const std::string &where, const std::string &what, const std::string &allowed = "")
       : std::runtime_error(compose(where, what, allowed))
       , where_(where)
-    {}
+    {
+    }
 
     const std::string &where() const { return where_; }
 
   private:
-    static std::string compose(const std::string &where,
-                               const std::string &what,
+    static std::string compose(const std::string &where, const std::string &what,
                                const std::string &allowed)
     {
       std::string message = where.empty() ? what : where + ": " + what;
@@ -45,7 +43,8 @@ namespace softcrystal
   public:
     explicit NumericalError(const std::string &what)
       : std::runtime_error(what)
-    {}
+    {
+    }
   };
 
   /// Raised on the other ranks when one rank's error ended a stage that
@@ -55,7 +54,8 @@ namespace softcrystal
   public:
     PeerFailure()
       : std::runtime_error("another rank failed")
-    {}
+    {
+    }
   };
 
   /// The shortest text that reads back as the same double, bit for bit.

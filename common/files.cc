@@ -18,36 +18,29 @@
 
 namespace softcrystal
 {
-  extern const char *const code_version_text; // version.cc, generated per build
+  extern const char *const code_version_text;    // version.cc, generated per build
   extern const char *const stage_code_text[][2]; // {stage, hash}..., {nullptr, nullptr}
 
-  void write_file_atomically(const std::filesystem::path &path,
-                             const std::string_view       content)
+  void write_file_atomically(const std::filesystem::path &path, const std::string_view content)
   {
-    namespace fs = std::filesystem;
-    const fs::path folder =
-      path.has_parent_path() ? path.parent_path() : fs::path(".");
+    namespace fs           = std::filesystem;
+    const fs::path  folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
     std::error_code ec;
     fs::create_directories(folder, ec);
     if (ec)
-      throw InputError(folder.string(),
-                       "cannot create output folder: " + ec.message(),
+      throw InputError(folder.string(), "cannot create output folder: " + ec.message(),
                        "a writable folder");
 
     // A unique temp name in the same folder keeps the rename atomic.
-    std::string temp = (folder / ("." + path.filename().string() +
-                                  ".tmp.XXXXXX"))
-                         .string();
-    const int fd = mkstemp(temp.data());
+    std::string temp = (folder / ("." + path.filename().string() + ".tmp.XXXXXX")).string();
+    const int   fd   = mkstemp(temp.data());
     if (fd < 0)
-      throw InputError(folder.string(),
-                       std::string("cannot write: ") + std::strerror(errno),
+      throw InputError(folder.string(), std::string("cannot write: ") + std::strerror(errno),
                        "a writable folder");
     std::size_t written = 0;
     while (written < content.size())
       {
-        const ssize_t n =
-          ::write(fd, content.data() + written, content.size() - written);
+        const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
         if (n < 0)
           {
             const std::string reason = std::strerror(errno);
@@ -105,23 +98,16 @@ namespace softcrystal
     return *this;
   }
 
-  Hasher &Hasher::add(const double value)
-  {
-    return add(exact_string(value));
-  }
+  Hasher &Hasher::add(const double value) { return add(exact_string(value)); }
 
   std::string Hasher::hex() const
   {
     char text[17];
-    std::snprintf(text, sizeof text, "%016llx",
-                  static_cast<unsigned long long>(state_));
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(state_));
     return text;
   }
 
-  std::string content_hash(const std::string_view bytes)
-  {
-    return Hasher().add(bytes).hex();
-  }
+  std::string content_hash(const std::string_view bytes) { return Hasher().add(bytes).hex(); }
 
   std::vector<std::string> split_csv_line(const std::string &line)
   {
@@ -174,7 +160,7 @@ namespace softcrystal
           }
         if (fields.size() != csv.header.size())
           throw InputError(here, std::to_string(fields.size()) + " columns, header has " +
-                                   std::to_string(csv.header.size()));
+                                     std::to_string(csv.header.size()));
         csv.rows.push_back({here, std::move(fields)});
       }
     if (!have_header)
@@ -191,9 +177,7 @@ namespace softcrystal
     return std::string(text.substr(first, last - first + 1));
   }
 
-  double parse_double(const std::string &field,
-                      const std::string &where,
-                      const std::string &name)
+  double parse_double(const std::string &field, const std::string &where, const std::string &name)
   {
     double      value = 0;
     const char *begin = field.data();
@@ -202,9 +186,7 @@ namespace softcrystal
       ++begin;
     const auto result = std::from_chars(begin, end, value);
     if (field.empty() || result.ec != std::errc() || result.ptr != end)
-      throw InputError(where,
-                       name + " = '" + field + "' is not a number",
-                       "a decimal number");
+      throw InputError(where, name + " = '" + field + "' is not a number", "a decimal number");
     return value;
   }
 

@@ -16,8 +16,7 @@ namespace softcrystal
   /// Writes `content` to `path` atomically (temp file + fsync + rename).
   /// Creates missing parent folders. Throws InputError if the folder is not
   /// writable.
-  void write_file_atomically(const std::filesystem::path &path,
-                             std::string_view             content);
+  void write_file_atomically(const std::filesystem::path &path, std::string_view content);
 
   /// Reads a whole text file, less a leading UTF-8 byte-order mark; throws
   /// InputError naming the path for a directory, a missing or unreadable file.
@@ -30,8 +29,8 @@ namespace softcrystal
   class Hasher
   {
   public:
-    Hasher &add(std::string_view bytes);
-    Hasher &add(double value);
+    Hasher     &add(std::string_view bytes);
+    Hasher     &add(double value);
     std::string hex() const;
 
   private:
@@ -68,7 +67,5 @@ namespace softcrystal
 
   /// Parses a whole field as a double (accepts inf); throws InputError with
   /// `where` and the field's name if it is not a number.
-  double parse_double(const std::string &field,
-                      const std::string &where,
-                      const std::string &name);
+  double parse_double(const std::string &field, const std::string &where, const std::string &name);
 } // namespace softcrystal

@@ -37,7 +37,8 @@ namespace softcrystal
   SnapshotSchedule::SnapshotSchedule(const LoadPath &path, const double tolerance)
     : marks_(path.snapshot_marks())
     , tolerance_(tolerance)
-  {}
+  {
+  }
 
   std::string SnapshotSchedule::due(const double strain)
   {

@@ -40,12 +40,12 @@ namespace softcrystal
       // The ranges of real solids, from aerogel to osmium, from soft gels to
       // diamond: outside them a value is a typo or a unit slip, and the
       // masses, stiffnesses and time steps derived from it overflow.
-      const auto within = [&](double value, const char *parameter, const double lo,
-                              const double hi, const char *unit) {
+      const auto within = [&](double value, const char *parameter, const double lo, const double hi,
+                              const char *unit) {
         if (!(value >= lo && value <= hi))
           throw InputError(where + "/" + parameter, "= " + short_string(value),
                            short_string(lo) + " to " + short_string(hi) + " " + unit +
-                             ", must be set");
+                               ", must be set");
       };
       within(c1, "c1", 1e-6, 1e6, "MPa");
       within(bulk_modulus, "K", 1e-6, 1e7, "MPa");

@@ -29,21 +29,23 @@ namespace softcrystal
                        "a writable output folder");
     const std::filesystem::path file = folder / ".softcrystal.lock";
     lock_file_                       = std::filesystem::absolute(file, error);
-    descriptor_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    descriptor_                      = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (descriptor_ < 0)
-      throw InputError(file.string(), std::string("cannot open the lock file: ") + std::strerror(errno),
+      throw InputError(file.string(),
+                       std::string("cannot open the lock file: ") + std::strerror(errno),
                        "a writable output folder");
     if (::flock(descriptor_, LOCK_EX | LOCK_NB) != 0)
       {
-        char      holder[256] = {0};
-        const int got         = static_cast<int>(::pread(descriptor_, holder, sizeof holder - 1, 0));
-        std::string who       = got > 0 ? std::string(holder, static_cast<std::size_t>(got)) : "";
+        char        holder[256] = {0};
+        const int   got = static_cast<int>(::pread(descriptor_, holder, sizeof holder - 1, 0));
+        std::string who = got > 0 ? std::string(holder, static_cast<std::size_t>(got)) : "";
         while (!who.empty() && (who.back() == '\n' || who.back() == ' '))
           who.pop_back();
         ::close(descriptor_);
         descriptor_ = -1;
         throw InputError(folder.string(),
-                         "in use by another softcrystal run" + (who.empty() ? "" : " (" + who + ")"),
+                         "in use by another softcrystal run" +
+                             (who.empty() ? "" : " (" + who + ")"),
                          "one run per output folder at a time: wait for it, or use --out");
       }
     // Who holds it, for the message a second run gets.

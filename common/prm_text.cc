@@ -28,7 +28,7 @@ namespace softcrystal
     {
       std::string line = raw.substr(0, raw.find('#'));
       line             = trim(line);
-      PrmLine result;
+      PrmLine    result;
       const auto word = [&](const std::string &w) {
         return line.size() > w.size() && line.compare(0, w.size(), w) == 0 &&
                std::isspace(static_cast<unsigned char>(line[w.size()]));
@@ -42,9 +42,9 @@ namespace softcrystal
         }
       else if (word("set"))
         {
-          result.kind = PrmLine::entry;
+          result.kind   = PrmLine::entry;
           const auto eq = line.find('=');
-          result.name   = trim(line.substr(3, eq == std::string::npos ? std::string::npos : eq - 3));
+          result.name = trim(line.substr(3, eq == std::string::npos ? std::string::npos : eq - 3));
         }
       return result;
     }
@@ -78,14 +78,14 @@ namespace softcrystal
 
   void check_prm_text(const std::string &text, const std::string &where)
   {
-    const std::vector<std::string> lines = split_lines(text);
-    std::vector<std::string>       path;
-    std::vector<std::size_t>       opened; ///< line of each open subsection
+    const std::vector<std::string>     lines = split_lines(text);
+    std::vector<std::string>           path;
+    std::vector<std::size_t>           opened; ///< line of each open subsection
     std::map<std::string, std::size_t> subsections, entries;
     for (std::size_t k = 0; k < lines.size(); ++k)
       {
-        const PrmLine     line   = classify(lines[k]);
-        const std::string here   = where + ":" + std::to_string(k + 1);
+        const PrmLine     line = classify(lines[k]);
+        const std::string here = where + ":" + std::to_string(k + 1);
         if (line.kind == PrmLine::subsection)
           {
             path.push_back(line.name);
@@ -94,7 +94,7 @@ namespace softcrystal
             if (!fresh)
               throw InputError(here,
                                "subsection '" + joined(path) + "' repeats line " +
-                                 std::to_string(at->second),
+                                   std::to_string(at->second),
                                "each subsection once: put its entries together");
           }
         else if (line.kind == PrmLine::end)
@@ -110,8 +110,9 @@ namespace softcrystal
             const auto [at, fresh] = entries.emplace(joined(path), k + 1);
             if (!fresh)
               throw InputError(here,
-                               "'set " + line.name + "' in '" + joined({path.begin(), path.end() - 1}) +
-                                 "' repeats line " + std::to_string(at->second),
+                               "'set " + line.name + "' in '" +
+                                   joined({path.begin(), path.end() - 1}) + "' repeats line " +
+                                   std::to_string(at->second),
                                "each entry once");
             path.pop_back();
           }
@@ -121,7 +122,7 @@ namespace softcrystal
                        "subsection '" + joined(path) + "' has no 'end'", "one end per subsection");
   }
 
-  std::string with_overrides(const std::string                                       &text,
+  std::string with_overrides(const std::string                                      &text,
                              const std::vector<std::pair<std::string, std::string>> &overrides)
   {
     std::vector<std::string> lines = split_lines(text);
@@ -135,7 +136,7 @@ namespace softcrystal
         // Find the entry, or the deepest open prefix of its subsections.
         std::vector<std::string> path;
         std::size_t              deepest_line = lines.size(), deepest = 0;
-        bool                     replaced     = false;
+        bool                     replaced = false;
         for (std::size_t k = 0; k < lines.size() && !replaced; ++k)
           {
             const PrmLine line = classify(lines[k]);
@@ -154,7 +155,8 @@ namespace softcrystal
               path.pop_back();
             else if (line.kind == PrmLine::entry && path == sections && line.name == target.back())
               {
-                lines[k] = std::string(2 * path.size(), ' ') + "set " + target.back() + " = " + value;
+                lines[k] =
+                    std::string(2 * path.size(), ' ') + "set " + target.back() + " = " + value;
                 replaced = true;
               }
           }
@@ -195,7 +197,7 @@ namespace softcrystal
             const auto        eq      = content.find('=');
             path.push_back(line.name);
             entries.push_back(
-              {joined(path), eq == std::string::npos ? "" : trim(content.substr(eq + 1))});
+                {joined(path), eq == std::string::npos ? "" : trim(content.substr(eq + 1))});
             path.pop_back();
           }
       }

@@ -24,7 +24,7 @@ namespace softcrystal
   /// `text` with each (path, value) set: "Crystal/nx" -> "8" replaces the
   /// entry where it stands, or adds it to its subsection (opening the
   /// missing ones inside the deepest existing one).  Values must be one line.
-  std::string with_overrides(const std::string                                       &text,
+  std::string with_overrides(const std::string                                      &text,
                              const std::vector<std::pair<std::string, std::string>> &overrides);
 
   /// The entries of a .prm text as (path, value): "subsection Crystal / set

@@ -47,8 +47,9 @@ namespace softcrystal
       arguments.push_back(const_cast<char *>(word.c_str()));
     arguments.push_back(nullptr);
 
-    pid_t     pid    = 0;
-    const int status = posix_spawnp(&pid, arguments[0], &actions, nullptr, arguments.data(), environ);
+    pid_t     pid = 0;
+    const int status =
+        posix_spawnp(&pid, arguments[0], &actions, nullptr, arguments.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     close(channel[1]);
     if (status != 0)

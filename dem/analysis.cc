@@ -25,11 +25,9 @@ namespace softcrystal
       rmin = std::min(rmin, r);
     const double      margin = gap_tolerance * rmin;
     std::vector<char> paired(small.x.size(), 0);
-    for_each_close_pair(small.x, small.y, small.radius, margin,
-                        [&paired](int i, int j, double, double, double) {
-                          paired[i] = paired[j] = 1;
-                        },
-                        c.periodic);
+    for_each_close_pair(
+        small.x, small.y, small.radius, margin,
+        [&paired](int i, int j, double, double, double) { paired[i] = paired[j] = 1; }, c.periodic);
     long count = 0;
     for (const char p : paired)
       count += p;

@@ -31,6 +31,5 @@ namespace softcrystal
   int count_stress_drops(const std::vector<double> &stress, double relative = 0.02);
 
   /// sqrt(mean |x_a - x_b|^2) / lattice_constant.
-  double rms_displacement(const Configuration &a, const Configuration &b,
-                          double lattice_constant);
+  double rms_displacement(const Configuration &a, const Configuration &b, double lattice_constant);
 } // namespace softcrystal

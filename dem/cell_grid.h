@@ -19,8 +19,8 @@ namespace softcrystal
   /// particular order.
   template <typename Visit>
   void for_each_close_pair(const std::vector<double> &x, const std::vector<double> &y,
-                           const std::vector<double> &radius, const double margin,
-                           Visit &&visit, const PeriodicBox &periodic = {})
+                           const std::vector<double> &radius, const double margin, Visit &&visit,
+                           const PeriodicBox &periodic = {})
   {
     const int n = static_cast<int>(x.size());
     if (n == 0)
@@ -35,7 +35,7 @@ namespace softcrystal
           periodic.wrap(px[i], py[i]);
       }
     const std::vector<double> &gx = wrapped ? px : x, &gy = wrapped ? py : y;
-    double xmin = gx[0], xmax = gx[0], ymin = gy[0], ymax = gy[0], rmax = 0;
+    double                     xmin = gx[0], xmax = gx[0], ymin = gy[0], ymax = gy[0], rmax = 0;
     for (int i = 0; i < n; ++i)
       {
         xmin = std::min(xmin, gx[i]);
@@ -52,11 +52,12 @@ namespace softcrystal
     const double extent = std::max(xmax - xmin, ymax - ymin);
     const double cell   = std::max(2 * rmax + margin, extent / (2 * std::sqrt(n) + 1));
     // A periodic direction has a whole number of cells of at least `cell`.
-    const int cx = periodic.x ? std::max(1, static_cast<int>(periodic.lx / cell))
-                              : std::max(1, static_cast<int>((xmax - xmin) / cell) + 1);
-    const int cy = periodic.y ? std::max(1, static_cast<int>(periodic.ly / cell))
-                              : std::max(1, static_cast<int>((ymax - ymin) / cell) + 1);
-    const double wx = periodic.x ? periodic.lx / cx : cell, wy = periodic.y ? periodic.ly / cy : cell;
+    const int    cx = periodic.x ? std::max(1, static_cast<int>(periodic.lx / cell))
+                                 : std::max(1, static_cast<int>((xmax - xmin) / cell) + 1);
+    const int    cy = periodic.y ? std::max(1, static_cast<int>(periodic.ly / cell))
+                                 : std::max(1, static_cast<int>((ymax - ymin) / cell) + 1);
+    const double wx = periodic.x ? periodic.lx / cx : cell,
+                 wy = periodic.y ? periodic.ly / cy : cell;
     std::vector<int> cell_of(n), start(static_cast<std::size_t>(cx) * cy + 1, 0), order(n);
     for (int i = 0; i < n; ++i)
       {
@@ -75,7 +76,7 @@ namespace softcrystal
     // The neighbouring cells of a cell, each once (a period of fewer than
     // three cells reaches the same cell from both sides).
     std::vector<int> around;
-    const auto neighbours = [&](const int ix, const int iy) {
+    const auto       neighbours = [&](const int ix, const int iy) {
       around.clear();
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)

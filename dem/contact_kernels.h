@@ -33,9 +33,9 @@ namespace softcrystal
 
   struct ContactForce
   {
-    double fx = 0, fy = 0;  ///< on body i [N]
-    double normal     = 0;  ///< f_n [N], damped, >= 0
-    double tangential = 0;  ///< f_t [N] along t
+    double fx = 0, fy = 0; ///< on body i [N]
+    double normal     = 0; ///< f_n [N], damped, >= 0
+    double tangential = 0; ///< f_t [N] along t
   };
 
   /// One Coulomb-limited spring update: previous + increment, truncated to
@@ -56,8 +56,8 @@ namespace softcrystal
       return a <= limit ? 0.5 * s * s : limit * a - 0.5 * limit * limit;
     };
     const double kept = std::clamp(trial, -limit, limit);
-    dissipated += kt * (work(trial) - work(previous)) +
-                  0.5 * kt * (previous * previous - kept * kept);
+    dissipated +=
+        kt * (work(trial) - work(previous)) + 0.5 * kt * (previous * previous - kept * kept);
     return kept;
   }
 
@@ -105,7 +105,7 @@ namespace softcrystal
           const double tx = -m.ny, ty = m.nx;
           const double vt = m.dvx * tx + m.dvy * ty - m.spin;
           const double kt = tangential_ratio * elastic.stiffness;
-          spring = coulomb_spring(spring, vt * dt, kt, friction * fn / kt, slip_dissipation);
+          spring       = coulomb_spring(spring, vt * dt, kt, friction * fn / kt, slip_dissipation);
           f.tangential = -kt * spring;
           f.fx += f.tangential * tx;
           f.fy += f.tangential * ty;

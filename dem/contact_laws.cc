@@ -3,11 +3,9 @@
 
 namespace softcrystal
 {
-  LawSet LawSet::from_table(const ContactTable &table,
-                            const Crystal      &crystal,
-                            const Plane         plane)
+  LawSet LawSet::from_table(const ContactTable &table, const Crystal &crystal, const Plane plane)
   {
-    LawSet set;
+    LawSet     set;
     const auto add = [&](const ContactKind &kind) {
       for (std::size_t i = 0; i < set.labels.size(); ++i)
         if (set.labels[i] == kind.label())

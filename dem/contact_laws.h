@@ -16,15 +16,13 @@ namespace softcrystal
   struct LawSet
   {
     using Law = PowerLawContact; ///< the contact law of the DEM (fit/contact_law.h)
-    std::vector<Law>             laws;
-    std::vector<std::string>     labels;   ///< contact kind per law
-    std::vector<std::string>     sources;  ///< the table row's source
+    std::vector<Law>                  laws;
+    std::vector<std::string>          labels;  ///< contact kind per law
+    std::vector<std::string>          sources; ///< the table row's source
     std::array<std::array<int, 2>, 2> pair_law{{{0, 0}, {0, 0}}};
     std::array<int, 2>                wall_law{{0, 0}};
 
-    static LawSet from_table(const ContactTable &table,
-                             const Crystal      &crystal,
-                             Plane               plane);
+    static LawSet from_table(const ContactTable &table, const Crystal &crystal, Plane plane);
 
     const Law &pair(int species_a, int species_b) const
     {

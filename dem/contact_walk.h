@@ -28,9 +28,9 @@ namespace softcrystal
   struct PairCandidate
   {
     int    i, j, slot;
-    double dx, dy;  ///< x_i - x_j [mm]
-    double dist2;   ///< |x_i - x_j|^2 [mm^2]
-    double reach;   ///< R_i + R_j [mm]
+    double dx, dy; ///< x_i - x_j [mm]
+    double dist2;  ///< |x_i - x_j|^2 [mm^2]
+    double reach;  ///< R_i + R_j [mm]
     bool   touching() const { return dist2 < reach * reach; }
   };
 
@@ -44,8 +44,8 @@ namespace softcrystal
   };
 
   template <class Visitor>
-  void visit_contacts(const Particles &particles, const NeighbourList &list,
-                      const Domain &domain, Visitor &visitor)
+  void visit_contacts(const Particles &particles, const NeighbourList &list, const Domain &domain,
+                      Visitor &visitor)
   {
     const int           n       = static_cast<int>(particles.size());
     const double *const x       = particles.x.data();
@@ -59,8 +59,8 @@ namespace softcrystal
         const double xi = x[i], yi = y[i], ri = radius[i];
         for (int slot = first[i]; slot < first[i + 1]; ++slot)
           {
-            const int    j  = partner[slot];
-            double dx = xi - x[j], dy = yi - y[j];
+            const int j  = partner[slot];
+            double    dx = xi - x[j], dy = yi - y[j];
             domain.periodic.minimum_image(dx, dy);
             visitor.pair(PairCandidate{i, j, slot, dx, dy, dx * dx + dy * dy, ri + radius[j]});
           }

@@ -19,8 +19,8 @@ namespace softcrystal
     }
   } // namespace
 
-  DemSystem::DemSystem(Particles particles, Domain walls, LawSet laws,
-                       const ForceSettings &forces, const double skin)
+  DemSystem::DemSystem(Particles particles, Domain walls, LawSet laws, const ForceSettings &forces,
+                       const double skin)
     : particles_(std::move(particles))
     , walls_(walls)
     , list_(skin)
@@ -65,11 +65,11 @@ namespace softcrystal
 
   const ForceSummary &DemSystem::step(const double dt)
   {
-    const double power_before   = external_power();
-    const double damping_before = summary_.damping_power;
-    Particles   &p              = particles_;
-    const std::size_t n         = p.size();
-    const double half = 0.5 * dt;
+    const double      power_before   = external_power();
+    const double      damping_before = summary_.damping_power;
+    Particles        &p              = particles_;
+    const std::size_t n              = p.size();
+    const double      half           = 0.5 * dt;
     for (std::size_t i = 0; i < n; ++i)
       {
         p.vx[i] += half * p.fx[i] * p.inv_mass[i];
@@ -125,8 +125,8 @@ namespace softcrystal
   void DemSystem::deform_periodic(const double scale_x, const double scale_y)
   {
     walls_.deform(scale_x, scale_y, particles_.x, particles_.y);
-    walls_.validate_periodic(2 * *std::max_element(particles_.radius.begin(), particles_.radius.end()) +
-                             list_.skin());
+    walls_.validate_periodic(
+        2 * *std::max_element(particles_.radius.begin(), particles_.radius.end()) + list_.skin());
   }
 
   double DemSystem::kinetic_energy() const
@@ -184,18 +184,18 @@ namespace softcrystal
           throw NumericalError(what.str());
         }
     // The load direction: the driven wall's normal, or y (periodic).
-    const Wall  wall = walls_.driven >= 0 ? walls_.walls[walls_.driven] : Wall{0, 0, 0, -1};
-    const auto  s    = micro_stress();
-    DemRow       r;
-    r.time_s           = time_;
-    r.strain           = displacement_ / initial_gap;
-    r.stress_kPa       = 1e3 * driven_wall_force() / (walls_.width() * thickness);
-    r.stress_micro_kPa = 1e3 * (s[0] * wall.nx * wall.nx + s[1] * wall.ny * wall.ny +
-                                2 * s[2] * wall.nx * wall.ny);
-    r.kinetic_J    = 1e-3 * kinetic_energy();
-    r.elastic_J    = 1e-3 * summary_.elastic_energy;
-    r.dissipated_J = 1e-3 * dissipated_;
-    r.work_J       = 1e-3 * work_;
+    const Wall wall = walls_.driven >= 0 ? walls_.walls[walls_.driven] : Wall{0, 0, 0, -1};
+    const auto s    = micro_stress();
+    DemRow     r;
+    r.time_s     = time_;
+    r.strain     = displacement_ / initial_gap;
+    r.stress_kPa = 1e3 * driven_wall_force() / (walls_.width() * thickness);
+    r.stress_micro_kPa =
+        1e3 * (s[0] * wall.nx * wall.nx + s[1] * wall.ny * wall.ny + 2 * s[2] * wall.nx * wall.ny);
+    r.kinetic_J     = 1e-3 * kinetic_energy();
+    r.elastic_J     = 1e-3 * summary_.elastic_energy;
+    r.dissipated_J  = 1e-3 * dissipated_;
+    r.work_J        = 1e-3 * work_;
     r.pair_fraction = pair_fraction();
     r.loading       = speed_ >= 0;
     return r;
@@ -210,8 +210,8 @@ namespace softcrystal
     forces.tangential_ratio   = contact.tangential_ratio;
     forces.damping_ratio      = settings.damping_ratio;
     forces.background_damping = settings.background_damping;
-    DemSystem system(Particles::from_crystal(crystal, density), Domain::of(crystal),
-                     laws, forces, settings.skin * crystal.smallest_radius());
+    DemSystem system(Particles::from_crystal(crystal, density), Domain::of(crystal), laws, forces,
+                     settings.skin * crystal.smallest_radius());
     system.thickness = crystal.thickness;
     return system;
   }
@@ -230,16 +230,15 @@ namespace softcrystal
 
     void check_overlap(const DemSystem &system, const DemSettings &settings, double dt)
     {
-      const ForceSummary &s = system.summary();
-      const double force = system.driven_wall_force();
+      const ForceSummary &s     = system.summary();
+      const double        force = system.driven_wall_force();
       if (s.worst_overlap_ratio > settings.overlap_limit || !std::isfinite(force) ||
           !std::isfinite(s.worst_overlap_ratio))
         {
           std::ostringstream out;
-          out << "DEM blow-up at t = " << system.time() << " s: overlap "
-              << s.worst_overlap_ratio << " of the smaller radius between "
-              << describe_contact(s) << " exceeds the limit " << settings.overlap_limit
-              << "; likely cause: time step too large (dt = " << dt
+          out << "DEM blow-up at t = " << system.time() << " s: overlap " << s.worst_overlap_ratio
+              << " of the smaller radius between " << describe_contact(s) << " exceeds the limit "
+              << settings.overlap_limit << "; likely cause: time step too large (dt = " << dt
               << " s, safety = " << settings.safety << ") or a load beyond the "
               << "contact law's range";
           throw NumericalError(out.str());
@@ -265,14 +264,14 @@ namespace softcrystal
     const double energy0 = system.kinetic_energy() + system.elastic_energy();
 
     // The wall's travel per step is bounded as well as the contacts' frequency.
-    const double travel_step = speed > 0
-                                 ? settings.max_wall_travel * system.particles().smallest_radius() / speed
-                                         : INFINITY;
-    const auto   bounded     = [&](const double step) { return std::min(step, travel_step); };
-    const auto   first_step  = [&] {
-      return bounded(settings.time_step > 0
-                          ? settings.time_step
-                          : std::min(settings.max_time_step, settings.safety * system.critical_step()));
+    const double travel_step =
+        speed > 0 ? settings.max_wall_travel * system.particles().smallest_radius() / speed
+                  : INFINITY;
+    const auto bounded    = [&](const double step) { return std::min(step, travel_step); };
+    const auto first_step = [&] {
+      return bounded(settings.time_step > 0 ? settings.time_step
+                                            : std::min(settings.max_time_step,
+                                                       settings.safety * system.critical_step()));
     };
     // A run that would take for ever is refused before it writes anything.
     {
@@ -285,12 +284,12 @@ namespace softcrystal
                << speed << " mm/s, first step " << first_step() << " s)";
           throw InputError("DEM", what.str(),
                            "at most DEM/max steps = " + short_string(settings.max_steps) +
-                             ": a faster wall, a larger time step, or a higher max steps");
+                               ": a faster wall, a larger time step, or a higher max steps");
         }
     }
 
     double     energy_scale = 1e-9;
-    const auto emit_row = [&](double dt) {
+    const auto emit_row     = [&](double dt) {
       const auto t0 = Clock::now();
       system.measure();
       DemRow r = system.row(gap0);
@@ -301,14 +300,15 @@ namespace softcrystal
       // The scale is the largest energy of the run so far: near the end of
       // an unloading both the work and the stored energy return towards
       // zero, and round-off of the peak's size must not read as a blow-up.
-      energy_scale = std::max({energy_scale, std::abs(system.work()), std::abs(stored) + system.dissipated()});
+      energy_scale =
+          std::max({energy_scale, std::abs(system.work()), std::abs(stored) + system.dissipated()});
       const double scale = energy_scale;
       if (created > settings.energy_tolerance * scale && scale > 1e-6)
         {
           std::ostringstream out;
           out << "DEM blow-up at t = " << system.time() << " s: energy grows without "
-              << "work input (" << 1e-3 * created << " J created, "
-              << 100 * created / scale << " % of the energy scale); likely cause: time "
+              << "work input (" << 1e-3 * created << " J created, " << 100 * created / scale
+              << " % of the energy scale); likely cause: time "
               << "step too large (dt = " << dt << " s, safety = " << settings.safety
               << "); largest overlap now: " << describe_contact(system.summary());
           throw NumericalError(out.str());
@@ -324,15 +324,15 @@ namespace softcrystal
     if (observer.snapshot)
       observer.snapshot("initial", system);
     SnapshotSchedule snapshots(loading.path(), 1e-12);
-    bool        loading_phase = true;
-    double      last_row_strain = 0;
-    double       dt          = first_step();
-    const double total_path = loading.unload ? 2 * target : target;
+    bool             loading_phase   = true;
+    double           last_row_strain = 0;
+    double           dt              = first_step();
+    const double     total_path      = loading.unload ? 2 * target : target;
 
     while (true)
       {
-        const double remaining = loading_phase ? target - system.wall_displacement()
-                                               : system.wall_displacement();
+        const double remaining =
+            loading_phase ? target - system.wall_displacement() : system.wall_displacement();
         double step_dt = dt;
         bool   last    = false;
         if (speed * step_dt >= remaining)
@@ -385,8 +385,8 @@ namespace softcrystal
         if (settings.time_step > 0)
           dt = bounded(settings.time_step);
         else
-          dt = bounded(std::min({settings.max_time_step, settings.safety * system.critical_step(),
-                                 1.05 * dt}));
+          dt = bounded(std::min(
+              {settings.max_time_step, settings.safety * system.critical_step(), 1.05 * dt}));
       }
     if (loading.unload && observer.snapshot)
       {
@@ -398,8 +398,7 @@ namespace softcrystal
     return stats;
   }
 
-  double run_fixed_steps(DemSystem &system, const long steps, const double dt,
-                         const double speed)
+  double run_fixed_steps(DemSystem &system, const long steps, const double dt, const double speed)
   {
     system.set_wall_speed(speed);
     const auto start = Clock::now();

@@ -41,8 +41,8 @@ namespace softcrystal
   class DemSystem
   {
   public:
-    DemSystem(Particles particles, Domain walls, LawSet laws,
-              const ForceSettings &forces, double skin);
+    DemSystem(Particles particles, Domain walls, LawSet laws, const ForceSettings &forces,
+              double skin);
 
     /// Sets the driven wall's speed along its inward normal [mm/s].
     void set_wall_speed(double speed);
@@ -65,13 +65,13 @@ namespace softcrystal
     /// throws NumericalError if a particle's position is not finite.
     DemRow row(double initial_gap) const;
 
-    double kinetic_energy() const;   ///< N mm
-    double elastic_energy() const { return summary_.elastic_energy; }
-    double work() const { return work_; }             ///< N mm
-    double dissipated() const { return dissipated_; } ///< N mm
-    double time() const { return time_; }
-    double wall_displacement() const { return displacement_; }
-    double pair_fraction() const; ///< analysis.h, from the positions
+    double        kinetic_energy() const; ///< N mm
+    double        elastic_energy() const { return summary_.elastic_energy; }
+    double        work() const { return work_; }             ///< N mm
+    double        dissipated() const { return dissipated_; } ///< N mm
+    double        time() const { return time_; }
+    double        wall_displacement() const { return displacement_; }
+    double        pair_fraction() const; ///< analysis.h, from the positions
     Configuration configuration() const;
     /// Micromechanical stress, compressive positive [MPa]: xx, yy, xy.
     std::array<double, 3> micro_stress() const;
@@ -82,7 +82,7 @@ namespace softcrystal
 
     Particles           &particles() { return particles_; }
     const Particles     &particles() const { return particles_; }
-    const Domain       &walls() const { return walls_; }
+    const Domain        &walls() const { return walls_; }
     const NeighbourList &neighbours() const { return list_; }
     const ForceField    &forces() const { return forces_; }
     const ForceSummary  &summary() const { return summary_; }
@@ -92,7 +92,7 @@ namespace softcrystal
     double external_power() const;
 
     Particles     particles_;
-    Domain       walls_;
+    Domain        walls_;
     NeighbourList list_;
     ForceField    forces_;
     ForceSummary  summary_;
@@ -106,12 +106,12 @@ namespace softcrystal
   {
     std::function<void(DemRow &, const DemSystem &)>            row;
     std::function<void(const std::string &, const DemSystem &)> snapshot;
-    std::function<void(const DemRow &, double fraction_done)>  progress;
+    std::function<void(const DemRow &, double fraction_done)>   progress;
   };
 
   struct DemRunStats
   {
-    long   steps = 0;
+    long   steps        = 0;
     double wall_seconds = 0, force_seconds = 0, neighbour_seconds = 0, output_seconds = 0;
     long   neighbour_builds = 0;
     double min_dt = INFINITY, max_dt = 0;

@@ -12,8 +12,7 @@
 
 namespace softcrystal
 {
-  ForceField::ForceField(LawSet laws, const ForceSettings &settings,
-                         const Particles &particles)
+  ForceField::ForceField(LawSet laws, const ForceSettings &settings, const Particles &particles)
     : laws_(std::move(laws))
     , settings_(settings)
   {
@@ -40,8 +39,8 @@ namespace softcrystal
     {
     public:
       ForcePass(Particles &p, NeighbourList &list, const Domain &walls, const LawSet &laws,
-                const ForceSettings &settings, std::vector<double> &wall_history,
-                double *omega2, double *stiffness, const double dt)
+                const ForceSettings &settings, std::vector<double> &wall_history, double *omega2,
+                double *stiffness, const double dt)
         : p_(p)
         , walls_(walls)
         , laws_(laws)
@@ -74,21 +73,21 @@ namespace softcrystal
             return;
           }
         const int          i = c.i, j = c.j;
-        const LawSet::Law &law = law_of(c);
-        const double dist    = std::sqrt(c.dist2);
-        const double overlap = c.reach - dist;
-        ContactMotion motion;
-        motion.nx  = c.dx / dist;
-        motion.ny  = c.dy / dist;
-        motion.dvx = p_.vx[i] - p_.vx[j];
-        motion.dvy = p_.vy[i] - p_.vy[j];
+        const LawSet::Law &law     = law_of(c);
+        const double       dist    = std::sqrt(c.dist2);
+        const double       overlap = c.reach - dist;
+        ContactMotion      motion;
+        motion.nx       = c.dx / dist;
+        motion.ny       = c.dy / dist;
+        motion.dvx      = p_.vx[i] - p_.vx[j];
+        motion.dvy      = p_.vy[i] - p_.vy[j];
         const double ai = p_.radius[i] - 0.5 * overlap, aj = p_.radius[j] - 0.5 * overlap;
         if (friction)
           motion.spin = ai * p_.omega[i] + aj * p_.omega[j];
         const ContactResponse elastic = response(law, overlap);
         const ContactForce    f       = kernel_.force<friction, measure, false>(
-          elastic, motion, p_.inv_mass[i] + p_.inv_mass[j], pair_history_[c.slot],
-          summary.damping_power, summary.slip_dissipation, summary.elastic_energy);
+            elastic, motion, p_.inv_mass[i] + p_.inv_mass[j], pair_history_[c.slot],
+            summary.damping_power, summary.slip_dissipation, summary.elastic_energy);
         fxi_ += f.fx;
         fyi_ += f.fy;
         p_.fx[j] -= f.fx;
@@ -121,10 +120,10 @@ namespace softcrystal
 
       void wall(const WallCandidate &c)
       {
-        const int   i    = c.i;
-        const Wall &wall = walls_.walls[c.wall];
-        const auto &law  = laws_.wall(p_.species[i]);
-        double     &spring = wall_history_[i * wall_count_ + c.wall];
+        const int     i      = c.i;
+        const Wall   &wall   = walls_.walls[c.wall];
+        const auto   &law    = laws_.wall(p_.species[i]);
+        double       &spring = wall_history_[i * wall_count_ + c.wall];
         ContactMotion motion;
         motion.nx  = wall.nx;
         motion.ny  = wall.ny;
@@ -144,9 +143,9 @@ namespace softcrystal
         if (friction)
           motion.spin = a * p_.omega[i];
         const ContactResponse elastic = response(law, c.overlap);
-        const ContactForce    f =
-          kernel_.force<friction, measure, true>(elastic, motion, p_.inv_mass[i], spring, summary.damping_power,
-                                           summary.slip_dissipation, summary.elastic_energy);
+        const ContactForce    f       = kernel_.force<friction, measure, true>(
+            elastic, motion, p_.inv_mass[i], spring, summary.damping_power,
+            summary.slip_dissipation, summary.elastic_energy);
         p_.fx[i] += f.fx;
         p_.fy[i] += f.fy;
         wall_fx_ -= f.fx;
@@ -223,22 +222,21 @@ namespace softcrystal
           }
       }
 
-      Particles                           &p_;
-      const Domain                       &walls_;
-      const LawSet                        &laws_;
-      const ContactKernel                  kernel_;
-      double *const                        pair_history_;
-      double *const                        wall_history_;
-      const int                            wall_count_;
-      double *const                        omega2_;
-      double *const                        stiffness_;
-      double fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
+      Particles          &p_;
+      const Domain       &walls_;
+      const LawSet       &laws_;
+      const ContactKernel kernel_;
+      double *const       pair_history_;
+      double *const       wall_history_;
+      const int           wall_count_;
+      double *const       omega2_;
+      double *const       stiffness_;
+      double              fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
     };
   } // namespace
 
-  ForceSummary ForceField::compute(Particles &particles, NeighbourList &list,
-                                   const Domain &walls, const double dt,
-                                   const bool measure)
+  ForceSummary ForceField::compute(Particles &particles, NeighbourList &list, const Domain &walls,
+                                   const double dt, const bool measure)
   {
     const bool friction = settings_.friction > 0 && settings_.tangential_ratio > 0;
     if (friction)
@@ -249,8 +247,8 @@ namespace softcrystal
   }
 
   template <bool friction, bool measure>
-  ForceSummary ForceField::compute_impl(Particles &p, NeighbourList &list,
-                                        const Domain &walls, const double dt)
+  ForceSummary ForceField::compute_impl(Particles &p, NeighbourList &list, const Domain &walls,
+                                        const double dt)
   {
     const std::size_t n = p.size();
     std::fill(p.fx.begin(), p.fx.end(), 0.0);

@@ -33,26 +33,26 @@ namespace softcrystal
 {
   struct ForceSettings
   {
-    double friction           = 0.01;   ///< Coulomb mu (0: no tangential forces)
-    double tangential_ratio   = 0.1481; ///< kt / kn
-    double damping_ratio      = 0.0;    ///< zeta, normal damping / critical
-    double background_damping = 0.0;    ///< c [1/s]: force -m c v
+    double friction           = 0.01;    ///< Coulomb mu (0: no tangential forces)
+    double tangential_ratio   = 0.1481;  ///< kt / kn
+    double damping_ratio      = 0.0;     ///< zeta, normal damping / critical
+    double background_damping = 0.0;     ///< c [1/s]: force -m c v
     double gravity_x = 0, gravity_y = 0; ///< body acceleration [mm/s^2] (tests)
   };
 
   struct ForceSummary
   {
     std::vector<double> wall_force_x, wall_force_y; ///< on each wall of the domain [N]
-    double damping_power    = 0; ///< normal + background dissipation rate [N mm/s]
-    double body_power       = 0; ///< power of gravity on the particles [N mm/s]
-    double slip_dissipation = 0; ///< energy lost by sliding this pass [N mm]
-    double max_omega        = 0; ///< highest frequency bound [1/s]
-    double worst_overlap_ratio = 0; ///< max over contacts of d / min(R)
-    int    worst_i = -1, worst_j = -1; ///< that contact (j = -1 - wall for walls)
-    long   contacts = 0;
-    double normal_force_sum = 0; ///< sum of normal forces over contacts [N]
+    double              damping_power       = 0; ///< normal + background dissipation rate [N mm/s]
+    double              body_power          = 0; ///< power of gravity on the particles [N mm/s]
+    double              slip_dissipation    = 0; ///< energy lost by sliding this pass [N mm]
+    double              max_omega           = 0; ///< highest frequency bound [1/s]
+    double              worst_overlap_ratio = 0; ///< max over contacts of d / min(R)
+    int                 worst_i = -1, worst_j = -1; ///< that contact (j = -1 - wall for walls)
+    long                contacts         = 0;
+    double              normal_force_sum = 0; ///< sum of normal forces over contacts [N]
     // measure = true only:
-    double elastic_energy = 0;      ///< sum phi(d) + kt s^2 / 2 [N mm]
+    double elastic_energy = 0; ///< sum phi(d) + kt s^2 / 2 [N mm]
     /// sum branch (x) force: xx, yy, xy [N mm] (every pass: a periodic box's
     /// deformation works against it)
     std::array<double, 3> stress_sum{};
@@ -68,8 +68,8 @@ namespace softcrystal
 
     /// Zeroes and recomputes forces and torques; dt advances the tangential
     /// springs (0 leaves them as they are).  measure: energy, stress, pairs.
-    ForceSummary compute(Particles &particles, NeighbourList &list,
-                         const Domain &walls, double dt, bool measure);
+    ForceSummary compute(Particles &particles, NeighbourList &list, const Domain &walls, double dt,
+                         bool measure);
 
     /// Sum of the contact tangent stiffnesses of each particle [N/mm]
     /// (last pass; a measure pass adds k1 of listed pairs not yet touching),
@@ -82,13 +82,13 @@ namespace softcrystal
 
   private:
     template <bool friction, bool measure>
-    ForceSummary compute_impl(Particles &particles, NeighbourList &list,
-                              const Domain &walls, double dt);
+    ForceSummary compute_impl(Particles &particles, NeighbourList &list, const Domain &walls,
+                              double dt);
 
-    LawSet                laws_;
-    ForceSettings         settings_;
-    std::vector<double>   omega2_;    ///< per-particle frequency bound
-    std::vector<double>   stiffness_; ///< per-particle sum of kn
+    LawSet              laws_;
+    ForceSettings       settings_;
+    std::vector<double> omega2_;    ///< per-particle frequency bound
+    std::vector<double> stiffness_; ///< per-particle sum of kn
   };
 
   /// Critical velocity-Verlet step for the highest frequency w and damping

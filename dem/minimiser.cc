@@ -28,8 +28,8 @@ namespace softcrystal
     /// max |F_i| / max(mean contact normal force, force floor).
     double residual_of(const DemSystem &system, const double floor)
     {
-      const Particles    &p = system.particles();
-      const ForceSummary &s = system.summary();
+      const Particles    &p       = system.particles();
+      const ForceSummary &s       = system.summary();
       double              largest = 0;
       for (std::size_t i = 0; i < p.size(); ++i)
         largest = std::max(largest, std::hypot(p.fx[i], p.fy[i]));
@@ -57,7 +57,8 @@ namespace softcrystal
       double floor = 1;
       if (!positive.empty())
         {
-          std::nth_element(positive.begin(), positive.begin() + positive.size() / 2, positive.end());
+          std::nth_element(positive.begin(), positive.begin() + positive.size() / 2,
+                           positive.end());
           floor = 1e-3 * positive[positive.size() / 2];
         }
       for (auto &v : k)
@@ -72,21 +73,21 @@ namespace softcrystal
     MinimiserResult fire(DemSystem &system, const MinimiserSettings &s,
                          const std::function<void(double)> &on_accept)
     {
-      Particles   &p = system.particles();
+      Particles        &p = system.particles();
       const std::size_t n = p.size();
       std::fill(p.vx.begin(), p.vx.end(), 0.0);
       std::fill(p.vy.begin(), p.vy.end(), 0.0);
       system.measure();
-      const double critical = system.critical_step();
-      const double dt_max = s.dt_max * critical, dt_min = s.dt_min * critical;
-      double       dt = s.dt_start * critical, alpha = s.alpha_start;
-      long         positive = 0, negative = 0;
+      const double    critical = system.critical_step();
+      const double    dt_max = s.dt_max * critical, dt_min = s.dt_min * critical;
+      double          dt = s.dt_start * critical, alpha = s.alpha_start;
+      long            positive = 0, negative = 0;
       MinimiserResult result;
-      const double    floor = force_floor(system);
-      result.residual = residual_of(system, floor);
+      const double    floor      = force_floor(system);
+      result.residual            = residual_of(system, floor);
       double              energy = system.summary().elastic_energy;
       std::vector<double> x_before(n), y_before(n);
-      const auto uphill = [&](long it) {
+      const auto          uphill = [&](long it) {
         positive = 0;
         if (it >= s.n_delay)
           {
@@ -206,8 +207,7 @@ namespace softcrystal
       long        evaluations = 0;
     };
 
-    double energy_and_gradient(const std::vector<double> &x, std::vector<double> &grad,
-                               void *raw)
+    double energy_and_gradient(const std::vector<double> &x, std::vector<double> &grad, void *raw)
     {
       auto      &data = *static_cast<LbfgsData *>(raw);
       Particles &p    = data.system->particles();
@@ -232,8 +232,8 @@ namespace softcrystal
 
     MinimiserResult lbfgs(DemSystem &system, const MinimiserSettings &s)
     {
-      Particles  &p = system.particles();
-      const auto  n = p.size();
+      Particles      &p = system.particles();
+      const auto      n = p.size();
       MinimiserResult result;
       system.measure();
       const double floor = force_floor(system);
@@ -241,8 +241,8 @@ namespace softcrystal
       result.residual = residual_of(system, floor);
       // NLopt stops on energy changes, not forces: restart until the force
       // criterion holds or the budget is spent.
-      for (int restart = 0; restart < 20 && result.residual >= s.tolerance &&
-                            data.evaluations < s.max_iterations;
+      for (int restart = 0;
+           restart < 20 && result.residual >= s.tolerance && data.evaluations < s.max_iterations;
            ++restart)
         {
           std::vector<double> x(2 * n);
@@ -285,8 +285,8 @@ namespace softcrystal
         {
           // The energy-based line search has hit round-off (near 1e-8 of the
           // forces): polish with force-driven FIRE on the remaining budget.
-          MinimiserSettings rest = s;
-          rest.max_iterations    = s.max_iterations - result.iterations;
+          MinimiserSettings rest       = s;
+          rest.max_iterations          = s.max_iterations - result.iterations;
           const MinimiserResult polish = fire(system, rest, {});
           result.iterations += polish.iterations;
           result.residual  = polish.residual;
@@ -308,8 +308,8 @@ namespace softcrystal
   {
     ForceSettings forces;
     forces.friction = 0;
-    DemSystem system(Particles::from_crystal(crystal, density), Domain::of(crystal), laws,
-                     forces, skin);
+    DemSystem system(Particles::from_crystal(crystal, density), Domain::of(crystal), laws, forces,
+                     skin);
     system.thickness = crystal.thickness;
     return system;
   }
@@ -320,14 +320,14 @@ namespace softcrystal
     if (!(settings.increment > 0) || !(settings.tolerance > 0) || settings.max_iterations < 1)
       throw InputError("Minimiser", "increment, tolerance or max iterations",
                        "increment > 0, tolerance > 0, max iterations >= 1");
-    const auto   start = std::chrono::steady_clock::now();
-    const double gap0  = system.walls().gap();
+    const auto                start       = std::chrono::steady_clock::now();
+    const double              gap0        = system.walls().gap();
     const std::vector<double> real_masses = system.particles().mass;
-    const int    steps = static_cast<int>(loading.path().increments(settings.increment));
-    const double step  = loading.max_strain * gap0 / steps;
-    EmRunStats   stats;
+    const int        steps = static_cast<int>(loading.path().increments(settings.increment));
+    const double     step  = loading.max_strain * gap0 / steps;
+    EmRunStats       stats;
     SnapshotSchedule snapshots(loading.path(), 1e-9);
-    const int   total      = loading.unload ? 2 * steps : steps;
+    const int        total = loading.unload ? 2 * steps : steps;
 
     const auto relax_and_report = [&](int done, bool loading_phase) {
       system.measure();
@@ -392,7 +392,7 @@ namespace softcrystal
       observer.snapshot("unloaded", system);
     system.particles().set_masses(real_masses);
     stats.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return stats;
   }
 } // namespace softcrystal

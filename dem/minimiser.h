@@ -29,8 +29,8 @@ namespace softcrystal
 {
   struct MinimiserResult
   {
-    long   iterations = 0;   ///< force evaluations
-    double residual   = 0;   ///< max |F| / mean contact force
+    long   iterations = 0; ///< force evaluations
+    double residual   = 0; ///< max |F| / mean contact force
     bool   converged  = false;
   };
 
@@ -44,16 +44,16 @@ namespace softcrystal
   {
     double strain = 0, stress_kPa = 0, stress_micro_kPa = 0, energy_J = 0;
     long   iterations = 0;
-    double residual = 0;
+    double residual   = 0;
     bool   converged = true, loading = true;
   };
 
   struct EmObserver
   {
     /// After each converged (or accepted) increment.
-    std::function<void(const EmRow &, const DemSystem &)> row;
+    std::function<void(const EmRow &, const DemSystem &)>       row;
     std::function<void(const std::string &, const DemSystem &)> snapshot;
-    std::function<void(double fraction_done, const EmRow &)> progress;
+    std::function<void(double fraction_done, const EmRow &)>    progress;
   };
 
   struct EmRunStats

@@ -38,9 +38,9 @@ namespace softcrystal
         throw NumericalError("particle " + std::to_string(i) +
                              " has a non-finite position (the run blew up)");
     std::vector<std::vector<int>> rows(n);
-    for_each_close_pair(p.x, p.y, p.radius, skin_,
-                        [&rows](int i, int j, double, double, double) { rows[i].push_back(j); },
-                        periodic);
+    for_each_close_pair(
+        p.x, p.y, p.radius, skin_,
+        [&rows](int i, int j, double, double, double) { rows[i].push_back(j); }, periodic);
     for (auto &row : rows)
       std::sort(row.begin(), row.end());
 
@@ -48,7 +48,7 @@ namespace softcrystal
     std::vector<double> new_history;
     for (int i = 0; i < n; ++i)
       {
-        new_first[i] = static_cast<int>(new_partner.size());
+        new_first[i]       = static_cast<int>(new_partner.size());
         const bool had_row = static_cast<int>(first.size()) == n + 1;
         int        k       = had_row ? first[i] : 0;
         const int  end     = had_row ? first[i + 1] : 0;

@@ -19,13 +19,19 @@ namespace softcrystal
   {
     const CurveRows &dem_rows()
     {
-      static const CurveRows rows(
-        "dem stress_strain.csv",
-        {{"time_s", "%.9g"}, {"strain", "%.9g"}, {"stress_kPa", "%.9g"},
-         {"stress_micro_kPa", "%.9g"}, {"kinetic_J", "%.9g"}, {"elastic_J", "%.9g"},
-         {"dissipated_J", "%.9g"}, {"work_J", "%.9g"}, {"pair_fraction", "%.6g"},
-         {"dt_s", "%.6g"}, {"zeta_small_mean", "%.6g"}, {"zeta_large_mean", "%.6g"},
-         {"phase", "%s"}});
+      static const CurveRows rows("dem stress_strain.csv", {{"time_s", "%.9g"},
+                                                            {"strain", "%.9g"},
+                                                            {"stress_kPa", "%.9g"},
+                                                            {"stress_micro_kPa", "%.9g"},
+                                                            {"kinetic_J", "%.9g"},
+                                                            {"elastic_J", "%.9g"},
+                                                            {"dissipated_J", "%.9g"},
+                                                            {"work_J", "%.9g"},
+                                                            {"pair_fraction", "%.6g"},
+                                                            {"dt_s", "%.6g"},
+                                                            {"zeta_small_mean", "%.6g"},
+                                                            {"zeta_large_mean", "%.6g"},
+                                                            {"phase", "%s"}});
       return rows;
     }
   } // namespace
@@ -44,13 +50,13 @@ namespace softcrystal
                            const std::array<std::string, 2> &material)
   {
     SnapshotData s;
-    s.x = p.x;
-    s.y = p.y;
-    s.radius = p.radius;
-    s.vx = p.vx;
-    s.vy = p.vy;
-    s.fx = p.fx;
-    s.fy = p.fy;
+    s.x        = p.x;
+    s.y        = p.y;
+    s.radius   = p.radius;
+    s.vx       = p.vx;
+    s.vy       = p.vy;
+    s.fx       = p.fx;
+    s.fy       = p.fy;
     s.species  = p.species;
     s.material = material;
     s.domain   = walls;
@@ -75,7 +81,7 @@ namespace softcrystal
 
   std::string snapshot_vtu(const SnapshotData &s)
   {
-    const std::size_t n = s.x.size();
+    const std::size_t  n = s.x.size();
     std::ostringstream out;
     out.precision(12);
     out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
@@ -83,7 +89,8 @@ namespace softcrystal
         << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
       out << s.x[i] << ' ' << s.y[i] << " 0\n";
-    out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" "
+           "format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
       out << i << '\n';
     out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
@@ -99,10 +106,12 @@ namespace softcrystal
     out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"material\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
       out << s.species[i] << '\n';
-    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
+           "format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
       out << s.vx[i] << ' ' << s.vy[i] << " 0\n";
-    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" "
+           "format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i)
       out << s.fx[i] << ' ' << s.fy[i] << " 0\n";
     out << "</DataArray>\n</PointData>\n</Piece></UnstructuredGrid>\n</VTKFile>\n";
@@ -138,7 +147,8 @@ namespace softcrystal
                    PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
       png_write_info(png, info);
       for (int row = 0; row < height; ++row)
-        png_write_row(png, const_cast<png_bytep>(&image[static_cast<std::size_t>(row) * width * 3]));
+        png_write_row(png,
+                      const_cast<png_bytep>(&image[static_cast<std::size_t>(row) * width * 3]));
       png_write_end(png, nullptr);
       png_destroy_write_struct(&png, &info);
       return bytes;
@@ -147,7 +157,7 @@ namespace softcrystal
 
   std::string snapshot_png(const SnapshotData &s, const int pixels)
   {
-    const auto box = s.domain.extent();
+    const auto box  = s.domain.extent();
     double     xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
     for (std::size_t i = 0; i < s.x.size(); ++i)
       {
@@ -161,21 +171,21 @@ namespace softcrystal
     xmax += margin;
     ymin -= margin;
     ymax += margin;
-    const double scale = pixels / std::max(xmax - xmin, ymax - ymin);
-    const int    width = std::max(1, static_cast<int>((xmax - xmin) * scale));
-    const int    height = std::max(1, static_cast<int>((ymax - ymin) * scale));
+    const double               scale  = pixels / std::max(xmax - xmin, ymax - ymin);
+    const int                  width  = std::max(1, static_cast<int>((xmax - xmin) * scale));
+    const int                  height = std::max(1, static_cast<int>((ymax - ymin) * scale));
     std::vector<unsigned char> image(static_cast<std::size_t>(width) * height * 3, 255);
-    const auto put = [&](int px, int py, const unsigned char rgb[3]) {
+    const auto                 put = [&](int px, int py, const unsigned char rgb[3]) {
       if (px < 0 || py < 0 || px >= width || py >= height)
         return;
       unsigned char *c = &image[(static_cast<std::size_t>(py) * width + px) * 3];
-      c[0] = rgb[0];
-      c[1] = rgb[1];
-      c[2] = rgb[2];
+      c[0]             = rgb[0];
+      c[1]             = rgb[1];
+      c[2]             = rgb[2];
     };
     // Walls in black.
     const unsigned char black[3] = {0, 0, 0};
-    const auto to_px = [&](double x) { return static_cast<int>((x - xmin) * scale); };
+    const auto          to_px    = [&](double x) { return static_cast<int>((x - xmin) * scale); };
     const auto to_py = [&](double y) { return height - 1 - static_cast<int>((y - ymin) * scale); };
     for (const Wall &w : s.domain.walls)
       for (int t = -1; t <= 1; ++t)
@@ -219,7 +229,7 @@ namespace softcrystal
       }
   }
 
-  void write_snapshot_collection(const std::filesystem::path &folder,
+  void write_snapshot_collection(const std::filesystem::path    &folder,
                                  const std::vector<std::string> &labels)
   {
     std::ostringstream out;

@@ -24,8 +24,8 @@ namespace softcrystal
 
   struct SnapshotData
   {
-    std::vector<double> x, y, radius, vx, vy, fx, fy;
-    std::vector<int>    species;
+    std::vector<double>        x, y, radius, vx, vy, fx, fy;
+    std::vector<int>           species;
     std::array<std::string, 2> material;
     Domain                     domain; ///< walls and periods (positions above wrapped into them)
   };
@@ -43,6 +43,6 @@ namespace softcrystal
                       const SnapshotData &snapshot, bool pictures);
 
   /// A .pvd collection of the snapshot VTU files, for ParaView.
-  void write_snapshot_collection(const std::filesystem::path &folder,
+  void write_snapshot_collection(const std::filesystem::path    &folder,
                                  const std::vector<std::string> &labels);
 } // namespace softcrystal

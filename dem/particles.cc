@@ -6,32 +6,31 @@
 
 namespace softcrystal
 {
-  Particles Particles::from_crystal(const Crystal &crystal,
-                                    const std::array<double, 2> &density)
+  Particles Particles::from_crystal(const Crystal &crystal, const std::array<double, 2> &density)
   {
-    Particles p;
+    Particles         p;
     const std::size_t n = crystal.disks.size();
-    for (auto *v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque,
-                    &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.root_inv_mass})
+    for (auto *v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque, &p.radius, &p.mass,
+                    &p.inv_mass, &p.inv_inertia, &p.root_inv_mass})
       v->assign(n, 0.0);
     p.species.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i)
       {
         const Disk  &d       = crystal.disks[i];
         const int    species = static_cast<int>(d.species);
-        const double m = density[species] * M_PI * d.radius * d.radius * crystal.thickness;
+        const double m       = density[species] * M_PI * d.radius * d.radius * crystal.thickness;
         if (!(m > 0))
-          throw InputError("particles", "mass of particle " + std::to_string(i) +
-                                          " = " + short_string(m),
+          throw InputError("particles",
+                           "mass of particle " + std::to_string(i) + " = " + short_string(m),
                            "> 0 (density and radius must be > 0)");
-        p.x[i]           = d.x;
-        p.y[i]           = d.y;
-        p.radius[i]      = d.radius;
-        p.mass[i]        = m;
-        p.inv_mass[i]    = 1 / m;
+        p.x[i]             = d.x;
+        p.y[i]             = d.y;
+        p.radius[i]        = d.radius;
+        p.mass[i]          = m;
+        p.inv_mass[i]      = 1 / m;
         p.root_inv_mass[i] = std::sqrt(1 / m);
-        p.inv_inertia[i] = 2 / (m * d.radius * d.radius);
-        p.species[i]     = species;
+        p.inv_inertia[i]   = 2 / (m * d.radius * d.radius);
+        p.species[i]       = species;
       }
     return p;
   }

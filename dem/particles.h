@@ -25,8 +25,7 @@ namespace softcrystal
     std::size_t size() const { return x.size(); }
 
     /// Disks of the crystal; density per Species [t/mm^3].
-    static Particles from_crystal(const Crystal &crystal,
-                                  const std::array<double, 2> &density);
+    static Particles from_crystal(const Crystal &crystal, const std::array<double, 2> &density);
 
     /// Replaces the masses (the minimiser's fictitious masses), keeping
     /// inv_mass and root_inv_mass consistent.

@@ -42,15 +42,16 @@ namespace softcrystal
   /// Numerical settings of the DEM run (scene subsection `DEM`).
   struct DemSettings
   {
-    double time_step          = 0;     ///< s; 0: adaptive from the contacts
-    double safety             = 0.4;   ///< adaptive dt = safety * critical dt
-    double max_time_step      = 1e-4;  ///< s, cap of the adaptive step
-    double damping_ratio      = 0.1;   ///< normal damping / critical
-    double background_damping = 5;     ///< c [1/s]: force -m c v
-    double skin               = 0.1;   ///< neighbour skin / smallest radius
-    double overlap_limit      = 0.75;  ///< blow-up: overlap / smaller radius (soft pairs reach 0.5 in chi061)
-    double energy_tolerance   = 0.02;  ///< blow-up: energy created / energy scale
-    double output_interval    = 0.001; ///< strain between rows of stress_strain.csv
+    double time_step          = 0;    ///< s; 0: adaptive from the contacts
+    double safety             = 0.4;  ///< adaptive dt = safety * critical dt
+    double max_time_step      = 1e-4; ///< s, cap of the adaptive step
+    double damping_ratio      = 0.1;  ///< normal damping / critical
+    double background_damping = 5;    ///< c [1/s]: force -m c v
+    double skin               = 0.1;  ///< neighbour skin / smallest radius
+    double overlap_limit =
+        0.75; ///< blow-up: overlap / smaller radius (soft pairs reach 0.5 in chi061)
+    double energy_tolerance = 0.02;  ///< blow-up: energy created / energy scale
+    double output_interval  = 0.001; ///< strain between rows of stress_strain.csv
     /// The driven wall moves at most this fraction of the smallest radius in
     /// one step: a fast wall must not cross a disk between two force passes.
     double max_wall_travel = 1e-3;
@@ -73,21 +74,21 @@ namespace softcrystal
   /// masses in use (real, or preconditioning masses ~ contact stiffness).
   struct MinimiserSettings
   {
-    MinimiserMethod method          = MinimiserMethod::fire;
-    double          increment       = 0.001; ///< strain per wall step
-    double          tolerance       = 1e-4;  ///< max |F| / mean contact force
-    long            max_iterations  = 200000; ///< per increment
+    MinimiserMethod method               = MinimiserMethod::fire;
+    double          increment            = 0.001;  ///< strain per wall step
+    double          tolerance            = 1e-4;   ///< max |F| / mean contact force
+    long            max_iterations       = 200000; ///< per increment
     bool            continue_unconverged = false;
-    bool            preconditioned  = true;  ///< masses ~ contact stiffness
+    bool            preconditioned       = true; ///< masses ~ contact stiffness
     // FIRE 2.0 (Guenole et al. 2020)
-    double dt_start  = 0.1;  ///< x critical step
-    double dt_max    = 1.0;  ///< x critical step
-    double dt_min    = 0.002; ///< x critical step
-    int    n_delay   = 20;
-    double f_inc     = 1.1;
-    double f_dec     = 0.5;
+    double dt_start    = 0.1;   ///< x critical step
+    double dt_max      = 1.0;   ///< x critical step
+    double dt_min      = 0.002; ///< x critical step
+    int    n_delay     = 20;
+    double f_inc       = 1.1;
+    double f_dec       = 0.5;
     double alpha_start = 0.25;
-    double f_alpha   = 0.99;
-    int    max_uphill = 2000; ///< consecutive P <= 0 steps before giving up
+    double f_alpha     = 0.99;
+    int    max_uphill  = 2000; ///< consecutive P <= 0 steps before giving up
   };
 } // namespace softcrystal

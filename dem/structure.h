@@ -26,8 +26,8 @@ namespace softcrystal
     explicit StructureRecorder(const StructureSettings &settings);
 
     /// Records one step; returns its shape factors (means for the rows).
-    ShapeFactors record(const Configuration &configuration, const Domain &walls,
-                        double strain, bool loading);
+    ShapeFactors record(const Configuration &configuration, const Domain &walls, double strain,
+                        bool loading);
 
     static std::string header() { return "strain,zeta,probability,step,phase"; }
     const std::string &csv() const { return csv_; }

@@ -13,9 +13,9 @@ namespace softcrystal
 {
   namespace
   {
-    using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-    using Vertex = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
-    using Data   = CGAL::Triangulation_data_structure_2<Vertex>;
+    using Kernel   = CGAL::Exact_predicates_inexact_constructions_kernel;
+    using Vertex   = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
+    using Data     = CGAL::Triangulation_data_structure_2<Vertex>;
     using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Data>;
 
     /// Keeps the part of `polygon` with (p - m) . n <= 0 (Sutherland-Hodgman).
@@ -28,7 +28,7 @@ namespace softcrystal
       };
       for (std::size_t k = 0; k < polygon.size(); ++k)
         {
-          const auto &a = polygon[k], &b = polygon[(k + 1) % polygon.size()];
+          const auto  &a = polygon[k], &b = polygon[(k + 1) % polygon.size()];
           const double sa = side(a), sb = side(b);
           if (sa <= 0)
             out.push_back(a);
@@ -57,10 +57,10 @@ namespace softcrystal
     return perimeter * perimeter / (4 * M_PI * area);
   }
 
-  std::vector<VoronoiCell> voronoi_cells(const std::vector<double> &x_in,
-                                         const std::vector<double> &y_in,
+  std::vector<VoronoiCell> voronoi_cells(const std::vector<double>   &x_in,
+                                         const std::vector<double>   &y_in,
                                          const std::array<double, 4> &box_in,
-                                         const PeriodicBox &periodic)
+                                         const PeriodicBox           &periodic)
   {
     // A periodic direction: the centres wrapped into the period and their
     // images one period on either side, so that each centre's cell is cut
@@ -70,8 +70,8 @@ namespace softcrystal
     std::vector<double> x = x_in, y = y_in;
     for (std::size_t i = 0; i < n; ++i)
       periodic.wrap(x[i], y[i]);
-    std::array<double, 4> box = box_in;
-    std::vector<double> shifts_x = {0}, shifts_y = {0};
+    std::array<double, 4> box      = box_in;
+    std::vector<double>   shifts_x = {0}, shifts_y = {0};
     if (periodic.x)
       {
         shifts_x = {0, -periodic.lx, periodic.lx};
@@ -93,17 +93,18 @@ namespace softcrystal
     std::vector<std::pair<Kernel::Point_2, int>> points;
     for (std::size_t i = 0; i < x.size(); ++i)
       points.push_back({Kernel::Point_2(x[i], y[i]), static_cast<int>(i)});
-    Delaunay triangulation(points.begin(), points.end());
+    Delaunay                 triangulation(points.begin(), points.end());
     std::vector<VoronoiCell> cells(n);
-    const double xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
-    const double eps  = 1e-9 * std::max(xmax - xmin, ymax - ymin);
-    for (auto v = triangulation.finite_vertices_begin(); v != triangulation.finite_vertices_end(); ++v)
+    const double             xmin = box[0], xmax = box[1], ymin = box[2], ymax = box[3];
+    const double             eps = 1e-9 * std::max(xmax - xmin, ymax - ymin);
+    for (auto v = triangulation.finite_vertices_begin(); v != triangulation.finite_vertices_end();
+         ++v)
       {
         const int i = v->info();
         if (i >= static_cast<int>(n))
           continue; // an image
-        Polygon   cell = {{xmin, ymin}, {xmax, ymin}, {xmax, ymax}, {xmin, ymax}};
-        auto      around = triangulation.incident_vertices(v), done = around;
+        Polygon cell   = {{xmin, ymin}, {xmax, ymin}, {xmax, ymax}, {xmin, ymax}};
+        auto    around = triangulation.incident_vertices(v), done = around;
         if (around != nullptr)
           do
             {
@@ -130,7 +131,7 @@ namespace softcrystal
   {
     const auto   cells = voronoi_cells(c.x, c.y, box, c.periodic);
     ShapeFactors result;
-    double       sum[2] = {0, 0};
+    double       sum[2]   = {0, 0};
     int          count[2] = {0, 0};
     for (std::size_t i = 0; i < cells.size(); ++i)
       {

@@ -30,16 +30,15 @@ namespace softcrystal
   /// Cells of all points, clipped to [xmin, xmax] x [ymin, ymax].
   /// In a periodic direction the box is the period and no cell is clipped
   /// there: the cells tile the period (images of the centres across it).
-  std::vector<VoronoiCell> voronoi_cells(const std::vector<double> &x,
-                                         const std::vector<double> &y,
+  std::vector<VoronoiCell> voronoi_cells(const std::vector<double> &x, const std::vector<double> &y,
                                          const std::array<double, 4> &box,
-                                         const PeriodicBox &periodic = {});
+                                         const PeriodicBox           &periodic = {});
 
   /// Shape-factor statistics of one configuration.
   struct ShapeFactors
   {
-    std::vector<double> zeta;          ///< of the cells counted
-    std::vector<int>    species;       ///< of those cells
+    std::vector<double> zeta;    ///< of the cells counted
+    std::vector<int>    species; ///< of those cells
     double              mean_small = 0, mean_large = 0;
   };
 
@@ -48,6 +47,6 @@ namespace softcrystal
 
   /// Probability density of zeta on `bins` equal bins of [lo, hi]:
   /// returns bin centres and densities (integrating to the fraction inside).
-  std::pair<std::vector<double>, std::vector<double>>
-  histogram(const std::vector<double> &values, double lo, double hi, int bins);
+  std::pair<std::vector<double>, std::vector<double>> histogram(const std::vector<double> &values,
+                                                                double lo, double hi, int bins);
 } // namespace softcrystal

@@ -29,7 +29,10 @@ namespace softcrystal
     double epsilon   = 0; ///< penalty [MPa/mm]
     double smoothing = 0; ///< x0 [MPa]; 0: the exact max(0, x)
 
-    double trial(const double gap, const double multiplier) const { return multiplier - epsilon * gap; }
+    double trial(const double gap, const double multiplier) const
+    {
+      return multiplier - epsilon * gap;
+    }
 
     double pressure(const double gap, const double multiplier) const
     {

@@ -21,8 +21,8 @@ namespace softcrystal
     const unsigned          n  = dof_handler.n_dofs();
     DofTable                table{std::vector<Point<2>>(n), std::vector<unsigned>(n, 0),
                    std::vector<unsigned>(n, 0)};
-    const Quadrature<2> support(fe.get_unit_support_points());
-    FEValues<2>         values(mapping, fe, support, update_quadrature_points);
+    const Quadrature<2>     support(fe.get_unit_support_points());
+    FEValues<2>             values(mapping, fe, support, update_quadrature_points);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
@@ -42,22 +42,24 @@ namespace softcrystal
   {
     /// Chain the faces (nodes in parameter order) into one closed loop;
     /// empty if they do not close (an open boundary, a body with a hole).
-    SurfaceLoop surface_loop(const BodyBoundary &body, const std::map<types::global_dof_index, unsigned> &node_of_x_dof,
-                             const std::vector<Point<2>> &support_point)
+    SurfaceLoop surface_loop(const BodyBoundary                                &body,
+                             const std::map<types::global_dof_index, unsigned> &node_of_x_dof,
+                             const std::vector<Point<2>>                       &support_point)
     {
       SurfaceLoop loop;
       if (body.faces.empty())
         return loop;
       std::vector<std::vector<unsigned>> ordered(body.faces.size()); // face nodes by xi
-      std::multimap<unsigned, unsigned> faces_at_vertex;
+      std::multimap<unsigned, unsigned>  faces_at_vertex;
       for (unsigned f = 0; f < body.faces.size(); ++f)
         {
           const BoundaryFace   &face = body.faces[f];
           std::vector<unsigned> order(face.x_dof.size());
           for (unsigned k = 0; k < order.size(); ++k)
             order[k] = k;
-          std::sort(order.begin(), order.end(),
-                    [&](unsigned a, unsigned b) { return face.segment.xi[a] < face.segment.xi[b]; });
+          std::sort(order.begin(), order.end(), [&](unsigned a, unsigned b) {
+            return face.segment.xi[a] < face.segment.xi[b];
+          });
           for (const unsigned k : order)
             {
               const auto it = node_of_x_dof.find(face.x_dof[k]);
@@ -70,7 +72,7 @@ namespace softcrystal
         }
       std::vector<unsigned> chain = ordered[0];
       std::vector<bool>     used(body.faces.size(), false);
-      used[0] = true;
+      used[0]                                              = true;
       std::vector<std::pair<unsigned, unsigned>> face_span = {{0, 0}}; // face, first chain index
       for (unsigned step = 1; step < body.faces.size(); ++step)
         {
@@ -81,7 +83,7 @@ namespace softcrystal
               next = int(it->second);
           if (next < 0)
             return SurfaceLoop();
-          used[next] = true;
+          used[next]                  = true;
           std::vector<unsigned> nodes = ordered[next];
           if (nodes.front() != end)
             std::reverse(nodes.begin(), nodes.end());
@@ -110,13 +112,11 @@ namespace softcrystal
     }
   } // namespace
 
-  std::vector<BodyBoundary> collect_body_boundaries(const DoFHandler<2>         &dof_handler,
-                                                    const Mapping<2>            &mapping,
-                                                    const unsigned               degree,
-                                                    const std::vector<Point<2>> &support_point,
-                                                    const IndexSet              &owned,
-                                                    const FaceBody              &face_body,
-                                                    const std::vector<Point<2>> &centres)
+  std::vector<BodyBoundary>
+  collect_body_boundaries(const DoFHandler<2> &dof_handler, const Mapping<2> &mapping,
+                          const unsigned degree, const std::vector<Point<2>> &support_point,
+                          const IndexSet &owned, const FaceBody &face_body,
+                          const std::vector<Point<2>> &centres)
   {
     const FiniteElement<2> &fe = dof_handler.get_fe();
     const QGaussLobatto<1>  lobatto(degree + 1);
@@ -127,10 +127,10 @@ namespace softcrystal
     for (unsigned j = 1; j < degree; ++j)
       node_xi.push_back(lobatto.point(j)[0]);
 
-    std::vector<BodyBoundary>                                 bodies(centres.size());
+    std::vector<BodyBoundary>                                bodies(centres.size());
     std::vector<std::map<types::global_dof_index, unsigned>> node_of_x_dof(centres.size());
-    std::vector<double>                                       smallest(centres.size(), INFINITY);
-    std::vector<types::global_dof_index>                      face_dofs(fe.n_dofs_per_face());
+    std::vector<double>                                      smallest(centres.size(), INFINITY);
+    std::vector<types::global_dof_index>                     face_dofs(fe.n_dofs_per_face());
     for (const auto &cell : dof_handler.active_cell_iterators())
       for (const unsigned f : cell->face_indices())
         {

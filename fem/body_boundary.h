@@ -62,7 +62,7 @@ namespace softcrystal
     std::vector<BoundaryFace> faces;
     std::vector<BoundaryNode> nodes;
     double                    node_spacing = 0; ///< smallest face length / degree
-    SurfaceLoop               loop; ///< empty if the boundary is not one closed curve
+    SurfaceLoop               loop;             ///< empty if the boundary is not one closed curve
   };
 
   /// Reference position, vector component and body (cell material id) of
@@ -74,23 +74,21 @@ namespace softcrystal
     std::vector<unsigned>         component, body;
   };
 
-  DofTable make_dof_table(const dealii::DoFHandler<2> &dof_handler, const dealii::Mapping<2> &mapping);
+  DofTable make_dof_table(const dealii::DoFHandler<2> &dof_handler,
+                          const dealii::Mapping<2>    &mapping);
 
   /// Which body a boundary face (cell, face number) belongs to, or -1 if it
   /// takes no part in contact.
   using FaceBody =
-    std::function<int(const dealii::DoFHandler<2>::active_cell_iterator &, unsigned face)>;
+      std::function<int(const dealii::DoFHandler<2>::active_cell_iterator &, unsigned face)>;
 
   /// The contact boundary of every body; `centres` orient the normals
   /// (outward: away from the body's centre).  `support_point` is the
   /// reference position of every dof, `owned` this rank's dofs.
-  std::vector<BodyBoundary> collect_body_boundaries(const dealii::DoFHandler<2> &dof_handler,
-                                                    const dealii::Mapping<2>    &mapping,
-                                                    unsigned                     degree,
-                                                    const std::vector<dealii::Point<2>> &support_point,
-                                                    const dealii::IndexSet &owned,
-                                                    const FaceBody         &face_body,
-                                                    const std::vector<dealii::Point<2>> &centres);
+  std::vector<BodyBoundary> collect_body_boundaries(
+      const dealii::DoFHandler<2> &dof_handler, const dealii::Mapping<2> &mapping, unsigned degree,
+      const std::vector<dealii::Point<2>> &support_point, const dealii::IndexSet &owned,
+      const FaceBody &face_body, const std::vector<dealii::Point<2>> &centres);
 
   /// The control points' dofs (x then y of P0..P3) and current positions
   /// of a loop's spline segment.
@@ -101,7 +99,7 @@ namespace softcrystal
   };
 
   /// Current position of the node with these dofs: reference + u.
-  inline std::array<double, 2> current_position(const std::vector<dealii::Point<2>> &support_point,
+  inline std::array<double, 2> current_position(const std::vector<dealii::Point<2>>  &support_point,
                                                 const dealii::types::global_dof_index x_dof,
                                                 const dealii::types::global_dof_index y_dof,
                                                 const dealii::Vector<double>         &u)
@@ -110,9 +108,9 @@ namespace softcrystal
   }
 
   /// Current positions of a face's nodes.
-  inline std::vector<std::array<double, 2>> current_nodes(const std::vector<dealii::Point<2>> &support_point,
-                                                          const BoundaryFace                  &face,
-                                                          const dealii::Vector<double>        &u)
+  inline std::vector<std::array<double, 2>>
+  current_nodes(const std::vector<dealii::Point<2>> &support_point, const BoundaryFace &face,
+                const dealii::Vector<double> &u)
   {
     std::vector<std::array<double, 2>> nodes;
     for (unsigned k = 0; k < face.x_dof.size(); ++k)
@@ -129,8 +127,8 @@ namespace softcrystal
     for (unsigned k = 0; k < 4; ++k)
       {
         const BoundaryNode &node = body.nodes[body.loop.control_node(segment, k)];
-        result.dofs[2 * k]     = node.x_dof;
-        result.dofs[2 * k + 1] = node.y_dof;
+        result.dofs[2 * k]       = node.x_dof;
+        result.dofs[2 * k + 1]   = node.y_dof;
         result.x.push_back(current_position(support_point, node.x_dof, node.y_dof, u));
       }
     return result;

@@ -67,15 +67,15 @@ namespace softcrystal
     {
       bool        valid = true; ///< false: an inverted element or a failed local Newton
       std::string error;
-      double      strain_energy  = 0; ///< integral W dA, per unit thickness, quarter
-      double      contact_energy = 0;
-      double      residual_norm  = 0; ///< free degrees of freedom
-      double      reaction       = 0; ///< cut-line force per unit thickness, quarter
-      double      traction       = 0; ///< contact force on body 0, same measure
+      double      strain_energy    = 0; ///< integral W dA, per unit thickness, quarter
+      double      contact_energy   = 0;
+      double      residual_norm    = 0; ///< free degrees of freedom
+      double      reaction         = 0; ///< cut-line force per unit thickness, quarter
+      double      traction         = 0; ///< contact force on body 0, same measure
       double      counter_reaction = 0; ///< body 1's cut line
-      double      halfwidth      = 0;
-      double      penetration    = 0;
-      double      peak_pressure  = 0;
+      double      halfwidth        = 0;
+      double      penetration      = 0;
+      double      peak_pressure    = 0;
 
       double potential() const { return strain_energy + contact_energy; }
     };
@@ -112,7 +112,8 @@ namespace softcrystal
         , dof_handler_(triangulation_)
         , cell_quadrature_(settings.degree + 1)
         , timer_(timer_stream_, TimerOutput::never, TimerOutput::wall_times)
-      {}
+      {
+      }
 
       ContactCurve run()
       {
@@ -124,7 +125,7 @@ namespace softcrystal
         curve.cells   = triangulation_.n_active_cells();
         curve.penalty = pass_.penalty.epsilon;
 
-        const double spacing = s_.delta_max / s_.points;
+        const double        spacing = s_.delta_max / s_.points;
         std::vector<double> targets;
         for (unsigned k = 1; k <= s_.points; ++k)
           targets.push_back(k * spacing);
@@ -155,7 +156,7 @@ namespace softcrystal
         timer_.print_summary();
         curve.timing = timer_stream_.str();
         curve.wall_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return curve;
       }
 
@@ -182,9 +183,9 @@ namespace softcrystal
 
       void make_mesh()
       {
-        const TimerOutput::Scope   scope(timer_, "mesh (Gmsh, read)");
-        std::vector<CellBodyMesh>   bodies;
-        const std::vector<double>   radii = {s_.radius, s_.counter_radius};
+        const TimerOutput::Scope  scope(timer_, "mesh (Gmsh, read)");
+        std::vector<CellBodyMesh> bodies;
+        const std::vector<double> radii = {s_.radius, s_.counter_radius};
         for (unsigned b = 0; b < n_bodies(); ++b)
           {
             DiskMeshSettings mesh = s_.mesh;
@@ -202,10 +203,10 @@ namespace softcrystal
             if (rank_ == 0)
               {
                 const std::string name = "mesh" + (b == 0 ? std::string() : "_counter") + ".msh";
-                file = s_.output_folder.empty()
-                         ? std::filesystem::temp_directory_path() /
-                             ("softcrystal_cell_" + std::to_string(::getpid()) + "_" + name)
-                         : s_.output_folder / name;
+                file                   = s_.output_folder.empty()
+                                             ? std::filesystem::temp_directory_path() /
+                                 ("softcrystal_cell_" + std::to_string(::getpid()) + "_" + name)
+                                             : s_.output_folder / name;
                 write_disk_mesh(mesh, file);
               }
             bodies.push_back({Utilities::MPI::broadcast(comm_, file.string(), 0), radii[b]});
@@ -222,7 +223,7 @@ namespace softcrystal
       {
         const TimerOutput::Scope scope(timer_, "setup");
         dof_handler_.distribute_dofs(fe_);
-        owned_ = dof_handler_.locally_owned_dofs();
+        owned_           = dof_handler_.locally_owned_dofs();
         const unsigned n = dof_handler_.n_dofs();
 
         DofTable table = make_dof_table(dof_handler_, mapping_);
@@ -231,16 +232,17 @@ namespace softcrystal
         body_of_dof_   = std::move(table.body);
 
         // Dirichlet: u_x = 0 on the symmetry lines, u_y prescribed on the cuts.
-        const ComponentMask x_only = fe_.component_mask(FEValuesExtractors::Scalar(0));
-        const ComponentMask y_only = fe_.component_mask(FEValuesExtractors::Scalar(1));
+        const ComponentMask          x_only = fe_.component_mask(FEValuesExtractors::Scalar(0));
+        const ComponentMask          y_only = fe_.component_mask(FEValuesExtractors::Scalar(1));
         std::set<types::boundary_id> symmetry_ids, cut_ids;
         for (unsigned b = 0; b < n_bodies(); ++b)
           {
             symmetry_ids.insert(body_boundary(b, boundary::symmetry));
             cut_ids.insert(body_boundary(b, boundary::cut));
           }
-        const IndexSet symmetry_x = DoFTools::extract_boundary_dofs(dof_handler_, x_only, symmetry_ids);
-        const IndexSet cut_y      = DoFTools::extract_boundary_dofs(dof_handler_, y_only, cut_ids);
+        const IndexSet symmetry_x =
+            DoFTools::extract_boundary_dofs(dof_handler_, x_only, symmetry_ids);
+        const IndexSet cut_y = DoFTools::extract_boundary_dofs(dof_handler_, y_only, cut_ids);
         cut_body_.assign(n, -1);
         for (const auto dof : cut_y)
           cut_body_[dof] = body_of_dof_[dof];
@@ -284,12 +286,13 @@ namespace softcrystal
         if (n_bodies() == 2)
           centres.emplace_back(0, -s_.counter_radius);
         const std::vector<BodyBoundary> bodies = collect_body_boundaries(
-          dof_handler_, mapping_, s_.degree, support_point_, owned_,
-          [](const DoFHandler<2>::active_cell_iterator &cell, const unsigned f) {
-            const unsigned b = cell->material_id();
-            return cell->face(f)->boundary_id() == body_boundary(b, boundary::contact) ? int(b) : -1;
-          },
-          centres);
+            dof_handler_, mapping_, s_.degree, support_point_, owned_,
+            [](const DoFHandler<2>::active_cell_iterator &cell, const unsigned f) {
+              const unsigned b = cell->material_id();
+              return cell->face(f)->boundary_id() == body_boundary(b, boundary::contact) ? int(b)
+                                                                                         : -1;
+            },
+            centres);
         std::set<types::global_dof_index> arc;
         for (unsigned b = 0; b < bodies.size(); ++b)
           {
@@ -310,19 +313,21 @@ namespace softcrystal
           const double nu = m.poisson_ratio();
           return m.youngs_modulus() / (s_.plane == Plane::strain ? 1 - nu * nu : 1.0);
         };
-        const std::array<const Material *, 2> body = {&s_.body,
-                                                      s_.counter_body ? &*s_.counter_body : nullptr};
+        const std::array<const Material *, 2> body = {&s_.body, s_.counter_body ? &*s_.counter_body
+                                                                                : nullptr};
         if (n_bodies() == 1)
           pass_.master = -1;
-        else if (same_material() ? s_.radius <= s_.counter_radius : s_.body.c1 < s_.counter_body->c1)
+        else if (same_material() ? s_.radius <= s_.counter_radius
+                                 : s_.body.c1 < s_.counter_body->c1)
           pass_.master = 1;
         else
           {
             pass_.slave  = 1;
             pass_.master = 0;
           }
-        const unsigned slave   = pass_.slave;
-        pass_.penalty.epsilon  = s_.penalty_factor * plane_modulus(*body[slave]) / boundaries_[slave].node_spacing;
+        const unsigned slave = pass_.slave;
+        pass_.penalty.epsilon =
+            s_.penalty_factor * plane_modulus(*body[slave]) / boundaries_[slave].node_spacing;
         pass_.multiplier.assign(boundaries_[slave].nodes.size(), 0.0);
         contact_element_size_ = boundaries_[slave].node_spacing;
         force_scale_ = plane_modulus(*body[slave]) * (slave == 0 ? s_.radius : s_.counter_radius);
@@ -336,38 +341,41 @@ namespace softcrystal
         double                gap = INFINITY;
         Tensor<1, 2>          normal;
         Tensor<2, 2>          normal_derivative;
-        int                   face = -1;
-        double                xi   = 0;
+        int                   face       = -1;
+        double                xi         = 0;
         bool                  on_segment = true;
         std::array<double, 2> x{};
       };
 
       std::array<double, 2> current(const types::global_dof_index x_dof,
-                                    const types::global_dof_index y_dof, const Vector<double> &u) const
+                                    const types::global_dof_index y_dof,
+                                    const Vector<double>         &u) const
       {
         return current_position(support_point_, x_dof, y_dof, u);
       }
 
-      std::vector<std::array<double, 2>> current_nodes(const BoundaryFace &face, const Vector<double> &u) const
+      std::vector<std::array<double, 2>> current_nodes(const BoundaryFace   &face,
+                                                       const Vector<double> &u) const
       {
         return softcrystal::current_nodes(support_point_, face, u);
       }
 
-      NodeContact node_contact(const ContactPass &pass, const BoundaryNode &node, const Vector<double> &u) const
+      NodeContact node_contact(const ContactPass &pass, const BoundaryNode &node,
+                               const Vector<double> &u) const
       {
         NodeContact c;
         c.x = current(node.x_dof, node.y_dof, u);
         if (pass.master < 0)
           {
             const RigidObstacle::Contact r = s_.obstacle.at(Point<2>(c.x[0], c.x[1]));
-            c.gap               = r.gap;
-            c.normal            = r.normal;
-            c.normal_derivative = r.normal_derivative;
+            c.gap                          = r.gap;
+            c.normal                       = r.normal;
+            c.normal_derivative            = r.normal_derivative;
             return c;
           }
         // The closest point over the master arc; faces the node projects
         // onto inside are preferred to end points.
-        Projection best;
+        Projection  best;
         const auto &faces = boundaries_[pass.master].faces;
         for (unsigned f = 0; f < faces.size(); ++f)
           {
@@ -383,7 +391,7 @@ namespace softcrystal
         c.xi         = best.xi;
         c.on_segment = best.on_segment;
         double n[2];
-        c.gap       = segment_gap(faces[c.face].segment, c.xi, c.x, current_nodes(faces[c.face], u), n);
+        c.gap = segment_gap(faces[c.face].segment, c.xi, c.x, current_nodes(faces[c.face], u), n);
         c.normal[0] = n[0];
         c.normal[1] = n[1];
         return c;
@@ -400,10 +408,10 @@ namespace softcrystal
         rhs_ = 0;
         Evaluation  e;
         FEValues<2> values(mapping_, fe_, cell_quadrature_, update_gradients | update_JxW_values);
-        const unsigned                   n_dofs = fe_.n_dofs_per_cell();
-        const unsigned                   n_q    = cell_quadrature_.size();
-        FullMatrix<double>               cell_matrix(n_dofs, n_dofs);
-        Vector<double>                   cell_rhs(n_dofs);
+        const unsigned                       n_dofs = fe_.n_dofs_per_cell();
+        const unsigned                       n_q    = cell_quadrature_.size();
+        FullMatrix<double>                   cell_matrix(n_dofs, n_dofs);
+        Vector<double>                       cell_rhs(n_dofs);
         std::vector<types::global_dof_index> dofs(n_dofs);
 
         for (const auto &cell : dof_handler_.active_cell_iterators())
@@ -496,21 +504,22 @@ namespace softcrystal
             if (pass.master < 0)
               {
                 const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
-                Vector<double>     local_rhs(2);
-                FullMatrix<double> local_matrix(2, 2);
+                Vector<double>                             local_rhs(2);
+                FullMatrix<double>                         local_matrix(2, 2);
                 for (unsigned i = 0; i < 2; ++i)
                   {
                     local_rhs(i) = p * c.normal[i] * w;
                     for (unsigned j = 0; j < 2; ++j)
-                      local_matrix(i, j) =
-                        (pass.penalty.epsilon * c.normal[i] * c.normal[j] - p * c.normal_derivative[i][j]) * w;
+                      local_matrix(i, j) = (pass.penalty.epsilon * c.normal[i] * c.normal[j] -
+                                            p * c.normal_derivative[i][j]) *
+                                           w;
                   }
                 distribute(local_matrix, local_rhs, dofs, with_matrix);
                 continue;
               }
             // Independent variables: the slave node, then the master face's nodes.
-            const BoundaryFace &face = boundaries_[pass.master].faces[c.face];
-            std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
+            const BoundaryFace                  &face      = boundaries_[pass.master].faces[c.face];
+            std::vector<types::global_dof_index> dofs      = {node.x_dof, node.y_dof};
             std::vector<double>                  positions = {c.x[0], c.x[1]};
             for (unsigned m = 0; m < face.x_dof.size(); ++m)
               {
@@ -520,17 +529,17 @@ namespace softcrystal
                 positions.push_back(x[0]);
                 positions.push_back(x[1]);
               }
-            const double epsilon = pass.penalty.epsilon;
+            const double       epsilon = pass.penalty.epsilon;
             Vector<double>     gradient;
             FullMatrix<double> hessian;
             differentiate_node_to_segment(
-              face.segment, c.xi, c.on_segment, positions,
-              [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
-                using Number          = typename std::decay_t<decltype(ad)>::Number;
-                const Number pressure = multiplier - epsilon * ad.gap;
-                return w * pressure * pressure / (2 * epsilon);
-              },
-              with_matrix, gradient, hessian);
+                face.segment, c.xi, c.on_segment, positions,
+                [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
+                  using Number          = typename std::decay_t<decltype(ad)>::Number;
+                  const Number pressure = multiplier - epsilon * ad.gap;
+                  return w * pressure * pressure / (2 * epsilon);
+                },
+                with_matrix, gradient, hessian);
             distribute(hessian, gradient, dofs, with_matrix);
           }
       }
@@ -557,13 +566,15 @@ namespace softcrystal
       NewtonReport<Evaluation> newton()
       {
         return newton_with_line_search<Evaluation>(
-          solution_, s_.newton_tolerance * force_scale_, s_.max_newton,
-          [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
-          [this](double) {
-            const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
-            linear_solver_.solve(matrix_, update_, rhs_);
-            return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
-          });
+            solution_, s_.newton_tolerance * force_scale_, s_.max_newton,
+            [this](const Vector<double> &u, const bool with_matrix) {
+              return assemble(u, with_matrix);
+            },
+            [this](double) {
+              const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
+              linear_solver_.solve(matrix_, update_, rhs_);
+              return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
+            });
       }
 
       /// Uzawa loop at one cut-line displacement; the point is measured
@@ -602,12 +613,13 @@ namespace softcrystal
         for (unsigned k = 0; k < boundaries_[pass_.slave].nodes.size(); ++k)
           if (boundaries_[pass_.slave].nodes[k].owned)
             pass_.multiplier[k] = pass_.penalty.pressure(
-              node_contact(pass_, boundaries_[pass_.slave].nodes[k], solution_).gap, pass_.multiplier[k]);
+                node_contact(pass_, boundaries_[pass_.slave].nodes[k], solution_).gap,
+                pass_.multiplier[k]);
       }
 
       void measure(const double delta, const Evaluation &e, ContactCurvePoint &point) const
       {
-        const double whole = 2 * s_.thickness; // mirror half and thickness
+        const double whole         = 2 * s_.thickness; // mirror half and thickness
         point.overlap_mm           = delta;
         point.force_N              = whole * e.reaction;
         point.force_traction_N     = whole * e.traction;
@@ -626,11 +638,10 @@ namespace softcrystal
         const double smallest = spacing / std::pow(2.0, s_.max_step_cuts);
         while (std::abs(target - delta_) > 1e-12 * spacing)
           {
-            const double direction = target > delta_ ? 1.0 : -1.0;
-            const double increment =
-              direction * std::min(step_, std::abs(target - delta_));
-            const double next = delta_ + increment;
-            const Vector<double>  saved_solution   = solution_;
+            const double         direction = target > delta_ ? 1.0 : -1.0;
+            const double         increment = direction * std::min(step_, std::abs(target - delta_));
+            const double         next      = delta_ + increment;
+            const Vector<double> saved_solution        = solution_;
             const std::vector<double> saved_multiplier = pass_.multiplier;
             predict(next);
             ContactCurvePoint attempt;
@@ -647,16 +658,16 @@ namespace softcrystal
                   step_ = std::min(spacing, 1.5 * step_);
                 continue;
               }
-            solution_   = saved_solution;
+            solution_        = saved_solution;
             pass_.multiplier = saved_multiplier;
             step_ *= 0.5;
             point.newton_iterations += attempt.newton_iterations;
             if (step_ < smallest)
               {
                 std::ostringstream out;
-                out << "contact cell: no convergence from overlap " << delta_ << " mm to "
-                    << next << " mm after " << s_.max_step_cuts
-                    << " step halvings (last: " << reason << ")";
+                out << "contact cell: no convergence from overlap " << delta_ << " mm to " << next
+                    << " mm after " << s_.max_step_cuts << " step halvings (last: " << reason
+                    << ")";
                 return out.str();
               }
           }
@@ -670,7 +681,7 @@ namespace softcrystal
       {
         if (last_increment_ != 0)
           {
-            const double ratio = (next - delta_) / last_increment_;
+            const double   ratio     = (next - delta_) / last_increment_;
             Vector<double> increment = solution_;
             increment -= previous_;
             solution_.add(ratio, increment);
@@ -690,10 +701,15 @@ namespace softcrystal
         if (s_.output_folder.empty() || !s_.write_vtu)
           return;
         const TimerOutput::Scope scope(timer_, "output");
-        const DeformedOutput     output{dof_handler_, s_.degree, cell_quadrature_, solution_,
-                                    [this](const unsigned body) -> const NeoHookean & { return materials_[body]; },
-                                    lambda3_};
-        const std::string record = write_deformed_vtu(output, s_.output_folder, "cell", index, comm_);
+        const DeformedOutput     output{
+            dof_handler_,
+            s_.degree,
+            cell_quadrature_,
+            solution_,
+            [this](const unsigned body) -> const NeoHookean     &{ return materials_[body]; },
+            lambda3_};
+        const std::string record =
+            write_deformed_vtu(output, s_.output_folder, "cell", index, comm_);
         records_.emplace_back(delta, record);
       }
 
@@ -706,10 +722,10 @@ namespace softcrystal
         write_file_atomically(s_.output_folder / "cell.pvd", out.str());
       }
 
-      const ContactCellSettings &s_;
-      const CurveObserver       &observer_;
-      const MPI_Comm             comm_;
-      const unsigned             rank_;
+      const ContactCellSettings    &s_;
+      const CurveObserver          &observer_;
+      const MPI_Comm                comm_;
+      const unsigned                rank_;
       const std::vector<NeoHookean> materials_; ///< per body (material id)
 
       parallel::shared::Triangulation<2> triangulation_;
@@ -723,16 +739,16 @@ namespace softcrystal
       std::vector<int>                   cut_body_; ///< body whose cut line holds the y dof, or -1
       std::array<BodyBoundary, 2>        boundaries_; ///< per body: arc faces and nodes
       std::vector<types::global_dof_index> arc_dofs_;
-      ContactPass                        pass_;
-      AffineConstraints<double>          constraints_;
+      ContactPass                          pass_;
+      AffineConstraints<double>            constraints_;
 
       PETScWrappers::MPI::SparseMatrix matrix_;
-      DirectSolver                     linear_solver_{comm_, true}; ///< the tangent: a Hessian, symmetric
-      PETScWrappers::MPI::Vector       rhs_, update_;
-      Vector<double>                   solution_, previous_; ///< whole vectors on every rank
+      DirectSolver               linear_solver_{comm_, true}; ///< the tangent: a Hessian, symmetric
+      PETScWrappers::MPI::Vector rhs_, update_;
+      Vector<double>             solution_, previous_; ///< whole vectors on every rank
 
-      std::vector<double> lambda3_;     ///< plane-stress guess per cell quadrature point
-      double              force_scale_ = 1;
+      std::vector<double> lambda3_; ///< plane-stress guess per cell quadrature point
+      double              force_scale_          = 1;
       double              contact_element_size_ = 1; ///< node spacing at the arc [mm]
 
       double delta_ = 0, step_ = 0, last_increment_ = 0;
@@ -794,11 +810,9 @@ namespace softcrystal
       for (const auto &p : points)
         out << exact_string(p.overlap_mm) << ',' << exact_string(p.force_N) << ','
             << exact_string(p.force_traction_N) << ',' << exact_string(p.force_counter_N) << ','
-            << exact_string(p.contact_halfwidth_mm)
-            << ',' << exact_string(p.max_penetration_mm) << ','
-            << exact_string(p.peak_pressure_MPa) << ',' << exact_string(p.elastic_energy_mJ)
-            << ',' << p.newton_iterations << ',' << p.uzawa_iterations << ',' << p.substeps
-            << '\n';
+            << exact_string(p.contact_halfwidth_mm) << ',' << exact_string(p.max_penetration_mm)
+            << ',' << exact_string(p.peak_pressure_MPa) << ',' << exact_string(p.elastic_energy_mJ)
+            << ',' << p.newton_iterations << ',' << p.uzawa_iterations << ',' << p.substeps << '\n';
     }
   } // namespace
 
@@ -815,7 +829,8 @@ namespace softcrystal
   std::string curve_csv(const std::vector<ContactCurvePoint> &points)
   {
     std::ostringstream out;
-    out << "overlap_mm,force_N,force_traction_N,force_counter_N,contact_halfwidth_mm,max_penetration_mm,"
+    out << "overlap_mm,force_N,force_traction_N,force_counter_N,contact_halfwidth_mm,max_"
+           "penetration_mm,"
            "peak_pressure_MPa,elastic_energy_mJ,newton_iterations,uzawa_iterations,substeps\n";
     append_rows(out, points);
     return out.str();

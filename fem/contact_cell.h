@@ -40,29 +40,29 @@ namespace softcrystal
 {
   struct ContactCellSettings
   {
-    Material      body;
-    double        radius = 5;     ///< R [mm]
-    std::optional<Material> counter_body; ///< a deformable body 1; else the obstacle
-    double        counter_radius = 5;     ///< R1 [mm] of the deformable body 1
-    RigidObstacle obstacle;       ///< the wall by default
-    Plane         plane     = Plane::stress;
-    double        thickness = 9;  ///< t [mm]
-    double        delta_max = 1.5; ///< largest overlap [mm]
-    unsigned      points    = 30; ///< reported overlaps, evenly spaced to delta_max
-    bool          unload    = false; ///< go back to zero overlap as well
+    Material                body;
+    double                  radius = 5;         ///< R [mm]
+    std::optional<Material> counter_body;       ///< a deformable body 1; else the obstacle
+    double                  counter_radius = 5; ///< R1 [mm] of the deformable body 1
+    RigidObstacle           obstacle;           ///< the wall by default
+    Plane                   plane     = Plane::stress;
+    double                  thickness = 9;     ///< t [mm]
+    double                  delta_max = 1.5;   ///< largest overlap [mm]
+    unsigned                points    = 30;    ///< reported overlaps, evenly spaced to delta_max
+    bool                    unload    = false; ///< go back to zero overlap as well
 
-    unsigned         degree      = 2; ///< displacement Q(degree)
-    DiskMeshSettings mesh;            ///< sizes relative to each body's R (radius, quarter set here)
-    unsigned         refinements = 0; ///< global refinements of the Gmsh mesh
+    unsigned         degree = 2; ///< displacement Q(degree)
+    DiskMeshSettings mesh;       ///< sizes relative to each body's R (radius, quarter set here)
+    unsigned         refinements            = 0;    ///< global refinements of the Gmsh mesh
     double           master_mesh_coarsening = 1.13; ///< identical disks: master sizes x this
 
-    double   penalty_factor       = 20;   ///< epsilon = factor E / (h / degree) at the arc
-    double   force_tolerance      = 1e-6; ///< Uzawa stops when the contact force changes less (relative)
+    double   penalty_factor  = 20;   ///< epsilon = factor E / (h / degree) at the arc
+    double   force_tolerance = 1e-6; ///< Uzawa stops when the contact force changes less (relative)
     double   penetration_tolerance = 1e-3; ///< ... and penetration <= tol x arc node spacing
-    unsigned max_uzawa            = 25;
-    double   newton_tolerance     = 1e-10; ///< |residual| <= tol E R (per unit thickness)
-    unsigned max_newton           = 25;
-    unsigned max_step_cuts        = 12; ///< halvings of a step before the run fails
+    unsigned max_uzawa             = 25;
+    double   newton_tolerance      = 1e-10; ///< |residual| <= tol E R (per unit thickness)
+    unsigned max_newton            = 25;
+    unsigned max_step_cuts         = 12; ///< halvings of a step before the run fails
 
     std::filesystem::path output_folder; ///< VTU/PVD go here when set
     bool                  write_vtu = true;
@@ -88,12 +88,12 @@ namespace softcrystal
   {
     std::vector<ContactCurvePoint> points;    ///< loading, increasing overlap
     std::vector<ContactCurvePoint> unloading; ///< decreasing overlap (settings.unload)
-    std::string  failure; ///< empty when the run reached its last overlap
-    unsigned     dofs         = 0;
-    unsigned     cells        = 0;
-    double       penalty      = 0; ///< epsilon used [MPa/mm]
-    double       wall_seconds = 0;
-    std::string  timing;     ///< TimerOutput summary
+    std::string                    failure;   ///< empty when the run reached its last overlap
+    unsigned                       dofs         = 0;
+    unsigned                       cells        = 0;
+    double                         penalty      = 0; ///< epsilon used [MPa/mm]
+    double                         wall_seconds = 0;
+    std::string                    timing; ///< TimerOutput summary
   };
 
   using CurveObserver = std::function<void(const ContactCurvePoint &, double fraction)>;

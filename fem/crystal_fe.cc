@@ -75,20 +75,23 @@ namespace softcrystal
 
     struct Evaluation
     {
-      bool        valid = true;
-      std::string error;
-      double      strain_energy  = 0; ///< per unit thickness
-      double      contact_energy = 0;
-      double      viscous_energy = 0; ///< c/2 integral |u - u_n|^2
-      double      friction_energy = 0; ///< sum w D(slip): the step's frictional work
-      double      residual_norm  = 0;
+      bool                  valid = true;
+      std::string           error;
+      double                strain_energy   = 0; ///< per unit thickness
+      double                contact_energy  = 0;
+      double                viscous_energy  = 0; ///< c/2 integral |u - u_n|^2
+      double                friction_energy = 0; ///< sum w D(slip): the step's frictional work
+      double                residual_norm   = 0;
       std::array<double, 4> wall_force{}; ///< per wall, pressing on it, per unit thickness
-      double      side_friction = 0; ///< upward friction force of the side walls on the crystal
-      double      penetration = 0;
-      unsigned    active      = 0; ///< slave nodes in contact
-      unsigned    pairs       = 0; ///< candidate contacts with a node in contact
+      double   side_friction = 0; ///< upward friction force of the side walls on the crystal
+      double   penetration   = 0;
+      unsigned active        = 0; ///< slave nodes in contact
+      unsigned pairs         = 0; ///< candidate contacts with a node in contact
 
-      double potential() const { return strain_energy + contact_energy + viscous_energy + friction_energy; }
+      double potential() const
+      {
+        return strain_energy + contact_energy + viscous_energy + friction_energy;
+      }
     };
 
     /// A slave body against a master body (master >= 0) or wall (-1 - w):
@@ -119,15 +122,16 @@ namespace softcrystal
     /// then no cell uses it, but the array is complete).
     NeoHookean law_of(const FeCrystalSettings &s, const Species species)
     {
-      const Material &m = s.crystal.count(species) > 0 ? s.materials[int(species)]
-                                                        : s.materials[1 - int(species)];
+      const Material &m =
+          s.crystal.count(species) > 0 ? s.materials[int(species)] : s.materials[1 - int(species)];
       return NeoHookean(m.c1, m.bulk_modulus, s.plane);
     }
 
     class CrystalProblem
     {
     public:
-      CrystalProblem(const FeCrystalSettings &settings, const CrystalObserver &observer, const MPI_Comm comm)
+      CrystalProblem(const FeCrystalSettings &settings, const CrystalObserver &observer,
+                     const MPI_Comm comm)
         : s_(settings)
         , observer_(observer)
         , comm_(comm)
@@ -141,7 +145,8 @@ namespace softcrystal
         , dof_handler_(triangulation_)
         , cell_quadrature_(settings.degree + 1)
         , timer_(timer_stream_, TimerOutput::never, TimerOutput::wall_times)
-      {}
+      {
+      }
 
       FeCrystalResult run()
       {
@@ -152,10 +157,10 @@ namespace softcrystal
         result.dofs  = dof_handler_.n_dofs();
         result.cells = triangulation_.n_active_cells();
 
-        const double height = s_.crystal.box.height;
+        const double        height = s_.crystal.box.height;
         std::vector<double> targets; // top-wall displacements
-        const LoadPath path{s_.max_strain, s_.unload, s_.snapshot_step};
-        const unsigned n_loading = path.increments(s_.strain_step);
+        const LoadPath      path{s_.max_strain, s_.unload, s_.snapshot_step};
+        const unsigned      n_loading = path.increments(s_.strain_step);
         for (unsigned k = 1; k <= n_loading; ++k)
           targets.push_back(k * s_.max_strain / n_loading * height);
         if (s_.unload)
@@ -171,8 +176,8 @@ namespace softcrystal
         step_ = 0.5 * spacing;
         for (std::size_t k = 0; k < targets.size(); ++k)
           {
-            state = FeCrystalState();
-            state.loading = k < n_loading;
+            state                     = FeCrystalState();
+            state.loading             = k < n_loading;
             const std::string failure = advance_to(targets[k], spacing, state);
             if (!failure.empty())
               {
@@ -194,7 +199,7 @@ namespace softcrystal
         timer_.print_summary();
         result.timing = timer_stream_.str();
         result.wall_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return result;
       }
 
@@ -217,31 +222,33 @@ namespace softcrystal
               std::filesystem::path file;
               if (rank_ == 0)
                 {
-                  const double         coarsening = parity == 0 ? 1.0 : s_.neighbour_mesh_coarsening;
+                  const double coarsening = parity == 0 ? 1.0 : s_.neighbour_mesh_coarsening;
                   FullDiskMeshSettings mesh;
-                  mesh.radius        = s_.crystal.radius[species];
-                  mesh.boundary_size = coarsening * s_.boundary_size * smallest / mesh.radius;
-                  mesh.centre_size   = std::max(s_.centre_size, mesh.boundary_size);
-                  const std::string name =
-                    std::string(species == 0 ? "large" : "small") + (parity == 0 ? "" : "_coarser") + ".msh";
-                  file = s_.output_folder.empty()
-                           ? std::filesystem::temp_directory_path() /
-                               ("softcrystal_crystal_" + std::to_string(::getpid()) + "_" + name)
-                           : s_.output_folder / name;
+                  mesh.radius            = s_.crystal.radius[species];
+                  mesh.boundary_size     = coarsening * s_.boundary_size * smallest / mesh.radius;
+                  mesh.centre_size       = std::max(s_.centre_size, mesh.boundary_size);
+                  const std::string name = std::string(species == 0 ? "large" : "small") +
+                                           (parity == 0 ? "" : "_coarser") + ".msh";
+                  file =
+                      s_.output_folder.empty()
+                          ? std::filesystem::temp_directory_path() /
+                                ("softcrystal_crystal_" + std::to_string(::getpid()) + "_" + name)
+                          : s_.output_folder / name;
                   write_full_disk_mesh(mesh, file);
                 }
               files[species][parity] = Utilities::MPI::broadcast(comm_, file.string(), 0);
             }
-        const double a = s_.crystal.lattice_constant;
+        const double                 a = s_.crystal.lattice_constant;
         std::vector<CrystalBodyMesh> bodies;
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
-            const Disk  &disk  = s_.crystal.disks[b];
-            const double shift = disk.species == Species::large ? 0.0 : 0.5 * a;
-            const long   i = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
-                       j = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
+            const Disk  &disk     = s_.crystal.disks[b];
+            const double shift    = disk.species == Species::large ? 0.0 : 0.5 * a;
+            const long   i        = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
+                       j          = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
             const unsigned parity = a > 0 ? unsigned(std::abs(i + j) % 2) : 0;
-            bodies.push_back({files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle});
+            bodies.push_back(
+                {files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle});
           }
         read_crystal_mesh(bodies, triangulation_);
         MPI_Barrier(comm_);
@@ -262,19 +269,21 @@ namespace softcrystal
       {
         const TimerOutput::Scope scope(timer_, "setup");
         dof_handler_.distribute_dofs(fe_);
-        owned_ = dof_handler_.locally_owned_dofs();
-        const unsigned n = dof_handler_.n_dofs();
-        DofTable table = make_dof_table(dof_handler_, mapping_);
-        support_point_ = std::move(table.support_point);
-        component_     = std::move(table.component);
-        body_of_dof_   = std::move(table.body);
+        owned_               = dof_handler_.locally_owned_dofs();
+        const unsigned n     = dof_handler_.n_dofs();
+        DofTable       table = make_dof_table(dof_handler_, mapping_);
+        support_point_       = std::move(table.support_point);
+        component_           = std::move(table.component);
+        body_of_dof_         = std::move(table.body);
         std::vector<Point<2>> centres;
         for (const auto &disk : s_.crystal.disks)
           centres.emplace_back(disk.x, disk.y);
         boundaries_ = collect_body_boundaries(
-          dof_handler_, mapping_, s_.degree, support_point_, owned_,
-          [](const DoFHandler<2>::active_cell_iterator &cell, unsigned) { return int(cell->material_id()); },
-          centres);
+            dof_handler_, mapping_, s_.degree, support_point_, owned_,
+            [](const DoFHandler<2>::active_cell_iterator &cell, unsigned) {
+              return int(cell->material_id());
+            },
+            centres);
         for (unsigned b = 0; b < n_bodies_; ++b)
           if (!boundaries_[b].loop.closed())
             throw NumericalError("FE crystal: the boundary of disk " + std::to_string(b) +
@@ -288,8 +297,9 @@ namespace softcrystal
           soft_modulus_ = std::min(soft_modulus_, plane_modulus(material_of(b), s_.plane));
         const double r = s_.crystal.smallest_radius();
         viscosity_     = s_.stabilisation * soft_modulus_ / (r * r);
-        residual_tolerance_ = s_.newton_tolerance * soft_modulus_ * r * std::sqrt(double(n_bodies_));
-        smallest_spacing_   = INFINITY;
+        residual_tolerance_ =
+            s_.newton_tolerance * soft_modulus_ * r * std::sqrt(double(n_bodies_));
+        smallest_spacing_ = INFINITY;
         for (const auto &b : boundaries_)
           smallest_spacing_ = std::min(smallest_spacing_, b.node_spacing);
 
@@ -314,19 +324,20 @@ namespace softcrystal
         rotation_gauges_.assign(n_bodies_, RotationGauge());
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
-            const Disk     &disk = s_.crystal.disks[b];
-            RotationGauge  &gauge = rotation_gauges_[b];
+            const Disk    &disk  = s_.crystal.disks[b];
+            RotationGauge &gauge = rotation_gauges_[b];
             for (unsigned q = 0; q < 4; ++q)
               {
-                const double angle = q * M_PI / 2;
-                const Point<2> target(disk.x + disk.radius * std::cos(angle), disk.y + disk.radius * std::sin(angle));
+                const double        angle = q * M_PI / 2;
+                const Point<2>      target(disk.x + disk.radius * std::cos(angle),
+                                           disk.y + disk.radius * std::sin(angle));
                 const BoundaryNode *nearest = nullptr;
                 for (const auto &node : boundaries_[b].nodes)
                   if (!nearest || support_point_[node.x_dof].distance(target) <
-                                    support_point_[nearest->x_dof].distance(target))
+                                      support_point_[nearest->x_dof].distance(target))
                     nearest = &node;
-                const Point<2> &X = support_point_[nearest->x_dof];
-                const double    scale = 4 * disk.radius * disk.radius;
+                const Point<2> &X           = support_point_[nearest->x_dof];
+                const double    scale       = 4 * disk.radius * disk.radius;
                 gauge.dofs[2 * q]           = nearest->x_dof;
                 gauge.dofs[2 * q + 1]       = nearest->y_dof;
                 gauge.derivative[2 * q]     = -(X[1] - disk.y) / scale;
@@ -344,8 +355,8 @@ namespace softcrystal
       void make_sparsity()
       {
         const TimerOutput::Scope scope(timer_, "setup (contact sparsity)");
-        const unsigned         n = dof_handler_.n_dofs();
-        DynamicSparsityPattern dsp(n, n);
+        const unsigned           n = dof_handler_.n_dofs();
+        DynamicSparsityPattern   dsp(n, n);
         DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
         for (const auto &c : candidates_)
           {
@@ -459,8 +470,8 @@ namespace softcrystal
               if (!box[a].overlaps(box[b], margin))
                 continue;
               Candidate c;
-              c.slave  = is_slave_of(a, b) ? a : b;
-              c.master = c.slave == a ? b : a;
+              c.slave           = is_slave_of(a, b) ? a : b;
+              c.master          = c.slave == a ? b : a;
               const auto &slave = boundaries_[c.slave], &master = boundaries_[c.master];
               for (unsigned k = 0; k < slave.nodes.size(); ++k)
                 if (box[c.master].contains(position(slave.nodes[k], u), margin))
@@ -471,7 +482,7 @@ namespace softcrystal
                   bool        near = false;
                   for (unsigned m = 0; m < face.x_dof.size() && !near; ++m)
                     near = box[c.slave].contains(
-                      current_position(support_point_, face.x_dof[m], face.y_dof[m], u), margin);
+                        current_position(support_point_, face.x_dof[m], face.y_dof[m], u), margin);
                   if (near)
                     c.faces.push_back(f);
                 }
@@ -500,7 +511,8 @@ namespace softcrystal
       }
 
       /// Whether `wider` holds every node and face of `narrower` (as a set of couplings).
-      static bool covers(const std::vector<Candidate> &wider, const std::vector<Candidate> &narrower)
+      static bool covers(const std::vector<Candidate> &wider,
+                         const std::vector<Candidate> &narrower)
       {
         std::map<std::pair<unsigned, int>, const Candidate *> index;
         for (const auto &c : wider)
@@ -522,9 +534,9 @@ namespace softcrystal
       void update_candidates(const Vector<double> &u)
       {
         const TimerOutput::Scope scope(timer_, "broad phase");
-        std::vector<Candidate> found = broad_phase(u);
-        const bool rebuild = !pattern_ready_ || !covers(pattern_candidates_, found);
-        candidates_ = std::move(found);
+        std::vector<Candidate>   found   = broad_phase(u);
+        const bool               rebuild = !pattern_ready_ || !covers(pattern_candidates_, found);
+        candidates_                      = std::move(found);
         if (rebuild)
           {
             pattern_candidates_ = candidates_;
@@ -534,16 +546,17 @@ namespace softcrystal
       }
 
       // ------------------------------------------------------- narrow phase
-      NodeContact node_contact(const Candidate &c, const BoundaryNode &node, const Vector<double> &u) const
+      NodeContact node_contact(const Candidate &c, const BoundaryNode &node,
+                               const Vector<double> &u) const
       {
         NodeContact contact;
         contact.x = position(node, u);
         if (c.against_wall())
           {
-            const Wall &wall     = walls_.walls[c.wall()];
-            contact.gap          = wall_gap(c.wall(), contact.x);
-            contact.normal[0]    = wall.nx;
-            contact.normal[1]    = wall.ny;
+            const Wall &wall  = walls_.walls[c.wall()];
+            contact.gap       = wall_gap(c.wall(), contact.x);
+            contact.normal[0] = wall.nx;
+            contact.normal[1] = wall.ny;
             return contact;
           }
         // The closest master segment (those the node projects onto inside
@@ -556,7 +569,7 @@ namespace softcrystal
           for (const unsigned segment : master.loop.segments_of_face[f])
             {
               const SplineNodes control = spline_nodes(master, segment, support_point_, u);
-              const double      dx = control.x[1][0] - contact.x[0], dy = control.x[1][1] - contact.x[1];
+              const double dx = control.x[1][0] - contact.x[0], dy = control.x[1][1] - contact.x[1];
               if (dx * dx + dy * dy > reach * reach)
                 continue;
               const Projection p = project(master.loop.segment, contact.x, control.x);
@@ -571,8 +584,8 @@ namespace softcrystal
         contact.xi         = best.xi;
         contact.on_segment = best.on_segment;
         double n[2];
-        contact.gap = segment_gap(master.loop.segment, contact.xi, contact.x,
-                                  spline_nodes(master, contact.face, support_point_, u).x, n);
+        contact.gap       = segment_gap(master.loop.segment, contact.xi, contact.x,
+                                        spline_nodes(master, contact.face, support_point_, u).x, n);
         contact.normal[0] = n[0];
         contact.normal[1] = n[1];
         return contact;
@@ -584,7 +597,10 @@ namespace softcrystal
         const auto it = values.find(key);
         return it == values.end() ? 0.0 : it->second;
       }
-      double multiplier(const Candidate &c, const unsigned k) const { return held(multipliers_, {c.slave, k, c.master}); }
+      double multiplier(const Candidate &c, const unsigned k) const
+      {
+        return held(multipliers_, {c.slave, k, c.master});
+      }
 
       /// The pressure friction sees: frozen at the last outer iteration.
       double slip_pressure(const Candidate &c, const unsigned k) const
@@ -599,14 +615,14 @@ namespace softcrystal
         if (with_matrix)
           matrix_ = 0;
         rhs_ = 0;
-        Evaluation     e;
-        FEValues<2>    values(mapping_, fe_, cell_quadrature_,
-                           update_values | update_gradients | update_JxW_values);
-        const FEValuesExtractors::Vector displacement(0);
-        const unsigned n_dofs = fe_.n_dofs_per_cell();
-        const unsigned n_q    = cell_quadrature_.size();
-        FullMatrix<double> cell_matrix(n_dofs, n_dofs);
-        Vector<double>     cell_rhs(n_dofs);
+        Evaluation                           e;
+        FEValues<2>                          values(mapping_, fe_, cell_quadrature_,
+                                                    update_values | update_gradients | update_JxW_values);
+        const FEValuesExtractors::Vector     displacement(0);
+        const unsigned                       n_dofs = fe_.n_dofs_per_cell();
+        const unsigned                       n_q    = cell_quadrature_.size();
+        FullMatrix<double>                   cell_matrix(n_dofs, n_dofs);
+        Vector<double>                       cell_rhs(n_dofs);
         std::vector<types::global_dof_index> dofs(n_dofs);
         std::vector<Tensor<1, 2>>            increment(n_q);
         Vector<double>                       du(u);
@@ -622,13 +638,14 @@ namespace softcrystal
             try
               {
                 e.strain_energy += assemble_elastic_cell(
-                  values, materials_[int(s_.crystal.disks[cell->material_id()].species)], u,
-                  &lambda3_[cell->active_cell_index() * n_q], with_matrix, cell_matrix, cell_rhs);
+                    values, materials_[int(s_.crystal.disks[cell->material_id()].species)], u,
+                    &lambda3_[cell->active_cell_index() * n_q], with_matrix, cell_matrix, cell_rhs);
               }
             catch (const NumericalError &error)
               {
                 e.valid = false;
-                e.error = std::string(error.what()) + " (disk " + std::to_string(cell->material_id()) + ")";
+                e.error = std::string(error.what()) + " (disk " +
+                          std::to_string(cell->material_id()) + ")";
                 continue;
               }
             // Pseudo-viscous term c/2 |u - u_n|^2 (a consistent mass matrix).
@@ -660,8 +677,8 @@ namespace softcrystal
               rotation += gauge.derivative[i] * (u[gauge.dofs[i]] - start_[gauge.dofs[i]]);
             e.viscous_energy += 0.5 * gauge.stiffness * rotation * rotation;
             const std::vector<types::global_dof_index> dofs(gauge.dofs.begin(), gauge.dofs.end());
-            Vector<double>     local_rhs(8);
-            FullMatrix<double> local_matrix(8, 8);
+            Vector<double>                             local_rhs(8);
+            FullMatrix<double>                         local_matrix(8, 8);
             for (unsigned i = 0; i < 8; ++i)
               {
                 local_rhs(i) = -gauge.stiffness * rotation * gauge.derivative[i];
@@ -691,17 +708,17 @@ namespace softcrystal
           }
         closed_.resize(candidates_.size(), 0);
         Utilities::MPI::max(closed_, comm_, closed_);
-        e.pairs          = std::count(closed_.begin(), closed_.end(), 1);
-        e.residual_norm  = rhs_.l2_norm();
-        e.strain_energy  = Utilities::MPI::sum(e.strain_energy, comm_);
-        e.contact_energy = Utilities::MPI::sum(e.contact_energy, comm_);
-        e.viscous_energy = Utilities::MPI::sum(e.viscous_energy, comm_);
+        e.pairs           = std::count(closed_.begin(), closed_.end(), 1);
+        e.residual_norm   = rhs_.l2_norm();
+        e.strain_energy   = Utilities::MPI::sum(e.strain_energy, comm_);
+        e.contact_energy  = Utilities::MPI::sum(e.contact_energy, comm_);
+        e.viscous_energy  = Utilities::MPI::sum(e.viscous_energy, comm_);
         e.friction_energy = Utilities::MPI::sum(e.friction_energy, comm_);
         for (auto &f : e.wall_force)
           f = Utilities::MPI::sum(f, comm_);
         e.side_friction = Utilities::MPI::sum(e.side_friction, comm_);
-        e.penetration = Utilities::MPI::max(e.penetration, comm_);
-        e.active      = Utilities::MPI::sum(e.active, comm_);
+        e.penetration   = Utilities::MPI::max(e.penetration, comm_);
+        e.active        = Utilities::MPI::sum(e.active, comm_);
         if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
           {
             e.valid = false;
@@ -727,7 +744,7 @@ namespace softcrystal
               if (p <= 0)
                 continue;
               const double w = node.weight;
-              closed[index] = 1;
+              closed[index]  = 1;
               e.contact_energy += w * c.penalty.potential(contact.gap, lambda);
               e.penetration = std::max(e.penetration, -contact.gap);
               ++e.active;
@@ -735,24 +752,26 @@ namespace softcrystal
                 {
                   e.wall_force[c.wall()] += p * w;
                   const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
-                  Vector<double>     local_rhs(2);
-                  FullMatrix<double> local_matrix(2, 2);
+                  Vector<double>                             local_rhs(2);
+                  FullMatrix<double>                         local_matrix(2, 2);
                   for (unsigned i = 0; i < 2; ++i)
                     {
                       local_rhs(i) = p * contact.normal[i] * w;
                       for (unsigned j = 0; j < 2; ++j)
-                        local_matrix(i, j) =
-                          c.penalty.stiffness(contact.gap, lambda) * contact.normal[i] * contact.normal[j] * w;
+                        local_matrix(i, j) = c.penalty.stiffness(contact.gap, lambda) *
+                                             contact.normal[i] * contact.normal[j] * w;
                     }
                   const double friction_pressure = slip_pressure(c, k);
                   if (c.friction.active() && friction_pressure > 0)
                     {
                       // The wall does not move along itself: the slip is the node's.
                       const std::array<double, 2> start = position(node, slip_start_);
-                      const double tangent[2] = {-contact.normal[1], contact.normal[0]};
-                      const double slip = (contact.x[0] - start[0]) * tangent[0] + (contact.x[1] - start[1]) * tangent[1];
-                      e.friction_energy += w * c.friction.dissipation_potential(slip, friction_pressure);
-                      const double traction = c.friction.traction(slip, friction_pressure),
+                      const double tangent[2]           = {-contact.normal[1], contact.normal[0]};
+                      const double slip                 = (contact.x[0] - start[0]) * tangent[0] +
+                                          (contact.x[1] - start[1]) * tangent[1];
+                      e.friction_energy +=
+                          w * c.friction.dissipation_potential(slip, friction_pressure);
+                      const double traction  = c.friction.traction(slip, friction_pressure),
                                    stiffness = c.friction.stiffness(slip, friction_pressure);
                       if (c.wall() < 2)
                         e.side_friction += traction * tangent[1] * w;
@@ -774,29 +793,32 @@ namespace softcrystal
               dofs.insert(dofs.end(), control.dofs.begin(), control.dofs.end());
               for (const auto &x : control.x)
                 positions.insert(positions.end(), x.begin(), x.end());
-              const double friction_pressure = slip_pressure(c, k);
-              const bool   with_friction     = c.friction.active() && friction_pressure > 0;
-              const double trial_at_gap      = c.penalty.trial(contact.gap, lambda);
+              const double       friction_pressure = slip_pressure(c, k);
+              const bool         with_friction     = c.friction.active() && friction_pressure > 0;
+              const double       trial_at_gap      = c.penalty.trial(contact.gap, lambda);
               Vector<double>     gradient;
               FullMatrix<double> hessian;
               differentiate_node_to_segment(
-                master.loop.segment, contact.xi, contact.on_segment, positions,
-                [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
-                  using Number       = typename std::decay_t<decltype(ad)>::Number;
-                  const Number trial = lambda - c.penalty.epsilon * ad.gap;
-                  Number energy      = w * c.penalty.potential_of_trial(trial, trial_at_gap);
-                  if (with_friction)
-                    {
-                      const Number slip =
-                        segment_slip(master.loop.segment, ad.xi, ad.slave, ad.nodes, position(node, slip_start_),
-                                     spline_nodes(master, contact.face, support_point_, slip_start_).x);
-                      const Number friction = w * c.friction.dissipation_potential(slip, friction_pressure);
-                      e.friction_energy += Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
-                      energy += friction;
-                    }
-                  return energy;
-                },
-                with_matrix, gradient, hessian);
+                  master.loop.segment, contact.xi, contact.on_segment, positions,
+                  [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
+                    using Number        = typename std::decay_t<decltype(ad)>::Number;
+                    const Number trial  = lambda - c.penalty.epsilon * ad.gap;
+                    Number       energy = w * c.penalty.potential_of_trial(trial, trial_at_gap);
+                    if (with_friction)
+                      {
+                        const Number slip = segment_slip(
+                            master.loop.segment, ad.xi, ad.slave, ad.nodes,
+                            position(node, slip_start_),
+                            spline_nodes(master, contact.face, support_point_, slip_start_).x);
+                        const Number friction =
+                            w * c.friction.dissipation_potential(slip, friction_pressure);
+                        e.friction_energy +=
+                            Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
+                        energy += friction;
+                      }
+                    return energy;
+                  },
+                  with_matrix, gradient, hessian);
               distribute(hessian, gradient, dofs, with_matrix);
             }
       }
@@ -815,9 +837,12 @@ namespace softcrystal
       {
         shift_ = 0;
         return newton_with_line_search<Evaluation>(
-          solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_), s_.max_newton,
-          [this](const Vector<double> &u, const bool with_matrix) { return assemble(u, with_matrix); },
-          [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); });
+            solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_),
+            s_.max_newton,
+            [this](const Vector<double> &u, const bool with_matrix) {
+              return assemble(u, with_matrix);
+            },
+            [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); });
       }
 
       /// The Newton step of the tangent shifted by mu diag(K) (Levenberg-
@@ -834,7 +859,7 @@ namespace softcrystal
         else
           shift_ = shift_ > 4 * s_.newton_shift ? shift_ / 4 : 0.0;
         std::map<types::global_dof_index, double> diagonal;
-        double applied = 0;
+        double                                    applied = 0;
         for (unsigned attempt = 0;; ++attempt)
           {
             if (shift_ != applied)
@@ -876,7 +901,8 @@ namespace softcrystal
             // Settled when no node penetrates more than the tolerance: the
             // multipliers then only move the penetration, not the forces;
             // with friction also when its frozen pressure is the current one.
-            const bool penetration_settled = settled.penetration <= s_.penetration_tolerance * smallest_spacing_;
+            const bool penetration_settled =
+                settled.penetration <= s_.penetration_tolerance * smallest_spacing_;
             if (penetration_settled && s_.friction <= 0)
               return true; // frictionless: no pass over the nodes needed
             const auto pressures = contact_pressures();
@@ -884,8 +910,8 @@ namespace softcrystal
               return true;
             update_multipliers(pressures);
           }
-        reason = "the state did not settle (multipliers, stabilisation) in " + std::to_string(s_.max_uzawa) +
-                 " outer iterations";
+        reason = "the state did not settle (multipliers, stabilisation) in " +
+                 std::to_string(s_.max_uzawa) + " outer iterations";
         return false;
       }
 
@@ -900,7 +926,7 @@ namespace softcrystal
               const BoundaryNode &node = boundaries_[c.slave].nodes[k];
               if (node.owned)
                 pressures[{c.slave, k, c.master}] =
-                  c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
+                    c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
             }
         return pressures;
       }
@@ -921,7 +947,7 @@ namespace softcrystal
       {
         if (s_.friction <= 0)
           return true;
-        double change = 0, largest = 0;
+        double                          change = 0, largest = 0;
         std::map<MultiplierKey, double> updated;
         for (const auto &[key, p] : pressures)
           {
@@ -934,8 +960,8 @@ namespace softcrystal
           if (!pressures.count(key))
             change = std::max(change, p);
         slip_pressures_ = std::move(updated);
-        change  = Utilities::MPI::max(change, comm_);
-        largest = Utilities::MPI::max(largest, comm_);
+        change          = Utilities::MPI::max(change, comm_);
+        largest         = Utilities::MPI::max(largest, comm_);
         return change <= s_.friction_pressure_tolerance * largest;
       }
 
@@ -943,20 +969,19 @@ namespace softcrystal
       bool missed_contact()
       {
         const std::vector<Candidate> now = broad_phase(solution_);
-        return Utilities::MPI::max(covers(candidates_, now) ? 0 : 1, comm_) == 1 &&
-               [&] {
-                 std::set<std::tuple<unsigned, unsigned, int>> known;
-                 for (const auto &c : candidates_)
-                   for (const unsigned k : c.nodes)
-                     known.insert({c.slave, k, c.master});
-                 int missed = 0;
-                 for (const auto &c : now)
-                   for (const unsigned k : c.nodes)
-                     if (!known.count({c.slave, k, c.master}) &&
-                         node_contact(c, boundaries_[c.slave].nodes[k], solution_).gap < 0)
-                       missed = 1;
-                 return Utilities::MPI::max(missed, comm_) == 1;
-               }();
+        return Utilities::MPI::max(covers(candidates_, now) ? 0 : 1, comm_) == 1 && [&] {
+          std::set<std::tuple<unsigned, unsigned, int>> known;
+          for (const auto &c : candidates_)
+            for (const unsigned k : c.nodes)
+              known.insert({c.slave, k, c.master});
+          int missed = 0;
+          for (const auto &c : now)
+            for (const unsigned k : c.nodes)
+              if (!known.count({c.slave, k, c.master}) &&
+                  node_contact(c, boundaries_[c.slave].nodes[k], solution_).gap < 0)
+                missed = 1;
+          return Utilities::MPI::max(missed, comm_) == 1;
+        }();
       }
 
       // ------------------------------------------------------ load stepping
@@ -979,7 +1004,8 @@ namespace softcrystal
 
       /// Uzawa over Newton, then again while the contact search finds a
       /// penetrating node the candidates missed.
-      bool solve_with_contact_search(FeCrystalState &attempt, Evaluation &settled, std::string &reason)
+      bool solve_with_contact_search(FeCrystalState &attempt, Evaluation &settled,
+                                     std::string &reason)
       {
         bool ok = solve_load_state(attempt, settled, reason);
         for (unsigned redo = 0; ok && redo < 3 && missed_contact(); ++redo)
@@ -1001,20 +1027,21 @@ namespace softcrystal
       /// dissipation is the viscous work of all these solves.  Only the
       /// states at c are reported, so the raised stabilisation changes the
       /// path through the snap, not the equilibria reached.
-      bool pass_snap(const Checkpoint &saved, const Vector<double> &prediction, const unsigned first_level,
-                     FeCrystalState &attempt, Evaluation &settled, std::string &reason, double &dissipation,
-                     unsigned &peak_level)
+      bool pass_snap(const Checkpoint &saved, const Vector<double> &prediction,
+                     const unsigned first_level, FeCrystalState &attempt, Evaluation &settled,
+                     std::string &reason, double &dissipation, unsigned &peak_level)
       {
-        unsigned level = first_level > 0 ? first_level - 1 : 0; // raised before the first solve
+        unsigned     level = first_level > 0 ? first_level - 1 : 0; // raised before the first solve
         const double stepping_viscosity = viscosity_;
         const auto   at_level           = [&](const unsigned l) {
           viscosity_ = stepping_viscosity * std::pow(s_.snap_stabilisation_factor, l);
         };
         const auto give_up = [&](const std::string &why) {
           viscosity_ = stepping_viscosity;
-          reason     = level == 0 ? why
-                                  : why + " (stabilisation raised x " +
-                                      short_string(std::pow(s_.snap_stabilisation_factor, level)) + ")";
+          reason     = level == 0
+                           ? why
+                           : why + " (stabilisation raised x " +
+                             short_string(std::pow(s_.snap_stabilisation_factor, level)) + ")";
           return false;
         };
         bool ok = false;
@@ -1034,7 +1061,8 @@ namespace softcrystal
         for (unsigned solves = 0; level > 0; ++solves)
           {
             if (solves == s_.max_snap_solves)
-              return give_up("the snap did not settle in " + std::to_string(s_.max_snap_solves) + " solves");
+              return give_up("the snap did not settle in " + std::to_string(s_.max_snap_solves) +
+                             " solves");
             const Checkpoint here = checkpoint();
             reference_            = solution_;
             at_level(level - 1);
@@ -1089,24 +1117,29 @@ namespace softcrystal
             // stabilisation waits there until halving has run out.
             const bool     may_raise   = direction > 0 || step_ < 2 * smallest;
             const unsigned start_level = may_raise ? snap_start_level_ : 0;
-            bool           ok          = start_level == 0 && solve_with_contact_search(attempt, settled, reason) &&
+            bool ok = start_level == 0 && solve_with_contact_search(attempt, settled, reason) &&
                       energy_balanced(settled, work_of(settled), reason);
             if (ok)
               dissipation = 2 * settled.viscous_energy;
             else if (may_raise)
-              ok = pass_snap(saved, prediction, start_level, attempt, settled, reason, dissipation, snap_level) &&
+              ok = pass_snap(saved, prediction, start_level, attempt, settled, reason, dissipation,
+                             snap_level) &&
                    energy_balanced(settled, work_of(settled), reason);
-            snap_start_level_ = snap_level == start_level && snap_level > 0 ? snap_level - 1 : snap_level;
+            snap_start_level_ =
+                snap_level == start_level && snap_level > 0 ? snap_level - 1 : snap_level;
             state.newton_iterations += attempt.newton_iterations;
             state.uzawa_iterations += attempt.uzawa_iterations;
             const double force = settled.wall_force[3];
             const double work  = work_of(settled);
             if (trace_newton())
-              std::fprintf(stderr, "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer, from %s, stabilisation x %g)%s%s\n",
+              std::fprintf(stderr,
+                           "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer, from %s, "
+                           "stabilisation x %g)%s%s\n",
                            displacement_ / s_.crystal.box.height, next / s_.crystal.box.height,
-                           ok ? "converged" : "cut", attempt.newton_iterations, attempt.uzawa_iterations,
-                           prediction_used_.c_str(), std::pow(s_.snap_stabilisation_factor, snap_level),
-                           ok ? "" : ": ", ok ? "" : reason.c_str());
+                           ok ? "converged" : "cut", attempt.newton_iterations,
+                           attempt.uzawa_iterations, prediction_used_.c_str(),
+                           std::pow(s_.snap_stabilisation_factor, snap_level), ok ? "" : ": ",
+                           ok ? "" : reason.c_str());
             if (ok)
               {
                 step_motion_ = solution_;
@@ -1130,8 +1163,9 @@ namespace softcrystal
             if (step_ < smallest)
               {
                 std::ostringstream out;
-                out << "FE crystal: no convergence from strain " << displacement_ / s_.crystal.box.height
-                    << " to " << next / s_.crystal.box.height << " after " << s_.max_step_cuts
+                out << "FE crystal: no convergence from strain "
+                    << displacement_ / s_.crystal.box.height << " to "
+                    << next / s_.crystal.box.height << " after " << s_.max_step_cuts
                     << " step halvings (last: " << reason << ")";
                 return out.str();
               }
@@ -1151,15 +1185,17 @@ namespace softcrystal
         // Newton without convergence in 30 iterations at every state of
         // the 143-disk crystal).
         const double stepping_viscosity = viscosity_;
-        for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations; ++relaxation_solve)
+        for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations;
+             ++relaxation_solve)
           {
-            viscosity_ = stepping_viscosity * std::pow(s_.relaxation_stabilisation, std::min(relaxation_solve + 1, 2u));
+            viscosity_ = stepping_viscosity *
+                         std::pow(s_.relaxation_stabilisation, std::min(relaxation_solve + 1, 2u));
             reference_ = solution_;
             start_     = solution_;
-            FeCrystalState relaxation;
-            Evaluation     settled;
-            std::string    reason;
-            const Checkpoint saved = checkpoint();
+            FeCrystalState   relaxation;
+            Evaluation       settled;
+            std::string      reason;
+            const Checkpoint saved   = checkpoint();
             const bool       relaxed = solve_load_state(relaxation, settled, reason);
             state.newton_iterations += relaxation.newton_iterations; // a failed solve's too
             state.uzawa_iterations += relaxation.uzawa_iterations;
@@ -1170,10 +1206,11 @@ namespace softcrystal
               }
             dissipated_ += 2 * settled.viscous_energy;
             friction_work_ += settled.friction_energy - last_settled_.friction_energy;
-            last_settled_   = settled;
-            last_top_force_ = settled.wall_force[3]; // the next sub-step's trapezoid starts here
+            last_settled_    = settled;
+            last_top_force_  = settled.wall_force[3]; // the next sub-step's trapezoid starts here
             const double top = settled.wall_force[3], bottom = settled.wall_force[2];
-            if (std::abs(bottom + settled.side_friction - top) <= s_.balance_tolerance * std::abs(top))
+            if (std::abs(bottom + settled.side_friction - top) <=
+                s_.balance_tolerance * std::abs(top))
               break;
           }
         viscosity_ = stepping_viscosity;
@@ -1190,14 +1227,14 @@ namespace softcrystal
       /// tolerance covers the trapezoid's error in a step that snaps.
       bool energy_balanced(const Evaluation &settled, const double work, std::string &reason) const
       {
-        const double growth = settled.strain_energy - last_settled_.strain_energy;
-        const double allowed =
-          work + s_.energy_balance_tolerance * (std::abs(work) + 1e-3 * last_settled_.strain_energy);
+        const double growth  = settled.strain_energy - last_settled_.strain_energy;
+        const double allowed = work + s_.energy_balance_tolerance *
+                                          (std::abs(work) + 1e-3 * last_settled_.strain_energy);
         if (growth <= allowed)
           return true;
         std::ostringstream out;
-        out << "energy from nowhere: the strain energy grew by " << growth << " mJ/mm, the top wall did "
-            << work << " mJ/mm";
+        out << "energy from nowhere: the strain energy grew by " << growth
+            << " mJ/mm, the top wall did " << work << " mJ/mm";
         reason = out.str();
         return false;
       }
@@ -1238,14 +1275,14 @@ namespace softcrystal
         const double                 ratio = (next - displacement_) / last_increment_;
         Vector<double>               best;
         double                       best_potential = std::numeric_limits<double>::infinity();
-        const auto                   consider = [&](const std::string &name) {
-          reference_  = solution_;
-          candidates_ = broad_phase(solution_);
+        const auto                   consider       = [&](const std::string &name) {
+          reference_         = solution_;
+          candidates_        = broad_phase(solution_);
           const Evaluation e = assemble(solution_, false);
           if (e.valid && e.potential() < best_potential)
             {
-              best_potential  = e.potential();
-              best            = solution_;
+              best_potential   = e.potential();
+              best             = solution_;
               prediction_used_ = name;
             }
         };
@@ -1255,11 +1292,12 @@ namespace softcrystal
             solution_.add(scale * ratio, step_motion_);
             consider("extrapolation x " + short_string(scale));
           }
-        solution_ = start;
+        solution_           = start;
         const double height = s_.crystal.box.height - displacement_;
         for (unsigned dof = 0; dof < solution_.size(); ++dof)
           if (component_[dof] == 1)
-            solution_[dof] -= (next - displacement_) * (support_point_[dof][1] + start[dof]) / height;
+            solution_[dof] -=
+                (next - displacement_) * (support_point_[dof][1] + start[dof]) / height;
         consider("homogeneous compression");
         candidates_ = kept;
         solution_   = best.size() ? best : start;
@@ -1268,28 +1306,29 @@ namespace softcrystal
       // ------------------------------------------------------------ measure
       void measure(const Evaluation &e, FeCrystalState &state)
       {
-        const double t          = s_.crystal.thickness;
-        state.strain            = displacement_ / s_.crystal.box.height;
-        state.top_force_N       = t * e.wall_force[3];
-        state.bottom_force_N    = t * e.wall_force[2];
-        state.side_force_N      = t * (e.wall_force[0] + e.wall_force[1]);
-        state.side_friction_N   = t * e.side_friction;
-        state.stress_kPa        = 1e3 * e.wall_force[3] / s_.crystal.box.width;
-        state.elastic_energy_mJ = t * e.strain_energy;
-        state.dissipated_mJ     = t * dissipated_;
-        state.friction_mJ       = t * friction_work_;
-        state.wall_work_mJ      = t * wall_work_;
+        const double t           = s_.crystal.thickness;
+        state.strain             = displacement_ / s_.crystal.box.height;
+        state.top_force_N        = t * e.wall_force[3];
+        state.bottom_force_N     = t * e.wall_force[2];
+        state.side_force_N       = t * (e.wall_force[0] + e.wall_force[1]);
+        state.side_friction_N    = t * e.side_friction;
+        state.stress_kPa         = 1e3 * e.wall_force[3] / s_.crystal.box.width;
+        state.elastic_energy_mJ  = t * e.strain_energy;
+        state.dissipated_mJ      = t * dissipated_;
+        state.friction_mJ        = t * friction_work_;
+        state.wall_work_mJ       = t * wall_work_;
         state.max_penetration_mm = e.penetration;
-        state.contacts          = e.pairs;
+        state.contacts           = e.pairs;
         centroids(state);
       }
 
       /// Deformed centroid of every body: integral (X + u) det F dA / integral det F dA.
       void centroids(FeCrystalState &state) const
       {
-        std::vector<double> moment_x(n_bodies_), moment_y(n_bodies_), area(n_bodies_);
-        FEValues<2> values(mapping_, fe_, cell_quadrature_,
-                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
+        std::vector<double>              moment_x(n_bodies_), moment_y(n_bodies_), area(n_bodies_);
+        FEValues<2>                      values(mapping_, fe_, cell_quadrature_,
+                                                update_values | update_gradients | update_quadrature_points |
+                                                    update_JxW_values);
         const FEValuesExtractors::Vector displacement(0);
         std::vector<Tensor<1, 2>>        u(cell_quadrature_.size());
         std::vector<Tensor<2, 2>>        grad(cell_quadrature_.size());
@@ -1337,13 +1376,16 @@ namespace softcrystal
         if (s_.output_folder.empty() || !s_.write_vtu)
           return;
         const TimerOutput::Scope scope(timer_, "output");
-        const DeformedOutput     output{dof_handler_, s_.degree, cell_quadrature_, solution_,
-                                    [this](const unsigned body) -> const NeoHookean & {
+        const DeformedOutput     output{dof_handler_,
+                                    s_.degree,
+                                    cell_quadrature_,
+                                    solution_,
+                                    [this](const unsigned body) -> const NeoHookean     &{
                                       return materials_[int(s_.crystal.disks[body].species)];
                                     },
                                     lambda3_};
-        const std::string record =
-          write_deformed_vtu(output, s_.output_folder, "crystal_" + label, 0, comm_);
+        const std::string        record =
+            write_deformed_vtu(output, s_.output_folder, "crystal_" + label, 0, comm_);
         records_.emplace_back(displacement_ / s_.crystal.box.height, record);
       }
 
@@ -1356,13 +1398,13 @@ namespace softcrystal
         write_file_atomically(s_.output_folder / "crystal.pvd", out.str());
       }
 
-      const FeCrystalSettings &s_;
-      const CrystalObserver   &observer_;
-      const MPI_Comm           comm_;
-      const unsigned           rank_;
-      const unsigned           n_bodies_;
+      const FeCrystalSettings        &s_;
+      const CrystalObserver          &observer_;
+      const MPI_Comm                  comm_;
+      const unsigned                  rank_;
+      const unsigned                  n_bodies_;
       const std::array<NeoHookean, 2> materials_; ///< per Species
-      Domain                  walls_;
+      Domain                          walls_;
 
       parallel::shared::Triangulation<2> triangulation_;
       const FESystem<2>                  fe_;
@@ -1382,13 +1424,14 @@ namespace softcrystal
         double                                 stiffness = 0; ///< k [N mm / rad^2 per mm]
         bool                                   owned     = false;
       };
-      std::vector<RotationGauge>         rotation_gauges_;
-      AffineConstraints<double>          constraints_;
+      std::vector<RotationGauge> rotation_gauges_;
+      AffineConstraints<double>  constraints_;
 
-      std::vector<Candidate> candidates_, pattern_candidates_;
-      bool                   pattern_ready_ = false;
+      std::vector<Candidate>          candidates_, pattern_candidates_;
+      bool                            pattern_ready_ = false;
       std::map<MultiplierKey, double> multipliers_; ///< this rank's slave nodes [MPa]
-      std::map<MultiplierKey, double> slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
+      std::map<MultiplierKey, double>
+          slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
 
       PETScWrappers::MPI::SparseMatrix matrix_;
       PETScWrappers::MPI::Vector       rhs_, update_;
@@ -1401,13 +1444,14 @@ namespace softcrystal
       // step_motion_: the last converged sub-step's displacement change
 
       std::vector<double> lambda3_;
-      double shift_ = 0; ///< Levenberg-Marquardt mu of the current Newton solve
-      std::vector<int> closed_; ///< per candidate: a node of it in contact (this rank)
-      std::string prediction_used_; ///< for the trace
-      unsigned    snap_start_level_ = 0; ///< the stabilisation level the next sub-step starts at (pass_snap)
-      double soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
-      double displacement_ = 0, step_ = 0, last_increment_ = 0;
-      double wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, friction_work_ = 0;
+      double              shift_ = 0;       ///< Levenberg-Marquardt mu of the current Newton solve
+      std::vector<int>    closed_;          ///< per candidate: a node of it in contact (this rank)
+      std::string         prediction_used_; ///< for the trace
+      unsigned            snap_start_level_ =
+          0; ///< the stabilisation level the next sub-step starts at (pass_snap)
+      double     soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
+      double     displacement_ = 0, step_ = 0, last_increment_ = 0;
+      double     wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, friction_work_ = 0;
       Evaluation last_settled_;
 
       std::vector<std::pair<double, std::string>> records_;
@@ -1435,8 +1479,10 @@ namespace softcrystal
       require(s.snapshot_step > 0, "snapshot step = " + short_string(s.snapshot_step), "> 0");
       require(s.degree >= 1 && s.degree <= 3, "degree = " + std::to_string(s.degree), "1 to 3");
       require(s.boundary_size > 0.01 && s.boundary_size <= 1,
-              "boundary size = " + short_string(s.boundary_size), "0.01 to 1 (of the smallest radius)");
-      require(s.centre_size > 0 && s.centre_size <= 1, "centre size = " + short_string(s.centre_size),
+              "boundary size = " + short_string(s.boundary_size),
+              "0.01 to 1 (of the smallest radius)");
+      require(s.centre_size > 0 && s.centre_size <= 1,
+              "centre size = " + short_string(s.centre_size),
               "0 < centre size <= 1 (of the radius)");
       require(s.refinements <= 3, "refinements = " + std::to_string(s.refinements), "0 to 3");
       require(s.stabilisation >= 0 && s.stabilisation < 1,
@@ -1444,11 +1490,14 @@ namespace softcrystal
       require(s.penalty_factor > 0, "penalty factor = " + short_string(s.penalty_factor), "> 0");
       require(s.snap_stabilisation_factor > 1,
               "snap stabilisation factor = " + short_string(s.snap_stabilisation_factor), "> 1");
-      require(s.friction >= 0 && s.friction <= 10, "friction = " + short_string(s.friction), "0 <= mu <= 10");
-      require(s.friction_slip_scale > 0, "friction slip scale = " + short_string(s.friction_slip_scale), "> 0");
+      require(s.friction >= 0 && s.friction <= 10, "friction = " + short_string(s.friction),
+              "0 <= mu <= 10");
+      require(s.friction_slip_scale > 0,
+              "friction slip scale = " + short_string(s.friction_slip_scale), "> 0");
       require(s.energy_balance_tolerance >= 0,
               "energy balance tolerance = " + short_string(s.energy_balance_tolerance), ">= 0");
-      require(s.broad_phase_margin > 0, "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");
+      require(s.broad_phase_margin > 0,
+              "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");
     }
   } // namespace
 

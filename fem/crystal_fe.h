@@ -76,33 +76,36 @@ namespace softcrystal
     double   boundary_size = 0.2;  ///< element size on the rims / smallest radius
     double   centre_size   = 0.45; ///< element size inside a disk / its radius
     unsigned refinements   = 0;
-    double   neighbour_mesh_coarsening = 1.13; ///< every other lattice site's mesh is this much coarser
+    double   neighbour_mesh_coarsening =
+        1.13; ///< every other lattice site's mesh is this much coarser
 
-    double   stabilisation         = 1e-2; ///< c = this x E'_soft / r^2
-    double   rotation_stabilisation = 1;   ///< k = this x E' R^2 on each disk's rotation increment
-    double   penalty_factor        = 20;   ///< epsilon = factor E'_slave / node spacing
-    double   friction              = 0;    ///< Coulomb mu, bodies and walls (regularised_coulomb.h)
-    double   friction_slip_scale   = 1e-3; ///< eps = this x the slave's node spacing
-    double   friction_pressure_tolerance = 5e-2; ///< outer iterations until friction's frozen pressure
-                                                 ///< is within this x the largest of the current
-    double   contact_smoothing     = 1e-3; ///< pressure ramp x0 = this x E'_slave (augmented_penalty.h)
-    double   penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
-    unsigned max_uzawa             = 10;
-    double   newton_tolerance      = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
-    double   equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
-    unsigned max_newton            = 30;
-    unsigned max_relaxations       = 4;     ///< solves about the reported state (stabilisation x
-    double   relaxation_stabilisation = 0.1; ///< this, then this^2), until ...
-    double   balance_tolerance     = 2e-3;  ///< ... |bottom - top wall force| <= this x top
-    unsigned max_step_cuts         = 8;
+    double stabilisation          = 1e-2; ///< c = this x E'_soft / r^2
+    double rotation_stabilisation = 1;    ///< k = this x E' R^2 on each disk's rotation increment
+    double penalty_factor         = 20;   ///< epsilon = factor E'_slave / node spacing
+    double friction               = 0;    ///< Coulomb mu, bodies and walls (regularised_coulomb.h)
+    double friction_slip_scale    = 1e-3; ///< eps = this x the slave's node spacing
+    double friction_pressure_tolerance =
+        5e-2;                        ///< outer iterations until friction's frozen pressure
+                                     ///< is within this x the largest of the current
+    double contact_smoothing = 1e-3; ///< pressure ramp x0 = this x E'_slave (augmented_penalty.h)
+    double penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
+    unsigned max_uzawa           = 10;
+    double   newton_tolerance    = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
+    double equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
+    unsigned max_newton          = 30;
+    unsigned max_relaxations     = 4;          ///< solves about the reported state (stabilisation x
+    double   relaxation_stabilisation  = 0.1;  ///< this, then this^2), until ...
+    double   balance_tolerance         = 2e-3; ///< ... |bottom - top wall force| <= this x top
+    unsigned max_step_cuts             = 8;
     double   snap_stabilisation_factor = 4; ///< a failed sub-step is retried with the stabilisation
-    unsigned max_snap_levels       = 3;     ///< x this, x this^2 ... (at most this many times),
-    unsigned max_snap_solves       = 12;    ///< then lowered again a level per solve (at most this many)
+    unsigned max_snap_levels           = 3; ///< x this, x this^2 ... (at most this many times),
+    unsigned max_snap_solves = 12; ///< then lowered again a level per solve (at most this many)
     double   energy_balance_tolerance = 0.25; ///< a sub-step whose strain energy grows by more than
                                               ///< (1 + this) x the top wall's work is refused
-    double   broad_phase_margin    = 0.3;  ///< / smallest radius
-    double   newton_shift          = 1e-3; ///< first Levenberg-Marquardt mu (tangent + mu diag) after a cut step
-    unsigned max_shift_increases   = 6;    ///< x 10 each while a step is no descent direction
+    double broad_phase_margin = 0.3;          ///< / smallest radius
+    double newton_shift =
+        1e-3; ///< first Levenberg-Marquardt mu (tangent + mu diag) after a cut step
+    unsigned max_shift_increases = 6; ///< x 10 each while a step is no descent direction
 
     std::filesystem::path output_folder; ///< meshes, VTU/PVD (empty: none)
     bool                  write_vtu = true;
@@ -111,25 +114,25 @@ namespace softcrystal
   /// One reported state.
   struct FeCrystalState
   {
-    double   strain           = 0;
-    bool     loading          = true;
-    double   top_force_N      = 0; ///< contact force of the top wall, along its normal
-    double   bottom_force_N   = 0;
-    double   side_force_N     = 0; ///< left + right walls
-    double   side_friction_N  = 0; ///< their friction on the crystal, upwards (top = bottom + this)
-    double   stress_kPa       = 0; ///< top_force / (W t)
-    double   elastic_energy_mJ = 0;
-    double   dissipated_mJ    = 0; ///< pseudo-viscous work since the start
-    double   friction_mJ      = 0; ///< frictional work since the start
+    double   strain          = 0;
+    bool     loading         = true;
+    double   top_force_N     = 0; ///< contact force of the top wall, along its normal
+    double   bottom_force_N  = 0;
+    double   side_force_N    = 0; ///< left + right walls
+    double   side_friction_N = 0; ///< their friction on the crystal, upwards (top = bottom + this)
+    double   stress_kPa      = 0; ///< top_force / (W t)
+    double   elastic_energy_mJ  = 0;
+    double   dissipated_mJ      = 0; ///< pseudo-viscous work since the start
+    double   friction_mJ        = 0; ///< frictional work since the start
     double   max_penetration_mm = 0;
-    double   wall_work_mJ     = 0; ///< integral of the top-wall force (trapezoid)
-    unsigned newton_iterations = 0; ///< since the previous state
-    unsigned uzawa_iterations  = 0;
-    unsigned substeps          = 0;
-    unsigned snap_substeps     = 0; ///< of them, passed with the stabilisation raised (pass_snap)
-    unsigned contacts          = 0; ///< active contact pairs (bodies and walls)
-    unsigned dofs              = 0; ///< of the whole crystal
-    std::string label;              ///< snapshot label, or empty
+    double   wall_work_mJ       = 0; ///< integral of the top-wall force (trapezoid)
+    unsigned newton_iterations  = 0; ///< since the previous state
+    unsigned uzawa_iterations   = 0;
+    unsigned substeps           = 0;
+    unsigned snap_substeps      = 0; ///< of them, passed with the stabilisation raised (pass_snap)
+    unsigned contacts           = 0; ///< active contact pairs (bodies and walls)
+    unsigned dofs               = 0; ///< of the whole crystal
+    std::string         label;       ///< snapshot label, or empty
     std::vector<double> centroid_x, centroid_y; ///< deformed centroids per disk [mm]
 
     double stabilisation_energy_fraction() const
@@ -140,11 +143,11 @@ namespace softcrystal
 
   struct FeCrystalResult
   {
-    std::vector<FeCrystalState> states; ///< initial state first
-    std::string failure;                ///< empty when the run reached its end
-    unsigned    dofs = 0, cells = 0;
-    double      wall_seconds = 0;
-    std::string timing; ///< TimerOutput summary
+    std::vector<FeCrystalState> states;  ///< initial state first
+    std::string                 failure; ///< empty when the run reached its end
+    unsigned                    dofs = 0, cells = 0;
+    double                      wall_seconds = 0;
+    std::string                 timing; ///< TimerOutput summary
   };
 
   /// Called on rank 0 after each reported state; `fraction` of the run done.

@@ -21,10 +21,10 @@ namespace softcrystal
     const unsigned n_q           = o.quadrature.size();
     const unsigned rank          = Utilities::MPI::this_mpi_process(comm);
     Vector<float>  sxx(n_cells), syy(n_cells), sxy(n_cells), mises(n_cells), jac(n_cells),
-      lambda3(n_cells), body(n_cells), owner(n_cells);
-    const MappingQ<2> mapping(o.degree);
-    FEValues<2>       values(mapping, o.dof_handler.get_fe(), o.quadrature,
-                       update_gradients | update_JxW_values);
+        lambda3(n_cells), body(n_cells), owner(n_cells);
+    const MappingQ<2>                mapping(o.degree);
+    FEValues<2>                      values(mapping, o.dof_handler.get_fe(), o.quadrature,
+                                            update_gradients | update_JxW_values);
     const FEValuesExtractors::Vector displacement(0);
     std::vector<Tensor<2, 2>>        gradients(n_q);
     for (const auto &cell : o.dof_handler.active_cell_iterators())
@@ -37,33 +37,34 @@ namespace softcrystal
         double       area = 0, J = 0, stretch = 0;
         for (unsigned q = 0; q < n_q; ++q)
           {
-            const MaterialResponse r = o.material(cell->material_id())
-                                         .response(unit_symmetric_tensor<2>() + gradients[q],
-                                                   o.lambda3[cell->active_cell_index() * n_q + q]);
+            const MaterialResponse r =
+                o.material(cell->material_id())
+                    .response(unit_symmetric_tensor<2>() + gradients[q],
+                              o.lambda3[cell->active_cell_index() * n_q + q]);
             sigma += r.cauchy * values.JxW(q);
             J += r.J * values.JxW(q);
             stretch += r.lambda3 * values.JxW(q);
             area += values.JxW(q);
           }
         sigma /= area;
-        const unsigned c = cell->active_cell_index();
-        sxx[c]           = sigma[0][0];
-        syy[c]           = sigma[1][1];
-        sxy[c]           = sigma[0][1];
+        const unsigned c            = cell->active_cell_index();
+        sxx[c]                      = sigma[0][0];
+        syy[c]                      = sigma[1][1];
+        sxy[c]                      = sigma[0][1];
         const Tensor<2, 3> deviator = sigma - trace(sigma) / 3 * unit_symmetric_tensor<3>();
-        mises[c]   = std::sqrt(1.5 * scalar_product(deviator, deviator));
-        jac[c]     = J / area;
-        lambda3[c] = stretch / area;
-        body[c]    = cell->material_id();
-        owner[c]   = rank;
+        mises[c]                    = std::sqrt(1.5 * scalar_product(deviator, deviator));
+        jac[c]                      = J / area;
+        lambda3[c]                  = stretch / area;
+        body[c]                     = cell->material_id();
+        owner[c]                    = rank;
       }
     const MappingQEulerian<2, Vector<double>> deformed(o.degree, o.dof_handler, o.solution);
-    DataOut<2> out;
+    DataOut<2>                                out;
     out.attach_dof_handler(o.dof_handler);
     out.add_data_vector(o.solution, std::vector<std::string>(2, "displacement_mm"),
                         DataOut<2>::type_dof_data,
                         std::vector<DataComponentInterpretation::DataComponentInterpretation>(
-                          2, DataComponentInterpretation::component_is_part_of_vector));
+                            2, DataComponentInterpretation::component_is_part_of_vector));
     out.add_data_vector(sxx, "sigma_xx_MPa");
     out.add_data_vector(syy, "sigma_yy_MPa");
     out.add_data_vector(sxy, "sigma_xy_MPa");

@@ -27,14 +27,16 @@ namespace softcrystal
     DirectSolver(const MPI_Comm comm, const bool symmetric)
       : comm_(comm)
       , symmetric_(symmetric)
-    {}
+    {
+    }
 
     /// The caller's matrix has a new sparsity pattern (or is a new object).
     void pattern_changed() { solver_.reset(); }
 
     /// du = K^-1 r.
-    void solve(const dealii::PETScWrappers::MPI::SparseMatrix &matrix, dealii::PETScWrappers::MPI::Vector &update,
-               const dealii::PETScWrappers::MPI::Vector &rhs)
+    void solve(const dealii::PETScWrappers::MPI::SparseMatrix &matrix,
+               dealii::PETScWrappers::MPI::Vector             &update,
+               const dealii::PETScWrappers::MPI::Vector       &rhs)
     {
       if (!solver_)
         {
@@ -45,9 +47,9 @@ namespace softcrystal
     }
 
   private:
-    MPI_Comm                                                   comm_;
-    bool                                                       symmetric_;
-    dealii::SolverControl                                      control_{1, 0};
+    MPI_Comm                                                  comm_;
+    bool                                                      symmetric_;
+    dealii::SolverControl                                     control_{1, 0};
     std::unique_ptr<dealii::PETScWrappers::SparseDirectMUMPS> solver_;
   };
 } // namespace softcrystal

@@ -29,18 +29,18 @@ namespace softcrystal
   /// `values` reinit'ed on the cell; `lambda3` points at its quadrature
   /// points' stored stretches.  Adds into cell_matrix (if with_matrix) and
   /// cell_rhs.
-  inline double assemble_elastic_cell(const dealii::FEValues<2>    &values,
-                                      const NeoHookean             &material,
+  inline double assemble_elastic_cell(const dealii::FEValues<2> &values, const NeoHookean &material,
                                       const dealii::Vector<double> &u, double *lambda3,
-                                      const bool with_matrix, dealii::FullMatrix<double> &cell_matrix,
-                                      dealii::Vector<double> &cell_rhs)
+                                      const bool                  with_matrix,
+                                      dealii::FullMatrix<double> &cell_matrix,
+                                      dealii::Vector<double>     &cell_rhs)
   {
     using namespace dealii;
     const FEValuesExtractors::Vector displacement(0);
     const unsigned                   n_dofs = values.get_fe().n_dofs_per_cell();
     const unsigned                   n_q    = values.n_quadrature_points;
     std::vector<Tensor<2, 2>>        gradients(n_q), shape_gradients(n_dofs),
-      tangent_times_gradient(n_dofs);
+        tangent_times_gradient(n_dofs);
     values[displacement].get_function_gradients(u, gradients);
     double energy = 0;
     for (unsigned q = 0; q < n_q; ++q)

@@ -12,8 +12,8 @@ namespace softcrystal
     , plane_(plane)
   {
     if (!(c1 > 0) || !(bulk_modulus > 0))
-      throw InputError("neo-Hookean material", "c1 = " + short_string(c1) +
-                                                 ", K = " + short_string(bulk_modulus),
+      throw InputError("neo-Hookean material",
+                       "c1 = " + short_string(c1) + ", K = " + short_string(bulk_modulus),
                        "c1 > 0 and K > 0");
   }
 
@@ -31,7 +31,7 @@ namespace softcrystal
     const double       I1     = dealii::scalar_product(F, F);
     const double       a      = c1_ * std::pow(J, -2.0 / 3.0);
     energy                    = a * I1 - 3 * c1_ + 0.5 * K_ * (J - 1) * (J - 1);
-    const double b = K_ * (J - 1) * J; // pressure part: P = ... + b F^-T
+    const double b            = K_ * (J - 1) * J; // pressure part: P = ... + b F^-T
     for (unsigned i = 0; i < 3; ++i)
       for (unsigned j = 0; j < 3; ++j)
         P[i][j] = a * (2 * F[i][j] - 2.0 / 3.0 * I1 * Finv_T[i][j]) + b * Finv_T[i][j];
@@ -42,7 +42,7 @@ namespace softcrystal
         for (unsigned k = 0; k < 3; ++k)
           for (unsigned l = 0; l < 3; ++l)
             {
-              const double iso = 2 * F[i][j] - 2.0 / 3.0 * I1 * Finv_T[i][j];
+              const double iso   = 2 * F[i][j] - 2.0 / 3.0 * I1 * Finv_T[i][j];
               double       value = -2.0 / 3.0 * a * Finv_T[k][l] * iso;
               value += a * (2 * (i == k && j == l) - 4.0 / 3.0 * F[k][l] * Finv_T[i][j] +
                             2.0 / 3.0 * I1 * Finv_T[i][l] * Finv_T[k][j]);
@@ -66,7 +66,7 @@ namespace softcrystal
       {
         // Local Newton on P33(lambda3) = 0, halving steps that would make
         // lambda3 <= 0; P33 is monotone in lambda3 for this W.
-        const double scale = c1_ + K_;
+        const double scale     = c1_ + K_;
         int          iteration = 0;
         while (std::abs(P[2][2]) > 1e-13 * scale)
           {
@@ -91,8 +91,8 @@ namespace softcrystal
           for (unsigned k = 0; k < 2; ++k)
             for (unsigned l = 0; l < 2; ++l)
               r.tangent[i][j][k][l] =
-                A[i][j][k][l] -
-                (plane_ == Plane::stress ? A[i][j][2][2] * A[2][2][k][l] / A[2][2][2][2] : 0.0);
+                  A[i][j][k][l] -
+                  (plane_ == Plane::stress ? A[i][j][2][2] * A[2][2][k][l] / A[2][2][2][2] : 0.0);
         }
     r.cauchy = P * dealii::transpose(F) / r.J;
     return r;

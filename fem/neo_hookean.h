@@ -24,12 +24,12 @@ namespace softcrystal
 
   struct MaterialResponse
   {
-    Tensor<2, 2> piola;            ///< P, in-plane components [MPa]
-    Tensor<4, 2> tangent;          ///< dP/dF, condensed in plane stress [MPa]
-    Tensor<2, 3> cauchy;           ///< sigma, all 3D components [MPa]
-    double       lambda3 = 1;      ///< out-of-plane stretch
-    double       energy  = 0;      ///< W [MPa = mJ/mm^3]
-    double       J       = 1;      ///< det of the 3D deformation gradient
+    Tensor<2, 2> piola;       ///< P, in-plane components [MPa]
+    Tensor<4, 2> tangent;     ///< dP/dF, condensed in plane stress [MPa]
+    Tensor<2, 3> cauchy;      ///< sigma, all 3D components [MPa]
+    double       lambda3 = 1; ///< out-of-plane stretch
+    double       energy  = 0; ///< W [MPa = mJ/mm^3]
+    double       J       = 1; ///< det of the 3D deformation gradient
   };
 
   class NeoHookean
@@ -48,8 +48,7 @@ namespace softcrystal
     MaterialResponse response(const Tensor<2, 2> &F, double lambda3_guess = 1) const;
 
     /// The full 3D P and dP/dF for a 3D F (used by response and by tests).
-    void response_3d(const Tensor<2, 3> &F, Tensor<2, 3> &P, Tensor<4, 3> &A,
-                     double &energy) const;
+    void response_3d(const Tensor<2, 3> &F, Tensor<2, 3> &P, Tensor<4, 3> &A, double &energy) const;
 
   private:
     double c1_, K_;

@@ -53,12 +53,12 @@ namespace softcrystal
   }
 
   template <typename Evaluation, typename Assemble, typename Solve>
-  NewtonReport<Evaluation> newton_with_line_search(dealii::Vector<double> &solution,
-                                                   const double tolerance, const unsigned max_iterations,
-                                                   Assemble &&assemble, Solve &&solve)
+  NewtonReport<Evaluation>
+  newton_with_line_search(dealii::Vector<double> &solution, const double tolerance,
+                          const unsigned max_iterations, Assemble &&assemble, Solve &&solve)
   {
     NewtonReport<Evaluation> report;
-    Evaluation               current = assemble(solution, true);
+    Evaluation               current        = assemble(solution, true);
     double                   previous_alpha = 1;
     for (;;)
       {
@@ -81,14 +81,14 @@ namespace softcrystal
             return report;
           }
         ++report.iterations;
-        const std::pair<dealii::Vector<double>, double> update = solve(previous_alpha);
-        const dealii::Vector<double> &step      = update.first;
-        const double                  slope     = update.second;
-        const double                  potential = current.potential();
-        const double                  residual  = current.residual_norm;
-        const dealii::Vector<double>  start     = solution;
-        double                        alpha     = 1;
-        Evaluation                    trial;
+        const std::pair<dealii::Vector<double>, double> update    = solve(previous_alpha);
+        const dealii::Vector<double>                   &step      = update.first;
+        const double                                    slope     = update.second;
+        const double                                    potential = current.potential();
+        const double                                    residual  = current.residual_norm;
+        const dealii::Vector<double>                    start     = solution;
+        double                                          alpha     = 1;
+        Evaluation                                      trial;
         // The full step is tried with the tangent (it is usually taken);
         // shorter ones with the residual only, the taken one re-assembled.
         for (unsigned halving = 0;; ++halving)
@@ -101,11 +101,12 @@ namespace softcrystal
             // a step that raises the potential and lowers the residual,
             // alternating with one that does the opposite, is a 2-cycle
             // about a kink of the contact set that never converges.
-            const double noise    = potential_noise * std::abs(potential);
-            const bool   decrease = trial.valid &&
-                                  (trial.potential() <= potential + 1e-4 * alpha * std::min(slope, 0.0) ||
-                                   (trial.residual_norm <= (1 - 1e-4 * alpha) * residual &&
-                                    trial.potential() <= potential + noise));
+            const double noise = potential_noise * std::abs(potential);
+            const bool   decrease =
+                trial.valid &&
+                (trial.potential() <= potential + 1e-4 * alpha * std::min(slope, 0.0) ||
+                 (trial.residual_norm <= (1 - 1e-4 * alpha) * residual &&
+                  trial.potential() <= potential + noise));
             if (decrease || halving == 10)
               break;
             alpha *= 0.5;
@@ -119,8 +120,8 @@ namespace softcrystal
             return report;
           }
         if (trace_newton())
-          std::fprintf(stderr, "newton %u: residual %.3e -> %.3e alpha %g potential %.9e\n", report.iterations,
-                       residual, trial.residual_norm, alpha, trial.potential());
+          std::fprintf(stderr, "newton %u: residual %.3e -> %.3e alpha %g potential %.9e\n",
+                       report.iterations, residual, trial.residual_norm, alpha, trial.potential());
         current        = trial;
         previous_alpha = alpha;
       }

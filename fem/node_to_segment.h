@@ -26,8 +26,9 @@ namespace softcrystal
 {
   /// Lagrange basis on the nodes xi_k: values, first and second derivatives.
   template <typename Number>
-  void lagrange_basis(const std::vector<double> &nodes, const Number &xi, std::vector<Number> &value,
-                      std::vector<Number> &first, std::vector<Number> &second)
+  void lagrange_basis(const std::vector<double> &nodes, const Number &xi,
+                      std::vector<Number> &value, std::vector<Number> &first,
+                      std::vector<Number> &second)
   {
     const unsigned n = nodes.size();
     value.assign(n, Number(0.0));
@@ -36,7 +37,9 @@ namespace softcrystal
     for (unsigned k = 0; k < n; ++k)
       {
         // Typed return: a Sacado expression must not outlive its operands.
-        const auto factor = [&](unsigned j) -> Number { return (xi - nodes[j]) / (nodes[k] - nodes[j]); };
+        const auto factor = [&](unsigned j) -> Number {
+          return (xi - nodes[j]) / (nodes[k] - nodes[j]);
+        };
         Number product = 1.0;
         for (unsigned j = 0; j < n; ++j)
           if (j != k)
@@ -68,7 +71,7 @@ namespace softcrystal
   /// A master face: node parameters and the outward-normal sign.
   struct MasterSegment
   {
-    std::vector<double> xi;     ///< node parameters in [0, 1] (vertex 0 at 0)
+    std::vector<double> xi;              ///< node parameters in [0, 1] (vertex 0 at 0)
     double              orientation = 1; ///< n = orientation (t_y, -t_x) / |t|
   };
 
@@ -121,11 +124,11 @@ namespace softcrystal
   {
     const Number xi2 = xi * xi, xi3 = xi2 * xi;
     const Number B[4]   = {0.5 * (-xi + 2.0 * xi2 - xi3), 0.5 * (2.0 - 5.0 * xi2 + 3.0 * xi3),
-                         0.5 * (xi + 4.0 * xi2 - 3.0 * xi3), 0.5 * (xi3 - xi2)};
+                           0.5 * (xi + 4.0 * xi2 - 3.0 * xi3), 0.5 * (xi3 - xi2)};
     const Number dB[4]  = {0.5 * (-1.0 + 4.0 * xi - 3.0 * xi2), 0.5 * (-10.0 * xi + 9.0 * xi2),
-                          0.5 * (1.0 + 8.0 * xi - 9.0 * xi2), 0.5 * (3.0 * xi2 - 2.0 * xi)};
-    const Number ddB[4] = {0.5 * (4.0 - 6.0 * xi), 0.5 * (-10.0 + 18.0 * xi), 0.5 * (8.0 - 18.0 * xi),
-                           0.5 * (6.0 * xi - 2.0)};
+                           0.5 * (1.0 + 8.0 * xi - 9.0 * xi2), 0.5 * (3.0 * xi2 - 2.0 * xi)};
+    const Number ddB[4] = {0.5 * (4.0 - 6.0 * xi), 0.5 * (-10.0 + 18.0 * xi),
+                           0.5 * (8.0 - 18.0 * xi), 0.5 * (6.0 * xi - 2.0)};
     SegmentPoint<Number> p;
     p.xi = xi;
     for (unsigned c = 0; c < 2; ++c)
@@ -149,7 +152,7 @@ namespace softcrystal
     for (unsigned i = 0; i < steps; ++i)
       {
         const SegmentPoint<Number> p = evaluate_segment(segment, xi, nodes);
-        Number f = 0.0, df = 0.0;
+        Number                     f = 0.0, df = 0.0;
         for (unsigned c = 0; c < 2; ++c)
           {
             f  = f + (p.x[c] - slave[c]) * p.tangent[c];
@@ -185,18 +188,21 @@ namespace softcrystal
   /// segment's shape functions at xi), so a common translation slips 0.
   template <typename Segment, typename Number>
   Number segment_slip(const Segment &segment, const Number &xi, const std::array<Number, 2> &slave,
-                      const std::vector<std::array<Number, 2>> &nodes, const std::array<double, 2> &slave_start,
+                      const std::vector<std::array<Number, 2>> &nodes,
+                      const std::array<double, 2>              &slave_start,
                       const std::vector<std::array<double, 2>> &start_nodes)
   {
     std::vector<std::array<Number, 2>> start(start_nodes.size());
     for (unsigned k = 0; k < start_nodes.size(); ++k)
       start[k] = {Number(start_nodes[k][0]), Number(start_nodes[k][1])};
-    const SegmentPoint<Number> now = evaluate_segment(segment, xi, nodes), then = evaluate_segment(segment, xi, start);
+    const SegmentPoint<Number> now  = evaluate_segment(segment, xi, nodes),
+                               then = evaluate_segment(segment, xi, start);
     using std::sqrt;
     const Number length = sqrt(now.tangent[0] * now.tangent[0] + now.tangent[1] * now.tangent[1]);
-    Number slip = 0.0;
+    Number       slip   = 0.0;
     for (unsigned c = 0; c < 2; ++c)
-      slip = slip + ((slave[c] - slave_start[c]) - (now.x[c] - then.x[c])) * now.tangent[c] / length;
+      slip =
+          slip + ((slave[c] - slave_start[c]) - (now.x[c] - then.x[c])) * now.tangent[c] / length;
     return slip;
   }
 
@@ -205,31 +211,32 @@ namespace softcrystal
   /// clamping is flagged as off the segment.
   struct Projection
   {
-    double xi       = 0.5;
-    double distance = std::numeric_limits<double>::infinity();
+    double xi         = 0.5;
+    double distance   = std::numeric_limits<double>::infinity();
     bool   on_segment = false;
 
     /// The better master point of a slave node: one it projects onto
     /// inside a segment beats one clamped to an end; then the nearer.
     bool better_than(const Projection &other) const
     {
-      return (on_segment && !other.on_segment) || (on_segment == other.on_segment && distance < other.distance);
+      return (on_segment && !other.on_segment) ||
+             (on_segment == other.on_segment && distance < other.distance);
     }
   };
 
   template <typename Segment>
   Projection project(const Segment &segment, const std::array<double, 2> &slave,
-                            const std::vector<std::array<double, 2>> &nodes, const double slack = 1e-6)
+                     const std::vector<std::array<double, 2>> &nodes, const double slack = 1e-6)
   {
     Projection result;
     double     xi = closest_parameter(segment, 0.5, slave, nodes, 25);
     if (!std::isfinite(xi))
       return result;
-    result.on_segment = xi >= -slack && xi <= 1 + slack;
-    xi                = std::min(1.0, std::max(0.0, xi));
+    result.on_segment            = xi >= -slack && xi <= 1 + slack;
+    xi                           = std::min(1.0, std::max(0.0, xi));
     const SegmentPoint<double> p = evaluate_segment(segment, xi, nodes);
-    result.xi       = xi;
-    result.distance = std::hypot(slave[0] - p.x[0], slave[1] - p.x[1]);
+    result.xi                    = xi;
+    result.distance              = std::hypot(slave[0] - p.x[0], slave[1] - p.x[1]);
     return result;
   }
 } // namespace softcrystal

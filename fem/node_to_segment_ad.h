@@ -43,20 +43,23 @@ namespace softcrystal
   namespace internal
   {
     template <dealii::Differentiation::AD::NumberTypes kind, typename Segment, typename Energy>
-    void differentiate_node_to_segment(const Segment &segment, const double xi, const bool on_segment,
-                                       const std::vector<double> &positions, const Energy &energy,
-                                       dealii::Vector<double> &force, dealii::FullMatrix<double> *stiffness)
+    void differentiate_node_to_segment(const Segment &segment, const double xi,
+                                       const bool on_segment, const std::vector<double> &positions,
+                                       const Energy &energy, dealii::Vector<double> &force,
+                                       dealii::FullMatrix<double> *stiffness)
     {
       using Contact = NodeToSegmentAD<kind>;
       using Number  = typename Contact::Number;
       typename Contact::Helper helper(positions.size());
       helper.register_dof_values(positions);
       const std::vector<Number> &ad = helper.get_sensitive_dof_values();
-      Contact contact;
+      Contact                    contact;
       contact.slave = {ad[0], ad[1]};
       for (unsigned m = 1; 2 * m + 1 < ad.size(); ++m)
         contact.nodes.push_back({ad[2 * m], ad[2 * m + 1]});
-      contact.xi  = on_segment ? closest_parameter(segment, Number(xi), contact.slave, contact.nodes, 2) : Number(xi);
+      contact.xi  = on_segment
+                        ? closest_parameter(segment, Number(xi), contact.slave, contact.nodes, 2)
+                        : Number(xi);
       contact.gap = segment_gap(segment, contact.xi, contact.slave, contact.nodes);
       helper.register_energy_functional(energy(contact));
       force.reinit(positions.size());
@@ -81,10 +84,10 @@ namespace softcrystal
     using dealii::Differentiation::AD::NumberTypes;
     stiffness.reinit(positions.size(), positions.size());
     if (with_matrix)
-      internal::differentiate_node_to_segment<NumberTypes::sacado_dfad_dfad>(segment, xi, on_segment, positions,
-                                                                             energy, force, &stiffness);
+      internal::differentiate_node_to_segment<NumberTypes::sacado_dfad_dfad>(
+          segment, xi, on_segment, positions, energy, force, &stiffness);
     else
-      internal::differentiate_node_to_segment<NumberTypes::sacado_dfad>(segment, xi, on_segment, positions,
-                                                                        energy, force, nullptr);
+      internal::differentiate_node_to_segment<NumberTypes::sacado_dfad>(
+          segment, xi, on_segment, positions, energy, force, nullptr);
   }
 } // namespace softcrystal

@@ -27,9 +27,9 @@ namespace softcrystal
 
     struct Contact
     {
-      double                 gap = 0;
-      dealii::Tensor<1, 2>   normal;
-      dealii::Tensor<2, 2>   normal_derivative; ///< dn/dx
+      double               gap = 0;
+      dealii::Tensor<1, 2> normal;
+      dealii::Tensor<2, 2> normal_derivative; ///< dn/dx
     };
 
     Contact at(const dealii::Point<2> &x) const

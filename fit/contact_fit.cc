@@ -14,10 +14,8 @@ namespace softcrystal
     return weights == FitWeights::relative ? "relative" : "absolute";
   }
 
-  LinearCoefficients best_coefficients(const std::vector<double> &d,
-                                       const std::vector<double> &f,
-                                       const std::vector<double> &w,
-                                       const double               alpha)
+  LinearCoefficients best_coefficients(const std::vector<double> &d, const std::vector<double> &f,
+                                       const std::vector<double> &w, const double alpha)
   {
     // Normal equations of min |W (A k - f)|^2, A = [d, d^alpha].
     double aa = 0, ab = 0, bb = 0, ay = 0, by = 0, yy = 0;
@@ -35,11 +33,11 @@ namespace softcrystal
       }
     const auto residual = [&](double k1, double k2) {
       // |A k - y|^2 expanded; clipped at 0 against round-off.
-      return std::max(0.0, yy - 2 * (k1 * ay + k2 * by) + k1 * k1 * aa +
-                             2 * k1 * k2 * ab + k2 * k2 * bb);
+      return std::max(0.0, yy - 2 * (k1 * ay + k2 * by) + k1 * k1 * aa + 2 * k1 * k2 * ab +
+                               k2 * k2 * bb);
     };
     LinearCoefficients best{0, 0, yy};
-    const auto consider = [&](double k1, double k2) {
+    const auto         consider = [&](double k1, double k2) {
       const double r = residual(k1, k2);
       if (r < best.residual)
         best = {k1, k2, r};
@@ -68,9 +66,7 @@ namespace softcrystal
       int                 evaluations = 0;
     };
 
-    double objective(const std::vector<double> &x,
-                     std::vector<double>       &gradient,
-                     void                      *data)
+    double objective(const std::vector<double> &x, std::vector<double> &gradient, void *data)
     {
       (void)gradient; // derivative-free algorithms only
       auto &fit = *static_cast<FitData *>(data);
@@ -101,8 +97,7 @@ namespace softcrystal
     }
   } // namespace
 
-  ContactFit fit_contact_law(const ForceOverlapCurve &curve,
-                             const ContactFitOptions &options)
+  ContactFit fit_contact_law(const ForceOverlapCurve &curve, const ContactFitOptions &options)
   {
     validate(curve);
     const std::string where = curve.origin;
@@ -111,15 +106,13 @@ namespace softcrystal
     const double lo = options.delta_min_mm.value_or(curve.overlap_mm.front());
     const double hi = options.delta_max_mm.value_or(curve.overlap_mm.back());
     if (!(hi > lo))
-      throw InputError(where,
-                       "fit range [" + short_string(lo) + ", " + short_string(hi) + "] mm",
+      throw InputError(where, "fit range [" + short_string(lo) + ", " + short_string(hi) + "] mm",
                        "delta-min < delta-max");
     if (!(options.alpha_min >= 1 && options.alpha_max > options.alpha_min) ||
         !std::isfinite(options.alpha_max))
       throw InputError(where, "alpha bounds", "1 <= alpha_min < alpha_max, finite");
     if (!(options.max_rms_rel_error > 0))
-      throw InputError(where, "max rms error " + short_string(options.max_rms_rel_error),
-                       "> 0");
+      throw InputError(where, "max rms error " + short_string(options.max_rms_rel_error), "> 0");
 
     FitData data;
     for (std::size_t i = 0; i < curve.overlap_mm.size(); ++i)
@@ -135,9 +128,8 @@ namespace softcrystal
       }
     if (data.d.size() < 4)
       throw InputError(where,
-                       std::to_string(data.d.size()) +
-                         " usable points in the fit range [" + short_string(lo) +
-                         ", " + short_string(hi) + "] mm",
+                       std::to_string(data.d.size()) + " usable points in the fit range [" +
+                           short_string(lo) + ", " + short_string(hi) + "] mm",
                        "at least 4 points with overlap > 0 (and force > 0 for "
                        "relative weights)");
     // Fit in nondimensional variables, d / d_max and f / f_max, so that the
@@ -180,8 +172,7 @@ namespace softcrystal
       local.set_initial_step(std::max(1e-4, 1e-3 * alpha[0]));
       run_nlopt(local, alpha, best, where);
     }
-    const LinearCoefficients k =
-      best_coefficients(data.d, data.f, data.w, alpha[0]);
+    const LinearCoefficients k = best_coefficients(data.d, data.f, data.w, alpha[0]);
     // alpha is irrelevant when k2 = 0 (a linear curve): report it as 1.
     const double          fitted_alpha = k.k2 > 0 ? alpha[0] : 1.0;
     const PowerLawContact scaled(k.k1, k.k2, fitted_alpha);
@@ -198,22 +189,22 @@ namespace softcrystal
         }
     ContactFit fit;
     // f = F K1 (d / D) + F K2 (d / D)^alpha in the curve's units.
-    fit.law = PowerLawContact(k.k1 * force_scale / overlap_scale,
-                              k.k2 * force_scale / std::pow(overlap_scale, fitted_alpha),
-                              fitted_alpha);
+    fit.law =
+        PowerLawContact(k.k1 * force_scale / overlap_scale,
+                        k.k2 * force_scale / std::pow(overlap_scale, fitted_alpha), fitted_alpha);
     fit.max_rel_error = largest;
     fit.rms_rel_error = std::sqrt(sum / data.d.size());
     if (!(fit.rms_rel_error <= options.max_rms_rel_error))
       throw InputError(where,
                        "the law fits the curve with rms relative error " +
-                         short_string(100 * fit.rms_rel_error) + " %",
+                           short_string(100 * fit.rms_rel_error) + " %",
                        "at most " + short_string(100 * options.max_rms_rel_error) +
-                         " % (a curve of the form k1 d + k2 d^alpha; or a larger bound)");
-    fit.delta_min_mm  = data.d.front() * overlap_scale;
-    fit.delta_max_mm  = data.d.back() * overlap_scale;
-    fit.points        = data.d.size();
-    fit.evaluations   = data.evaluations;
-    fit.weights       = options.weights;
+                           " % (a curve of the form k1 d + k2 d^alpha; or a larger bound)");
+    fit.delta_min_mm = data.d.front() * overlap_scale;
+    fit.delta_max_mm = data.d.back() * overlap_scale;
+    fit.points       = data.d.size();
+    fit.evaluations  = data.evaluations;
+    fit.weights      = options.weights;
     return fit;
   }
 
@@ -221,12 +212,10 @@ namespace softcrystal
   {
     std::ostringstream out;
     out.precision(8);
-    out << "k1=" << fit.law.k1() << " k2=" << fit.law.k2()
-        << " alpha=" << fit.law.alpha() << " rms_rel_error=" << fit.rms_rel_error
-        << " max_rel_error=" << fit.max_rel_error
-        << " delta_min_mm=" << fit.delta_min_mm
-        << " delta_max_mm=" << fit.delta_max_mm << " points=" << fit.points
-        << " weights=" << to_string(fit.weights)
+    out << "k1=" << fit.law.k1() << " k2=" << fit.law.k2() << " alpha=" << fit.law.alpha()
+        << " rms_rel_error=" << fit.rms_rel_error << " max_rel_error=" << fit.max_rel_error
+        << " delta_min_mm=" << fit.delta_min_mm << " delta_max_mm=" << fit.delta_max_mm
+        << " points=" << fit.points << " weights=" << to_string(fit.weights)
         << " evaluations=" << fit.evaluations;
     return out.str();
   }

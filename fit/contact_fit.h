@@ -56,18 +56,15 @@ namespace softcrystal
   };
 
   /// Throws InputError for fewer than 4 points in range or bad data.
-  ContactFit fit_contact_law(const ForceOverlapCurve &curve,
-                             const ContactFitOptions &options = {});
+  ContactFit fit_contact_law(const ForceOverlapCurve &curve, const ContactFitOptions &options = {});
 
   /// k1 >= 0, k2 >= 0 minimising sum w_i^2 (k1 d_i + k2 d_i^alpha - f_i)^2.
   struct LinearCoefficients
   {
     double k1 = 0, k2 = 0, residual = 0;
   };
-  LinearCoefficients best_coefficients(const std::vector<double> &d,
-                                       const std::vector<double> &f,
-                                       const std::vector<double> &w,
-                                       double                     alpha);
+  LinearCoefficients best_coefficients(const std::vector<double> &d, const std::vector<double> &f,
+                                       const std::vector<double> &w, double alpha);
 
   /// The one-line summary `k1=... k2=... alpha=... rms_rel_error=...`.
   std::string summary_line(const ContactFit &fit);

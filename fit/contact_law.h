@@ -80,8 +80,8 @@ namespace softcrystal
     /// "f = k1 d + k2 d^alpha, k1 = 1.3458 N/mm, k2 = 0.1264 N/mm^alpha, alpha = 2.9792"
     std::string describe() const
     {
-      return "f = k1 d + k2 d^alpha, k1 = " + short_string(k1_) + " N/mm, k2 = " +
-             short_string(k2_) + " N/mm^alpha, alpha = " + short_string(alpha_);
+      return "f = k1 d + k2 d^alpha, k1 = " + short_string(k1_) +
+             " N/mm, k2 = " + short_string(k2_) + " N/mm^alpha, alpha = " + short_string(alpha_);
     }
 
     /// phi(d) [N mm]: the elastic energy stored in the contact.
@@ -89,8 +89,7 @@ namespace softcrystal
     {
       if (!(overlap > 0))
         return 0;
-      return 0.5 * k1_ * overlap * overlap +
-             power_term(overlap) * overlap * overlap / (alpha_ + 1);
+      return 0.5 * k1_ * overlap * overlap + power_term(overlap) * overlap * overlap / (alpha_ + 1);
     }
 
     /// f(d) = dphi/dd [N], repulsive for d > 0.
@@ -142,14 +141,11 @@ namespace softcrystal
       return k2_ * std::exp2((alpha_ - 1) * std::log2(overlap));
     }
 
-    static void require(const double       value,
-                        const std::string &name,
-                        const bool         ok,
+    static void require(const double value, const std::string &name, const bool ok,
                         const std::string &allowed)
     {
       if (!ok || !std::isfinite(value))
-        throw InputError("contact law", name + " = " + short_string(value),
-                         allowed);
+        throw InputError("contact law", name + " = " + short_string(value), allowed);
     }
 
     double k1_;
@@ -160,21 +156,22 @@ namespace softcrystal
   /// Whether Law has the members of the contact-law concept (see the top).
   template <class Law, class = void>
   struct is_contact_law : std::false_type
-  {};
+  {
+  };
 
   template <class Law>
   struct is_contact_law<
-    Law,
-    std::void_t<decltype(std::declval<const Law &>().energy(1.0)),
-                decltype(std::declval<const Law &>().force(1.0)),
-                decltype(std::declval<const Law &>().stiffness(1.0)),
-                decltype(std::declval<const Law &>().response(1.0).energy),
-                decltype(std::declval<const Law &>().force_and_stiffness(1.0).stiffness),
-                decltype(std::declval<const Law &>().onset_stiffness()),
-                decltype(Law::parameter_names()),
-                decltype(Law::from_parameters(std::declval<const Law &>().parameters())),
-                decltype(std::declval<const Law &>().describe())>> : std::true_type
-  {};
+      Law, std::void_t<decltype(std::declval<const Law &>().energy(1.0)),
+                       decltype(std::declval<const Law &>().force(1.0)),
+                       decltype(std::declval<const Law &>().stiffness(1.0)),
+                       decltype(std::declval<const Law &>().response(1.0).energy),
+                       decltype(std::declval<const Law &>().force_and_stiffness(1.0).stiffness),
+                       decltype(std::declval<const Law &>().onset_stiffness()),
+                       decltype(Law::parameter_names()),
+                       decltype(Law::from_parameters(std::declval<const Law &>().parameters())),
+                       decltype(std::declval<const Law &>().describe())>> : std::true_type
+  {
+  };
 
   static_assert(is_contact_law<PowerLawContact>::value, "PowerLawContact is a contact law");
 } // namespace softcrystal

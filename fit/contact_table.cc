@@ -18,14 +18,11 @@ namespace softcrystal
 
   ContactKind ContactKind::wall(const std::string &material, const double radius)
   {
-    return {material, radius, wall_name,
-            std::numeric_limits<double>::infinity()};
+    return {material, radius, wall_name, std::numeric_limits<double>::infinity()};
   }
 
-  ContactKind ContactKind::pair(const std::string &material_a,
-                                const double       radius_a,
-                                const std::string &material_b,
-                                const double       radius_b)
+  ContactKind ContactKind::pair(const std::string &material_a, const double radius_a,
+                                const std::string &material_b, const double radius_b)
   {
     return ContactKind{material_a, radius_a, material_b, radius_b}.normalised();
   }
@@ -34,10 +31,10 @@ namespace softcrystal
   {
     const bool a_is_wall = material_a == wall_name;
     const bool swap =
-      a_is_wall ||
-      (!is_wall() && (material_a > material_b ||
-                      (material_a == material_b && radius_a > radius_b &&
-                       !same_radius(radius_a, radius_b))));
+        a_is_wall ||
+        (!is_wall() &&
+         (material_a > material_b ||
+          (material_a == material_b && radius_a > radius_b && !same_radius(radius_a, radius_b))));
     if (!swap)
       return *this;
     return {material_b, radius_b, material_a, radius_a};
@@ -48,13 +45,12 @@ namespace softcrystal
     const ContactKind a = normalised();
     const ContactKind b = other.normalised();
     return a.material_a == b.material_a && a.material_b == b.material_b &&
-           same_radius(a.radius_a, b.radius_a) &&
-           same_radius(a.radius_b, b.radius_b);
+           same_radius(a.radius_a, b.radius_a) && same_radius(a.radius_b, b.radius_b);
   }
 
   std::string ContactKind::label() const
   {
-    const ContactKind k = normalised();
+    const ContactKind  k = normalised();
     std::ostringstream out;
     out << k.material_a << ':' << k.radius_a << '-' << k.material_b;
     if (!k.is_wall())
@@ -62,8 +58,7 @@ namespace softcrystal
     return out.str();
   }
 
-  bool ContactRow::fits(const Plane  wanted_plane,
-                        const double wanted_thickness_mm) const
+  bool ContactRow::fits(const Plane wanted_plane, const double wanted_thickness_mm) const
   {
     if (plane && *plane != wanted_plane)
       return false;
@@ -72,10 +67,7 @@ namespace softcrystal
     return true;
   }
 
-  const char *ContactTable::header_line()
-  {
-    return "# softcrystal contact table, schema 1";
-  }
+  const char *ContactTable::header_line() { return "# softcrystal contact table, schema 1"; }
 
   const char *ContactTable::column_line()
   {
@@ -85,8 +77,7 @@ namespace softcrystal
 
   namespace
   {
-    std::optional<double> optional_number(const std::string &field,
-                                          const std::string &where,
+    std::optional<double> optional_number(const std::string &field, const std::string &where,
                                           const std::string &name)
     {
       if (field.empty())
@@ -115,9 +106,7 @@ namespace softcrystal
     {
       const auto fields = split_csv_line(line);
       if (fields.size() != 13)
-        throw InputError(where,
-                         "expected 13 columns, found " +
-                           std::to_string(fields.size()),
+        throw InputError(where, "expected 13 columns, found " + std::to_string(fields.size()),
                          ContactTable::column_line());
       ContactRow row;
       row.kind.material_a = fields[0];
@@ -127,15 +116,11 @@ namespace softcrystal
       if (row.kind.material_a.empty() || row.kind.material_b.empty())
         throw InputError(where, "empty material name", "a material or 'wall'");
       if (row.kind.material_a == ContactKind::wall_name)
-        throw InputError(where, "material_a = wall",
-                         "a wall only as material_b");
+        throw InputError(where, "material_a = wall", "a wall only as material_b");
       if (!(row.kind.radius_a > 0) || std::isinf(row.kind.radius_a))
-        throw InputError(where,
-                         "radius_a_mm = " + fields[1], "> 0 and finite");
-      if (row.kind.is_wall() != std::isinf(row.kind.radius_b) ||
-          !(row.kind.radius_b > 0))
-        throw InputError(where,
-                         "radius_b_mm = " + fields[3],
+        throw InputError(where, "radius_a_mm = " + fields[1], "> 0 and finite");
+      if (row.kind.is_wall() != std::isinf(row.kind.radius_b) || !(row.kind.radius_b > 0))
+        throw InputError(where, "radius_b_mm = " + fields[3],
                          "> 0 for a disk, inf for material_b = wall");
       const double k1    = parse_double(fields[4], where, "k1");
       const double k2    = parse_double(fields[5], where, "k2");
@@ -155,8 +140,8 @@ namespace softcrystal
       // N/mm) by orders of magnitude is a unit slip, and overflows forces.
       if (!(k1 <= max_k1) || !(k2 <= max_k2))
         throw InputError(where, "k1 = " + fields[4] + ", k2 = " + fields[5],
-                         "k1 <= " + short_string(max_k1) + " N/mm and k2 <= " +
-                           short_string(max_k2) + " N/mm^alpha");
+                         "k1 <= " + short_string(max_k1) +
+                             " N/mm and k2 <= " + short_string(max_k2) + " N/mm^alpha");
       if (!row.law.repels())
         throw InputError(where, "k1 = " + fields[4] + " and k2 = " + fields[5] + ": no repulsion",
                          "k1 > 0 or k2 > 0");
@@ -170,8 +155,7 @@ namespace softcrystal
         throw InputError(where, "thickness_mm = " + fields[11], "> 0");
       if (row.delta_min_mm && row.delta_max_mm &&
           !(*row.delta_min_mm >= 0 && *row.delta_max_mm > *row.delta_min_mm))
-        throw InputError(where,
-                         "delta range [" + fields[7] + ", " + fields[8] + "]",
+        throw InputError(where, "delta range [" + fields[7] + ", " + fields[8] + "]",
                          "0 <= delta_min_mm < delta_max_mm");
       if (row.rms_rel_error && !(*row.rms_rel_error >= 0))
         throw InputError(where, "rms_rel_error = " + fields[9], ">= 0");
@@ -186,26 +170,23 @@ namespace softcrystal
     return parse(read_file(path), path.string());
   }
 
-  ContactTable ContactTable::parse(const std::string &text,
-                                   const std::string &where)
+  ContactTable ContactTable::parse(const std::string &text, const std::string &where)
   {
     ContactTable       table;
     std::istringstream in(text);
     std::string        line;
-    int                line_number = 0;
-    bool               seen_header = false;
+    int                line_number  = 0;
+    bool               seen_header  = false;
     bool               seen_columns = false;
     while (std::getline(in, line))
       {
         ++line_number;
-        const std::string here = where + ":" + std::to_string(line_number);
+        const std::string here    = where + ":" + std::to_string(line_number);
         const std::string content = trim(line);
         if (!seen_header)
           {
             if (content != header_line())
-              throw InputError(here,
-                               "first line '" + content +
-                                 "' is not the schema line",
+              throw InputError(here, "first line '" + content + "' is not the schema line",
                                header_line());
             seen_header = true;
             continue;
@@ -221,16 +202,14 @@ namespace softcrystal
         if (!seen_columns)
           {
             if (content != column_line())
-              throw InputError(here, "unexpected column header",
-                               column_line());
+              throw InputError(here, "unexpected column header", column_line());
             seen_columns = true;
             continue;
           }
         ContactRow row = parse_row(content, here);
         for (const auto &existing : table.rows_)
           if (same_key(existing, row))
-            throw InputError(here,
-                             "duplicate row for " + row.kind.label(),
+            throw InputError(here, "duplicate row for " + row.kind.label(),
                              "one row per contact kind, plane and thickness");
         table.rows_.push_back(std::move(row));
       }
@@ -260,15 +239,12 @@ namespace softcrystal
           break;
         const ContactRow  &row = rows_[r];
         const ContactKind &k   = row.kind;
-        out << k.material_a << ',' << exact_string(k.radius_a) << ','
-            << k.material_b << ',' << exact_string(k.radius_b) << ','
-            << exact_string(row.law.k1()) << ',' << exact_string(row.law.k2())
-            << ',' << exact_string(row.law.alpha()) << ','
-            << optional_text(row.delta_min_mm) << ','
-            << optional_text(row.delta_max_mm) << ','
-            << optional_text(row.rms_rel_error) << ','
-            << (row.plane ? to_string(*row.plane) : "") << ','
-            << optional_text(row.thickness_mm) << ',' << row.source << '\n';
+        out << k.material_a << ',' << exact_string(k.radius_a) << ',' << k.material_b << ','
+            << exact_string(k.radius_b) << ',' << exact_string(row.law.k1()) << ','
+            << exact_string(row.law.k2()) << ',' << exact_string(row.law.alpha()) << ','
+            << optional_text(row.delta_min_mm) << ',' << optional_text(row.delta_max_mm) << ','
+            << optional_text(row.rms_rel_error) << ',' << (row.plane ? to_string(*row.plane) : "")
+            << ',' << optional_text(row.thickness_mm) << ',' << row.source << '\n';
       }
     return out.str();
   }
@@ -310,8 +286,7 @@ namespace softcrystal
     rows_.push_back(normal);
   }
 
-  std::optional<ContactRow> ContactTable::find(const ContactKind &kind,
-                                               const Plane        plane,
+  std::optional<ContactRow> ContactTable::find(const ContactKind &kind, const Plane plane,
                                                const double thickness_mm) const
   {
     for (const auto &row : rows_)
@@ -320,9 +295,8 @@ namespace softcrystal
     return std::nullopt;
   }
 
-  ContactRow ContactTable::lookup(const ContactKind &kind,
-                                  const Plane        plane,
-                                  const double       thickness_mm) const
+  ContactRow ContactTable::lookup(const ContactKind &kind, const Plane plane,
+                                  const double thickness_mm) const
   {
     if (auto row = find(kind, plane, thickness_mm))
       return *row;
@@ -335,23 +309,20 @@ namespace softcrystal
       if (row.kind.same_as(kind))
         reason = "row for " + kind.label() + " is for plane " +
                  (row.plane ? to_string(*row.plane) : "?") + ", thickness " +
-                 (row.thickness_mm ? short_string(*row.thickness_mm) : "?") +
-                 " mm";
+                 (row.thickness_mm ? short_string(*row.thickness_mm) : "?") + " mm";
     throw InputError(origin_, reason,
                      "a row with plane " + to_string(plane) + ", thickness " +
-                       short_string(thickness_mm) +
-                       " mm, or one a scaling rule can serve");
+                         short_string(thickness_mm) + " mm, or one a scaling rule can serve");
   }
 
   std::optional<ContactRow> wall_from_identical_pair(const ContactTable &table,
-                                                     const ContactKind  &kind,
-                                                     const Plane         plane,
+                                                     const ContactKind &kind, const Plane plane,
                                                      const double thickness_mm)
   {
     if (!kind.is_wall())
       return std::nullopt;
-    const ContactKind pair_kind = ContactKind::pair(
-      kind.material_a, kind.radius_a, kind.material_a, kind.radius_a);
+    const ContactKind pair_kind =
+        ContactKind::pair(kind.material_a, kind.radius_a, kind.material_a, kind.radius_a);
     std::optional<ContactRow> pair;
     try
       {
@@ -362,8 +333,7 @@ namespace softcrystal
         return std::nullopt;
       }
     ContactRow row = transformed_row(*pair, kind, 1.0, 0.5);
-    row.source = "derived:wall(d)=pair(2d) from " + pair_kind.label() + " [" +
-                 pair->source + "]";
+    row.source = "derived:wall(d)=pair(2d) from " + pair_kind.label() + " [" + pair->source + "]";
     return row;
   }
 } // namespace softcrystal
@@ -383,9 +353,8 @@ namespace softcrystal
     double ratio_in(const ContactKind &row, const ContactKind &wanted, double &radius_a)
     {
       const bool same_order = row.material_a == wanted.material_a &&
-                              (row.material_a != row.material_b ||
-                               row.radius_a <= row.radius_b);
-      radius_a = same_order ? row.radius_a : row.radius_b;
+                              (row.material_a != row.material_b || row.radius_a <= row.radius_b);
+      radius_a              = same_order ? row.radius_a : row.radius_b;
       const double radius_b = same_order ? row.radius_b : row.radius_a;
       return radius_b / radius_a;
     }
@@ -403,9 +372,9 @@ namespace softcrystal
   {
     if (kind.is_wall())
       return std::nullopt;
-    const ContactKind wanted = kind.normalised();
-    double            wanted_a = 0;
-    const double      wanted_ratio = ratio_in(wanted, wanted, wanted_a);
+    const ContactKind         wanted       = kind.normalised();
+    double                    wanted_a     = 0;
+    const double              wanted_ratio = ratio_in(wanted, wanted, wanted_a);
     std::optional<ContactRow> best;
     double                    best_change = INFINITY;
     for (const auto &row : table.rows())
@@ -419,26 +388,24 @@ namespace softcrystal
         const double s = wanted_a / row_a;
         if (std::abs(std::log(s)) < best_change)
           {
-            best_change = std::abs(std::log(s));
-            best        = scaled(row, wanted, s);
-            best->source = "scaled:similarity x" + short_string(s) + " from " +
-                           row.kind.label() + " [" + row.source + "]";
+            best_change  = std::abs(std::log(s));
+            best         = scaled(row, wanted, s);
+            best->source = "scaled:similarity x" + short_string(s) + " from " + row.kind.label() +
+                           " [" + row.source + "]";
           }
       }
     return best;
   }
 
-  std::optional<ContactRow> nearest_ratio_pair(const ContactTable &table,
-                                               const ContactKind  &kind,
-                                               const Plane         plane,
-                                               const double        thickness_mm)
+  std::optional<ContactRow> nearest_ratio_pair(const ContactTable &table, const ContactKind &kind,
+                                               const Plane plane, const double thickness_mm)
   {
     if (kind.is_wall())
       return std::nullopt;
-    const ContactKind wanted = kind.normalised();
-    double            wanted_a = 0;
+    const ContactKind wanted       = kind.normalised();
+    double            wanted_a     = 0;
     const double      wanted_ratio = ratio_in(wanted, wanted, wanted_a);
-    const double      size = std::max(wanted.radius_a, wanted.radius_b);
+    const double      size         = std::max(wanted.radius_a, wanted.radius_b);
     struct Candidate
     {
       ContactRow row; // scaled to the wanted size
@@ -464,20 +431,22 @@ namespace softcrystal
         other = &candidates[k];
     if (candidates.empty() || !other)
       return std::nullopt;
-    const Candidate &near = candidates[0];
-    const double     d    = 0.1 * size;
+    const Candidate &near  = candidates[0];
+    const double     d     = 0.1 * size;
     const double     slope = std::abs(near.row.law.force(d) - other->row.law.force(d)) /
                          near.row.law.force(d) / std::abs(near.ratio - other->ratio);
     const double error = slope * std::abs(wanted_ratio - near.ratio);
     if (!(error <= table.max_approximation_error()))
       throw InputError(table.origin(),
-                       "no row for " + wanted.label() + "; the nearest-ratio approximation's "
-                         "estimated error is " + short_string(100 * error) + " %",
+                       "no row for " + wanted.label() +
+                           "; the nearest-ratio approximation's "
+                           "estimated error is " +
+                           short_string(100 * error) + " %",
                        "at most Contact/max approximation error = " +
-                         short_string(100 * table.max_approximation_error()) +
-                         " %: compute the row with `softcrystal table SCENE`");
-    ContactRow   row   = near.row;
-    row.source = "approx:nearest radius ratio " + short_string(near.ratio) + " (wanted " +
+                           short_string(100 * table.max_approximation_error()) +
+                           " %: compute the row with `softcrystal table SCENE`");
+    ContactRow row = near.row;
+    row.source     = "approx:nearest radius ratio " + short_string(near.ratio) + " (wanted " +
                  short_string(wanted_ratio) + ") scaled to " + short_string(size) +
                  " mm, est. error " + short_string(100 * error) + " % at d=0.1R [" +
                  near.row.source + "]";
@@ -493,8 +462,9 @@ namespace softcrystal
     ContactRow   out   = row;
     const double alpha = row.law.alpha();
     out.kind           = kind.normalised();
-    out.law = PowerLawContact(force_factor * row.law.k1() / overlap_factor,
-                              force_factor * row.law.k2() * std::pow(overlap_factor, -alpha), alpha);
+    out.law =
+        PowerLawContact(force_factor * row.law.k1() / overlap_factor,
+                        force_factor * row.law.k2() * std::pow(overlap_factor, -alpha), alpha);
     if (row.delta_min_mm)
       out.delta_min_mm = *row.delta_min_mm * overlap_factor;
     if (row.delta_max_mm)

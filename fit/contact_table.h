@@ -37,10 +37,8 @@ namespace softcrystal
     static constexpr const char *wall_name = "wall";
 
     static ContactKind wall(const std::string &material, double radius);
-    static ContactKind pair(const std::string &material_a,
-                            double             radius_a,
-                            const std::string &material_b,
-                            double             radius_b);
+    static ContactKind pair(const std::string &material_a, double radius_a,
+                            const std::string &material_b, double radius_b);
 
     bool is_wall() const { return material_b == wall_name; }
     /// (a, b) in a canonical order: wall last, else by (material, radius).
@@ -76,24 +74,21 @@ namespace softcrystal
                              double overlap_factor);
 
   /// A rule that serves a row the table does not hold, from rows it does.
-  using ScalingRule = std::function<std::optional<ContactRow>(
-    const ContactTable &, const ContactKind &, Plane, double)>;
+  using ScalingRule = std::function<std::optional<ContactRow>(const ContactTable &,
+                                                              const ContactKind &, Plane, double)>;
 
   /// Exact for frictionless identical disks: F_wall(d) = F_pair(2 d), so a
   /// wall row follows from the row of two disks like this one:
   /// k1_wall = 2 k1, k2_wall = 2^alpha k2, same alpha, range halved.
-  std::optional<ContactRow> wall_from_identical_pair(const ContactTable &,
-                                                     const ContactKind &,
-                                                     Plane,
-                                                     double);
+  std::optional<ContactRow> wall_from_identical_pair(const ContactTable &, const ContactKind &,
+                                                     Plane, double);
 
   /// Exact in the continuum: for the same materials and the same radius
   /// ratio, F(d) = c1 t R g(d / R), so a row at radius R_row serves radius
   /// R = s R_row as F_new(d) = s F_row(d / s): k1 unchanged,
   /// k2_new = k2 s^(1 - alpha), overlap range times s.  Of several rows the
   /// one needing the smallest scale change serves.
-  std::optional<ContactRow> similar_pair(const ContactTable &, const ContactKind &, Plane,
-                                         double);
+  std::optional<ContactRow> similar_pair(const ContactTable &, const ContactKind &, Plane, double);
 
   /// An approximation, for pairs of the same materials whose radius ratio
   /// has no row: the row with the nearest ratio, scaled by similarity to
@@ -118,8 +113,7 @@ namespace softcrystal
     /// Reads and validates a table file; errors name file and line.
     static ContactTable read(const std::filesystem::path &path);
     /// Parses table text; `where` names it in errors.
-    static ContactTable parse(const std::string &text,
-                              const std::string &where);
+    static ContactTable parse(const std::string &text, const std::string &where);
 
     /// The file text: schema line, the comments read with the table where
     /// they stood, the column line and the rows.
@@ -136,14 +130,10 @@ namespace softcrystal
     const std::string             &origin() const { return origin_; }
 
     /// The stored row for this kind, plane and thickness, if any.
-    std::optional<ContactRow> find(const ContactKind &kind,
-                                   Plane              plane,
-                                   double             thickness_mm) const;
+    std::optional<ContactRow> find(const ContactKind &kind, Plane plane, double thickness_mm) const;
 
     /// find(), then the scaling rules; throws InputError on a miss.
-    ContactRow lookup(const ContactKind &kind,
-                      Plane              plane,
-                      double             thickness_mm) const;
+    ContactRow lookup(const ContactKind &kind, Plane plane, double thickness_mm) const;
 
     /// Rules tried in order by lookup() (default: wall_from_identical_pair,
     /// similar_pair, nearest_ratio_pair).
@@ -165,10 +155,9 @@ namespace softcrystal
 
     std::vector<ContactRow>  rows_;
     std::vector<Comment>     comments_;
-    std::string              origin_ = "(in memory)";
+    std::string              origin_                  = "(in memory)";
     double                   max_approximation_error_ = 0.03;
-    std::vector<ScalingRule> rules_  = {wall_from_identical_pair, similar_pair,
-                                       nearest_ratio_pair};
+    std::vector<ScalingRule> rules_ = {wall_from_identical_pair, similar_pair, nearest_ratio_pair};
   };
 
   /// Equal radii up to rounding in the file (relative 1e-9).

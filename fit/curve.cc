@@ -29,7 +29,8 @@ namespace softcrystal
     curve.origin = where;
     for (const auto &row : csv.rows)
       {
-        curve.overlap_mm.push_back(parse_double(row.fields[overlap_column], row.where, "overlap_mm"));
+        curve.overlap_mm.push_back(
+            parse_double(row.fields[overlap_column], row.where, "overlap_mm"));
         curve.force_N.push_back(parse_double(row.fields[force_column], row.where, "force_N"));
       }
     validate(curve);
@@ -44,15 +45,13 @@ namespace softcrystal
         const double      d     = curve.overlap_mm[i];
         const double      f     = curve.force_N[i];
         if (!std::isfinite(d) || d < 0)
-          throw InputError(point, "overlap_mm = " + short_string(d),
-                           ">= 0 and finite");
+          throw InputError(point, "overlap_mm = " + short_string(d), ">= 0 and finite");
         if (!std::isfinite(f) || f < 0)
-          throw InputError(point, "force_N = " + short_string(f),
-                           ">= 0 and finite");
+          throw InputError(point, "force_N = " + short_string(f), ">= 0 and finite");
         if (i > 0 && !(d > curve.overlap_mm[i - 1]))
           throw InputError(point,
-                           "overlap_mm = " + short_string(d) +
-                             " after " + short_string(curve.overlap_mm[i - 1]),
+                           "overlap_mm = " + short_string(d) + " after " +
+                               short_string(curve.overlap_mm[i - 1]),
                            "strictly increasing overlaps");
       }
   }

@@ -12,21 +12,21 @@
 
 namespace softcrystal
 {
-  UniaxialTest parse_uniaxial_test(const std::string &text,
-                                   const std::string &where,
-                                   const bool         compression_positive)
+  UniaxialTest parse_uniaxial_test(const std::string &text, const std::string &where,
+                                   const bool compression_positive)
   {
-    const std::string needed = "strain (or strain_percent) and stress_kPa (or stress_MPa, stress_Pa)";
+    const std::string needed =
+        "strain (or strain_percent) and stress_kPa (or stress_MPa, stress_Pa)";
     if (trim(text).empty())
       throw InputError(where, "no header line", needed);
-    const CsvRows csv = parse_csv(text, where);
-    long          strain_column = -1, stress_column = -1;
-    double        strain_scale = 1, stress_scale = 1;
-    int           strain_columns = 0, stress_columns = 0;
-    const std::vector<std::pair<std::string, double>> strains = {{"strain", 1},
-                                                                 {"strain_percent", 0.01}};
+    const CsvRows                                     csv           = parse_csv(text, where);
+    long                                              strain_column = -1, stress_column = -1;
+    double                                            strain_scale = 1, stress_scale = 1;
+    int                                               strain_columns = 0, stress_columns = 0;
+    const std::vector<std::pair<std::string, double>> strains  = {{"strain", 1},
+                                                                  {"strain_percent", 0.01}};
     const std::vector<std::pair<std::string, double>> stresses = {
-      {"stress_kPa", 1e-3}, {"stress_MPa", 1}, {"stress_Pa", 1e-6}};
+        {"stress_kPa", 1e-3}, {"stress_MPa", 1}, {"stress_Pa", 1e-6}};
     for (const auto &[name, scale] : strains)
       if (csv.column(name) >= 0)
         {
@@ -53,28 +53,28 @@ namespace softcrystal
     for (const auto &row : csv.rows)
       {
         const std::string &here = row.where;
-        const double e = sign * strain_scale * parse_double(row.fields[strain_column], here, "strain");
-        const double s = sign * stress_scale * parse_double(row.fields[stress_column], here, "stress");
+        const double       e =
+            sign * strain_scale * parse_double(row.fields[strain_column], here, "strain");
+        const double s =
+            sign * stress_scale * parse_double(row.fields[stress_column], here, "stress");
         if (!std::isfinite(e) || !std::isfinite(s))
           throw InputError(here, "non-finite value", "finite numbers");
         if (std::abs(e) >= 1)
           throw InputError(here, "strain = " + short_string(e) + " is not a fraction",
                            "|strain| < 1; use a strain_percent column for percent");
         if (e * s < 0)
-          throw InputError(here,
-                           "strain and stress have opposite signs (mixed sign convention)",
+          throw InputError(here, "strain and stress have opposite signs (mixed sign convention)",
                            "the same sign; see --compression");
         test.strain.push_back(e);
         test.stress_MPa.push_back(s);
       }
     if (test.strain.size() < 3)
-      throw InputError(where, std::to_string(test.strain.size()) + " points",
-                       "at least 3 points");
+      throw InputError(where, std::to_string(test.strain.size()) + " points", "at least 3 points");
     return test;
   }
 
   UniaxialTest read_uniaxial_test(const std::filesystem::path &file,
-                                  const bool compression_positive)
+                                  const bool                   compression_positive)
   {
     return parse_uniaxial_test(read_file(file), file.string(), compression_positive);
   }
@@ -89,8 +89,7 @@ namespace softcrystal
       int                   evaluations = 0;
     };
 
-    std::pair<double, double> moduli(const std::vector<double> &x,
-                                     const CalibrationData     &data)
+    std::pair<double, double> moduli(const std::vector<double> &x, const CalibrationData &data)
     {
       const double c1 = std::exp(x[0]);
       const double K  = data.ratio ? *data.ratio * c1 : std::exp(x[1]);
@@ -102,11 +101,11 @@ namespace softcrystal
       auto &data = *static_cast<CalibrationData *>(raw);
       ++data.evaluations;
       const auto [c1, K] = moduli(x, data);
-      double sum = 0;
+      double sum         = 0;
       for (std::size_t i = 0; i < data.test->strain.size(); ++i)
         {
           const double model =
-            uniaxial_stress_state(c1, K, 1 + data.test->strain[i]).nominal_stress;
+              uniaxial_stress_state(c1, K, 1 + data.test->strain[i]).nominal_stress;
           const double r = (model - data.test->stress_MPa[i]) / data.scale;
           sum += r * r;
         }
@@ -131,8 +130,8 @@ namespace softcrystal
       if (test.strain[i] != 0 &&
           (test.strain[first] == 0 || std::abs(test.strain[i]) < std::abs(test.strain[first])))
         first = i;
-    const double E0 = std::abs(test.stress_MPa[first] / test.strain[first]);
-    std::vector<double> x = {std::log(std::max(E0 / 6, 1e-12))};
+    const double        E0 = std::abs(test.stress_MPa[first] / test.strain[first]);
+    std::vector<double> x  = {std::log(std::max(E0 / 6, 1e-12))};
     if (!ratio)
       x.push_back(x[0] + std::log(100.0));
 
@@ -144,7 +143,13 @@ namespace softcrystal
         opt.set_xtol_rel(1e-14);
         opt.set_maxeval(4000);
         opt.set_initial_step(0.1);
-        try { opt.optimize(x, best); } catch (const nlopt::roundoff_limited &) {}
+        try
+          {
+            opt.optimize(x, best);
+          }
+        catch (const nlopt::roundoff_limited &)
+          {
+          }
       }
     else
       {
@@ -154,7 +159,13 @@ namespace softcrystal
         opt.set_min_objective(misfit, &data);
         opt.set_xtol_rel(1e-14);
         opt.set_maxeval(20000);
-        try { opt.optimize(x, best); } catch (const nlopt::roundoff_limited &) {}
+        try
+          {
+            opt.optimize(x, best);
+          }
+        catch (const nlopt::roundoff_limited &)
+          {
+          }
       }
     const auto [c1, K] = moduli(x, data);
     MaterialFit fit;
@@ -162,12 +173,11 @@ namespace softcrystal
     fit.bulk_modulus = K;
     fit.ratio_fixed  = ratio.has_value();
     fit.evaluations  = data.evaluations;
-    double sum = 0;
+    double sum       = 0;
     for (std::size_t i = 0; i < test.strain.size(); ++i)
       {
-        const double e = std::abs(
-          uniaxial_stress_state(c1, K, 1 + test.strain[i]).nominal_stress -
-          test.stress_MPa[i]);
+        const double e = std::abs(uniaxial_stress_state(c1, K, 1 + test.strain[i]).nominal_stress -
+                                  test.stress_MPa[i]);
         sum += e * e;
         fit.max_error_kPa = std::max(fit.max_error_kPa, 1e3 * e);
       }
@@ -176,14 +186,12 @@ namespace softcrystal
     return fit;
   }
 
-  std::string materials_subsection(const std::string &name,
-                                   const MaterialFit &fit,
-                                   const double       density)
+  std::string materials_subsection(const std::string &name, const MaterialFit &fit,
+                                   const double density)
   {
     std::ostringstream out;
     out.precision(8);
-    out << "  subsection " << name << "   # calibrated: rms error "
-        << fit.rms_error_kPa << " kPa\n"
+    out << "  subsection " << name << "   # calibrated: rms error " << fit.rms_error_kPa << " kPa\n"
         << "    set c1      = " << fit.c1 << "   # MPa\n"
         << "    set K       = " << fit.bulk_modulus << "   # MPa\n"
         << "    set density = " << density << "   # t/mm^3\n"

@@ -24,21 +24,19 @@ namespace softcrystal
 {
   struct UniaxialTest
   {
-    std::vector<double> strain;        ///< engineering, compression < 0
-    std::vector<double> stress_MPa;    ///< nominal, compression < 0
+    std::vector<double> strain;     ///< engineering, compression < 0
+    std::vector<double> stress_MPa; ///< nominal, compression < 0
     std::string         origin;
   };
 
-  UniaxialTest parse_uniaxial_test(const std::string &text,
-                                   const std::string &where,
-                                   bool               compression_positive);
-  UniaxialTest read_uniaxial_test(const std::filesystem::path &file,
-                                  bool compression_positive);
+  UniaxialTest parse_uniaxial_test(const std::string &text, const std::string &where,
+                                   bool compression_positive);
+  UniaxialTest read_uniaxial_test(const std::filesystem::path &file, bool compression_positive);
 
   struct MaterialFit
   {
-    double c1           = 0; ///< MPa
-    double bulk_modulus = 0; ///< MPa
+    double c1            = 0; ///< MPa
+    double bulk_modulus  = 0; ///< MPa
     double rms_error_kPa = 0;
     double max_error_kPa = 0;
     double rms_rel_error = 0; ///< rms error / max |stress|
@@ -47,11 +45,8 @@ namespace softcrystal
   };
 
   /// ratio: K/c1 to keep fixed; nullopt fits c1 and K.
-  MaterialFit fit_neo_hookean(const UniaxialTest     &test,
-                              std::optional<double>   ratio);
+  MaterialFit fit_neo_hookean(const UniaxialTest &test, std::optional<double> ratio);
 
   /// A `subsection <name>` block ready to paste into Materials.
-  std::string materials_subsection(const std::string &name,
-                                   const MaterialFit &fit,
-                                   double             density);
+  std::string materials_subsection(const std::string &name, const MaterialFit &fit, double density);
 } // namespace softcrystal

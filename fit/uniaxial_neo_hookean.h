@@ -23,18 +23,14 @@ namespace softcrystal
     double nominal_stress  = 0; ///< P11
   };
 
-  inline UniaxialState uniaxial_stress_state(const double c1,
-                                             const double K,
-                                             const double stretch)
+  inline UniaxialState uniaxial_stress_state(const double c1, const double K, const double stretch)
   {
     if (!(stretch > 0) || !std::isfinite(stretch))
-      throw InputError("uniaxial test", "stretch = " + short_string(stretch),
-                       "> 0");
-    const double lambda = stretch;
+      throw InputError("uniaxial test", "stretch = " + short_string(stretch), "> 0");
+    const double lambda         = stretch;
     const auto   lateral_stress = [&](double mu) {
       const double J = lambda * mu * mu;
-      return (2 * c1 / 3) * std::pow(J, -5.0 / 3.0) * (mu * mu - lambda * lambda) +
-             K * (J - 1);
+      return (2 * c1 / 3) * std::pow(J, -5.0 / 3.0) * (mu * mu - lambda * lambda) + K * (J - 1);
     };
     // sigma22 -> -inf as mu -> 0 and -> +inf as mu -> inf: bracket the root.
     double lo = 1.0 / std::sqrt(lambda), hi = lo;
@@ -62,8 +58,8 @@ namespace softcrystal
           }
         mu = next;
       }
-    const double J      = lambda * mu * mu;
-    const double sigma  = 2 * c1 * std::pow(J, -5.0 / 3.0) * (lambda * lambda - mu * mu);
+    const double J     = lambda * mu * mu;
+    const double sigma = 2 * c1 * std::pow(J, -5.0 / 3.0) * (lambda * lambda - mu * mu);
     return {mu, sigma, sigma * mu * mu};
   }
 } // namespace softcrystal

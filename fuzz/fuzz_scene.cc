@@ -13,7 +13,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size)
 {
   using namespace softcrystal;
-  static const std::string file = "/tmp/softcrystal-fuzz-scene-" + std::to_string(::getpid()) + ".prm";
+  static const std::string file =
+      "/tmp/softcrystal-fuzz-scene-" + std::to_string(::getpid()) + ".prm";
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char *>(data), static_cast<std::streamsize>(size));

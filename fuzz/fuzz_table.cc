@@ -20,7 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
       if (ContactTable::parse(again, "again.csv").to_csv() != again)
         std::abort(); // a table that does not survive its own round trip
       for (const auto &row : table.rows())
-        (void)table.lookup(row.kind, row.plane.value_or(Plane::stress), row.thickness_mm.value_or(9));
+        (void)table.lookup(row.kind, row.plane.value_or(Plane::stress),
+                           row.thickness_mm.value_or(9));
     }
   catch (const InputError &)
     {

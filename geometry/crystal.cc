@@ -10,8 +10,7 @@ namespace softcrystal
 {
   std::size_t Crystal::count(const Species s) const
   {
-    return std::count_if(disks.begin(), disks.end(),
-                         [s](const Disk &d) { return d.species == s; });
+    return std::count_if(disks.begin(), disks.end(), [s](const Disk &d) { return d.species == s; });
   }
 
   double Crystal::smallest_radius() const
@@ -23,25 +22,22 @@ namespace softcrystal
   {
     const std::string where = "Crystal";
     if (s.nx_large < 1 || s.ny_large < 1)
-      throw InputError(where, "nx x ny = " + std::to_string(s.nx_large) +
-                                " x " + std::to_string(s.ny_large) +
-                                " gives no particles",
+      throw InputError(where,
+                       "nx x ny = " + std::to_string(s.nx_large) + " x " +
+                           std::to_string(s.ny_large) + " gives no particles",
                        "nx >= 1 and ny >= 1");
     if (!(s.radius_large > 0) || !std::isfinite(s.radius_large))
-      throw InputError(where + "/R", "= " + short_string(s.radius_large),
-                       "> 0 mm");
+      throw InputError(where + "/R", "= " + short_string(s.radius_large), "> 0 mm");
     const double chi = s.chi();
     if (!(chi > 0 && chi <= 1) || !std::isfinite(chi))
       throw InputError(where + "/chi", "= " + short_string(chi), "(0, 1]");
     if (!(s.thickness > 0))
-      throw InputError(where + "/thickness", "= " + short_string(s.thickness),
-                       "> 0 mm");
+      throw InputError(where + "/thickness", "= " + short_string(s.thickness), "> 0 mm");
     if (!(s.initial_overlap >= 0 && s.initial_overlap < 0.5 * s.radius_small))
       throw InputError(where + "/initial overlap", "= " + short_string(s.initial_overlap),
                        "[0, r/2) mm");
     if (!(s.imperfection >= 0 && s.imperfection < 0.1))
-      throw InputError(where + "/imperfection",
-                       "= " + short_string(s.imperfection), "[0, 0.1)");
+      throw InputError(where + "/imperfection", "= " + short_string(s.imperfection), "[0, 0.1)");
   }
 
   namespace
@@ -57,19 +53,18 @@ namespace softcrystal
   Crystal build_crystal(const CrystalSettings &s)
   {
     validate(s);
-    Crystal crystal;
+    Crystal      crystal;
     const double R = s.radius_large;
     const double r = s.radius_small;
-    const double a =
-      std::max(2 * R, std::sqrt(2.0) * (R + r)) - std::sqrt(2.0) * s.initial_overlap;
+    const double a = std::max(2 * R, std::sqrt(2.0) * (R + r)) - std::sqrt(2.0) * s.initial_overlap;
     crystal.lattice_constant = a;
-    crystal.box   = {s.periodic_x ? s.nx_large * a : (s.nx_large - 1) * a + 2 * R,
-                     s.periodic_y ? s.ny_large * a : (s.ny_large - 1) * a + 2 * R};
+    crystal.box              = {s.periodic_x ? s.nx_large * a : (s.nx_large - 1) * a + 2 * R,
+                   s.periodic_y ? s.ny_large * a : (s.ny_large - 1) * a + 2 * R};
     crystal.periodic_x = s.periodic_x;
     crystal.periodic_y = s.periodic_y;
-    crystal.material = {s.large_material, s.small_material};
-    crystal.radius   = {R, r};
-    crystal.thickness = s.thickness;
+    crystal.material   = {s.large_material, s.small_material};
+    crystal.radius     = {R, r};
+    crystal.thickness  = s.thickness;
 
     for (int j = 0; j < s.ny_large; ++j)
       for (int i = 0; i < s.nx_large; ++i)
@@ -78,8 +73,7 @@ namespace softcrystal
     const int small_y = s.periodic_y ? s.ny_large : s.ny_large - 1;
     for (int j = 0; j < small_y; ++j)
       for (int i = 0; i < small_x; ++i)
-        crystal.disks.push_back(
-          {R + (i + 0.5) * a, R + (j + 0.5) * a, r, Species::small});
+        crystal.disks.push_back({R + (i + 0.5) * a, R + (j + 0.5) * a, r, Species::small});
 
     if (s.imperfection > 0)
       {
@@ -106,8 +100,7 @@ namespace softcrystal
       {
         if (crystal.count(s) == 0)
           continue;
-        const Body body{crystal.material[static_cast<int>(s)],
-                        crystal.radius[static_cast<int>(s)]};
+        const Body body{crystal.material[static_cast<int>(s)], crystal.radius[static_cast<int>(s)]};
         const bool known = std::any_of(bodies.begin(), bodies.end(), [&](const Body &b) {
           return b.material == body.material && same_radius(b.radius, body.radius);
         });
@@ -117,8 +110,8 @@ namespace softcrystal
     std::vector<ContactKind> kinds;
     for (std::size_t i = 0; i < bodies.size(); ++i)
       for (std::size_t j = i; j < bodies.size(); ++j)
-        kinds.push_back(ContactKind::pair(bodies[i].material, bodies[i].radius,
-                                          bodies[j].material, bodies[j].radius));
+        kinds.push_back(ContactKind::pair(bodies[i].material, bodies[i].radius, bodies[j].material,
+                                          bodies[j].radius));
     if (!(crystal.periodic_x && crystal.periodic_y)) // a box with walls
       for (const auto &body : bodies)
         kinds.push_back(ContactKind::wall(body.material, body.radius));

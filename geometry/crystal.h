@@ -26,19 +26,19 @@ namespace softcrystal
   /// centres of its squares (two interpenetrating square lattices).
   struct CrystalSettings
   {
-    int         nx_large        = 8;   ///< large disks per row
-    int         ny_large        = 10;  ///< large disks per column
-    double      radius_large    = 5.1; ///< R, mm
-    double      radius_small    = 2.7; ///< r, mm (chi = r / R)
-    std::string large_material  = "rubber";
-    std::string small_material  = "ptfe";
-    double      thickness       = 9.0;  ///< cylinder length, mm
-    double      imperfection    = 1e-3; ///< position jitter / R (0: perfect)
+    int         nx_large       = 8;   ///< large disks per row
+    int         ny_large       = 10;  ///< large disks per column
+    double      radius_large   = 5.1; ///< R, mm
+    double      radius_small   = 2.7; ///< r, mm (chi = r / R)
+    std::string large_material = "rubber";
+    std::string small_material = "ptfe";
+    double      thickness      = 9.0;  ///< cylinder length, mm
+    double      imperfection   = 1e-3; ///< position jitter / R (0: perfect)
     /// Pre-compression for benchmarks and studies: the lattice constant is
     /// shrunk by sqrt(2) * initial_overlap (the large-small overlap when
     /// sqrt(2)(R + r) > 2R), the walls still touch the outer large disks.
-    double      initial_overlap = 0;    ///< mm
-    unsigned    seed            = 12345;
+    double   initial_overlap = 0; ///< mm
+    unsigned seed            = 12345;
     /// Periodic directions: no walls there, the lattice tiles the period
     /// (nx a by ny a) and the load (y) shrinks the period (geometry/domain.h).
     bool periodic_x = false, periodic_y = false;
@@ -54,9 +54,9 @@ namespace softcrystal
 
   struct Disk
   {
-    double  x = 0; ///< mm
-    double  y = 0; ///< mm
-    double  radius = 0;
+    double  x       = 0; ///< mm
+    double  y       = 0; ///< mm
+    double  radius  = 0;
     Species species = Species::large;
   };
 
@@ -73,7 +73,7 @@ namespace softcrystal
     double                     lattice_constant = 0;
     std::array<std::string, 2> material; ///< per Species
     std::array<double, 2>      radius{}; ///< per Species
-    double                     thickness = 0;
+    double                     thickness  = 0;
     bool                       periodic_x = false, periodic_y = false;
 
     std::size_t count(Species s) const;

@@ -14,7 +14,8 @@ namespace softcrystal
   Domain Domain::periodic_box(const Box &box, const bool periodic_x, const bool periodic_y)
   {
     if (!(box.width > 0) || !(box.height > 0))
-      throw InputError("domain", "box " + short_string(box.width) + " x " + short_string(box.height),
+      throw InputError("domain",
+                       "box " + short_string(box.width) + " x " + short_string(box.height),
                        "a box of positive width and height");
     Domain domain;
     domain.periodic = {box.width, box.height, periodic_x, periodic_y};
@@ -110,7 +111,8 @@ namespace softcrystal
   {
     if (!(scale_x > 0) || !(scale_y > 0) || (!periodic.x && scale_x != 1) ||
         (!periodic.y && scale_y != 1))
-      throw InputError("domain", "deformation " + short_string(scale_x) + " x " + short_string(scale_y),
+      throw InputError("domain",
+                       "deformation " + short_string(scale_x) + " x " + short_string(scale_y),
                        "positive scales, 1 along a walled direction");
     for (double &x : particle_x)
       x *= scale_x;
@@ -122,11 +124,13 @@ namespace softcrystal
 
   void Domain::validate_periodic(const double largest_reach) const
   {
-    for (const auto &[on, length, name] :
-         {std::make_tuple(periodic.x, periodic.lx, "x"), std::make_tuple(periodic.y, periodic.ly, "y")})
+    for (const auto &[on, length, name] : {std::make_tuple(periodic.x, periodic.lx, "x"),
+                                           std::make_tuple(periodic.y, periodic.ly, "y")})
       if (on && !(length > 2 * largest_reach))
-        throw InputError("domain", std::string("periodic length L") + name + " = " + short_string(length) + " mm",
+        throw InputError("domain",
+                         std::string("periodic length L") + name + " = " + short_string(length) +
+                             " mm",
                          "> 2 x the largest contact reach (" + short_string(2 * largest_reach) +
-                           " mm): a smaller cell has pairs touching through two images");
+                             " mm): a smaller cell has pairs touching through two images");
   }
 } // namespace softcrystal

@@ -66,8 +66,8 @@ namespace softcrystal
   {
     std::vector<Wall> walls;
     PeriodicBox       periodic;
-    int driven   = -1; ///< the loaded wall, or -1: the periodic height is loaded
-    int opposite = -1; ///< the wall facing it (-1 with it)
+    int               driven   = -1; ///< the loaded wall, or -1: the periodic height is loaded
+    int               opposite = -1; ///< the wall facing it (-1 with it)
 
     /// The four walls of a box [0, W] x [0, H]: left, right, bottom, top;
     /// the top wall (index 3) is the driven one.

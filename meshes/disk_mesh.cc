@@ -66,13 +66,13 @@ namespace softcrystal
     /// vertices moved by `place`, cell vertices in `order`, material id
     /// `body`, each boundary line with boundary_of(id) and manifold_of(id)
     /// of its Gmsh boundary id.
-    void append_body(const dealii::Triangulation<2>                              &mesh,
+    void append_body(const dealii::Triangulation<2>                                  &mesh,
                      const std::function<dealii::Point<2>(const dealii::Point<2> &)> &place,
                      const std::array<unsigned, 4> &order, const unsigned body,
                      const std::function<unsigned(unsigned)> &boundary_of,
                      const std::function<unsigned(unsigned)> &manifold_of,
-                     std::vector<dealii::Point<2>> &vertices, std::vector<dealii::CellData<2>> &cells,
-                     dealii::SubCellData &faces)
+                     std::vector<dealii::Point<2>>           &vertices,
+                     std::vector<dealii::CellData<2>> &cells, dealii::SubCellData &faces)
     {
       const unsigned offset = vertices.size();
       for (const auto &v : mesh.get_vertices())
@@ -105,14 +105,14 @@ namespace softcrystal
       throw InputError("disk mesh", "radius, sizes or grading",
                        "R > 0, 0 < contact size <= far size, grading > 0");
     const std::lock_guard<std::mutex> lock(gmsh_lock);
-    const double R = s.radius;
+    const double                      R = s.radius;
     gmsh::initialize();
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::model::add("disk");
-    namespace geo = gmsh::model::geo;
-    const int centre  = geo::addPoint(0, R, 0);
-    const int contact = geo::addPoint(0, 0, 0);
-    const int right   = geo::addPoint(R, R, 0);
+    namespace geo            = gmsh::model::geo;
+    const int        centre  = geo::addPoint(0, R, 0);
+    const int        contact = geo::addPoint(0, 0, 0);
+    const int        right   = geo::addPoint(R, R, 0);
     std::vector<int> arcs, cut, symmetry, loop;
     arcs.push_back(geo::addCircleArc(contact, centre, right));
     if (s.quarter)
@@ -148,14 +148,15 @@ namespace softcrystal
     if (!(s.radius > 0) || !(s.boundary_size > 0) || !(s.centre_size >= s.boundary_size))
       throw InputError("full disk mesh",
                        "R = " + short_string(s.radius) + ", boundary size " +
-                         short_string(s.boundary_size) + ", centre size " + short_string(s.centre_size),
+                           short_string(s.boundary_size) + ", centre size " +
+                           short_string(s.centre_size),
                        "R > 0, 0 < boundary size <= centre size");
     const std::lock_guard<std::mutex> lock(gmsh_lock);
-    const double R = s.radius;
+    const double                      R = s.radius;
     gmsh::initialize();
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::model::add("full disk");
-    namespace geo = gmsh::model::geo;
+    namespace geo           = gmsh::model::geo;
     const int        centre = geo::addPoint(0, 0, 0);
     std::vector<int> rim, arcs;
     for (int k = 0; k < 4; ++k)
@@ -176,12 +177,12 @@ namespace softcrystal
   }
 
   void read_crystal_mesh(const std::vector<CrystalBodyMesh> &bodies,
-                         dealii::Triangulation<2>          &triangulation)
+                         dealii::Triangulation<2>           &triangulation)
   {
     using namespace dealii;
-    std::vector<Point<2>>    vertices;
-    std::vector<CellData<2>> cells;
-    SubCellData              faces;
+    std::vector<Point<2>>                                              vertices;
+    std::vector<CellData<2>>                                           cells;
+    SubCellData                                                        faces;
     std::map<std::filesystem::path, std::unique_ptr<Triangulation<2>>> read;
     for (unsigned b = 0; b < bodies.size(); ++b)
       {
@@ -199,12 +200,13 @@ namespace softcrystal
           }
         const double c = std::cos(body.rotation), s = std::sin(body.rotation);
         append_body(
-          *mesh,
-          [&](const Point<2> &v) {
-            return Point<2>(body.centre[0] + c * v[0] - s * v[1], body.centre[1] + s * v[0] + c * v[1]);
-          },
-          {0, 1, 2, 3}, b, [](unsigned) { return boundary::contact; }, [b](unsigned) { return b + 1; },
-          vertices, cells, faces);
+            *mesh,
+            [&](const Point<2> &v) {
+              return Point<2>(body.centre[0] + c * v[0] - s * v[1],
+                              body.centre[1] + s * v[0] + c * v[1]);
+            },
+            {0, 1, 2, 3}, b, [](unsigned) { return boundary::contact; },
+            [b](unsigned) { return b + 1; }, vertices, cells, faces);
       }
     triangulation.create_triangulation(vertices, cells, faces);
     for (unsigned b = 0; b < bodies.size(); ++b)
@@ -242,15 +244,17 @@ namespace softcrystal
         const bool mirrored = b == 1;
         // Mirroring y swaps the rows of a cell's lexicographic vertex order.
         append_body(
-          body, [&](const Point<2> &v) { return Point<2>(v[0], mirrored ? -v[1] : v[1]); },
-          mirrored ? std::array<unsigned, 4>{2, 3, 0, 1} : std::array<unsigned, 4>{0, 1, 2, 3}, b,
-          [b](unsigned id) { return body_boundary(b, id); },
-          [b](unsigned id) { return id == boundary::contact ? b + 1 : numbers::flat_manifold_id; },
-          vertices, cells, faces);
+            body, [&](const Point<2> &v) { return Point<2>(v[0], mirrored ? -v[1] : v[1]); },
+            mirrored ? std::array<unsigned, 4>{2, 3, 0, 1} : std::array<unsigned, 4>{0, 1, 2, 3}, b,
+            [b](unsigned id) { return body_boundary(b, id); },
+            [b](unsigned id) {
+              return id == boundary::contact ? b + 1 : numbers::flat_manifold_id;
+            },
+            vertices, cells, faces);
       }
     triangulation.create_triangulation(vertices, cells, faces);
     for (unsigned b = 0; b < bodies.size(); ++b)
       triangulation.set_manifold(
-        b + 1, SphericalManifold<2>(Point<2>(0, b == 0 ? bodies[b].radius : -bodies[b].radius)));
+          b + 1, SphericalManifold<2>(Point<2>(0, b == 0 ? bodies[b].radius : -bodies[b].radius)));
   }
 } // namespace softcrystal

@@ -53,7 +53,8 @@ namespace softcrystal
     double centre_size   = 0.3; ///< element size inside / R
   };
 
-  void write_full_disk_mesh(const FullDiskMeshSettings &settings, const std::filesystem::path &file);
+  void write_full_disk_mesh(const FullDiskMeshSettings  &settings,
+                            const std::filesystem::path &file);
 
   /// One disk of the FE crystal: its mesh file (write_full_disk_mesh, one
   /// file may serve many disks), where its centre goes and by how much the
@@ -69,7 +70,7 @@ namespace softcrystal
   /// b, its rim boundary::contact and manifold id b + 1 (a SphericalManifold
   /// about its centre).
   void read_crystal_mesh(const std::vector<CrystalBodyMesh> &bodies,
-                         dealii::Triangulation<2>          &triangulation);
+                         dealii::Triangulation<2>           &triangulation);
 
   /// One body of a contact cell: a quarter-disk mesh file (write_disk_mesh)
   /// and its radius.  Body 0 sits above the contact point (centre (0, R0)),

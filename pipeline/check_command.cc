@@ -13,10 +13,9 @@ namespace softcrystal
 {
   void add_check_command(CLI::App &app, Action &action)
   {
-    auto *cmd = app.add_subcommand(
-      "check", "validate a scene and its table; print a summary");
-    auto scene_file = std::make_shared<std::string>();
-    auto print      = std::make_shared<bool>(false);
+    auto *cmd = app.add_subcommand("check", "validate a scene and its table; print a summary");
+    auto  scene_file = std::make_shared<std::string>();
+    auto  print      = std::make_shared<bool>(false);
     cmd->add_option("scene", *scene_file, "scene .prm file");
     cmd->add_flag("--print-parameters", *print,
                   "print every scene parameter with its default and range");
@@ -28,31 +27,24 @@ namespace softcrystal
             return 0;
           }
         if (scene_file->empty())
-          throw InputError("check", "no scene file given",
-                           "softcrystal check SCENE.prm");
+          throw InputError("check", "no scene file given", "softcrystal check SCENE.prm");
         const Scene   scene   = read_scene(*scene_file);
         const Crystal crystal = build_crystal(scene.crystal);
         std::cout << std::setprecision(6);
-        std::cout << "scene: " << scene.name << " (" << scene.file.string()
-                  << ")\n";
-        std::cout << "particles: " << crystal.disks.size() << " ("
-                  << crystal.count(Species::large) << " large "
-                  << crystal.material[0] << " R=" << crystal.radius[0]
-                  << " mm, " << crystal.count(Species::small) << " small "
-                  << crystal.material[1] << " r=" << crystal.radius[1]
-                  << " mm)\n";
-        std::cout << std::fixed << std::setprecision(2)
-                  << "box_mm: " << crystal.box.width << " x "
+        std::cout << "scene: " << scene.name << " (" << scene.file.string() << ")\n";
+        std::cout << "particles: " << crystal.disks.size() << " (" << crystal.count(Species::large)
+                  << " large " << crystal.material[0] << " R=" << crystal.radius[0] << " mm, "
+                  << crystal.count(Species::small) << " small " << crystal.material[1]
+                  << " r=" << crystal.radius[1] << " mm)\n";
+        std::cout << std::fixed << std::setprecision(2) << "box_mm: " << crystal.box.width << " x "
                   << crystal.box.height << '\n';
-        std::cout << std::setprecision(4) << "chi: " << scene.crystal.chi()
-                  << '\n'
-                  << "lattice_constant_mm: " << crystal.lattice_constant
-                  << '\n';
+        std::cout << std::setprecision(4) << "chi: " << scene.crystal.chi() << '\n'
+                  << "lattice_constant_mm: " << crystal.lattice_constant << '\n';
         std::cout.unsetf(std::ios::floatfield);
         std::cout << "plane: " << to_string(scene.contact.plane)
                   << ", thickness_mm: " << scene.crystal.thickness << '\n';
-        const auto kinds = contact_kinds_needed(crystal);
-        const bool have_table = std::filesystem::exists(scene.contact.table);
+        const auto   kinds      = contact_kinds_needed(crystal);
+        const bool   have_table = std::filesystem::exists(scene.contact.table);
         ContactTable table;
         if (have_table)
           table = scene.contact_table();
@@ -67,14 +59,11 @@ namespace softcrystal
               {
                 if (!have_table)
                   throw InputError("", "no table");
-                const auto stored = table.find(kind, scene.contact.plane,
-                                               scene.crystal.thickness);
+                const auto stored = table.find(kind, scene.contact.plane, scene.crystal.thickness);
                 const ContactRow row =
-                  stored ? *stored
-                         : table.lookup(kind, scene.contact.plane,
-                                        scene.crystal.thickness);
-                std::cout << (stored ? "in table (" : "served by a rule (")
-                          << row.source << ")\n";
+                    stored ? *stored
+                           : table.lookup(kind, scene.contact.plane, scene.crystal.thickness);
+                std::cout << (stored ? "in table (" : "served by a rule (") << row.source << ")\n";
               }
             catch (const InputError &)
               {

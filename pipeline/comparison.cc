@@ -96,7 +96,7 @@ namespace softcrystal
         csv << number(x) << ',' << number(f) << ',' << number(others[0]) << ',' << number(others[1])
             << ',' << number(relative[0]) << ',' << number(relative[1]) << '\n';
       }
-    const char *names[2] = {"DEM", "minimiser"};
+    const char *names[2]   = {"DEM", "minimiser"};
     const bool  present[2] = {!dem.strain.empty(), !em.strain.empty()};
     for (int o = 0; o < 2; ++o)
       {

@@ -31,7 +31,7 @@ namespace softcrystal
 
     BodySpec parse_body(const std::string &text)
     {
-      const auto colon = text.find(':');
+      const auto        colon   = text.find(':');
       const std::string allowed = "MATERIAL:RADIUS_MM, e.g. rubber:5 or rigid:5";
       if (colon == std::string::npos || colon == 0)
         throw InputError("--body " + text, "no MATERIAL:RADIUS", allowed);
@@ -49,55 +49,59 @@ namespace softcrystal
     struct Options
     {
       std::vector<std::string> bodies;
-      bool        wall = false, unload = false, no_vtu = false;
-      std::string plane = "stress", out, materials;
-      double      thickness = 9;
-      std::optional<double> delta_max;
-      ContactCellSettings cell;
+      bool                     wall = false, unload = false, no_vtu = false;
+      std::string              plane     = "stress", out, materials;
+      double                   thickness = 9;
+      std::optional<double>    delta_max;
+      ContactCellSettings      cell;
     };
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("contact", "one FE force-overlap curve and its fit");
-    cmd->add_option("--body", o->bodies, "MATERIAL:RADIUS [mm] (twice for a pair; rigid:R is rigid)")
-      ->required();
+    cmd->add_option("--body", o->bodies,
+                    "MATERIAL:RADIUS [mm] (twice for a pair; rigid:R is rigid)")
+        ->required();
     cmd->add_flag("--wall", o->wall, "against the rigid frictionless wall");
     cmd->add_option("--plane", o->plane, "stress (default) or strain")
-      ->check(CLI::IsMember({"stress", "strain"}));
+        ->check(CLI::IsMember({"stress", "strain"}));
     cmd->add_option("--thickness", o->thickness, "cylinder length [mm] (default 9)")
-      ->check(positive_number());
-    cmd->add_option("--delta-max", o->delta_max,
-                    "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 R_min)")
-      ->check(positive_number());
-    cmd->add_option("--points", o->cell.points, "overlaps reported (default 30)")->check(at_least(4));
+        ->check(positive_number());
+    cmd->add_option(
+           "--delta-max", o->delta_max,
+           "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 R_min)")
+        ->check(positive_number());
+    cmd->add_option("--points", o->cell.points, "overlaps reported (default 30)")
+        ->check(at_least(4));
     cmd->add_flag("--unload", o->unload, "unload back to zero too (unload.csv)");
     cmd->add_option("--degree", o->cell.degree, "displacement degree (default 2)")
-      ->check(finite_number(1, false, 4));
+        ->check(finite_number(1, false, 4));
     cmd->add_option("--refinements", o->cell.refinements, "global refinements of the mesh")
-      ->check(finite_number(0, false, 4));
+        ->check(finite_number(0, false, 4));
     cmd->add_option("--contact-size", o->cell.mesh.contact_size,
                     "element size at the contact point / R (default 0.05)")
-      ->check(finite_number(0, true, 1));
-    cmd->add_option("--far-size", o->cell.mesh.far_size, "element size far from it / R (default 0.25)")
-      ->check(finite_number(0, true, 2));
+        ->check(finite_number(0, true, 1));
+    cmd->add_option("--far-size", o->cell.mesh.far_size,
+                    "element size far from it / R (default 0.25)")
+        ->check(finite_number(0, true, 2));
     cmd->add_option("--grading", o->cell.mesh.grading, "distance / R over which the size grows")
-      ->check(positive_number());
+        ->check(positive_number());
     cmd->add_option("--penalty-factor", o->cell.penalty_factor,
                     "penalty = factor E / h (default 20; results do not depend on it)")
-      ->check(positive_number());
+        ->check(positive_number());
     cmd->add_option("--force-tolerance", o->cell.force_tolerance,
                     "augmented-Lagrangian stop: relative force change (default 1e-6)")
-      ->check(finite_number(0, true, 0.1));
+        ->check(finite_number(0, true, 0.1));
     cmd->add_option("--max-newton", o->cell.max_newton, "Newton iterations per solve (default 25)")
-      ->check(at_least(1));
+        ->check(at_least(1));
     cmd->add_option("--max-step-cuts", o->cell.max_step_cuts,
                     "halvings of a load step before the run fails (default 12)")
-      ->check(finite_number(0, false, 40));
+        ->check(finite_number(0, false, 40));
     cmd->add_flag("--no-vtu", o->no_vtu, "skip the VTU/PVD output");
     cmd->add_option("--materials", o->materials, "material library (default scenes/materials.prm)");
     cmd->add_option("--out", o->out, "output folder (default contact-<body>-<counter-body>)");
     cmd->callback([&action, o] {
       action = [o] {
-        const MPI_Comm comm = MPI_COMM_WORLD;
-        const bool     root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
+        const MPI_Comm        comm = MPI_COMM_WORLD;
+        const bool            root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
         std::vector<BodySpec> bodies;
         for (const auto &text : o->bodies)
           bodies.push_back(parse_body(text));
@@ -109,14 +113,15 @@ namespace softcrystal
         if (bodies[0].material == "rigid")
           throw InputError("--body rigid", "the first body is rigid",
                            "a deformable first body (rigid:R as the second)");
-        ContactCellSettings cell = o->cell;
+        ContactCellSettings         cell = o->cell;
         const std::filesystem::path library =
-          o->materials.empty()
-            ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
-            : std::filesystem::path(o->materials);
-        const auto materials = read_material_library(library);
+            o->materials.empty()
+                ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
+                : std::filesystem::path(o->materials);
+        const auto materials      = read_material_library(library);
         const auto material_named = [&](const std::string &name) {
-          return find_material(materials, name, "--body " + name + " (materials " + library.string() + ")");
+          return find_material(materials, name,
+                               "--body " + name + " (materials " + library.string() + ")");
         };
         std::string counter = "wall";
         if (bodies.size() == 2 && bodies[1].material == "rigid")
@@ -138,19 +143,19 @@ namespace softcrystal
         cell.unload    = o->unload;
         cell.write_vtu = !o->no_vtu;
         const std::filesystem::path folder =
-          o->out.empty() ? std::filesystem::path("contact-" + bodies[0].material +
-                                                 short_string(cell.radius) + "-" + counter)
-                         : std::filesystem::path(o->out);
+            o->out.empty() ? std::filesystem::path("contact-" + bodies[0].material +
+                                                   short_string(cell.radius) + "-" + counter)
+                           : std::filesystem::path(o->out);
         cell.output_folder = folder;
 
-        Progress progress("contact");
+        Progress           progress("contact");
         const ContactCurve curve =
-          run_contact_cell(cell, [&](const ContactCurvePoint &p, double fraction) {
-            std::ostringstream text;
-            text << "overlap " << std::setprecision(4) << p.overlap_mm << " mm, force "
-                 << p.force_N << " N, Newton " << p.newton_iterations;
-            progress.update(fraction, text.str());
-          });
+            run_contact_cell(cell, [&](const ContactCurvePoint &p, double fraction) {
+              std::ostringstream text;
+              text << "overlap " << std::setprecision(4) << p.overlap_mm << " mm, force "
+                   << p.force_N << " N, Newton " << p.newton_iterations;
+              progress.update(fraction, text.str());
+            });
         if (!root)
           return curve.failure.empty() ? 0 : 1;
         write_file_atomically(folder / "timing.txt", curve.timing);
@@ -167,7 +172,8 @@ namespace softcrystal
         std::string fit_line;
         try
           {
-            fit_line = summary_line(fit_contact_law(parse_curve(csv, (folder / "curve.csv").string())));
+            fit_line =
+                summary_line(fit_contact_law(parse_curve(csv, (folder / "curve.csv").string())));
           }
         catch (const InputError &error) // too few points: the curve stands alone
           {
@@ -176,8 +182,8 @@ namespace softcrystal
         std::ostringstream summary;
         summary << "body=" << cell.body.name << ":" << short_string(cell.radius)
                 << " counter=" << counter << " plane=" << o->plane
-                << " thickness_mm=" << short_string(cell.thickness)
-                << " dofs=" << curve.dofs << " cells=" << curve.cells
+                << " thickness_mm=" << short_string(cell.thickness) << " dofs=" << curve.dofs
+                << " cells=" << curve.cells
                 << " ranks=" << dealii::Utilities::MPI::n_mpi_processes(comm)
                 << " seconds=" << short_string(curve.wall_seconds) << '\n'
                 << fit_line << '\n';

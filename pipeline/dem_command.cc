@@ -30,8 +30,7 @@ namespace softcrystal
       std::ostringstream out;
       out << "scene: " << scene.file.string() << " #" << content_hash(read_file(scene.file))
           << "\ntable: " << scene.contact.table.string() << " #"
-          << content_hash(read_file(scene.contact.table)) << "\ncode: " << code_version()
-          << '\n';
+          << content_hash(read_file(scene.contact.table)) << "\ncode: " << code_version() << '\n';
       for (std::size_t i = 0; i < laws.laws.size(); ++i)
         out << "law " << laws.labels[i] << ": k1=" << laws.laws[i].k1()
             << " k2=" << laws.laws[i].k2() << " alpha=" << laws.laws[i].alpha() << " ("
@@ -48,30 +47,29 @@ namespace softcrystal
     const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
     DemSystem system = make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
 
-    std::string         rows = dem_row_header() + "\n";
+    std::string              rows = dem_row_header() + "\n";
     std::vector<std::string> labels;
-    Progress            progress("dem " + scene.name);
-    DemObserver         observer;
-    StructureRecorder structure(scene.structure);
+    Progress                 progress("dem " + scene.name);
+    DemObserver              observer;
+    StructureRecorder        structure(scene.structure);
     observer.row = [&](DemRow &r, const DemSystem &s) {
       const ShapeFactors zeta = structure.record(s.configuration(), s.walls(), r.strain, r.loading);
-      r.zeta_small_mean = zeta.mean_small;
-      r.zeta_large_mean = zeta.mean_large;
+      r.zeta_small_mean       = zeta.mean_small;
+      r.zeta_large_mean       = zeta.mean_large;
       rows += dem_row_line(r) + "\n";
     };
     observer.snapshot = [&](const std::string &label, const DemSystem &s) {
-      write_snapshot(out, label, snapshot_of(s.particles(), s.walls(), crystal.material),
-                     pictures);
+      write_snapshot(out, label, snapshot_of(s.particles(), s.walls(), crystal.material), pictures);
       labels.push_back(label);
     };
     observer.progress = [&](const DemRow &r, double done) {
       char text[160];
-      std::snprintf(text, sizeof text, "t=%.3f s strain=%.4f (%s) dt=%.2e s", r.time_s,
-                    r.strain, r.loading ? "loading" : "unloading", system.critical_step());
+      std::snprintf(text, sizeof text, "t=%.3f s strain=%.4f (%s) dt=%.2e s", r.time_s, r.strain,
+                    r.loading ? "loading" : "unloading", system.critical_step());
       progress.update(done, text);
     };
     const DemRunStats stats = keeping_partial_rows(
-      out, rows, [&] { return run_compression(system, scene.loading, scene.dem, observer); });
+        out, rows, [&] { return run_compression(system, scene.loading, scene.dem, observer); });
     if (pictures)
       write_snapshot_collection(out, labels);
     std::ostringstream timing;
@@ -81,7 +79,7 @@ namespace softcrystal
            << "\nneighbour_builds: " << stats.neighbour_builds << "\ndt_min_s: " << stats.min_dt
            << "\ndt_max_s: " << stats.max_dt << "\nparticle_steps_per_s: "
            << stats.steps * static_cast<double>(system.particles().size()) /
-                std::max(1e-9, stats.wall_seconds - stats.output_seconds)
+                  std::max(1e-9, stats.wall_seconds - stats.output_seconds)
            << '\n';
     write_file_atomically(out / "provenance.txt", provenance(scene, laws));
     write_file_atomically(out / "timing.txt", timing.str());
@@ -104,16 +102,17 @@ namespace softcrystal
   {
     struct Options
     {
-      std::string scene, out;
+      std::string           scene, out;
       std::optional<long>   steps;
       std::optional<double> dt;
-      bool        no_output = false, no_pictures = false;
+      bool                  no_output = false, no_pictures = false;
     };
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("dem", "DEM compression run of a scene");
     cmd->add_option("scene", o->scene, "scene .prm file")->required();
     cmd->add_option("--out", o->out, "output folder (default: the scene's)");
-    cmd->add_option("--steps", o->steps, "run exactly N fixed steps (benchmark)")->check(at_least(1));
+    cmd->add_option("--steps", o->steps, "run exactly N fixed steps (benchmark)")
+        ->check(at_least(1));
     cmd->add_option("--dt", o->dt, "fixed time step [s] for --steps")->check(positive_number());
     cmd->add_flag("--no-output", o->no_output, "write nothing (benchmark; with --steps)");
     cmd->add_flag("--no-pictures", o->no_pictures, "snapshots as CSV only");
@@ -126,24 +125,23 @@ namespace softcrystal
         if (o->steps || o->dt)
           {
             if (!o->steps || !o->dt)
-              throw InputError("dem", "--steps and --dt go together",
-                               "--steps N > 0 --dt DT > 0");
+              throw InputError("dem", "--steps and --dt go together", "--steps N > 0 --dt DT > 0");
             if (!o->out.empty() || o->no_pictures)
               throw InputError("dem", "--out or --no-pictures with --steps",
                                "--steps writes nothing: leave them out");
             const Crystal      crystal = build_crystal(scene.crystal);
             const ContactTable table   = scene.contact_table();
-            const LawSet laws = LawSet::from_table(table, crystal, scene.contact.plane);
-            DemSystem    system =
-              make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
+            const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+            DemSystem          system =
+                make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
             const double rate =
-              run_fixed_steps(system, *o->steps, *o->dt, scene.loading.wall_speed);
+                run_fixed_steps(system, *o->steps, *o->dt, scene.loading.wall_speed);
             std::cout << "particles: " << system.particles().size() << "\nsteps: " << *o->steps
                       << "\nparticle_steps_per_s: " << rate << '\n';
             return 0;
           }
         const std::filesystem::path out =
-          o->out.empty() ? scene.output.folder / "dem" : std::filesystem::path(o->out);
+            o->out.empty() ? scene.output.folder / "dem" : std::filesystem::path(o->out);
         const OutputLock lock(out);
         return run_dem(scene, out, !o->no_pictures, false);
       };

@@ -29,16 +29,21 @@ namespace softcrystal
     const Crystal      crystal = build_crystal(scene.crystal);
     const ContactTable table   = scene.contact_table();
     const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
-    DemSystem system =
-      make_em_system(crystal, scene.densities(), laws, scene.dem.skin * crystal.smallest_radius());
+    DemSystem          system  = make_em_system(crystal, scene.densities(), laws,
+                                                scene.dem.skin * crystal.smallest_radius());
 
-    const CurveRows curve("em stress_strain.csv",
-                          {{"strain", "%.9g"}, {"stress_kPa", "%.9g"}, {"iterations", "%ld"},
-                           {"residual", "%.4g"}, {"pair_fraction", "%.6g"},
-                           {"zeta_small_mean", "%.6g"}, {"zeta_large_mean", "%.6g"},
-                           {"converged", "%ld"}, {"stress_micro_kPa", "%.9g"},
-                           {"energy_J", "%.9g"}, {"phase", "%s"}});
-    std::string rows = curve.header() + "\n";
+    const CurveRows          curve("em stress_strain.csv", {{"strain", "%.9g"},
+                                                            {"stress_kPa", "%.9g"},
+                                                            {"iterations", "%ld"},
+                                                            {"residual", "%.4g"},
+                                                            {"pair_fraction", "%.6g"},
+                                                            {"zeta_small_mean", "%.6g"},
+                                                            {"zeta_large_mean", "%.6g"},
+                                                            {"converged", "%ld"},
+                                                            {"stress_micro_kPa", "%.9g"},
+                                                            {"energy_J", "%.9g"},
+                                                            {"phase", "%s"}});
+    std::string              rows = curve.header() + "\n";
     StructureRecorder        structure(scene.structure);
     std::vector<std::string> labels;
     Configuration            initial, unloaded;
@@ -67,8 +72,9 @@ namespace softcrystal
                     r.iterations, r.residual);
       progress.update(done, text);
     };
-    const EmRunStats stats = keeping_partial_rows(
-      out, rows, [&] { return run_quasi_static(system, scene.loading, scene.minimiser, observer); });
+    const EmRunStats stats = keeping_partial_rows(out, rows, [&] {
+      return run_quasi_static(system, scene.loading, scene.minimiser, observer);
+    });
     if (pictures)
       write_snapshot_collection(out, labels);
     std::ostringstream timing;
@@ -109,9 +115,9 @@ namespace softcrystal
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only: no VTU, PNG");
     cmd->callback([&action, o] {
       action = [o] {
-        const Scene scene = read_scene(o->scene);
+        const Scene                 scene = read_scene(o->scene);
         const std::filesystem::path out =
-          o->out.empty() ? scene.output.folder / "em" : std::filesystem::path(o->out);
+            o->out.empty() ? scene.output.folder / "em" : std::filesystem::path(o->out);
         const OutputLock lock(out);
         return run_em(scene, out, !o->no_pictures);
       };

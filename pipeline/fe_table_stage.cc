@@ -13,12 +13,13 @@ namespace softcrystal
   {
     namespace fs = std::filesystem;
     TableStageOptions options;
-    options.pictures    = context.pictures;
-    options.convergence = context.options.at("convergence");
+    options.pictures                  = context.pictures;
+    options.convergence               = context.options.at("convergence");
     const fs::path         table_file = context.scene.contact.table;
-    const TableStageReport fe = update_contact_table(context.scene, table_file, options);
+    const TableStageReport fe         = update_contact_table(context.scene, table_file, options);
     on_root(context.comm, [&] {
-      const fs::path curves = table_file.parent_path() / (table_file.stem().string() + "-curves.png");
+      const fs::path curves =
+          table_file.parent_path() / (table_file.stem().string() + "-curves.png");
       if (fe.fe_runs > 0 || !fs::exists(curves))
         make_figures("contact-curves", table_file, context.pictures && fe.fe_runs + fe.derived > 0);
     });

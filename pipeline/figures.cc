@@ -7,7 +7,7 @@
 #include "common/process.h"
 
 #ifndef SOFTCRYSTAL_SOURCE_DIR
-#  define SOFTCRYSTAL_SOURCE_DIR "."
+#define SOFTCRYSTAL_SOURCE_DIR "."
 #endif
 
 namespace softcrystal
@@ -18,17 +18,18 @@ namespace softcrystal
     if (!enabled)
       return false;
     const std::filesystem::path script =
-      std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "pipeline" / "plots.py";
+        std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "pipeline" / "plots.py";
     // Debian's python3 (it has matplotlib), not whatever python3 is first on PATH.
-    const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3"
-                                                                            : "python3";
+    const std::string python =
+        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     const ProcessResult result = run_process({python, script.string(), kind, folder.string()});
     if (!result.started)
       throw InputError("figures", "cannot start " + python + ": " + result.start_error,
                        "python3 with matplotlib (scripts/install-deps), or --no-pictures");
     if (result.exit_code != 0)
-      throw InputError("figures", kind + " figures for '" + folder.string() + "' failed (exit " +
-                                    std::to_string(result.exit_code) + "): " + result.last_line(),
+      throw InputError("figures",
+                       kind + " figures for '" + folder.string() + "' failed (exit " +
+                           std::to_string(result.exit_code) + "): " + result.last_line(),
                        "a writable folder and python3 with matplotlib, or --no-pictures");
     return true;
   }

@@ -57,8 +57,7 @@ int main(int argc, char **argv)
   catch (const CLI::ParseError &e)
     {
       if (is_root())
-        std::cerr << "error: command line: " << e.what()
-                << " (allowed: see softcrystal --help)\n";
+        std::cerr << "error: command line: " << e.what() << " (allowed: see softcrystal --help)\n";
       return 2;
     }
   // MPI and PETSc start only for the subcommands that use them (MPI_Init

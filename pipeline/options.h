@@ -20,21 +20,21 @@ namespace softcrystal
   inline CLI::Validator finite_number(const double lo, const bool lo_open,
                                       const double hi = std::numeric_limits<double>::max())
   {
-    const std::string range = (lo_open ? "> " : ">= ") + CLI::detail::to_string(lo) +
-                              (hi < std::numeric_limits<double>::max()
-                                 ? " and <= " + CLI::detail::to_string(hi)
-                                 : std::string()) +
-                              ", finite";
+    const std::string range =
+        (lo_open ? "> " : ">= ") + CLI::detail::to_string(lo) +
+        (hi < std::numeric_limits<double>::max() ? " and <= " + CLI::detail::to_string(hi)
+                                                 : std::string()) +
+        ", finite";
     return CLI::Validator(
-      [=](std::string &text) -> std::string {
-        double value = 0;
-        if (!CLI::detail::lexical_cast(text, value))
-          return "'" + text + "' is not a number (allowed: " + range + ")";
-        if (!std::isfinite(value) || (lo_open ? !(value > lo) : !(value >= lo)) || !(value <= hi))
-          return text + " (allowed: " + range + ")";
-        return std::string();
-      },
-      "NUMBER " + range);
+        [=](std::string &text) -> std::string {
+          double value = 0;
+          if (!CLI::detail::lexical_cast(text, value))
+            return "'" + text + "' is not a number (allowed: " + range + ")";
+          if (!std::isfinite(value) || (lo_open ? !(value > lo) : !(value >= lo)) || !(value <= hi))
+            return text + " (allowed: " + range + ")";
+          return std::string();
+        },
+        "NUMBER " + range);
   }
 
   inline CLI::Validator positive_number() { return finite_number(0, true); }

@@ -20,44 +20,39 @@ namespace softcrystal::parameters
   void Subsection<CrystalSettings>::declare(ParameterHandler &prm)
   {
     const CrystalSettings c;
-    prm.declare_entry("nx", std::to_string(c.nx_large),
-                      Patterns::Integer(1, 100000),
+    prm.declare_entry("nx", std::to_string(c.nx_large), Patterns::Integer(1, 100000),
                       "large disks per row");
-    prm.declare_entry("ny", std::to_string(c.ny_large),
-                      Patterns::Integer(1, 100000),
+    prm.declare_entry("ny", std::to_string(c.ny_large), Patterns::Integer(1, 100000),
                       "large disks per column");
     prm.declare_entry("R", exact_string(c.radius_large), Patterns::Double(1e-3, 1e4),
                       "large radius [mm]");
     prm.declare_entry("r", exact_string(c.radius_small), Patterns::Double(1e-3, 1e4),
                       "small radius [mm] (ignored when chi is set)");
-    prm.declare_entry("chi", "", Patterns::Anything(),
-                      "size ratio r/R in (0, 1]; empty: use r");
-    prm.declare_entry("large material", c.large_material,
-                      Patterns::Anything(), "material of the large disks");
-    prm.declare_entry("small material", c.small_material,
-                      Patterns::Anything(), "material of the small disks");
-    prm.declare_entry("thickness", exact_string(c.thickness),
-                      Patterns::Double(1e-3, 1e4), "cylinder length [mm]");
-    prm.declare_entry("imperfection", exact_string(c.imperfection),
-                      Patterns::Double(0, 0.1),
+    prm.declare_entry("chi", "", Patterns::Anything(), "size ratio r/R in (0, 1]; empty: use r");
+    prm.declare_entry("large material", c.large_material, Patterns::Anything(),
+                      "material of the large disks");
+    prm.declare_entry("small material", c.small_material, Patterns::Anything(),
+                      "material of the small disks");
+    prm.declare_entry("thickness", exact_string(c.thickness), Patterns::Double(1e-3, 1e4),
+                      "cylinder length [mm]");
+    prm.declare_entry("imperfection", exact_string(c.imperfection), Patterns::Double(0, 0.1),
                       "position jitter amplitude / R (uniform, fixed seed)");
-    prm.declare_entry("initial overlap", exact_string(c.initial_overlap),
-                      Patterns::Double(0),
+    prm.declare_entry("initial overlap", exact_string(c.initial_overlap), Patterns::Double(0),
                       "pre-compression [mm]: lattice constant shrunk by sqrt(2) times it");
-    prm.declare_entry("seed", std::to_string(c.seed),
-                      Patterns::Integer(0), "seed of the jitter");
+    prm.declare_entry("seed", std::to_string(c.seed), Patterns::Integer(0), "seed of the jitter");
     prm.declare_entry("periodic", "none", Patterns::Selection("none|x|y|xy"),
                       "periodic directions of the DEM and the minimiser: no walls there, "
                       "the lattice tiles the period, a periodic y is loaded by shrinking "
                       "the period (the FE crystal needs none)");
   }
 
-  void Subsection<CrystalSettings>::parse(ParameterHandler &prm, CrystalSettings &c, [[maybe_unused]] const ParseContext &where)
+  void Subsection<CrystalSettings>::parse(ParameterHandler &prm, CrystalSettings &c,
+                                          [[maybe_unused]] const ParseContext &where)
   {
-    c.nx_large         = prm.get_integer("nx");
-    c.ny_large         = prm.get_integer("ny");
-    c.radius_large     = prm.get_double("R");
-    c.radius_small     = prm.get_double("r");
+    c.nx_large            = prm.get_integer("nx");
+    c.ny_large            = prm.get_integer("ny");
+    c.radius_large        = prm.get_double("R");
+    c.radius_small        = prm.get_double("r");
     const std::string chi = trim(prm.get("chi"));
     if (!chi.empty())
       {
@@ -66,15 +61,15 @@ namespace softcrystal::parameters
           throw InputError(where.file, "Crystal/chi = " + chi, "(0, 1]");
         c.radius_small = value * c.radius_large;
       }
-    c.large_material = trim(prm.get("large material"));
-    c.small_material = trim(prm.get("small material"));
-    c.thickness      = prm.get_double("thickness");
-    c.imperfection   = prm.get_double("imperfection");
-    c.seed           = static_cast<unsigned>(prm.get_integer("seed"));
-    c.initial_overlap = prm.get_double("initial overlap");
+    c.large_material           = trim(prm.get("large material"));
+    c.small_material           = trim(prm.get("small material"));
+    c.thickness                = prm.get_double("thickness");
+    c.imperfection             = prm.get_double("imperfection");
+    c.seed                     = static_cast<unsigned>(prm.get_integer("seed"));
+    c.initial_overlap          = prm.get_double("initial overlap");
     const std::string periodic = prm.get("periodic");
-    c.periodic_x      = periodic == "x" || periodic == "xy";
-    c.periodic_y      = periodic == "y" || periodic == "xy";
+    c.periodic_x               = periodic == "x" || periodic == "xy";
+    c.periodic_y               = periodic == "y" || periodic == "xy";
     try
       {
         validate(c);
@@ -88,15 +83,16 @@ namespace softcrystal::parameters
   void Subsection<LoadingSettings>::declare(ParameterHandler &prm)
   {
     const LoadingSettings l;
-    prm.declare_entry("wall speed", exact_string(l.wall_speed),
-                      Patterns::Double(1e-6, 1e6), "top-wall speed [mm/s]");
-    prm.declare_entry("max strain", exact_string(l.max_strain),
-                      Patterns::Double(0, 0.6), "nominal strain to reach");
-    prm.declare_entry("unload", l.unload ? "true" : "false",
-                      Patterns::Bool(), "move back up to zero strain");
+    prm.declare_entry("wall speed", exact_string(l.wall_speed), Patterns::Double(1e-6, 1e6),
+                      "top-wall speed [mm/s]");
+    prm.declare_entry("max strain", exact_string(l.max_strain), Patterns::Double(0, 0.6),
+                      "nominal strain to reach");
+    prm.declare_entry("unload", l.unload ? "true" : "false", Patterns::Bool(),
+                      "move back up to zero strain");
   }
 
-  void Subsection<LoadingSettings>::parse(ParameterHandler &prm, LoadingSettings &s, [[maybe_unused]] const ParseContext &where)
+  void Subsection<LoadingSettings>::parse(ParameterHandler &prm, LoadingSettings &s,
+                                          [[maybe_unused]] const ParseContext &where)
   {
     s.wall_speed = prm.get_double("wall speed");
     s.max_strain = prm.get_double("max strain");
@@ -112,12 +108,11 @@ namespace softcrystal::parameters
     const ContactSettings k;
     prm.declare_entry("table", k.table.string(), Patterns::Anything(),
                       "contact table CSV (relative to the scene file)");
-    prm.declare_entry("friction", exact_string(k.friction),
-                      Patterns::Double(0, 10), "Coulomb coefficient mu");
-    prm.declare_entry("tangential ratio", exact_string(k.tangential_ratio),
-                      Patterns::Double(0, 10), "kt / kn");
-    prm.declare_entry("plane", to_string(k.plane),
-                      Patterns::Selection("stress|strain"),
+    prm.declare_entry("friction", exact_string(k.friction), Patterns::Double(0, 10),
+                      "Coulomb coefficient mu");
+    prm.declare_entry("tangential ratio", exact_string(k.tangential_ratio), Patterns::Double(0, 10),
+                      "kt / kn");
+    prm.declare_entry("plane", to_string(k.plane), Patterns::Selection("stress|strain"),
                       "2D model of the FE contacts");
     prm.declare_entry("max approximation error", exact_string(k.max_approximation_error),
                       Patterns::Double(0, 10),
@@ -125,7 +120,8 @@ namespace softcrystal::parameters
                       "is larger (a fraction; `softcrystal table` computes the row)");
   }
 
-  void Subsection<ContactSettings>::parse(ParameterHandler &prm, ContactSettings &s, [[maybe_unused]] const ParseContext &where)
+  void Subsection<ContactSettings>::parse(ParameterHandler &prm, ContactSettings &s,
+                                          [[maybe_unused]] const ParseContext &where)
   {
     s.table                   = resolve(where.folder, trim(prm.get("table")));
     s.friction                = prm.get_double("friction");
@@ -141,25 +137,23 @@ namespace softcrystal::parameters
                       "fixed time step [s]; 0: adaptive from the contacts present");
     prm.declare_entry("safety", exact_string(d.safety), Patterns::Double(1e-3, 1),
                       "adaptive step = safety * critical step of the stiffest contact");
-    prm.declare_entry("max time step", exact_string(d.max_time_step),
-                      Patterns::Double(1e-12, 1), "cap of the adaptive step [s]");
-    prm.declare_entry("damping ratio", exact_string(d.damping_ratio),
-                      Patterns::Double(0, 10),
+    prm.declare_entry("max time step", exact_string(d.max_time_step), Patterns::Double(1e-12, 1),
+                      "cap of the adaptive step [s]");
+    prm.declare_entry("damping ratio", exact_string(d.damping_ratio), Patterns::Double(0, 10),
                       "normal viscous damping as a ratio to critical, zeta: "
                       "force 2 zeta sqrt(kn m_eff) * approach speed");
     prm.declare_entry("background damping", exact_string(d.background_damping),
                       Patterns::Double(0, 1e6), "c [1/s]: force -m c v on every particle");
     prm.declare_entry("skin", exact_string(d.skin), Patterns::Double(1e-3, 10),
                       "neighbour-list skin / smallest radius");
-    prm.declare_entry("overlap limit", exact_string(d.overlap_limit),
-                      Patterns::Double(1e-3, 2),
+    prm.declare_entry("overlap limit", exact_string(d.overlap_limit), Patterns::Double(1e-3, 2),
                       "blow-up if an overlap exceeds this fraction of the smaller radius");
     prm.declare_entry("energy tolerance", exact_string(d.energy_tolerance),
                       Patterns::Double(1e-9, 1),
                       "blow-up if energy created (stored + dissipated - work) "
                       "exceeds this fraction of the energy scale");
-    prm.declare_entry("output interval", exact_string(d.output_interval),
-                      Patterns::Double(1e-6, 1), "strain between stress-strain rows");
+    prm.declare_entry("output interval", exact_string(d.output_interval), Patterns::Double(1e-6, 1),
+                      "strain between stress-strain rows");
     prm.declare_entry("max wall travel", exact_string(d.max_wall_travel),
                       Patterns::Double(1e-9, 0.1),
                       "largest driven-wall travel in one step / smallest radius");
@@ -167,7 +161,8 @@ namespace softcrystal::parameters
                       "refuse a run whose estimated step count is larger");
   }
 
-  void Subsection<DemSettings>::parse(ParameterHandler &prm, DemSettings &d, [[maybe_unused]] const ParseContext &where)
+  void Subsection<DemSettings>::parse(ParameterHandler &prm, DemSettings &d,
+                                      [[maybe_unused]] const ParseContext &where)
   {
     d.time_step          = prm.get_double("time step");
     d.safety             = prm.get_double("safety");
@@ -191,8 +186,8 @@ namespace softcrystal::parameters
                       "strain per wall step");
     prm.declare_entry("tolerance", exact_string(m.tolerance), Patterns::Double(1e-14, 1),
                       "converged when max |F| < tolerance * mean contact force");
-    prm.declare_entry("max iterations", std::to_string(m.max_iterations),
-                      Patterns::Integer(1), "force evaluations allowed per increment");
+    prm.declare_entry("max iterations", std::to_string(m.max_iterations), Patterns::Integer(1),
+                      "force evaluations allowed per increment");
     prm.declare_entry("continue unconverged", m.continue_unconverged ? "true" : "false",
                       Patterns::Bool(),
                       "go on after an unconverged increment (marked in the output)");
@@ -214,11 +209,12 @@ namespace softcrystal::parameters
                       "FIRE mixing decay");
   }
 
-  void Subsection<MinimiserSettings>::parse(ParameterHandler &prm, MinimiserSettings &m, [[maybe_unused]] const ParseContext &where)
+  void Subsection<MinimiserSettings>::parse(ParameterHandler &prm, MinimiserSettings &m,
+                                            [[maybe_unused]] const ParseContext &where)
   {
-    m.method = prm.get("method") == "lbfgs" ? MinimiserMethod::lbfgs : MinimiserMethod::fire;
-    m.increment            = prm.get_double("increment");
-    m.tolerance            = prm.get_double("tolerance");
+    m.method    = prm.get("method") == "lbfgs" ? MinimiserMethod::lbfgs : MinimiserMethod::fire;
+    m.increment = prm.get_double("increment");
+    m.tolerance = prm.get_double("tolerance");
     m.max_iterations       = prm.get_integer("max iterations");
     m.continue_unconverged = prm.get_bool("continue unconverged");
     m.preconditioned       = prm.get_bool("preconditioned");
@@ -247,7 +243,8 @@ namespace softcrystal::parameters
                       "count cells clipped by the box too (default: interior cells only)");
   }
 
-  void Subsection<StructureSettings>::parse(ParameterHandler &prm, StructureSettings &s, [[maybe_unused]] const ParseContext &where)
+  void Subsection<StructureSettings>::parse(ParameterHandler &prm, StructureSettings &s,
+                                            [[maybe_unused]] const ParseContext &where)
   {
     s.bins          = prm.get_integer("shape factor bins");
     s.zeta_min      = prm.get_double("shape factor min");
@@ -283,17 +280,18 @@ namespace softcrystal::parameters
                       "error 3 E_soft / E_hard is below this (0: never)");
   }
 
-  void Subsection<FeContactSettings>::parse(ParameterHandler &prm, FeContactSettings &fe, [[maybe_unused]] const ParseContext &where)
+  void Subsection<FeContactSettings>::parse(ParameterHandler &prm, FeContactSettings &fe,
+                                            [[maybe_unused]] const ParseContext &where)
   {
-    fe.cell.degree              = prm.get_integer("degree");
-    fe.cell.refinements         = prm.get_integer("refinements");
-    fe.cell.mesh.contact_size   = prm.get_double("contact size");
-    fe.cell.mesh.far_size       = prm.get_double("far size");
-    fe.cell.mesh.grading        = prm.get_double("grading");
-    fe.cell.points              = prm.get_integer("points");
-    fe.delta_max_fraction       = prm.get_double("delta max");
-    fe.cell.penalty_factor      = prm.get_double("penalty factor");
-    fe.rigid_limit              = prm.get_double("rigid counter-body limit");
+    fe.cell.degree            = prm.get_integer("degree");
+    fe.cell.refinements       = prm.get_integer("refinements");
+    fe.cell.mesh.contact_size = prm.get_double("contact size");
+    fe.cell.mesh.far_size     = prm.get_double("far size");
+    fe.cell.mesh.grading      = prm.get_double("grading");
+    fe.cell.points            = prm.get_integer("points");
+    fe.delta_max_fraction     = prm.get_double("delta max");
+    fe.cell.penalty_factor    = prm.get_double("penalty factor");
+    fe.rigid_limit            = prm.get_double("rigid counter-body limit");
   }
 
   void Subsection<FeCrystalSettings>::declare(ParameterHandler &prm)
@@ -301,7 +299,8 @@ namespace softcrystal::parameters
     const FeCrystalSettings crystal;
     prm.declare_entry("degree", std::to_string(crystal.degree), Patterns::Integer(1, 3),
                       "displacement degree of the FE crystal");
-    prm.declare_entry("boundary size", exact_string(crystal.boundary_size), Patterns::Double(0.01, 1),
+    prm.declare_entry("boundary size", exact_string(crystal.boundary_size),
+                      Patterns::Double(0.01, 1),
                       "element size on the disk rims / the smallest radius");
     prm.declare_entry("centre size", exact_string(crystal.centre_size), Patterns::Double(0.01, 1),
                       "element size inside a disk / its radius");
@@ -309,7 +308,8 @@ namespace softcrystal::parameters
                       "global refinements of the crystal mesh");
     prm.declare_entry("strain step", exact_string(crystal.strain_step), Patterns::Double(1e-5, 0.1),
                       "strain between reported states (sub-stepped as needed)");
-    prm.declare_entry("stabilisation", exact_string(crystal.stabilisation), Patterns::Double(0, 0.5),
+    prm.declare_entry("stabilisation", exact_string(crystal.stabilisation),
+                      Patterns::Double(0, 0.5),
                       "pseudo-viscous stabilisation c = this * E'_soft / r^2 (its work is "
                       "reported as a fraction of the strain energy)");
     prm.declare_entry("penalty factor", exact_string(crystal.penalty_factor), Patterns::Double(0),
@@ -317,19 +317,22 @@ namespace softcrystal::parameters
     prm.declare_entry("penetration tolerance", exact_string(crystal.penetration_tolerance),
                       Patterns::Double(0, 1),
                       "Uzawa updates until no node penetrates more than this x node spacing");
-    prm.declare_entry("max newton iterations", std::to_string(crystal.max_newton), Patterns::Integer(1, 1000),
+    prm.declare_entry("max newton iterations", std::to_string(crystal.max_newton),
+                      Patterns::Integer(1, 1000),
                       "Newton iterations of one solve before its sub-step is cut");
     prm.declare_entry("max stabilisation raises", std::to_string(crystal.max_snap_levels),
                       Patterns::Integer(0, 10),
                       "a sub-step that fails is retried with the stabilisation x " +
-                        exact_string(crystal.snap_stabilisation_factor) +
-                        " more each time, up to this many times, before it is halved (0: never; "
-                        "a snap passes this way)");
-    prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts), Patterns::Integer(0, 20),
+                          exact_string(crystal.snap_stabilisation_factor) +
+                          " more each time, up to this many times, before it is halved (0: never; "
+                          "a snap passes this way)");
+    prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts),
+                      Patterns::Integer(0, 20),
                       "halvings of a load step before the run fails (last good state saved)");
   }
 
-  void Subsection<FeCrystalSettings>::parse(ParameterHandler &prm, FeCrystalSettings &crystal, [[maybe_unused]] const ParseContext &where)
+  void Subsection<FeCrystalSettings>::parse(ParameterHandler &prm, FeCrystalSettings &crystal,
+                                            [[maybe_unused]] const ParseContext &where)
   {
     crystal.degree                = prm.get_integer("degree");
     crystal.boundary_size         = prm.get_double("boundary size");
@@ -348,13 +351,15 @@ namespace softcrystal::parameters
   {
     prm.declare_entry("folder", "", Patterns::Anything(),
                       "output folder; empty: out/<scene name> (git ignores out/)");
-    prm.declare_entry("stages", "dem, em", Patterns::MultipleSelection(SOFTCRYSTAL_SELECTABLE_STAGES),
+    prm.declare_entry("stages", "dem, em",
+                      Patterns::MultipleSelection(SOFTCRYSTAL_SELECTABLE_STAGES),
                       "what `softcrystal run` computes after the table: the DEM "
                       "compression, the energy minimisation, the FE crystal (then the "
                       "report compares them)");
   }
 
-  void Subsection<OutputSettings>::parse(ParameterHandler &prm, OutputSettings &s, [[maybe_unused]] const ParseContext &where)
+  void Subsection<OutputSettings>::parse(ParameterHandler &prm, OutputSettings &s,
+                                         [[maybe_unused]] const ParseContext &where)
   {
     const std::string folder_name = trim(prm.get("folder"));
     s.folder = folder_name.empty() ? std::filesystem::path("out") / where.scene_name

@@ -60,13 +60,13 @@ namespace softcrystal
     template <class Settings>
     struct Subsection;
 
-#define SOFTCRYSTAL_SUBSECTION(Settings, title)                                                   \
-  template <>                                                                                      \
-  struct Subsection<Settings>                                                                      \
-  {                                                                                                \
-    static constexpr const char *name = title;                                                     \
-    static void                  declare(ParameterHandler &prm);                                   \
-    static void parse(ParameterHandler &prm, Settings &settings, const ParseContext &where);        \
+#define SOFTCRYSTAL_SUBSECTION(Settings, title)                                              \
+  template <>                                                                                \
+  struct Subsection<Settings>                                                                \
+  {                                                                                          \
+    static constexpr const char *name = title;                                               \
+    static void                  declare(ParameterHandler &prm);                             \
+    static void parse(ParameterHandler &prm, Settings &settings, const ParseContext &where); \
   }
     SOFTCRYSTAL_SUBSECTION(CrystalSettings, "Crystal");
     SOFTCRYSTAL_SUBSECTION(LoadingSettings, "Loading");

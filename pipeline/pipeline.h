@@ -16,8 +16,8 @@ namespace softcrystal
   struct PipelineOptions
   {
     bool pictures     = true;
-    bool update_table = true; ///< false: the FE table stage ran already (studies)
-    bool announce     = true; ///< a line per stage on stdout
+    bool update_table = true;  ///< false: the FE table stage ran already (studies)
+    bool announce     = true;  ///< a line per stage on stdout
     bool convergence  = false; ///< also measure error against run time (convergence.h)
     /// The ranks that run this scene: the FE stages on all of them, the
     /// rest on its rank 0 (`mpirun softcrystal run`: MPI_COMM_WORLD; each

@@ -17,7 +17,8 @@ namespace softcrystal
       : label_(std::move(label))
       , enabled_(isatty(STDERR_FILENO) && std::getenv("CI") == nullptr)
       , start_(std::chrono::steady_clock::now())
-    {}
+    {
+    }
 
     ~Progress()
     {
@@ -34,8 +35,8 @@ namespace softcrystal
       const double elapsed = std::chrono::duration<double>(now - start_).count();
       if (shown_ && std::chrono::duration<double>(now - last_).count() < 0.5)
         return;
-      last_  = now;
-      shown_ = true;
+      last_            = now;
+      shown_           = true;
       const double eta = fraction > 1e-6 ? elapsed * (1 - fraction) / fraction : 0;
       std::fprintf(stderr, "\r[%s] %5.1f %% %s  elapsed %.0f s  ETA %.0f s   ", label_.c_str(),
                    100 * fraction, text.c_str(), elapsed, eta);

@@ -21,7 +21,7 @@
 #include <sstream>
 
 #ifndef SOFTCRYSTAL_SOURCE_DIR
-#  define SOFTCRYSTAL_SOURCE_DIR "."
+#define SOFTCRYSTAL_SOURCE_DIR "."
 #endif
 
 namespace softcrystal
@@ -31,7 +31,7 @@ namespace softcrystal
     /// A CSV file as a markdown table (numbers to 4 significant digits).
     std::string markdown_table(const std::filesystem::path &file)
     {
-      const CsvRows rows = parse_csv(read_file(file), file.string());
+      const CsvRows      rows = parse_csv(read_file(file), file.string());
       std::ostringstream md;
       md << "|";
       const std::vector<std::string> header = split_csv_line(rows.header_line);
@@ -46,7 +46,7 @@ namespace softcrystal
           md << '|';
           for (const auto &field : row.fields)
             {
-              char *end = nullptr;
+              char        *end   = nullptr;
               const double value = std::strtod(field.c_str(), &end);
               if (!field.empty() && end && *end == '\0')
                 md << ' ' << std::setprecision(4) << value << " |";
@@ -83,7 +83,7 @@ namespace softcrystal
       md << "\n";
       const fs::path table_file = scene.contact.table;
       const fs::path curves_png =
-        table_file.parent_path() / (table_file.stem().string() + "-curves.png");
+          table_file.parent_path() / (table_file.stem().string() + "-curves.png");
       bool any_fe = false;
       for (const auto &row : table.rows())
         any_fe = any_fe || row.source.rfind("fe:", 0) == 0;
@@ -91,7 +91,8 @@ namespace softcrystal
         {
           md << "Table `" << table_file.filename().string()
              << "`: rows computed by the FE contact cell (`softcrystal table`), fitted over"
-                " their overlap range:\n\n| row | overlap range [mm] | rms fit error |\n|---|---|---|\n";
+                " their overlap range:\n\n| row | overlap range [mm] | rms fit error "
+                "|\n|---|---|---|\n";
           for (const auto &row : table.rows())
             if (row.source.rfind("fe:", 0) == 0)
               md << "| " << row.kind.label() << " | " << row.delta_min_mm.value_or(0) << " - "
@@ -101,7 +102,7 @@ namespace softcrystal
             md << "\nFE force-overlap curves (points) and their fits (lines):\n\n![contact curves]("
                << fs::relative(curves_png, out).string() << ")\n";
           const fs::path convergence =
-            table_file.parent_path() / (table_file.stem().string() + "-convergence.png");
+              table_file.parent_path() / (table_file.stem().string() + "-convergence.png");
           if (fs::exists(convergence))
             md << "\nFE mesh convergence (`softcrystal table --convergence`):\n\n![fe convergence]("
                << fs::relative(convergence, out).string() << ")\n";
@@ -113,8 +114,10 @@ namespace softcrystal
         md << "## Stress-strain\n\n![stress-strain](stress_strain.png)\n\n";
       if (fs::exists(out / "comparison.csv"))
         md << "## FE crystal against DEM and minimiser\n\n![comparison](comparison.png)\n\n```\n"
-           << read_file(out / "comparison.txt") << "```\n\nThe values: `comparison.csv`. The DEM and the "
-              "minimiser use one force-overlap law per contact; the FE crystal resolves every disk.\n\n";
+           << read_file(out / "comparison.txt")
+           << "```\n\nThe values: `comparison.csv`. The DEM and the "
+              "minimiser use one force-overlap law per contact; the FE crystal resolves every "
+              "disk.\n\n";
       for (const std::string &stage : curve_stages())
         {
           if (!fs::exists(out / stage / "stress_strain.csv"))
@@ -122,7 +125,8 @@ namespace softcrystal
           md << "## " << find_stage(stage).title << "\n\n";
           md << "![" << stage << " stress-strain](" << stage << "/stress_strain.png) ![" << stage
              << " pair fraction](" << stage << "/pair_fraction.png)\n\n![" << stage
-             << " shape factor](" << stage << "/shape_factor.png)\n\nSnapshots (0, 15, 25 % strain, unloaded):\n\n";
+             << " shape factor](" << stage
+             << "/shape_factor.png)\n\nSnapshots (0, 15, 25 % strain, unloaded):\n\n";
           for (const std::string label : {"initial", "eps15", "eps25", "unloaded"})
             if (fs::exists(out / stage / "snapshots" / (label + ".png")))
               md << "![" << label << "](" << stage << "/snapshots/" << label << ".png) ";
@@ -134,14 +138,15 @@ namespace softcrystal
            << s.seconds << " |\n";
       md << "\n## Error against run time\n\n";
       const fs::path fe_convergence =
-        table_file.parent_path() / (table_file.stem().string() + "-convergence.csv");
+          table_file.parent_path() / (table_file.stem().string() + "-convergence.csv");
       const std::vector<std::pair<std::string, fs::path>> studies = {
-        {"FE contact cells: mesh levels 0, 1, 2 (force error at the three overlaps against level 2)",
-         fe_convergence},
-        {"DEM: the scene, twice the loading rate, against half the time-step safety factor",
-         out / "convergence" / "dem.csv"},
-        {"Energy minimisation: the scene's tolerance and 10x looser, against L-BFGS 100x tighter",
-         out / "convergence" / "em.csv"}};
+          {"FE contact cells: mesh levels 0, 1, 2 (force error at the three overlaps against level "
+           "2)",
+           fe_convergence},
+          {"DEM: the scene, twice the loading rate, against half the time-step safety factor",
+           out / "convergence" / "dem.csv"},
+          {"Energy minimisation: the scene's tolerance and 10x looser, against L-BFGS 100x tighter",
+           out / "convergence" / "em.csv"}};
       bool any = false;
       for (const auto &[title, csv] : studies)
         {
@@ -172,15 +177,15 @@ namespace softcrystal
   std::vector<StageReport> run_pipeline(const Scene &scene, const std::filesystem::path &out,
                                         const PipelineOptions &options)
   {
-    namespace fs        = std::filesystem;
-    const bool pictures = options.pictures;
-    const MPI_Comm comm = options.comm;
-    int rank = 0;
+    namespace fs            = std::filesystem;
+    const bool     pictures = options.pictures;
+    const MPI_Comm comm     = options.comm;
+    int            rank     = 0;
     MPI_Comm_rank(comm, &rank);
     // One run per output folder: rank 0 holds the lock for the whole run.
-    const auto lock = lock_on_root(comm, out);
+    const auto               lock = lock_on_root(comm, out);
     std::vector<StageReport> stages;
-    const auto announce = [&](const StageReport &r) {
+    const auto               announce = [&](const StageReport &r) {
       if (!options.announce || rank != 0)
         return;
       std::cout << "stage " << r.name << ": " << r.note;
@@ -192,8 +197,11 @@ namespace softcrystal
     // The registry's stages in order, each where the scene and the options
     // call for it; the keyed ones skipped while their keys hold.
     const StageContext context{
-      scene, out, pictures, comm,
-      {{"update-table", options.update_table}, {"convergence", options.convergence}}};
+        scene,
+        out,
+        pictures,
+        comm,
+        {{"update-table", options.update_table}, {"convergence", options.convergence}}};
     // A key is taken when its stage's turn comes, after the stages before
     // it ran: the table's rows are read once the FE table is up to date.
     std::map<std::string, std::string> keys;
@@ -204,9 +212,9 @@ namespace softcrystal
         if (!stage_wanted(stage, scene, context.options))
           continue;
         if (stage.kind == StageKind::keyed)
-          stages.push_back(run_stage(stage.name, out, keys.at(stage.name),
-                                     [&](const fs::path &folder) { stage.run(context, folder); },
-                                     comm, stage.ranks));
+          stages.push_back(run_stage(
+              stage.name, out, keys.at(stage.name),
+              [&](const fs::path &folder) { stage.run(context, folder); }, comm, stage.ranks));
         else
           {
             const auto   start = std::chrono::steady_clock::now();
@@ -216,9 +224,10 @@ namespace softcrystal
               work(); // collective itself
             else
               on_root(comm, work);
-            stages.push_back({stage.name, outcome.ran,
-                              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                              outcome.note.empty() ? "ran" : outcome.note});
+            stages.push_back(
+                {stage.name, outcome.ran,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                 outcome.note.empty() ? "ran" : outcome.note});
           }
         announce(stages.back());
       }
@@ -228,9 +237,9 @@ namespace softcrystal
       make_figures("report", out, pictures);
       write_file_atomically(out / "REPORT.md", report_text(scene, stages, out));
     });
-    stages.push_back({"report", true,
-                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                      "ran"});
+    stages.push_back(
+        {"report", true,
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), "ran"});
     return stages;
   }
 
@@ -241,8 +250,9 @@ namespace softcrystal
       std::string scene, out;
       bool        no_pictures = false, convergence = false;
     };
-    auto  o   = std::make_shared<Options>();
-    auto *cmd = app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
+    auto  o = std::make_shared<Options>();
+    auto *cmd =
+        app.add_subcommand("run", "the pipeline for one scene (default scenes/default.prm)");
     cmd->add_option("scene", o->scene, "scene .prm file");
     cmd->add_option("--out", o->out, "output folder (default: out/<scene name>)");
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
@@ -251,19 +261,19 @@ namespace softcrystal
                   "minimiser tolerance (<out>/convergence/, in the report)");
     cmd->callback([&action, o] {
       action = [o] {
-        namespace fs = std::filesystem;
+        namespace fs  = std::filesystem;
         fs::path file = o->scene;
         if (file.empty())
           file = fs::exists("scenes/default.prm")
-                   ? fs::path("scenes/default.prm")
-                   : fs::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "default.prm";
-        const Scene    scene = read_scene(file);
-        const fs::path out   = o->out.empty() ? scene.output.folder : fs::path(o->out);
+                     ? fs::path("scenes/default.prm")
+                     : fs::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "default.prm";
+        const Scene     scene = read_scene(file);
+        const fs::path  out   = o->out.empty() ? scene.output.folder : fs::path(o->out);
         PipelineOptions options;
-        options.pictures    = !o->no_pictures;
-        options.convergence = o->convergence;
+        options.pictures                      = !o->no_pictures;
+        options.convergence                   = o->convergence;
         const std::vector<StageReport> stages = run_pipeline(scene, out, options);
-        int rank = 0;
+        int                            rank   = 0;
         MPI_Comm_rank(MPI_COMM_WORLD, &rank);
         if (rank != 0)
           return 0;

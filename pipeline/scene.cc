@@ -56,8 +56,7 @@ namespace softcrystal
     {
       prm.declare_entry("c1", "0", Patterns::Double(0),
                         "neo-Hookean c1 [MPa] (G = 2 c1); must be set");
-      prm.declare_entry("K", "0", Patterns::Double(0),
-                        "bulk modulus K [MPa]; must be set");
+      prm.declare_entry("K", "0", Patterns::Double(0), "bulk modulus K [MPa]; must be set");
       prm.declare_entry("density", "0", Patterns::Double(0),
                         "density [t/mm^3] (1050 kg/m^3 = 1.05e-9); must be set");
     }
@@ -94,8 +93,7 @@ namespace softcrystal
       e.print_info(info);
       std::string text;
       for (const char ch : info.str())
-        if (!(std::isspace(static_cast<unsigned char>(ch)) && !text.empty() &&
-              text.back() == ' '))
+        if (!(std::isspace(static_cast<unsigned char>(ch)) && !text.empty() && text.back() == ' '))
           text += std::isspace(static_cast<unsigned char>(ch)) ? ' ' : ch;
       return trim(text);
     }
@@ -111,20 +109,20 @@ namespace softcrystal
       catch (const ParameterHandler::ExcInvalidEntryForPattern &e)
         {
           static const std::regex form(
-            "Line <(\\d+)> of file <([^>]*)>: The entry value (.*) for the "
-            "entry named (.*) does not match the given pattern: (.*)");
+              "Line <(\\d+)> of file <([^>]*)>: The entry value (.*) for the "
+              "entry named (.*) does not match the given pattern: (.*)");
           const std::string text = one_line(e);
           std::smatch       m;
           if (std::regex_match(text, m, form))
-            throw InputError(m[2].str() + ":" + m[1].str(),
-                             m[4].str() + " = '" + m[3].str() + "'", m[5].str());
+            throw InputError(m[2].str() + ":" + m[1].str(), m[4].str() + " = '" + m[3].str() + "'",
+                             m[5].str());
           throw InputError(file, text);
         }
       catch (const ParameterHandler::ExcCannotParseLine &e)
         {
           static const std::regex form("Line <(\\d+)> of file <([^>]*)>: (.*)");
-          const std::string text = one_line(e);
-          std::smatch       m;
+          const std::string       text = one_line(e);
+          std::smatch             m;
           if (std::regex_match(text, m, form))
             throw InputError(m[2].str() + ":" + m[1].str(), m[3].str(),
                              "the parameters of `softcrystal check --print-parameters`");
@@ -133,7 +131,7 @@ namespace softcrystal
       catch (const ParameterHandler::ExcNoSubsection &e)
         {
           static const std::regex form(
-            "Line <(\\d+)> of file <([^>]*): There is no such subsection to be entered: (.*)");
+              "Line <(\\d+)> of file <([^>]*): There is no such subsection to be entered: (.*)");
           const std::string text = one_line(e);
           std::smatch       m;
           if (std::regex_match(text, m, form))
@@ -181,8 +179,7 @@ namespace softcrystal
       return entries;
     }
 
-    std::filesystem::path resolve(const std::filesystem::path &base_folder,
-                                  const std::string           &name)
+    std::filesystem::path resolve(const std::filesystem::path &base_folder, const std::string &name)
     {
       const std::filesystem::path p(name);
       return p.is_absolute() ? p : base_folder / p;
@@ -199,8 +196,7 @@ namespace softcrystal
       for (const auto &name : names)
         {
           prm.enter_subsection(name);
-          Material m{name, prm.get_double("c1"), prm.get_double("K"),
-                     prm.get_double("density")};
+          Material m{name, prm.get_double("c1"), prm.get_double("K"), prm.get_double("density")};
           prm.leave_subsection();
           m.validate("Materials/" + name);
           materials.emplace(name, m);
@@ -222,9 +218,8 @@ namespace softcrystal
 
   Scene read_scene(const std::filesystem::path &file)
   {
-    const std::string text   = read_file(file);
-    const auto        folder = file.has_parent_path() ? file.parent_path()
-                                                       : std::filesystem::path(".");
+    const std::string text = read_file(file);
+    const auto folder = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
     // Pass 1: which library file, and which material names exist.
     ParameterHandler probe;
     probe.enter_subsection("Materials");
@@ -235,9 +230,9 @@ namespace softcrystal
     const std::string library_name = trim(probe.get("library"));
     probe.leave_subsection();
 
-    std::set<std::string>  names = material_names_in(text);
-    std::filesystem::path  library;
-    std::string            library_text;
+    std::set<std::string> names = material_names_in(text);
+    std::filesystem::path library;
+    std::string           library_text;
     if (!library_name.empty())
       {
         library      = resolve(folder, library_name);
@@ -256,7 +251,7 @@ namespace softcrystal
     Scene scene;
     scene.file    = file;
     scene.library = library;
-    scene.name = file.stem().string();
+    scene.name    = file.stem().string();
 
     scene.materials = materials_of(prm, names);
 
@@ -277,14 +272,14 @@ namespace softcrystal
     for (const auto &name : {scene.crystal.large_material, scene.crystal.small_material})
       if (name != "rigid")
         scene.material(name);
-    scene.fe.cell.plane     = scene.contact.plane;
-    scene.fe.cell.thickness = scene.crystal.thickness;
+    scene.fe.cell.plane        = scene.contact.plane;
+    scene.fe.cell.thickness    = scene.crystal.thickness;
     FeCrystalSettings &crystal = scene.fe_crystal;
-    crystal.plane      = scene.contact.plane;
-    crystal.friction   = scene.contact.friction; // the DEM's mu
-    crystal.max_strain = scene.loading.max_strain;
-    crystal.unload     = scene.loading.unload;
-    crystal.crystal    = build_crystal(scene.crystal);
+    crystal.plane              = scene.contact.plane;
+    crystal.friction           = scene.contact.friction; // the DEM's mu
+    crystal.max_strain         = scene.loading.max_strain;
+    crystal.unload             = scene.loading.unload;
+    crystal.crystal            = build_crystal(scene.crystal);
     for (unsigned species = 0; species < 2; ++species)
       if (crystal.crystal.count(Species(species)) > 0)
         crystal.materials[species] = scene.material(crystal.crystal.material[species]);
@@ -301,7 +296,7 @@ namespace softcrystal
 
   std::array<double, 2> Scene::densities() const
   {
-    std::array<double, 2> density{0, 0};
+    std::array<double, 2>            density{0, 0};
     const std::array<std::string, 2> names = {crystal.large_material, crystal.small_material};
     for (int s = 0; s < 2; ++s)
       density[s] = material(names[s]).density;

@@ -63,7 +63,7 @@ namespace softcrystal
                                                                 const Scene       &scene)
   {
     std::vector<std::pair<std::string, std::string>> entries;
-    const auto under = [&](const std::string &prefix) {
+    const auto                                       under = [&](const std::string &prefix) {
       for (const auto &entry : scene.entries)
         if (entry.first.rfind(prefix, 0) == 0)
           entries.push_back(entry);

@@ -27,8 +27,9 @@ namespace softcrystal
           continue;
         lines.push_back(content_hash(read_file(it->path())) + ' ' + name + '\n');
       }
-    std::sort(lines.begin(), lines.end(),
-              [](const std::string &a, const std::string &b) { return a.substr(17) < b.substr(17); });
+    std::sort(lines.begin(), lines.end(), [](const std::string &a, const std::string &b) {
+      return a.substr(17) < b.substr(17);
+    });
     std::string listing;
     for (const auto &line : lines)
       listing += line;
@@ -110,15 +111,15 @@ namespace softcrystal
   }
 
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,
-                        const std::string &key,
+                        const std::string                                        &key,
                         const std::function<void(const std::filesystem::path &)> &work,
                         const MPI_Comm comm, const StageRanks ranks)
   {
     namespace fs = std::filesystem;
     StageReport report;
-    report.name = name;
-    const fs::path done     = out / name;
-    const fs::path partial  = out / (name + ".partial");
+    report.name               = name;
+    const fs::path done       = out / name;
+    const fs::path partial    = out / (name + ".partial");
     const fs::path key_file   = done / "stage.key";
     const fs::path files_file = done / "stage.files";
     // Every rank decides from the same files before rank 0 touches them: the
@@ -148,9 +149,10 @@ namespace softcrystal
       fs::remove_all(done);
       fs::rename(partial, done);
     });
-    report.ran     = true;
-    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    report.note    = "ran";
+    report.ran = true;
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report.note = "ran";
     return report;
   }
 } // namespace softcrystal

@@ -33,7 +33,7 @@ namespace softcrystal
   struct StageReport
   {
     std::string name;
-    bool        ran = false;
+    bool        ran     = false;
     double      seconds = 0;
     std::string note;
   };
@@ -59,7 +59,7 @@ namespace softcrystal
   /// over `comm`: rank 0 keeps the folders; an error on one rank ends the
   /// stage on all (the others throw PeerFailure).
   StageReport run_stage(const std::string &name, const std::filesystem::path &out,
-                        const std::string &key,
+                        const std::string                                        &key,
                         const std::function<void(const std::filesystem::path &)> &work,
                         MPI_Comm comm = MPI_COMM_SELF, StageRanks ranks = StageRanks::root);
 

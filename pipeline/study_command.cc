@@ -54,7 +54,8 @@ namespace softcrystal
           if (trim(item).empty())
             continue;
           const auto equals = item.find('=');
-          if (equals == std::string::npos || trim(item.substr(0, equals)).find('/') == std::string::npos)
+          if (equals == std::string::npos ||
+              trim(item.substr(0, equals)).find('/') == std::string::npos)
             throw InputError(where, "'" + trim(item) + "'",
                              "Subsection/entry = values (a list a, b or a range start:end:count)");
           Setting     s{trim(item.substr(0, equals)), {}};
@@ -66,13 +67,14 @@ namespace softcrystal
               std::getline(range, a, ':');
               std::getline(range, b, ':');
               std::getline(range, n, ':');
-              const double start = parse_double(a, where, s.path), end = parse_double(b, where, s.path);
+              const double start = parse_double(a, where, s.path),
+                           end   = parse_double(b, where, s.path);
               const double count = parse_double(n, where, s.path + " count");
               if (!(count >= 1 && count <= 1000 && count == std::floor(count)))
                 throw InputError(where, s.path + " count = " + trim(n), "an integer 1 to 1000");
               for (int k = 0; k < count; ++k)
                 s.values.push_back(
-                  short_string(count == 1 ? start : start + (end - start) * k / (count - 1)));
+                    short_string(count == 1 ? start : start + (end - start) * k / (count - 1)));
             }
           else
             {
@@ -99,8 +101,8 @@ namespace softcrystal
 
     struct Metrics
     {
-      double peak_stress_kPa = NAN, pair_fraction = NAN, reversibility = NAN;
-      int    stress_drops    = -1;
+      double      peak_stress_kPa = NAN, pair_fraction = NAN, reversibility = NAN;
+      int         stress_drops = -1;
       std::string stage;
     };
 
@@ -113,8 +115,8 @@ namespace softcrystal
           const fs::path file = out / stage / "stress_strain.csv";
           if (!fs::exists(file))
             continue;
-          const CsvRows rows = parse_csv(read_file(file), file.string());
-          const long strain = rows.column("strain"), stress = rows.column("stress_kPa"),
+          const CsvRows rows   = parse_csv(read_file(file), file.string());
+          const long    strain = rows.column("strain"), stress = rows.column("stress_kPa"),
                      pairs = rows.column("pair_fraction"), phase = rows.column("phase");
           std::vector<double> loading;
           double              largest_strain = -1;
@@ -129,11 +131,12 @@ namespace softcrystal
                   m.pair_fraction = std::stod(row.fields[pairs]);
                 }
             }
-          m.stage           = stage;
-          m.peak_stress_kPa = loading.empty() ? NAN : *std::max_element(loading.begin(), loading.end());
-          m.stress_drops    = count_stress_drops(loading);
+          m.stage = stage;
+          m.peak_stress_kPa =
+              loading.empty() ? NAN : *std::max_element(loading.begin(), loading.end());
+          m.stress_drops = count_stress_drops(loading);
           m.reversibility =
-            timing_value(out / stage / "timing.txt", "reversibility_rms_per_lattice_constant");
+              timing_value(out / stage / "timing.txt", "reversibility_rms_per_lattice_constant");
           return m;
         }
       return m;
@@ -152,20 +155,22 @@ namespace softcrystal
       std::string study, out;
       bool        no_pictures = false;
     };
-    auto  o   = std::make_shared<Options>();
-    auto *cmd = app.add_subcommand("study", "a parameter study of scenes (MPI: scenes shared among ranks)");
+    auto  o = std::make_shared<Options>();
+    auto *cmd =
+        app.add_subcommand("study", "a parameter study of scenes (MPI: scenes shared among ranks)");
     cmd->add_option("study", o->study, "study .prm file")->required();
     cmd->add_option("--out", o->out, "output folder (default out/<study name>)");
     cmd->add_flag("--no-pictures", o->no_pictures, "CSV only");
     cmd->callback([&action, o] {
       action = [o] {
-        const MPI_Comm comm  = MPI_COMM_WORLD;
-        const unsigned rank  = dealii::Utilities::MPI::this_mpi_process(comm);
-        const unsigned ranks = dealii::Utilities::MPI::n_mpi_processes(comm);
-        const fs::path study_file = o->study;
+        const MPI_Comm           comm       = MPI_COMM_WORLD;
+        const unsigned           rank       = dealii::Utilities::MPI::this_mpi_process(comm);
+        const unsigned           ranks      = dealii::Utilities::MPI::n_mpi_processes(comm);
+        const fs::path           study_file = o->study;
         dealii::ParameterHandler prm;
         prm.enter_subsection("Study");
-        prm.declare_entry("base scene", "", dealii::Patterns::Anything(), "scene file, relative to the study");
+        prm.declare_entry("base scene", "", dealii::Patterns::Anything(),
+                          "scene file, relative to the study");
         prm.declare_entry("fixed", "", dealii::Patterns::Anything(), "settings of every scene");
         prm.declare_entry("sweep", "", dealii::Patterns::Anything(), "the swept settings (a grid)");
         prm.declare_entry("table", "", dealii::Patterns::Anything(),
@@ -181,22 +186,23 @@ namespace softcrystal
                              "subsection Study with base scene, fixed, sweep, table");
           }
         prm.enter_subsection("Study");
-        const fs::path folder = study_file.has_parent_path() ? study_file.parent_path() : fs::path(".");
-        const fs::path base   = folder / trim(prm.get("base scene"));
-        const auto     fixed  = parse_settings(prm.get("fixed"), study_file.string() + ": fixed");
-        const auto     sweep  = parse_settings(prm.get("sweep"), study_file.string() + ": sweep");
+        const fs::path folder =
+            study_file.has_parent_path() ? study_file.parent_path() : fs::path(".");
+        const fs::path    base  = folder / trim(prm.get("base scene"));
+        const auto        fixed = parse_settings(prm.get("fixed"), study_file.string() + ": fixed");
+        const auto        sweep = parse_settings(prm.get("sweep"), study_file.string() + ": sweep");
         const std::string table_name = trim(prm.get("table"));
         prm.leave_subsection();
         if (sweep.empty())
           throw InputError(study_file.string() + ": sweep", "empty", "at least one swept setting");
         const std::string name = study_file.stem().string();
         const fs::path    out  = o->out.empty() ? fs::path("out") / name : fs::path(o->out);
-        const fs::path    table = table_name.empty() ? out / "contact-table.csv" : folder / table_name;
-        const Scene       base_scene = read_scene(base); // validates the base
+        const fs::path table = table_name.empty() ? out / "contact-table.csv" : folder / table_name;
+        const Scene    base_scene = read_scene(base); // validates the base
 
         // The grid of scenes: base text, then the fixed settings, the swept
         // values, and the paths made absolute.
-        std::vector<StudyScene> scenes;
+        std::vector<StudyScene>  scenes;
         std::vector<std::size_t> index(sweep.size(), 0);
         for (;;)
           {
@@ -217,7 +223,8 @@ namespace softcrystal
             settings.push_back({"Contact/table", fs::absolute(table).string()});
             settings.push_back({"Output/folder", fs::absolute(s.out).string()});
             // The base scene's text with each setting edited in place.
-            const std::string text = "# study " + name + ": " + base.string() + " with its settings\n" +
+            const std::string text = "# study " + name + ": " + base.string() +
+                                     " with its settings\n" +
                                      with_overrides(read_file(base), settings);
             if (rank == 0)
               write_file_atomically(s.file, text);
@@ -235,7 +242,8 @@ namespace softcrystal
           {
             TableStageOptions options;
             options.pictures = !o->no_pictures;
-            const TableStageReport report = update_contact_table(read_scene(s.file), table, options);
+            const TableStageReport report =
+                update_contact_table(read_scene(s.file), table, options);
             if (rank == 0 && report.fe_runs > 0)
               std::cout << s.name << ": " << report.fe_runs << " FE cells\n";
           }
@@ -244,19 +252,20 @@ namespace softcrystal
         // The scenes, shared among the ranks.
         std::vector<double> seconds(scenes.size(), 0.0);
         on_every_rank(comm, [&] {
-        for (std::size_t k = rank; k < scenes.size(); k += ranks)
-          {
-            const auto start = std::chrono::steady_clock::now();
-            PipelineOptions options;
-            options.pictures     = !o->no_pictures;
-            options.update_table = false;
-            options.announce     = false;
-            options.comm         = MPI_COMM_SELF; // this scene is this rank's alone
-            run_pipeline(read_scene(scenes[k].file), scenes[k].out, options);
-            seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            std::cout << "rank " << rank << ": " << scenes[k].name << " done (" << std::fixed
-                      << std::setprecision(1) << seconds[k] << " s)" << std::endl;
-          }
+          for (std::size_t k = rank; k < scenes.size(); k += ranks)
+            {
+              const auto      start = std::chrono::steady_clock::now();
+              PipelineOptions options;
+              options.pictures     = !o->no_pictures;
+              options.update_table = false;
+              options.announce     = false;
+              options.comm         = MPI_COMM_SELF; // this scene is this rank's alone
+              run_pipeline(read_scene(scenes[k].file), scenes[k].out, options);
+              seconds[k] =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              std::cout << "rank " << rank << ": " << scenes[k].name << " done (" << std::fixed
+                        << std::setprecision(1) << seconds[k] << " s)" << std::endl;
+            }
         });
         MPI_Allreduce(MPI_IN_PLACE, seconds.data(), seconds.size(), MPI_DOUBLE, MPI_SUM, comm);
         if (rank != 0)

@@ -24,10 +24,10 @@ namespace softcrystal
     struct CellPlan
     {
       ContactCellSettings cell;
-      std::string         label; ///< file stem, e.g. rubber5.1-ptfe2.7
-      std::string         hash;  ///< of every input that determines the curve
+      std::string         label;          ///< file stem, e.g. rubber5.1-ptfe2.7
+      std::string         hash;           ///< of every input that determines the curve
       std::string         similarity_key; ///< the same inputs made dimensionless
-      std::string         note;  ///< e.g. the rigid counter-body and its error estimate
+      std::string         note;           ///< e.g. the rigid counter-body and its error estimate
       bool                pair_from_wall = false; ///< identical disks served by the wall run
     };
 
@@ -48,8 +48,8 @@ namespace softcrystal
     /// (similarity key; thickness and plane stay, F is per that cylinder).
     std::string inputs_text(const ContactCellSettings &c, const bool dimensionless)
     {
-      const double force = dimensionless ? c.body.c1 : 1.0;
-      const double length = dimensionless ? c.radius : 1.0;
+      const double       force  = dimensionless ? c.body.c1 : 1.0;
+      const double       length = dimensionless ? c.radius : 1.0;
       std::ostringstream out;
       out << "body c1 " << exact_string(c.body.c1 / force) << " K "
           << exact_string(c.body.bulk_modulus / force) << " R " << exact_string(c.radius / length);
@@ -70,19 +70,19 @@ namespace softcrystal
 
     CellPlan plan_kind(const Scene &scene, const ContactKind &kind)
     {
-      CellPlan           plan;
+      CellPlan            plan;
       ContactCellSettings c = scene.fe.cell;
       c.output_folder.clear();
-      c.write_vtu = false;
+      c.write_vtu           = false;
       const double fraction = scene.fe.delta_max_fraction;
       if (kind.material_a == "rigid" && (kind.is_wall() || kind.material_b == "rigid"))
         throw InputError("contact " + kind.label(), "two rigid bodies", "a deformable body");
       // Body 0 is the deformable (or softer) body; a rigid disk is an obstacle.
-      const bool a_rigid = kind.material_a == "rigid";
-      const std::string first  = a_rigid ? kind.material_b : kind.material_a;
-      const double      r0     = a_rigid ? kind.radius_b : kind.radius_a;
-      c.body                   = scene.material(first);
-      c.radius                 = r0;
+      const bool        a_rigid = kind.material_a == "rigid";
+      const std::string first   = a_rigid ? kind.material_b : kind.material_a;
+      const double      r0      = a_rigid ? kind.radius_b : kind.radius_a;
+      c.body                    = scene.material(first);
+      c.radius                  = r0;
       if (kind.is_wall())
         {
           plan.label = body_label(first, r0) + "-wall";
@@ -100,18 +100,18 @@ namespace softcrystal
       else
         {
           const Material &a = scene.material(kind.material_a), &b = scene.material(kind.material_b);
-          const bool a_softer = a.c1 < b.c1 || (a.c1 == b.c1 && kind.radius_a <= kind.radius_b);
+          const bool a_softer  = a.c1 < b.c1 || (a.c1 == b.c1 && kind.radius_a <= kind.radius_b);
           const Material &soft = a_softer ? a : b, &hard = a_softer ? b : a;
           const double    soft_r = a_softer ? kind.radius_a : kind.radius_b;
           const double    hard_r = a_softer ? kind.radius_b : kind.radius_a;
-          c.body   = soft;
-          c.radius = soft_r;
-          const double share = 3 * soft.youngs_modulus() / hard.youngs_modulus();
-          const bool   same  = soft.c1 == hard.c1 && soft.bulk_modulus == hard.bulk_modulus;
+          c.body                 = soft;
+          c.radius               = soft_r;
+          const double share     = 3 * soft.youngs_modulus() / hard.youngs_modulus();
+          const bool   same      = soft.c1 == hard.c1 && soft.bulk_modulus == hard.bulk_modulus;
           if (!same && share < scene.fe.rigid_limit)
             {
               c.obstacle.radius = hard_r;
-              plan.label = body_label(soft.name, soft_r) + "-rigid" + short_string(hard_r);
+              plan.label        = body_label(soft.name, soft_r) + "-rigid" + short_string(hard_r);
               std::ostringstream note;
               note << hard.name << " taken rigid (est. force error 3 E_" << soft.name << "/E_"
                    << hard.name << " = " << std::setprecision(2) << 100 * share << " %)";
@@ -121,7 +121,7 @@ namespace softcrystal
             {
               c.counter_body   = hard;
               c.counter_radius = hard_r;
-              plan.label       = body_label(soft.name, soft_r) + "-" + body_label(hard.name, hard_r);
+              plan.label = body_label(soft.name, soft_r) + "-" + body_label(hard.name, hard_r);
             }
         }
       c.delta_max         = default_delta_max(c, fraction);
@@ -144,9 +144,9 @@ namespace softcrystal
     {
       const ContactFit fit = fit_contact_law(curve);
       ContactRow       row;
-      row.kind          = plan.pair_from_wall ? ContactKind::wall(plan.cell.body.name, plan.cell.radius)
-                                              : kind.normalised();
-      row.law           = fit.law;
+      row.kind = plan.pair_from_wall ? ContactKind::wall(plan.cell.body.name, plan.cell.radius)
+                                     : kind.normalised();
+      row.law  = fit.law;
       row.delta_min_mm  = fit.delta_min_mm;
       row.delta_max_mm  = fit.delta_max_mm;
       row.rms_rel_error = fit.rms_rel_error;
@@ -162,9 +162,9 @@ namespace softcrystal
 
     struct ConvergenceRow
     {
-      std::string label;
-      unsigned    level = 0, dofs = 0;
-      double      seconds = 0;
+      std::string         label;
+      unsigned            level = 0, dofs = 0;
+      double              seconds = 0;
       std::vector<double> force;
     };
 
@@ -195,20 +195,20 @@ namespace softcrystal
   TableStageReport update_contact_table(const Scene &scene, const fs::path &table_file,
                                         const TableStageOptions &options)
   {
-    const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-    const Crystal  crystal = build_crystal(scene.crystal);
-    const auto     kinds   = contact_kinds_needed(crystal);
-    const Plane    plane   = scene.contact.plane;
-    const double   thickness = scene.crystal.thickness;
+    const bool     root       = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    const Crystal  crystal    = build_crystal(scene.crystal);
+    const auto     kinds      = contact_kinds_needed(crystal);
+    const Plane    plane      = scene.contact.plane;
+    const double   thickness  = scene.crystal.thickness;
     const fs::path curves_dir = table_file.parent_path() / (table_file.stem().string() + "-curves");
     TableStageReport report;
-    ContactTable     stored = fs::exists(table_file) ? ContactTable::read(table_file) : ContactTable();
+    ContactTable stored = fs::exists(table_file) ? ContactTable::read(table_file) : ContactTable();
 
     // Drop stale FE rows: their inputs changed (a material, the FE settings).
     ContactTable table;
     for (const auto &row : stored.rows())
       {
-        const std::string hash = fe_hash(row);
+        const std::string hash  = fe_hash(row);
         bool              valid = hash.empty();
         if (!valid)
           try
@@ -297,11 +297,11 @@ namespace softcrystal
         const std::string curve_name = curves_dir.filename().string() + "/" + plan.label + ".csv";
         if (!curves.count(plan.hash))
           {
-            ContactCellSettings cell = plan.cell;
-            const auto start = std::chrono::steady_clock::now();
-            const ContactCurve curve = run_contact_cell(cell);
+            ContactCellSettings cell  = plan.cell;
+            const auto          start = std::chrono::steady_clock::now();
+            const ContactCurve  curve = run_contact_cell(cell);
             report.fe_seconds +=
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             ++report.fe_runs;
             if (root)
               fs::create_directories(curves_dir);
@@ -313,8 +313,8 @@ namespace softcrystal
                 throw NumericalError("table: " + kind.label() + ": " + curve.failure +
                                      "; the curve so far is in " + partial.string());
               }
-            const std::string csv = "# " + plan.label + " " + plan.note + " fe:" + plan.hash + "\n" +
-                                    curve_csv(curve.points);
+            const std::string csv = "# " + plan.label + " " + plan.note + " fe:" + plan.hash +
+                                    "\n" + curve_csv(curve.points);
             if (root)
               write_file_atomically(curves_dir / (plan.label + ".csv"), csv);
             curves[plan.hash] = parse_curve(csv, curve_name);
@@ -352,7 +352,8 @@ namespace softcrystal
               convergence.push_back(r);
             }
         if (root && !convergence.empty())
-          write_convergence(table_file.parent_path() / (table_file.stem().string() + "-convergence.csv"),
+          write_convergence(table_file.parent_path() /
+                                (table_file.stem().string() + "-convergence.csv"),
                             convergence, options.pictures);
       }
     save();

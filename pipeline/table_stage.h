@@ -41,8 +41,8 @@ namespace softcrystal
   {
     ContactTable             table;
     std::vector<std::string> lines; ///< one per contact kind: what served it
-    unsigned fe_runs = 0, kept = 0, derived = 0;
-    double   fe_seconds = 0;
+    unsigned                 fe_runs = 0, kept = 0, derived = 0;
+    double                   fe_seconds = 0;
   };
 
   /// Brings `table_file` up to date for the scene; collective over MPI

@@ -7,7 +7,7 @@
 #include <string>
 
 #ifndef SOFTCRYSTAL_SOURCE_DIR
-#  error "SOFTCRYSTAL_SOURCE_DIR must be defined by the build"
+#error "SOFTCRYSTAL_SOURCE_DIR must be defined by the build"
 #endif
 
 inline std::filesystem::path source_path(const std::string &relative)

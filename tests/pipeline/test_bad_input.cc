@@ -59,17 +59,18 @@ namespace
 
   CommandResult run_softcrystal(const std::string &arguments, const fs::path &folder)
   {
-    const fs::path err = folder / "stderr.txt";
-    const std::string command = "cd '" + folder.string() + "' && '" +
-                                SOFTCRYSTAL_BINARY_DIR + "/pipeline/softcrystal' " +
-                                arguments + " > /dev/null 2> '" + err.string() + "'";
+    const fs::path    err     = folder / "stderr.txt";
+    const std::string command = "cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR +
+                                "/pipeline/softcrystal' " + arguments + " > /dev/null 2> '" +
+                                err.string() + "'";
     const int status = std::system(command.c_str());
     return {WEXITSTATUS(status), read_file(err)};
   }
 } // namespace
 
 class BadInput : public ::testing::TestWithParam<Case>
-{};
+{
+};
 
 TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
 {
@@ -79,14 +80,14 @@ TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
   fs::create_directories(folder);
   // kind -> (name in the case folder, shipped source)
   const std::map<std::string, std::pair<std::string, std::string>> files = {
-    {"scene", {"chi053.prm", "scenes/chi053.prm"}},
-    {"materials", {"materials.prm", "scenes/materials.prm"}},
-    {"table", {"published-table.csv", "scenes/published-table.csv"}},
-    {"curve", {"curve.csv", "tests/ref/contact_wall_rubber5.csv"}}};
+      {"scene", {"chi053.prm", "scenes/chi053.prm"}},
+      {"materials", {"materials.prm", "scenes/materials.prm"}},
+      {"table", {"published-table.csv", "scenes/published-table.csv"}},
+      {"curve", {"curve.csv", "tests/ref/contact_wall_rubber5.csv"}}};
   for (const auto &[kind, file] : files)
     {
       const auto &[name, shipped] = file;
-      std::string text = read_file(source_path(shipped));
+      std::string text            = read_file(source_path(shipped));
       if (kind == c.file)
         {
           const auto at = text.find(c.find);
@@ -96,14 +97,13 @@ TEST_P(BadInput, RefusedWithOneLineAndExitCodeTwo)
       std::ofstream(folder / name) << text;
     }
   // A bare subcommand gets the scene; a full command line runs as it is.
-  const bool bare = c.command.find(' ') == std::string::npos;
-  const CommandResult run = run_softcrystal(bare ? c.command + " chi053.prm" : c.command, folder);
+  const bool          bare = c.command.find(' ') == std::string::npos;
+  const CommandResult run  = run_softcrystal(bare ? c.command + " chi053.prm" : c.command, folder);
   EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.stderr_text;
   EXPECT_EQ(run.stderr_text.rfind("error: ", 0), 0u) << run.stderr_text;
-  EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1)
-    << run.stderr_text;
+  EXPECT_EQ(std::count(run.stderr_text.begin(), run.stderr_text.end(), '\n'), 1) << run.stderr_text;
   EXPECT_NE(run.stderr_text.find(c.expect), std::string::npos)
-    << c.name << ": got " << run.stderr_text << " expected " << c.expect;
+      << c.name << ": got " << run.stderr_text << " expected " << c.expect;
   // Nothing half-written: no output folder in the case's folder.
   EXPECT_FALSE(fs::exists(folder / "out")) << c.name;
   EXPECT_FALSE(fs::exists(folder / "results")) << c.name;
@@ -117,7 +117,7 @@ TEST(CheckCommand, Chi053Summary)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_check";
   fs::create_directories(folder);
-  const std::string out = (folder / "out.txt").string();
+  const std::string out     = (folder / "out.txt").string();
   const std::string command = std::string("'") + SOFTCRYSTAL_BINARY_DIR +
                               "/pipeline/softcrystal' check '" +
                               source_path("scenes/chi053.prm").string() + "' > " + out;
@@ -139,11 +139,12 @@ TEST(CheckCommand, EveryShippedSceneIsValid)
   for (const auto &entry : fs::directory_iterator(source_path("scenes")))
     {
       const std::string name = entry.path().filename().string();
-      if (entry.path().extension() != ".prm" || name == "materials.prm" || name.rfind("study-", 0) == 0)
+      if (entry.path().extension() != ".prm" || name == "materials.prm" ||
+          name.rfind("study-", 0) == 0)
         continue; // study files are checked by running them (test_study_command.cc)
       const std::string command = std::string("'") + SOFTCRYSTAL_BINARY_DIR +
-                                  "/pipeline/softcrystal' check '" +
-                                  entry.path().string() + "' > /dev/null";
+                                  "/pipeline/softcrystal' check '" + entry.path().string() +
+                                  "' > /dev/null";
       EXPECT_EQ(std::system(command.c_str()), 0) << entry.path();
     }
 }
@@ -152,14 +153,15 @@ namespace
 {
   /// A fresh `folder` with the 2 x 2 chi053 crystal as scene.prm (its
   /// materials and published table beside it) and `settings` set in it.
-  void tiny_em_scene(const fs::path                                          &folder,
+  void tiny_em_scene(const fs::path                                         &folder,
                      const std::vector<std::pair<std::string, std::string>> &settings)
   {
     fs::remove_all(folder);
     fs::create_directories(folder);
     for (const std::string name : {"materials.prm", "published-table.csv"})
       fs::copy_file(source_path("scenes/" + name), folder / name);
-    std::vector<std::pair<std::string, std::string>> all = {{"Crystal/nx", "2"}, {"Crystal/ny", "2"}};
+    std::vector<std::pair<std::string, std::string>> all = {{"Crystal/nx", "2"},
+                                                            {"Crystal/ny", "2"}};
     all.insert(all.end(), settings.begin(), settings.end());
     write_file_atomically(folder / "scene.prm",
                           with_overrides(read_file(source_path("scenes/chi053.prm")), all));
@@ -173,13 +175,13 @@ TEST(FigureStep, ShellSyntaxInTheOutputFolderIsOnlyAName)
 {
   const fs::path    folder  = fs::temp_directory_path() / "softcrystal_shell_name";
   const std::string hostile = "out/q'; touch PWNED; echo '";
-  tiny_em_scene(folder, {{"Loading/max strain", "0.02"},
-                         {"Loading/unload", "false"},
-                         {"Output/folder", hostile}});
+  tiny_em_scene(
+      folder,
+      {{"Loading/max strain", "0.02"}, {"Loading/unload", "false"}, {"Output/folder", hostile}});
   const fs::path current = fs::current_path();
   fs::current_path(folder);
   const ProcessResult result = run_process(
-    {std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em", "scene.prm"});
+      {std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em", "scene.prm"});
   fs::current_path(current);
   EXPECT_TRUE(result.ok()) << result.output;
   EXPECT_FALSE(fs::exists(folder / "PWNED")) << "the folder name was run as a command";
@@ -195,12 +197,12 @@ TEST(FigureStep, AFailedFigureFailsTheCommandWithItsReason)
   tiny_em_scene(folder, {{"Loading/max strain", "0.01"}});
   fs::create_directories(folder / "out" / "stress_strain.png"); // a folder where the PNG goes
   const ProcessResult result =
-    run_process({std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em",
-                 (folder / "scene.prm").string(), "--out", (folder / "out").string()});
+      run_process({std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal", "em",
+                   (folder / "scene.prm").string(), "--out", (folder / "out").string()});
   EXPECT_TRUE(result.started);
   EXPECT_EQ(result.exit_code, 2) << result.output;
   EXPECT_NE(result.last_line().find("error: figures: em figures for"), std::string::npos)
-    << result.output;
+      << result.output;
   EXPECT_NE(result.last_line().find("stress_strain.png"), std::string::npos) << result.output;
   fs::remove_all(folder);
 }
@@ -214,12 +216,12 @@ TEST(ByteOrderMark, ScenesTablesAndCurvesWithOneReadAsWithout)
   fs::create_directories(folder);
   const std::string bom = "\xEF\xBB\xBF";
   for (const auto &[name, shipped] : std::vector<std::pair<std::string, std::string>>{
-         {"chi053.prm", "scenes/chi053.prm"},
-         {"materials.prm", "scenes/materials.prm"},
-         {"published-table.csv", "scenes/published-table.csv"},
-         {"curve.csv", "tests/ref/contact_wall_rubber5.csv"}})
+           {"chi053.prm", "scenes/chi053.prm"},
+           {"materials.prm", "scenes/materials.prm"},
+           {"published-table.csv", "scenes/published-table.csv"},
+           {"curve.csv", "tests/ref/contact_wall_rubber5.csv"}})
     write_file_atomically(folder / name, bom + read_file(source_path(shipped)));
-  const std::string exe = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+  const std::string   exe   = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
   const ProcessResult check = run_process({exe, "check", (folder / "chi053.prm").string()});
   EXPECT_TRUE(check.ok()) << check.output;
   EXPECT_NE(check.output.find("missing rows: 0"), std::string::npos) << check.output;

@@ -26,7 +26,7 @@ namespace
 
   std::vector<double> forces(const fs::path &file)
   {
-    const CsvRows rows = parse_csv(read_file(file), file.string());
+    const CsvRows       rows = parse_csv(read_file(file), file.string());
     std::vector<double> result;
     for (const auto &row : rows.rows)
       result.push_back(std::stod(row.fields[rows.column("force_N")]));
@@ -41,12 +41,14 @@ namespace
     for (const std::string ranks : {"one", "two"})
       {
         const std::string launcher = ranks == "two" ? "mpirun -np 2 --oversubscribe " : "";
-        ASSERT_EQ(run(launcher + exe + " contact " + args + " --out '" + (folder / ranks).string() + "'",
-                      folder / (ranks + ".err")),
-                  0)
-          << read_file(folder / (ranks + ".err"));
+        ASSERT_EQ(
+            run(launcher + exe + " contact " + args + " --out '" + (folder / ranks).string() + "'",
+                folder / (ranks + ".err")),
+            0)
+            << read_file(folder / (ranks + ".err"));
       }
-    const auto one = forces(folder / "one" / "curve.csv"), two = forces(folder / "two" / "curve.csv");
+    const auto one = forces(folder / "one" / "curve.csv"),
+               two = forces(folder / "two" / "curve.csv");
     ASSERT_EQ(one.size(), points);
     ASSERT_EQ(two.size(), one.size());
     for (std::size_t k = 0; k < one.size(); ++k)
@@ -60,7 +62,8 @@ TEST(ContactCommand, WritesTheCurveFitTimingAndVtuAndTwoRanksAgreeWithOne)
   fs::remove_all(folder);
   fs::create_directories(folder);
   expect_two_ranks_agree_with_one("--body rubber:5 --wall --points 10", folder, 10);
-  for (const char *name : {"curve.csv", "fit.txt", "timing.txt", "cell.pvd", "mesh.msh", "cell_010.pvtu"})
+  for (const char *name :
+       {"curve.csv", "fit.txt", "timing.txt", "cell.pvd", "mesh.msh", "cell_010.pvtu"})
     EXPECT_TRUE(fs::exists(folder / "one" / name)) << name;
   EXPECT_TRUE(fs::exists(folder / "two" / "cell_010.1.vtu")); // one piece per rank
   EXPECT_NE(read_file(folder / "one" / "fit.txt").find("k1="), std::string::npos);
@@ -74,7 +77,8 @@ TEST(ContactCommand, TwoRanksGiveThePairCurveOfOne)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_pair_cli";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  expect_two_ranks_agree_with_one("--body rubber:5 --body ptfe:2.65 --points 4 --no-vtu", folder, 4);
+  expect_two_ranks_agree_with_one("--body rubber:5 --body ptfe:2.65 --points 4 --no-vtu", folder,
+                                  4);
   fs::remove_all(folder);
 }
 
@@ -82,10 +86,12 @@ TEST(ContactCommand, NumericalFailureExitsOneWithThePartialCurve)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_fail";
   fs::remove_all(folder);
-  const int code = run(exe + " contact --body rubber:5 --wall --points 5 --max-newton 1 "
-                             "--max-step-cuts 2 --no-vtu --out '" + folder.string() + "'",
-                       folder.string() + ".err");
-  const std::string err = read_file(folder.string() + ".err");
+  const int         code = run(exe +
+                                   " contact --body rubber:5 --wall --points 5 --max-newton 1 "
+                                           "--max-step-cuts 2 --no-vtu --out '" +
+                                   folder.string() + "'",
+                               folder.string() + ".err");
+  const std::string err  = read_file(folder.string() + ".err");
   EXPECT_EQ(code, 1) << err;
   EXPECT_EQ(err.rfind("error: numerical failure: ", 0), 0u) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;

@@ -49,7 +49,7 @@ namespace
   /// Rows of a stress_strain.csv as columns by name.
   std::map<std::string, std::vector<std::string>> read_columns(const fs::path &file)
   {
-    const CsvRows csv = parse_csv(read_file(file), file.string());
+    const CsvRows                                   csv = parse_csv(read_file(file), file.string());
     std::map<std::string, std::vector<std::string>> columns;
     for (const auto &row : csv.rows)
       for (std::size_t i = 0; i < csv.header.size(); ++i)
@@ -59,18 +59,17 @@ namespace
 
   /// A table for the scene's radii from the published soft-soft law and a
   /// hard/soft stiffness ratio (test data, see the CSV's header).
-  void write_generated_table(const fs::path &folder, const std::string &scene,
-                             const double ratio)
+  void write_generated_table(const fs::path &folder, const std::string &scene, const double ratio)
   {
     const std::string listing = (folder / "check.txt").string();
     run("cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR +
         "/pipeline/softcrystal' check " + scene + " > " + listing);
-    const double k1 = 1.3458, k2 = 0.1264, alpha = 2.9792; // published soft-soft
+    const double       k1 = 1.3458, k2 = 0.1264, alpha = 2.9792; // published soft-soft
     std::ostringstream table;
     table << "# softcrystal contact table, schema 1\n"
           << "material_a,radius_a_mm,material_b,radius_b_mm,k1,k2,alpha,delta_min_mm,"
              "delta_max_mm,rms_rel_error,plane,thickness_mm,source\n";
-    const std::regex pair("contact (\\w+):([0-9.]+)-(\\w+):([0-9.]+): ");
+    const std::regex   pair("contact (\\w+):([0-9.]+)-(\\w+):([0-9.]+): ");
     std::istringstream in(read_file(listing));
     std::string        line;
     while (std::getline(in, line))
@@ -78,18 +77,19 @@ namespace
         std::smatch m;
         if (!std::regex_search(line, m, pair))
           continue;
-        const int hard = (m[1] == "ptfe") + (m[3] == "ptfe");
+        const int    hard   = (m[1] == "ptfe") + (m[3] == "ptfe");
         const double factor = hard == 0 ? 1 : hard == 2 ? ratio : 2 * ratio / (1 + ratio);
         table << m[1] << ',' << m[2] << ',' << m[3] << ',' << m[4] << ',' << factor * k1 << ','
-              << factor * k2 << ',' << alpha << ",,,,stress,9,test:series-spring ratio "
-              << ratio << '\n';
+              << factor * k2 << ',' << alpha << ",,,,stress,9,test:series-spring ratio " << ratio
+              << '\n';
       }
     std::ofstream(folder / "generated-table.csv") << table.str();
   }
 } // namespace
 
 class DemScene : public ::testing::TestWithParam<Case>
-{};
+{
+};
 
 TEST_P(DemScene, RunsAndMeetsItsTargets)
 {
@@ -115,23 +115,22 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
     }
   std::ofstream(folder / "scene.prm") << scene;
   const std::string err = (folder / "stderr.txt").string();
-  const int code = run("cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR +
-                       "/pipeline/softcrystal' " + c.command +
-                       " scene.prm --out out --no-pictures > /dev/null 2> " +
-                       err);
+  const int         code =
+      run("cd '" + folder.string() + "' && '" + SOFTCRYSTAL_BINARY_DIR + "/pipeline/softcrystal' " +
+          c.command + " scene.prm --out out --no-pictures > /dev/null 2> " + err);
   const std::string message = read_file(err);
   if (c.expect == "blowup")
     {
       EXPECT_EQ(code, 1) << message;
       EXPECT_NE(message.find("error: numerical failure: DEM blow-up at t = "), std::string::npos)
-        << message;
+          << message;
       EXPECT_NE(message.find("likely cause: time step too large"), std::string::npos) << message;
       EXPECT_FALSE(fs::exists(folder / "out" / "stress_strain.csv"));
       EXPECT_TRUE(fs::exists(folder / "out" / "stress_strain.partial.csv"));
       return;
     }
   ASSERT_EQ(code, 0) << message;
-  auto columns = read_columns(folder / "out" / "stress_strain.csv");
+  auto                columns = read_columns(folder / "out" / "stress_strain.csv");
   std::vector<double> stress, strain, pairs;
   std::vector<double> loading_stress;
   for (std::size_t k = 0; k < columns["strain"].size(); ++k)
@@ -145,10 +144,10 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
     }
   const std::size_t at_max = std::max_element(strain.begin(), strain.end()) - strain.begin();
   std::map<std::string, double> metric = {
-    {"max_pair", pairs[at_max]},
-    {"final_pair", pairs.back()},
-    {"drops", static_cast<double>(count_stress_drops(loading_stress))},
-    {"peak_kPa", *std::max_element(stress.begin(), stress.end())}};
+      {"max_pair", pairs[at_max]},
+      {"final_pair", pairs.back()},
+      {"drops", static_cast<double>(count_stress_drops(loading_stress))},
+      {"peak_kPa", *std::max_element(stress.begin(), stress.end())}};
   std::istringstream checks(c.checks);
   std::string        check;
   const std::regex   form("(\\w+)(>=|<=|<|>)([-0-9.e]+)");
@@ -157,10 +156,12 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
       std::smatch m;
       ASSERT_TRUE(std::regex_match(check, m, form)) << "bad check " << check;
       ASSERT_TRUE(metric.count(m[1])) << "unknown metric " << m[1];
-      const double value = metric[m[1]], bound = std::stod(m[3]);
+      const double      value = metric[m[1]], bound = std::stod(m[3]);
       const std::string op = m[2];
-      const bool ok = op == ">=" ? value >= bound : op == "<=" ? value <= bound
-                      : op == "<" ? value < bound : value > bound;
+      const bool        ok = op == ">="   ? value >= bound
+                             : op == "<=" ? value <= bound
+                             : op == "<"  ? value < bound
+                                          : value > bound;
       EXPECT_TRUE(ok) << c.name << ": " << m[1] << " = " << value << ", wanted " << op << bound;
     }
   fs::remove_all(folder);

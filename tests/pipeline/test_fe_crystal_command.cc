@@ -42,7 +42,8 @@ namespace
     return WEXITSTATUS(std::system(line.c_str()));
   }
 
-  std::vector<double> column(const CsvRows &rows, const std::string &name, const std::string &phase = "")
+  std::vector<double> column(const CsvRows &rows, const std::string &name,
+                             const std::string &phase = "")
   {
     std::vector<double> values;
     for (const auto &row : rows.rows)
@@ -55,7 +56,8 @@ namespace
   fs::path small_scene(const fs::path &folder, const std::string &crystal, const std::string &extra)
   {
     std::string text = read_file(source_path("scenes/fe-small.prm"));
-    text = std::regex_replace(text, std::regex("materials\\.prm"), source_path("scenes/materials.prm").string());
+    text             = std::regex_replace(text, std::regex("materials\\.prm"),
+                                          source_path("scenes/materials.prm").string());
     text = std::regex_replace(text, std::regex("\\.\\./results/default/contact-table\\.csv"),
                               source_path("results/default/contact-table.csv").string());
     if (!crystal.empty())
@@ -68,16 +70,17 @@ namespace
   /// The 2 x 2 + 1 crystal to 6 % in strain steps of 2 %, `fe_settings`
   /// added to its FE crystal section, run as folder/name/out under
   /// `launcher` (empty: one process); the exit code.
-  int run_tiny_crystal(const fs::path &folder, const std::string &name, const std::string &fe_settings,
-                       const std::string &launcher = "")
+  int run_tiny_crystal(const fs::path &folder, const std::string &name,
+                       const std::string &fe_settings, const std::string &launcher = "")
   {
     fs::create_directories(folder / name);
     const fs::path scene =
-      small_scene(folder / name, "  set nx = 2\n  set ny = 2\n",
-                  "subsection Loading\n  set max strain = 0.06\n  set unload = false\nend\n"
-                  "subsection FE crystal\n  set strain step = 0.02\n" + fe_settings + "end\n");
+        small_scene(folder / name, "  set nx = 2\n  set ny = 2\n",
+                    "subsection Loading\n  set max strain = 0.06\n  set unload = false\nend\n"
+                    "subsection FE crystal\n  set strain step = 0.02\n" +
+                        fe_settings + "end\n");
     return run(launcher + exe + " fe-crystal '" + scene.string() + "' --no-pictures --out '" +
-                 (folder / name / "out").string() + "'",
+                   (folder / name / "out").string() + "'",
                folder / name / "err");
   }
 } // namespace
@@ -87,24 +90,26 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_small";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const fs::path scene =
-    small_scene(folder, "", "subsection Loading\n  set max strain = 0.05\n  set unload = true\nend\n");
-  ASSERT_EQ(run(exe + " fe-crystal '" + scene.string() + "' --out '" + (folder / "out").string() + "'",
-                folder / "err"),
-            0)
-    << read_file(folder / "err");
+  const fs::path scene = small_scene(
+      folder, "", "subsection Loading\n  set max strain = 0.05\n  set unload = true\nend\n");
+  ASSERT_EQ(
+      run(exe + " fe-crystal '" + scene.string() + "' --out '" + (folder / "out").string() + "'",
+          folder / "err"),
+      0)
+      << read_file(folder / "err");
   const fs::path out  = folder / "out";
   const CsvRows  rows = parse_csv(read_file(out / "stress_strain.csv"), "stress_strain.csv");
   EXPECT_EQ(rows.header_line.rfind("strain,stress_kPa,", 0), 0u);
   for (const char *name : {"newton_iterations", "stabilisation_energy_fraction", "pair_fraction"})
     EXPECT_GE(rows.column(name), 0) << name;
 
-  const std::vector<double> strain = column(rows, "strain", "loading"),
-                            top    = column(rows, "stress_kPa", "loading"),
-                            bottom = column(rows, "stress_bottom_kPa", "loading"),
+  const std::vector<double> strain        = column(rows, "strain", "loading"),
+                            top           = column(rows, "stress_kPa", "loading"),
+                            bottom        = column(rows, "stress_bottom_kPa", "loading"),
                             side_friction = column(rows, "side_friction_kPa", "loading"),
-                            pairs  = column(rows, "pair_fraction", "loading"),
-                            stabilisation = column(rows, "stabilisation_energy_fraction", "loading");
+                            pairs         = column(rows, "pair_fraction", "loading"),
+                            stabilisation =
+                                column(rows, "stabilisation_energy_fraction", "loading");
   ASSERT_FALSE(strain.empty());
   EXPECT_NEAR(strain.back(), 0.05, 1e-9);
   for (std::size_t k = 0; k < strain.size(); ++k)
@@ -143,11 +148,14 @@ TEST(FeCrystalCommand, SmallCrystalToFivePercentAndBack)
   for (const char *label : {"initial", "eps05", "unloaded"})
     {
       EXPECT_TRUE(fs::exists(out / "snapshots" / (std::string(label) + ".csv"))) << label;
-      EXPECT_TRUE(fs::exists(out / "vtu" / ("crystal_" + std::string(label) + "_000.pvtu"))) << label;
+      EXPECT_TRUE(fs::exists(out / "vtu" / ("crystal_" + std::string(label) + "_000.pvtu")))
+          << label;
     }
-  for (const char *name : {"vtu/crystal.pvd", "shape_factor.csv", "timing.txt", "stress_strain.png"})
+  for (const char *name :
+       {"vtu/crystal.pvd", "shape_factor.csv", "timing.txt", "stress_strain.png"})
     EXPECT_TRUE(fs::exists(out / name)) << name;
-  EXPECT_FALSE(fs::exists(out / "stress_strain.partial.csv")); // kept only while running or after a failure
+  EXPECT_FALSE(
+      fs::exists(out / "stress_strain.partial.csv")); // kept only while running or after a failure
   // Snapshot rows: one per disk, the DEM's columns.
   const CsvRows snapshot = parse_csv(read_file(out / "snapshots" / "eps05.csv"), "eps05.csv");
   EXPECT_EQ(snapshot.rows.size(), 18u);
@@ -164,18 +172,19 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   // transformation (measured: 25 % in about 3 minutes).
   const auto scene = [&](const std::string &name, const double stabilisation) {
     fs::create_directories(folder / name);
-    return small_scene(folder / name, "",
-                       "subsection Loading\n  set max strain = 0.25\n  set unload = false\nend\n"
-                       "subsection FE crystal\n  set boundary size = 0.4\n  set strain step = 0.0125\n"
-                       "  set stabilisation = " +
-                         std::to_string(stabilisation) + "\nend\n");
+    return small_scene(
+        folder / name, "",
+        "subsection Loading\n  set max strain = 0.25\n  set unload = false\nend\n"
+        "subsection FE crystal\n  set boundary size = 0.4\n  set strain step = 0.0125\n"
+        "  set stabilisation = " +
+            std::to_string(stabilisation) + "\nend\n");
   };
   // The two FE runs side by side (the test's wall time is CI's longest).
   const auto fe_run = [&](const std::string &name, const double stabilisation) {
     const fs::path prm = scene(name, stabilisation);
     return std::async(std::launch::async, [&folder, name, prm] {
-      return run(exe + " fe-crystal '" + prm.string() + "' --no-pictures --out '" + (folder / name / "out").string() +
-                   "'",
+      return run(exe + " fe-crystal '" + prm.string() + "' --no-pictures --out '" +
+                     (folder / name / "out").string() + "'",
                  folder / name / "err");
     });
   };
@@ -183,15 +192,16 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   ASSERT_EQ(full.get(), 0) << read_file(folder / "fe" / "err");
   ASSERT_EQ(halved.get(), 0) << read_file(folder / "half" / "err");
   ASSERT_EQ(run(exe + " dem '" + scene("dem", 0.05).string() + "' --no-pictures --out '" +
-                  (folder / "dem" / "out").string() + "'",
+                    (folder / "dem" / "out").string() + "'",
                 folder / "dem" / "err"),
             0)
-    << read_file(folder / "dem" / "err");
+      << read_file(folder / "dem" / "err");
   const CsvRows fe   = parse_csv(read_file(folder / "fe" / "out" / "stress_strain.csv"), "fe");
   const CsvRows half = parse_csv(read_file(folder / "half" / "out" / "stress_strain.csv"), "half");
   const CsvRows dem  = parse_csv(read_file(folder / "dem" / "out" / "stress_strain.csv"), "dem");
   const std::vector<double> strain = column(fe, "strain"), top = column(fe, "stress_kPa"),
-                            bottom = column(fe, "stress_bottom_kPa"), pairs = column(fe, "pair_fraction"),
+                            bottom        = column(fe, "stress_bottom_kPa"),
+                            pairs         = column(fe, "pair_fraction"),
                             side_friction = column(fe, "side_friction_kPa"),
                             stabilisation = column(fe, "stabilisation_energy_fraction");
   ASSERT_FALSE(strain.empty());
@@ -216,7 +226,8 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   EXPECT_TRUE(fs::exists(folder / "fe" / "out" / "snapshots" / "eps25.csv"));
   // Half the stabilisation, through the transformation: the same curve
   // (measured within 0.6 %) and the pairs at the same strain.
-  const std::vector<double> half_top = column(half, "stress_kPa"), half_pairs = column(half, "pair_fraction");
+  const std::vector<double> half_top   = column(half, "stress_kPa"),
+                            half_pairs = column(half, "pair_fraction");
   ASSERT_EQ(half_top.size(), top.size());
   for (std::size_t k = 1; k < top.size(); ++k)
     {
@@ -231,24 +242,29 @@ TEST(FeCrystalCommand, TwoRanksAndHalfTheStabilisationGiveTheSameCurve)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_ranks";
   fs::remove_all(folder);
   fs::create_directories(folder);
-  const auto curve = [&](const std::string &name, const std::string &launcher, const double stabilisation) {
-    EXPECT_EQ(run_tiny_crystal(folder, name, "  set stabilisation = " + std::to_string(stabilisation) + "\n",
+  const auto curve = [&](const std::string &name, const std::string &launcher,
+                         const double stabilisation) {
+    EXPECT_EQ(run_tiny_crystal(folder, name,
+                               "  set stabilisation = " + std::to_string(stabilisation) + "\n",
                                launcher),
               0)
-      << read_file(folder / name / "err");
+        << read_file(folder / name / "err");
     const fs::path file = folder / name / "out" / "stress_strain.csv";
     if (!fs::exists(file))
       return std::vector<double>();
     // The top wall is the only source of energy: the strain energy never
     // exceeds its work (a state that did was a folded disk, 20x the work,
     // from an extrapolated relaxation; it went unseen for a session).
-    const auto table = parse_csv(read_file(file), file.string());
-    const std::vector<double> elastic = column(table, "elastic_J"), work = column(table, "wall_work_J"),
-                              dissipated = column(table, "dissipated_J"), friction = column(table, "friction_J");
+    const auto                table      = parse_csv(read_file(file), file.string());
+    const std::vector<double> elastic    = column(table, "elastic_J"),
+                              work       = column(table, "wall_work_J"),
+                              dissipated = column(table, "dissipated_J"),
+                              friction   = column(table, "friction_J");
     for (std::size_t k = 1; k < elastic.size(); ++k)
       {
         EXPECT_LE(elastic[k], work[k]) << name << " state " << k;
-        EXPECT_NEAR((elastic[k] + dissipated[k] + friction[k]) / work[k], 1, 0.1) << name << " state " << k;
+        EXPECT_NEAR((elastic[k] + dissipated[k] + friction[k]) / work[k], 1, 0.1)
+            << name << " state " << k;
         EXPECT_GT(friction[k], 0) << name << " state " << k; // the scene's mu = 0.01, as the DEM's
       }
     return column(table, "stress_kPa");
@@ -287,18 +303,22 @@ TEST(FeCrystalCommand, SubStepsThatFailAreCarriedByRaisedStabilisationToTheSameC
   fs::create_directories(folder);
   const std::string restricted = "  set max newton iterations = 8\n  set max step cuts = 0\n";
   ASSERT_EQ(run_tiny_crystal(folder, "free", ""), 0) << read_file(folder / "free" / "err");
-  EXPECT_EQ(run_tiny_crystal(folder, "never", restricted + "  set max stabilisation raises = 0\n"), 1);
-  EXPECT_NE(read_file(folder / "never" / "err").find("no convergence from strain 0.02 to 0.04"), std::string::npos)
-    << read_file(folder / "never" / "err");
-  ASSERT_EQ(run_tiny_crystal(folder, "raised", restricted), 0) << read_file(folder / "raised" / "err");
+  EXPECT_EQ(run_tiny_crystal(folder, "never", restricted + "  set max stabilisation raises = 0\n"),
+            1);
+  EXPECT_NE(read_file(folder / "never" / "err").find("no convergence from strain 0.02 to 0.04"),
+            std::string::npos)
+      << read_file(folder / "never" / "err");
+  ASSERT_EQ(run_tiny_crystal(folder, "raised", restricted), 0)
+      << read_file(folder / "raised" / "err");
 
   const auto table = [&](const std::string &name) {
     const fs::path file = folder / name / "out" / "stress_strain.csv";
     return parse_csv(read_file(file), file.string());
   };
-  const CsvRows free = table("free"), raised = table("raised");
-  const std::vector<double> free_stress = column(free, "stress_kPa"), raised_stress = column(raised, "stress_kPa"),
-                            raised_bottom = column(raised, "stress_bottom_kPa"),
+  const CsvRows             free = table("free"), raised = table("raised");
+  const std::vector<double> free_stress     = column(free, "stress_kPa"),
+                            raised_stress   = column(raised, "stress_kPa"),
+                            raised_bottom   = column(raised, "stress_bottom_kPa"),
                             raised_friction = column(raised, "side_friction_kPa");
   ASSERT_EQ(free_stress.size(), 4u);
   ASSERT_EQ(raised_stress.size(), free_stress.size());
@@ -306,7 +326,8 @@ TEST(FeCrystalCommand, SubStepsThatFailAreCarriedByRaisedStabilisationToTheSameC
     {
       EXPECT_NEAR(raised_stress[k] / free_stress[k], 1, 2e-3) << "state " << k;
       // The walls balance: top = bottom + the side walls' friction.
-      EXPECT_NEAR((raised_bottom[k] + raised_friction[k]) / raised_stress[k], 1, 0.01) << "state " << k;
+      EXPECT_NEAR((raised_bottom[k] + raised_friction[k]) / raised_stress[k], 1, 0.01)
+          << "state " << k;
     }
   const std::vector<double> raised_substeps = column(raised, "raised_substeps"),
                             fraction        = column(raised, "stabilisation_energy_fraction");
@@ -325,26 +346,32 @@ TEST(FeCrystalCommand, TheRunRerunsTheFeCrystalWhenFrictionChangesNotWhenTheLoad
   fs::create_directories(folder);
   const auto run_with = [&](const std::string &friction, const std::string &speed,
                             const std::string &fe_settings = "") {
-    small_scene(folder, "  set nx = 2\n  set ny = 2\n",
-                "subsection Loading\n  set max strain = 0.02\n  set unload = false\n  set wall speed = " + speed +
-                  "\nend\nsubsection Contact\n  set friction = " + friction +
-                  "\nend\nsubsection FE crystal\n  set strain step = 0.02\n" + fe_settings + "end\n"
-                  "subsection Output\n  set stages = fe-crystal\nend\n");
-    const std::string line = "cd '" + folder.string() + "' && CI=1 " + exe + " run scene.prm --no-pictures > log 2> err";
+    small_scene(
+        folder, "  set nx = 2\n  set ny = 2\n",
+        "subsection Loading\n  set max strain = 0.02\n  set unload = false\n  set wall speed = " +
+            speed + "\nend\nsubsection Contact\n  set friction = " + friction +
+            "\nend\nsubsection FE crystal\n  set strain step = 0.02\n" + fe_settings +
+            "end\n"
+            "subsection Output\n  set stages = fe-crystal\nend\n");
+    const std::string line =
+        "cd '" + folder.string() + "' && CI=1 " + exe + " run scene.prm --no-pictures > log 2> err";
     EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 0) << read_file(folder / "err");
     return read_file(folder / "log");
   };
   EXPECT_NE(run_with("0.01", "1").find("stage fe-crystal: ran"), std::string::npos);
-  EXPECT_NE(run_with("0.01", "2").find("stage fe-crystal: skipped"), std::string::npos); // the DEM's only
-  EXPECT_NE(run_with("0.02", "2").find("stage fe-crystal: ran"), std::string::npos);     // the FE's too
+  EXPECT_NE(run_with("0.01", "2").find("stage fe-crystal: skipped"),
+            std::string::npos); // the DEM's only
+  EXPECT_NE(run_with("0.02", "2").find("stage fe-crystal: ran"), std::string::npos); // the FE's too
   // Every solver setting of the scene's FE crystal section is in its key
   // (each run changes one more).
   std::string settings;
-  for (const char *setting : {"  set max newton iterations = 40\n", "  set max stabilisation raises = 2\n",
-                              "  set max step cuts = 6\n", "  set penetration tolerance = 0.02\n"})
+  for (const char *setting :
+       {"  set max newton iterations = 40\n", "  set max stabilisation raises = 2\n",
+        "  set max step cuts = 6\n", "  set penetration tolerance = 0.02\n"})
     {
       settings += setting;
-      EXPECT_NE(run_with("0.02", "2", settings).find("stage fe-crystal: ran"), std::string::npos) << setting;
+      EXPECT_NE(run_with("0.02", "2", settings).find("stage fe-crystal: ran"), std::string::npos)
+          << setting;
     }
   fs::remove_all(folder);
 }
@@ -363,14 +390,16 @@ TEST(FeCrystalCommand, TheRunUnderMpirunRunsTheFeCrystalOnAllRanksAndTheRestOnce
                 "subsection Loading\n  set max strain = 0.02\n  set unload = false\nend\n"
                 "subsection FE crystal\n  set strain step = 0.02\nend\n"
                 "subsection Output\n  set stages = dem, fe-crystal\nend\n");
-    const std::string line = "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
-                             launcher + exe + " run scene.prm --no-pictures --out out > log 2> err";
+    const std::string line =
+        "cd '" + dir.string() +
+        "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " + launcher + exe +
+        " run scene.prm --no-pictures --out out > log 2> err";
     EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 0) << read_file(dir / "err");
     return dir;
   };
-  const fs::path one = run_in("one", ""), two = run_in("two", "mpirun -np 2 --oversubscribe ");
-  const std::string log = read_file(two / "log");
-  const auto count = [&](const std::string &text) {
+  const fs::path    one = run_in("one", ""), two = run_in("two", "mpirun -np 2 --oversubscribe ");
+  const std::string log   = read_file(two / "log");
+  const auto        count = [&](const std::string &text) {
     std::size_t n = 0;
     for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1))
       ++n;
@@ -379,11 +408,13 @@ TEST(FeCrystalCommand, TheRunUnderMpirunRunsTheFeCrystalOnAllRanksAndTheRestOnce
   EXPECT_EQ(count("stage dem: ran"), 1u) << log;
   EXPECT_EQ(count("stage fe-crystal: ran"), 1u) << log;
   EXPECT_EQ(count("stage summary"), 1u) << log;
-  EXPECT_NE(read_file(two / "out" / "fe-crystal" / "timing.txt").find("ranks: 2"), std::string::npos);
+  EXPECT_NE(read_file(two / "out" / "fe-crystal" / "timing.txt").find("ranks: 2"),
+            std::string::npos);
   EXPECT_TRUE(fs::exists(two / "out" / "REPORT.md"));
   EXPECT_TRUE(fs::exists(two / "out" / "comparison.csv"));
   // The DEM ran once, as in one process: the same file, bit for bit.
-  EXPECT_EQ(read_file(two / "out" / "dem" / "stress_strain.csv"), read_file(one / "out" / "dem" / "stress_strain.csv"));
+  EXPECT_EQ(read_file(two / "out" / "dem" / "stress_strain.csv"),
+            read_file(one / "out" / "dem" / "stress_strain.csv"));
   const auto stress = [](const fs::path &dir) {
     const fs::path file = dir / "out" / "fe-crystal" / "stress_strain.csv";
     return column(parse_csv(read_file(file), file.string()), "stress_kPa");

@@ -32,21 +32,20 @@ namespace
     fs::create_directories(folder);
     for (const std::string f : {"materials.prm", "published-table.csv"})
       fs::copy_file(source_path("scenes/" + f), folder / f);
-    std::ofstream(folder / "small.prm")
-      << with_overrides(read_file(source_path("scenes/chi053.prm")),
-                        {{"Crystal/nx", "4"},
-                         {"Crystal/ny", "5"},
-                         {"Loading/wall speed", speed},
-                         {"Minimiser/increment", "0.01"}});
+    std::ofstream(folder / "small.prm") << with_overrides(
+        read_file(source_path("scenes/chi053.prm")), {{"Crystal/nx", "4"},
+                                                      {"Crystal/ny", "5"},
+                                                      {"Loading/wall speed", speed},
+                                                      {"Minimiser/increment", "0.01"}});
     return folder;
   }
 
   std::string run(const fs::path &folder)
   {
-    const std::string log = (folder / "run.log").string();
-    const int status = std::system(("cd '" + folder.string() + "' && '" + binary +
+    const std::string log    = (folder / "run.log").string();
+    const int         status = std::system(("cd '" + folder.string() + "' && '" + binary +
                                     "' run small.prm --no-pictures > '" + log + "' 2>&1")
-                                     .c_str());
+                                               .c_str());
     EXPECT_EQ(WEXITSTATUS(status), 0) << read_file(log);
     return read_file(log);
   }
@@ -59,8 +58,8 @@ namespace
 
 TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
 {
-  const fs::path folder = prepare("cache", "20");
-  const std::string first = run(folder);
+  const fs::path    folder = prepare("cache", "20");
+  const std::string first  = run(folder);
   EXPECT_TRUE(stage_line(first, "dem", "ran")) << first;
   EXPECT_TRUE(stage_line(first, "em", "ran")) << first;
   EXPECT_TRUE(fs::exists(folder / "out/small/REPORT.md"));
@@ -122,7 +121,7 @@ TEST(Run, AStageWhoseResultFilesChangedOrWentMissingRunsAgain)
 // the first; the first finishes with every file.
 TEST(Run, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstRuns)
 {
-  const fs::path folder = prepare("locked", "4");
+  const fs::path    folder    = prepare("locked", "4");
   const std::string first_log = (folder / "first.log").string();
   const std::string started   = "cd '" + folder.string() + "' && ('" + binary +
                               "' run small.prm --no-pictures > '" + first_log +
@@ -133,10 +132,10 @@ TEST(Run, ASecondRunIntoTheSameFolderIsRefusedWhileTheFirstRuns)
   for (int k = 0; k < 200 && !(fs::exists(lock) && fs::file_size(lock) > 0); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   const std::string second_log = (folder / "second.log").string();
-  const int status = std::system(("cd '" + folder.string() + "' && '" + binary +
+  const int         status     = std::system(("cd '" + folder.string() + "' && '" + binary +
                                   "' run small.prm --no-pictures > '" + second_log + "' 2>&1")
-                                   .c_str());
-  const std::string second = read_file(second_log);
+                                                 .c_str());
+  const std::string second     = read_file(second_log);
   EXPECT_EQ(WEXITSTATUS(status), 2) << second;
   EXPECT_NE(second.find("in use by another softcrystal run (pid "), std::string::npos) << second;
   const std::string pid = trim(read_file(folder / "pid"));
@@ -152,21 +151,21 @@ TEST(Run, KilledDuringAStageResumesThereWithTheSameResult)
   run(reference);
   const std::string expected = read_file(reference / "out/small/dem/stress_strain.csv");
 
-  const fs::path folder = prepare("killed", "4");
+  const fs::path    folder   = prepare("killed", "4");
   const std::string pid_file = (folder / "pid").string();
   std::system(("cd '" + folder.string() + "' && ('" + binary +
                "' run small.prm --no-pictures > run.log 2>&1 & echo $! > '" + pid_file + "')")
-                .c_str());
+                  .c_str());
   // Wait until the DEM stage has started, then terminate the run.
   for (int k = 0; k < 200 && !fs::exists(folder / "out/small/dem.partial"); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const std::string pid = read_file(pid_file);
   std::system(("kill -TERM " + pid + "; while kill -0 " + pid + " 2>/dev/null; do sleep 0.05; done")
-                .c_str());
+                  .c_str());
   ASSERT_TRUE(fs::exists(folder / "out/small/table/stage.key"));
   EXPECT_FALSE(fs::exists(folder / "out/small/dem/stage.key"))
-    << "the DEM stage finished before the kill: make it longer";
+      << "the DEM stage finished before the kill: make it longer";
 
   const std::string resumed = run(folder);
   EXPECT_TRUE(stage_line(resumed, "table", "skipped")) << resumed;
@@ -181,20 +180,20 @@ TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
 {
   // A 3 x 3 crystal, fast loading, L-BFGS: DEM and minimiser comparison runs.
   const fs::path folder = prepare("convergence", "8.0");
-  write_file_atomically(folder / "small.prm",
-                        with_overrides(read_file(folder / "small.prm"),
-                                       {{"Crystal/nx", "3"},
-                                        {"Crystal/ny", "3"},
-                                        {"Minimiser/method", "lbfgs"}}));
+  write_file_atomically(
+      folder / "small.prm",
+      with_overrides(read_file(folder / "small.prm"),
+                     {{"Crystal/nx", "3"}, {"Crystal/ny", "3"}, {"Minimiser/method", "lbfgs"}}));
   const std::string log = (folder / "run.log").string();
-  const int status = std::system(("cd '" + folder.string() + "' && CI=1 '" + binary +
-                                  "' run small.prm --no-pictures --convergence > '" + log + "' 2>&1")
-                                   .c_str());
+  const int         status =
+      std::system(("cd '" + folder.string() + "' && CI=1 '" + binary +
+                   "' run small.prm --no-pictures --convergence > '" + log + "' 2>&1")
+                      .c_str());
   ASSERT_EQ(WEXITSTATUS(status), 0) << read_file(log);
   EXPECT_TRUE(stage_line(read_file(log), "convergence", "ran")) << read_file(log);
   for (const std::string stage : {"dem", "em"})
     {
-      const fs::path csv = folder / "out" / "small" / "convergence" / (stage + ".csv");
+      const fs::path csv  = folder / "out" / "small" / "convergence" / (stage + ".csv");
       const CsvRows  rows = parse_csv(read_file(csv), csv.string());
       ASSERT_EQ(rows.rows.size(), 3u) << stage; // reference, a cheaper variant, the scene
       EXPECT_EQ(rows.rows[0].fields[0], "reference");
@@ -217,7 +216,7 @@ TEST(Run, ConvergenceAddsErrorAgainstRunTimeOfEveryStageToTheReport)
 TEST(Run, EachCachedStageHasItsOwnCodeHash)
 {
   const std::string dem = stage_code_version("dem"), em = stage_code_version("em"),
-                    fe  = stage_code_version("fe-crystal");
+                    fe = stage_code_version("fe-crystal");
   EXPECT_EQ(dem.size(), 16u);
   EXPECT_NE(dem, em);
   EXPECT_NE(dem, fe);

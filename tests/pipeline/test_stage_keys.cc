@@ -43,8 +43,8 @@ namespace
       {
         if (trim(line).empty() || trim(line)[0] == '#')
           continue;
-        const auto bar = line.find('|');
-        Expectation e{trim(line.substr(0, bar)), {}};
+        const auto         bar = line.find('|');
+        Expectation        e{trim(line.substr(0, bar)), {}};
         std::istringstream stages(line.substr(bar + 1));
         for (std::string s; stages >> s;)
           e.stages.insert(s);
@@ -54,14 +54,16 @@ namespace
   }
 
   /// The stages tests/data/stage_reads.txt lists for `path`.
-  std::set<std::string> expected_stages(const std::vector<Expectation> &list, const std::string &path)
+  std::set<std::string> expected_stages(const std::vector<Expectation> &list,
+                                        const std::string              &path)
   {
     for (const Expectation &e : list)
       if (e.pattern == path ||
           (e.pattern.size() > 2 && e.pattern.compare(e.pattern.size() - 2, 2, "/*") == 0 &&
            path.rfind(e.pattern.substr(0, e.pattern.size() - 1), 0) == 0))
         return e.stages;
-    ADD_FAILURE() << path << " matches no line of tests/data/stage_reads.txt: say which stages read it";
+    ADD_FAILURE() << path
+                  << " matches no line of tests/data/stage_reads.txt: say which stages read it";
     return {};
   }
 
@@ -82,45 +84,45 @@ namespace
       // table rows for them, for plane strain and for a 10 mm crystal, so
       // that material, plane and thickness can change to ones it serves.
       const std::string library = read_file(source_path("scenes/materials.prm"));
-      const std::string more =
-        std::regex_replace(std::regex_replace(library, std::regex("subsection rubber"), "subsection soft"),
-                           std::regex("subsection ptfe"), "subsection hard");
+      const std::string more    = std::regex_replace(
+             std::regex_replace(library, std::regex("subsection rubber"), "subsection soft"),
+             std::regex("subsection ptfe"), "subsection hard");
       for (const std::string f : {"materials.prm", "materials-copy.prm"})
         std::ofstream(folder / f) << with_overrides(library, prm_entries(more));
-      std::string table = read_file(source_path("scenes/published-table.csv"));
-      std::istringstream in(table);
+      std::string           table = read_file(source_path("scenes/published-table.csv"));
+      std::istringstream    in(table);
       std::string           more_rows, line;
       std::set<std::string> rows_seen;
       while (std::getline(in, line))
         if (line.find(",stress,") != std::string::npos && line[0] != '#')
           for (const std::string soft : {"rubber", "soft"})
             for (const std::string hard : {"ptfe", "hard"})
-            {
-              const std::string row = std::regex_replace(
-                std::regex_replace(line, std::regex("rubber"), soft), std::regex("ptfe"), hard);
-              if (!rows_seen.insert(row).second)
-                continue;
-              for (const std::string plane : {",stress,", ",strain,"})
-                for (const std::string thickness : {"9,", "10,"})
-                  {
-                    const std::string variant =
-                      std::regex_replace(row, std::regex(",stress,9,"), plane + thickness);
-                    if (variant != line)
-                      more_rows += variant + '\n';
-                  }
-            }
+              {
+                const std::string row = std::regex_replace(
+                    std::regex_replace(line, std::regex("rubber"), soft), std::regex("ptfe"), hard);
+                if (!rows_seen.insert(row).second)
+                  continue;
+                for (const std::string plane : {",stress,", ",strain,"})
+                  for (const std::string thickness : {"9,", "10,"})
+                    {
+                      const std::string variant =
+                          std::regex_replace(row, std::regex(",stress,9,"), plane + thickness);
+                      if (variant != line)
+                        more_rows += variant + '\n';
+                    }
+              }
       table += more_rows;
       for (const std::string f : {"table.csv", "table-copy.csv"})
         std::ofstream(folder / f) << table;
-      base_text = with_overrides(read_file(source_path("scenes/chi053.prm")),
-                                 {{"Materials/library", "materials.prm"},
-                                  {"Contact/table", "table.csv"},
-                                  {"Crystal/nx", "2"},
-                                  {"Crystal/ny", "2"},
-                                  {"Loading/max strain", "0.04"},
-                                  {"Loading/wall speed", "20"},
-                                  {"DEM/output interval", "0.004"},
-                                  {"Minimiser/increment", "0.01"}});
+      base_text  = with_overrides(read_file(source_path("scenes/chi053.prm")),
+                                  {{"Materials/library", "materials.prm"},
+                                   {"Contact/table", "table.csv"},
+                                   {"Crystal/nx", "2"},
+                                   {"Crystal/ny", "2"},
+                                   {"Loading/max strain", "0.04"},
+                                   {"Loading/wall speed", "20"},
+                                   {"DEM/output interval", "0.004"},
+                                   {"Minimiser/increment", "0.01"}});
       scene_file = folder / "scene.prm";
       std::ofstream(scene_file) << base_text;
     }
@@ -147,17 +149,17 @@ namespace
   std::vector<std::string> alternatives(const std::string &path, const std::string &value)
   {
     static const std::map<std::string, std::vector<std::string>> special = {
-      {"Crystal/chi", {"0.53", "0.6"}},
-      {"Crystal/thickness", {"10"}},
-      {"Crystal/periodic", {"x", "xy"}},
-      {"Crystal/large material", {"soft"}},
-      {"Crystal/small material", {"hard"}},
-      {"Contact/table", {"table-copy.csv"}},
-      {"Contact/plane", {"strain"}},
-      {"Materials/library", {"materials-copy.prm"}},
-      {"Minimiser/method", {"lbfgs"}},
-      {"Output/folder", {"elsewhere"}},
-      {"Output/stages", {"em", "dem, em, fe-crystal"}}};
+        {"Crystal/chi", {"0.53", "0.6"}},
+        {"Crystal/thickness", {"10"}},
+        {"Crystal/periodic", {"x", "xy"}},
+        {"Crystal/large material", {"soft"}},
+        {"Crystal/small material", {"hard"}},
+        {"Contact/table", {"table-copy.csv"}},
+        {"Contact/plane", {"strain"}},
+        {"Materials/library", {"materials-copy.prm"}},
+        {"Minimiser/method", {"lbfgs"}},
+        {"Output/folder", {"elsewhere"}},
+        {"Output/stages", {"em", "dem, em, fe-crystal"}}};
     if (const auto it = special.find(path); it != special.end())
       return it->second;
     if (value == "true" || value == "false")
@@ -167,7 +169,8 @@ namespace
     if (value.empty() || *end != '\0')
       return {};
     std::vector<std::string> values;
-    for (const double candidate : {v * 1.01, v * 0.99, v * 1.25, v * 0.8, v + 1, v - 1, 0.5, 1.0, 1e-3})
+    for (const double candidate :
+         {v * 1.01, v * 0.99, v * 1.25, v * 0.8, v + 1, v - 1, 0.5, 1.0, 1e-3})
       values.push_back(exact_string(candidate));
     return values;
   }
@@ -203,8 +206,8 @@ namespace
 
 TEST(StageRegistry, ReadsNameDeclaredEntriesAndConsumedStagesComeFirst)
 {
-  const Fixture fixture("registry");
-  const Scene   scene = read_scene(fixture.scene_file);
+  const Fixture         fixture("registry");
+  const Scene           scene = read_scene(fixture.scene_file);
   std::set<std::string> seen;
   for (const StageDefinition &stage : stage_registry())
     {
@@ -216,7 +219,8 @@ TEST(StageRegistry, ReadsNameDeclaredEntriesAndConsumedStagesComeFirst)
       EXPECT_EQ(seen.insert(stage.name).second, true) << "two stages " << stage.name;
       if (stage.kind == StageKind::keyed)
         {
-          EXPECT_FALSE(stage.reads.empty()) << stage.name << " reads nothing: its key would never change";
+          EXPECT_FALSE(stage.reads.empty())
+              << stage.name << " reads nothing: its key would never change";
         }
     }
   EXPECT_EQ(selectable_stages(), (std::vector<std::string>{"dem", "em", "fe-crystal"}));
@@ -230,11 +234,11 @@ TEST(StageRegistry, ReadsNameDeclaredEntriesAndConsumedStagesComeFirst)
 
 TEST(StageKeys, EachEntryRerunsExactlyTheStagesThatReadIt)
 {
-  const Fixture                      fixture("each_entry");
-  const std::vector<Expectation>     expectations = read_expectations();
-  const Scene                        base         = read_scene(fixture.scene_file);
-  const std::map<std::string, std::string> base_keys = stage_keys(base);
-  const std::string base_rows = table_stage_inputs(base);
+  const Fixture                            fixture("each_entry");
+  const std::vector<Expectation>           expectations = read_expectations();
+  const Scene                              base         = read_scene(fixture.scene_file);
+  const std::map<std::string, std::string> base_keys    = stage_keys(base);
+  const std::string                        base_rows    = table_stage_inputs(base);
   ASSERT_GT(base.entries.size(), 70u); // every declared entry, defaults too
   for (const auto &[path, value] : base.entries)
     {
@@ -248,13 +252,13 @@ TEST(StageKeys, EachEntryRerunsExactlyTheStagesThatReadIt)
           {
             EXPECT_EQ(value_of(change->scene, other), other_value) << "changed too: " << other;
           }
-      std::set<std::string> expected = expected_stages(expectations, path);
-      const bool rows_changed = table_stage_inputs(change->scene) != base_rows;
+      std::set<std::string> expected     = expected_stages(expectations, path);
+      const bool            rows_changed = table_stage_inputs(change->scene) != base_rows;
       if (rows_changed)
         expected.insert({"table", "dem", "em"});
       for (const auto &[stage, key] : base_keys)
         EXPECT_EQ(change->keys.at(stage) != key, expected.count(stage) > 0)
-          << "stage " << stage << (expected.count(stage) ? " kept its key" : " got a new key");
+            << "stage " << stage << (expected.count(stage) ? " kept its key" : " got a new key");
     }
 }
 
@@ -288,7 +292,7 @@ TEST(StageKeys, AResultDoesNotDependOnAnEntryItsStageDoesNotRead)
           if (change->keys.at(stage) != keys_base)
             continue; // the table rows changed: the stage reruns, rightly
           EXPECT_EQ(result(change->scene, stage, "changed"), reference)
-            << stage << "'s result changed with " << path << ", which its key leaves out";
+              << stage << "'s result changed with " << path << ", which its key leaves out";
           ++runs;
         }
     }

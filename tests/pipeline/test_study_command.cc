@@ -20,9 +20,10 @@ namespace
 
   int run(const std::string &arguments, const fs::path &folder)
   {
-    const std::string line = "cd '" + folder.string() +
-                             "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
-                             arguments + " > stdout.txt 2> stderr.txt";
+    const std::string line =
+        "cd '" + folder.string() +
+        "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " + arguments +
+        " > stdout.txt 2> stderr.txt";
     return WEXITSTATUS(std::system(line.c_str()));
   }
 
@@ -54,7 +55,7 @@ TEST(StudyCommand, SweepRunsEveryScene_TwoRanksGiveTheSameSummary)
                         "Minimiser/method = lbfgs; Loading/max strain = 0.15\n"
                         "  set sweep = Crystal/chi = 0.5, 0.6\n  set table = shared.csv\nend\n");
   ASSERT_EQ(run(exe + " study tiny.prm --out one --no-pictures", folder), 0)
-    << read_file(folder / "stderr.txt");
+      << read_file(folder / "stderr.txt");
   EXPECT_NE(read_file(folder / "stdout.txt").find("FE cells"), std::string::npos);
   const auto one = summary_rows(folder / "one" / "summary.csv");
   ASSERT_EQ(one.size(), 2u);
@@ -69,8 +70,10 @@ TEST(StudyCommand, SweepRunsEveryScene_TwoRanksGiveTheSameSummary)
   EXPECT_TRUE(fs::exists(folder / "one" / "tiny-0" / "em" / "stress_strain.csv"));
   EXPECT_TRUE(fs::exists(folder / "shared.csv")); // the one table of the study
 
-  ASSERT_EQ(run("mpirun -np 2 --oversubscribe " + exe + " study tiny.prm --out two --no-pictures", folder), 0)
-    << read_file(folder / "stderr.txt");
+  ASSERT_EQ(run("mpirun -np 2 --oversubscribe " + exe + " study tiny.prm --out two --no-pictures",
+                folder),
+            0)
+      << read_file(folder / "stderr.txt");
   const std::string log = read_file(folder / "stdout.txt");
   EXPECT_EQ(log.find("FE cells"), std::string::npos) << "the shared table should serve every row";
   EXPECT_NE(log.find("rank 1:"), std::string::npos) << log;

@@ -34,7 +34,7 @@ namespace
     const fs::path folder = fs::temp_directory_path() / ("softcrystal_table_" + name);
     fs::remove_all(folder);
     fs::create_directories(folder);
-    std::string scene = read_file(source_path("scenes/chi053.prm"));
+    std::string       scene     = read_file(source_path("scenes/chi053.prm"));
     const std::string published = "set table    = published-table.csv";
     scene.replace(scene.find(published), published.size(), "set table    = fe-table.csv");
     write_file_atomically(folder / "chi053.prm", with_overrides(scene, prm_entries(scene_extra)));
@@ -46,10 +46,11 @@ namespace
 
   std::string run(const std::string &arguments, const fs::path &folder, int *code = nullptr)
   {
-    const fs::path    out  = folder / "stdout.txt";
-    const std::string line = "cd '" + folder.string() +
-                             "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " +
-                             arguments + " > stdout.txt 2> stderr.txt";
+    const fs::path    out = folder / "stdout.txt";
+    const std::string line =
+        "cd '" + folder.string() +
+        "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 CI=1 " + arguments +
+        " > stdout.txt 2> stderr.txt";
     const int status = WEXITSTATUS(std::system(line.c_str()));
     if (code)
       *code = status;
@@ -66,21 +67,21 @@ namespace
 
 TEST(TableCommand, Chi053FromNothingThenCachedThenOnlyTheChangedMaterial)
 {
-  const fs::path folder = workspace("chi053");
-  const std::string first = run(exe + " table chi053.prm", folder);
+  const fs::path    folder = workspace("chi053");
+  const std::string first  = run(exe + " table chi053.prm", folder);
   EXPECT_NE(first.find("(3 FE runs"), std::string::npos) << first;
   const ContactTable table = ContactTable::read(folder / "fe-table.csv");
-  for (const auto &kind : {ContactKind::pair("rubber", 5.1, "rubber", 5.1),
-                           ContactKind::pair("rubber", 5.1, "ptfe", 2.7),
-                           ContactKind::pair("ptfe", 2.7, "ptfe", 2.7), ContactKind::wall("rubber", 5.1),
-                           ContactKind::wall("ptfe", 2.7)})
+  for (const auto &kind :
+       {ContactKind::pair("rubber", 5.1, "rubber", 5.1),
+        ContactKind::pair("rubber", 5.1, "ptfe", 2.7), ContactKind::pair("ptfe", 2.7, "ptfe", 2.7),
+        ContactKind::wall("rubber", 5.1), ContactKind::wall("ptfe", 2.7)})
     EXPECT_GT(force(table, kind, 0.5), 0) << kind.label();
   for (const char *curve : {"rubber5.1-wall.csv", "ptfe2.7-wall.csv", "rubber5.1-rigid2.7.csv"})
     EXPECT_TRUE(fs::exists(folder / "fe-table-curves" / curve)) << curve;
   EXPECT_NE(read_file(folder / "fe-table.csv").find("ptfe taken rigid"), std::string::npos);
   // The identical-pair row is exactly the wall run: F_pair(d) = F_wall(d / 2).
   EXPECT_NEAR(force(table, ContactKind::pair("rubber", 5.1, "rubber", 5.1), 2.0) /
-                force(table, ContactKind::wall("rubber", 5.1), 1.0),
+                  force(table, ContactKind::wall("rubber", 5.1), 1.0),
               1, 1e-12);
 
   const std::string second = run(exe + " table chi053.prm", folder);
@@ -116,7 +117,7 @@ TEST(TableCommand, SimilarityServesNewMaterialsAndSizesWithinOnePercentOfFe)
   // "rubber2": c1 and K doubled (same K/c1): F = 2 F_rubber, no FE run.
   const std::string rubber2 = "subsection Materials\n  subsection rubber2\n    set c1 = 0.1218\n"
                               "    set K = 12.1\n    set density = 1.05e-9\n  end\nend\n";
-  const fs::path folder = workspace("similar", "", rubber2);
+  const fs::path    folder  = workspace("similar", "", rubber2);
   run(exe + " table chi053.prm", folder);
   std::string scene = read_file(folder / "chi053.prm");
   // The same crystal in rubber2, then the rubber crystal at twice the size.
@@ -134,20 +135,21 @@ TEST(TableCommand, SimilarityServesNewMaterialsAndSizesWithinOnePercentOfFe)
   // The same rows computed by FE, in fresh tables.
   run(exe + " table rubber2.prm --out fe-rubber2.csv", folder);
   run(exe + " table double.prm --out fe-double.csv", folder);
-  const ContactTable computed2 = ContactTable::read(folder / "fe-rubber2.csv");
+  const ContactTable computed2       = ContactTable::read(folder / "fe-rubber2.csv");
   const ContactTable computed_double = ContactTable::read(folder / "fe-double.csv");
   for (const double delta : {0.2, 0.5, 1.0, 1.5})
     {
-      for (const auto &kind : {ContactKind::pair("rubber2", 5.1, "rubber2", 5.1),
-                               ContactKind::wall("rubber2", 5.1),
-                               ContactKind::pair("rubber2", 5.1, "ptfe", 2.7)})
+      for (const auto &kind :
+           {ContactKind::pair("rubber2", 5.1, "rubber2", 5.1), ContactKind::wall("rubber2", 5.1),
+            ContactKind::pair("rubber2", 5.1, "ptfe", 2.7)})
         EXPECT_NEAR(force(served, kind, delta) / force(computed2, kind, delta), 1, 0.01)
-          << kind.label() << " at " << delta;
+            << kind.label() << " at " << delta;
       for (const auto &kind : {ContactKind::pair("rubber", 10.2, "rubber", 10.2),
                                ContactKind::pair("rubber", 10.2, "ptfe", 5.4),
                                ContactKind::pair("ptfe", 5.4, "ptfe", 5.4)})
-        EXPECT_NEAR(force(served, kind, 2 * delta) / force(computed_double, kind, 2 * delta), 1, 0.01)
-          << kind.label() << " at " << 2 * delta;
+        EXPECT_NEAR(force(served, kind, 2 * delta) / force(computed_double, kind, 2 * delta), 1,
+                    0.01)
+            << kind.label() << " at " << 2 * delta;
     }
   fs::remove_all(folder);
 }
@@ -159,9 +161,9 @@ TEST(TableCommand, APipelineKilledInTheFeStageResumesToTheSameTable)
   const std::string small = "subsection Crystal\n  set nx = 3\n  set ny = 3\nend\n"
                             "subsection Output\n  set stages = em\nend\n"
                             "subsection Minimiser\n  set method = lbfgs\nend\n";
-  const fs::path whole = workspace("whole", small);
+  const fs::path    whole = workspace("whole", small);
   run(exe + " run chi053.prm --no-pictures", whole);
-  const fs::path folder = workspace("killed", small);
+  const fs::path    folder  = workspace("killed", small);
   const std::string command = "cd '" + folder.string() + "' && exec " + exe +
                               " run chi053.prm --no-pictures > /dev/null 2>&1 & echo $!";
   FILE *pipe = popen(command.c_str(), "r");
@@ -169,14 +171,15 @@ TEST(TableCommand, APipelineKilledInTheFeStageResumesToTheSameTable)
   int pid = 0;
   ASSERT_EQ(fscanf(pipe, "%d", &pid), 1);
   pclose(pipe);
-  for (int i = 0; i < 6000 && !fs::exists(folder / "fe-table.csv"); ++i) // up to 60 s (a loaded CI machine)
+  for (int i = 0; i < 6000 && !fs::exists(folder / "fe-table.csv");
+       ++i) // up to 60 s (a loaded CI machine)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ::kill(pid, SIGTERM);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_TRUE(fs::exists(folder / "fe-table.csv")) << "the kill came before the first row";
   const std::size_t rows_at_kill = ContactTable::read(folder / "fe-table.csv").rows().size();
   EXPECT_LT(rows_at_kill, ContactTable::read(whole / "fe-table.csv").rows().size())
-    << "the kill came after the FE stage finished";
+      << "the kill came after the FE stage finished";
   EXPECT_FALSE(fs::exists(folder / "out" / "chi053" / "em")); // never reached
   const std::string resumed = run(exe + " run chi053.prm --no-pictures", folder);
   EXPECT_NE(resumed.find("stage fe-table: ran"), std::string::npos) << resumed;
@@ -192,12 +195,13 @@ TEST(TableCommand, TwoRanksGiveTheTableOfOne)
   const fs::path one = workspace("one_rank"), two = workspace("two_ranks");
   run(exe + " table chi053.prm", one);
   run("mpirun -np 2 --oversubscribe " + exe + " table chi053.prm", two);
-  const ContactTable a = ContactTable::read(one / "fe-table.csv"), b = ContactTable::read(two / "fe-table.csv");
+  const ContactTable a = ContactTable::read(one / "fe-table.csv"),
+                     b = ContactTable::read(two / "fe-table.csv");
   ASSERT_EQ(a.rows().size(), b.rows().size());
   for (std::size_t k = 0; k < a.rows().size(); ++k)
     for (const double delta : {0.1, 0.5, 1.0})
       EXPECT_NEAR(a.rows()[k].law.force(delta) / b.rows()[k].law.force(delta), 1, 1e-6)
-        << a.rows()[k].kind.label();
+          << a.rows()[k].kind.label();
   fs::remove_all(one);
   fs::remove_all(two);
 }

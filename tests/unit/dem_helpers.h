@@ -16,9 +16,9 @@ namespace softcrystal::testing
   inline LawSet uniform_laws(const PowerLawContact &law)
   {
     LawSet set;
-    set.laws     = {law};
-    set.labels   = {"test"};
-    set.sources  = {"test"};
+    set.laws    = {law};
+    set.labels  = {"test"};
+    set.sources = {"test"};
     return set;
   }
 
@@ -45,8 +45,7 @@ namespace softcrystal::testing
   }
 
   /// The chi = 0.53 crystal of the published table, nx x ny, pre-compressed.
-  inline Crystal published_crystal(int nx, int ny, double initial_overlap,
-                                   double imperfection = 0)
+  inline Crystal published_crystal(int nx, int ny, double initial_overlap, double imperfection = 0)
   {
     CrystalSettings s;
     s.nx_large        = nx;

@@ -19,23 +19,25 @@
 namespace softcrystal
 {
   template <typename Quantity>
-  void expect_ad_derivatives_equal_differences(const SplineSegment &segment, const std::array<double, 10> &x,
+  void expect_ad_derivatives_equal_differences(const SplineSegment          &segment,
+                                               const std::array<double, 10> &x,
                                                const Quantity &quantity, const double tolerance)
   {
-    using Number = Sacado::Fad::DFad<double>;
+    using Number     = Sacado::Fad::DFad<double>;
     const auto plain = [&](const std::array<double, 10> &y) {
-      const std::vector<std::array<double, 2>> control = {{y[2], y[3]}, {y[4], y[5]}, {y[6], y[7]}, {y[8], y[9]}};
-      const std::array<double, 2>              slave   = {y[0], y[1]};
-      const Projection                         p       = project(segment, slave, control);
+      const std::vector<std::array<double, 2>> control = {
+          {y[2], y[3]}, {y[4], y[5]}, {y[6], y[7]}, {y[8], y[9]}};
+      const std::array<double, 2> slave = {y[0], y[1]};
+      const Projection            p     = project(segment, slave, control);
       EXPECT_TRUE(p.on_segment);
       return quantity(p.xi, slave, control);
     };
     std::vector<Number> ad(10);
     for (unsigned i = 0; i < 10; ++i)
       ad[i] = Number(10, i, x[i]);
-    const std::array<Number, 2>              ad_slave = {ad[0], ad[1]};
-    std::vector<std::array<Number, 2>>       ad_nodes;
-    std::vector<std::array<double, 2>>       control;
+    const std::array<Number, 2>        ad_slave = {ad[0], ad[1]};
+    std::vector<std::array<Number, 2>> ad_nodes;
+    std::vector<std::array<double, 2>> control;
     for (unsigned k = 0; k < 4; ++k)
       {
         ad_nodes.push_back({ad[2 + 2 * k], ad[3 + 2 * k]});

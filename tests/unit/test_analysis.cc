@@ -17,10 +17,10 @@ TEST(ShapeFactor, RegularPolygonsByHand)
       p.push_back({std::cos(2 * M_PI * k / sides), std::sin(2 * M_PI * k / sides)});
     return p;
   };
-  EXPECT_NEAR(shape_factor(regular(4)), 4 / M_PI, 1e-12);          // 1.273
-  EXPECT_NEAR(shape_factor(regular(5)), 1.1563, 1e-4);             // regular pentagon
+  EXPECT_NEAR(shape_factor(regular(4)), 4 / M_PI, 1e-12);                    // 1.273
+  EXPECT_NEAR(shape_factor(regular(5)), 1.1563, 1e-4);                       // regular pentagon
   EXPECT_NEAR(shape_factor(regular(6)), 6 / (M_PI * std::sqrt(3.0)), 1e-12); // 1.103
-  EXPECT_NEAR(shape_factor(regular(2000)), 1.0, 1e-5);             // circle
+  EXPECT_NEAR(shape_factor(regular(2000)), 1.0, 1e-5);                       // circle
 }
 
 TEST(Voronoi, SquareLatticeInteriorCellsAreSquares)
@@ -58,7 +58,7 @@ TEST(Voronoi, HexagonalLatticeInteriorCellsAreHexagons)
   // The zig-zag edge of a finite hexagonal patch leaves closed but
   // irregular cells that the box does not clip: test the cells whose six
   // neighbours all exist.
-  const auto cells = voronoi_cells(c.x, c.y, {0, 13, 0, 4 + 8 * h});
+  const auto cells   = voronoi_cells(c.x, c.y, {0, 13, 0, 4 + 8 * h});
   int        checked = 0;
   for (int j = 1; j < 8; ++j)
     for (int i = 1; i < 8; ++i)
@@ -98,7 +98,7 @@ TEST(Analysis, StressDropsAndReversibility)
 TEST(Analysis, HistogramIsAProbabilityDensity)
 {
   const auto [centres, density] = histogram({1.0, 1.1, 1.1, 1.25}, 1.0, 1.3, 30);
-  double integral = 0;
+  double integral               = 0;
   for (const double d : density)
     integral += d * 0.01;
   EXPECT_NEAR(integral, 1.0, 1e-12);

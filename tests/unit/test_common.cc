@@ -45,22 +45,27 @@ namespace
 
 TEST(PrmText, RepeatedEntriesAndSubsectionsAreRefusedWithBothLines)
 {
-  const std::string good = "subsection A\n  set x = 1 # one\n  subsection B\n    set x = 2\n  end\nend\n"
-                           "subsection C\n  set x = 3\nend\n";
+  const std::string good =
+      "subsection A\n  set x = 1 # one\n  subsection B\n    set x = 2\n  end\nend\n"
+      "subsection C\n  set x = 3\nend\n";
   EXPECT_NO_THROW(check_prm_text(good, "f.prm"));
-  EXPECT_EQ(input_error([] { check_prm_text("subsection A\nset x = 1\nset x = 2\nend\n", "f.prm"); }),
-            "f.prm:3: 'set x' in 'A' repeats line 2 (allowed: each entry once)");
+  EXPECT_EQ(
+      input_error([] { check_prm_text("subsection A\nset x = 1\nset x = 2\nend\n", "f.prm"); }),
+      "f.prm:3: 'set x' in 'A' repeats line 2 (allowed: each entry once)");
   EXPECT_NE(input_error([] {
-              check_prm_text("subsection A\nset x = 1\nend\nsubsection A\nset y = 1\nend\n", "f.prm");
+              check_prm_text("subsection A\nset x = 1\nend\nsubsection A\nset y = 1\nend\n",
+                             "f.prm");
             }).find("f.prm:4: subsection 'A' repeats line 1"),
             std::string::npos);
-  EXPECT_NE(input_error([] { check_prm_text("subsection A\nset x = 1\n", "f.prm"); })
-              .find("f.prm:1: subsection 'A' has no 'end'"),
+  EXPECT_NE(input_error([] {
+              check_prm_text("subsection A\nset x = 1\n", "f.prm");
+            }).find("f.prm:1: subsection 'A' has no 'end'"),
             std::string::npos);
   EXPECT_NE(input_error([] { check_prm_text("end\n", "f.prm"); }).find("'end' without"),
             std::string::npos);
   // The same name in two different subsections is two entries.
-  EXPECT_NO_THROW(check_prm_text("subsection A\nset x = 1\nend\nsubsection B\nset x = 1\nend\n", "f"));
+  EXPECT_NO_THROW(
+      check_prm_text("subsection A\nset x = 1\nend\nsubsection B\nset x = 1\nend\n", "f"));
   // '#' starts a comment: a commented-out repetition is no repetition.
   EXPECT_NO_THROW(check_prm_text("subsection A\nset x = 1\n# set x = 2\nend\n", "f"));
 }
@@ -69,22 +74,26 @@ TEST(PrmText, OverridesEditInPlaceAndOpenOnlyWhatIsMissing)
 {
   const std::string base = "# scene\nsubsection Crystal\n  set nx = 8\nend\nsubsection Materials\n"
                            "  set library = m.prm\nend\n";
-  const std::string edited =
-    with_overrides(base, {{"Crystal/nx", "3"},
-                          {"Crystal/ny", "4"},
-                          {"Loading/max strain", "0.1"},
-                          {"Materials/rubber2/c1", "0.2"}});
+  const std::string edited = with_overrides(base, {{"Crystal/nx", "3"},
+                                                   {"Crystal/ny", "4"},
+                                                   {"Loading/max strain", "0.1"},
+                                                   {"Materials/rubber2/c1", "0.2"}});
   EXPECT_NO_THROW(check_prm_text(edited, "edited"));
-  const auto entries = prm_entries(edited);
+  const auto                                             entries  = prm_entries(edited);
   const std::vector<std::pair<std::string, std::string>> expected = {
-    {"Crystal/nx", "3"},           {"Crystal/ny", "4"},   {"Materials/rubber2/c1", "0.2"},
-    {"Materials/library", "m.prm"}, {"Loading/max strain", "0.1"}};
+      {"Crystal/nx", "3"},
+      {"Crystal/ny", "4"},
+      {"Materials/rubber2/c1", "0.2"},
+      {"Materials/library", "m.prm"},
+      {"Loading/max strain", "0.1"}};
   for (const auto &entry : expected)
     EXPECT_NE(std::find(entries.begin(), entries.end(), entry), entries.end()) << entry.first;
   EXPECT_EQ(entries.size(), expected.size()) << edited;
   EXPECT_EQ(edited.find("set nx = 8"), std::string::npos) << "replaced, not appended";
   EXPECT_EQ(edited.rfind("# scene", 0), 0u) << "comments kept";
-  EXPECT_NE(input_error([&] { with_overrides(base, {{"Output/folder", "a#b"}}); }).find("'#'"),
+  EXPECT_NE(input_error([&] {
+              with_overrides(base, {{"Output/folder", "a#b"}});
+            }).find("'#'"),
             std::string::npos);
 }
 
@@ -102,7 +111,8 @@ TEST(CurveRows, FormatsLikePrintfAndRefusesWhatIsNotFinite)
         }
       catch (const NumericalError &e)
         {
-          EXPECT_NE(std::string(e.what()).find("test.csv: strain = "), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("test.csv: strain = "), std::string::npos)
+              << e.what();
         }
     }
 }
@@ -125,9 +135,10 @@ TEST(OutputLock, ASecondWriterIsRefusedUntilTheFirstIsDone)
   const fs::path folder = fresh_folder("lock");
   {
     fs::create_directories(folder / "results");
-    const OutputLock first(folder / "results");
+    const OutputLock  first(folder / "results");
     const std::string refused = input_error([&] { OutputLock second(folder / "results"); });
-    EXPECT_NE(refused.find("in use by another softcrystal run (pid "), std::string::npos) << refused;
+    EXPECT_NE(refused.find("in use by another softcrystal run (pid "), std::string::npos)
+        << refused;
   }
   EXPECT_NO_THROW(OutputLock again(folder / "results"));
   fs::remove_all(folder);
@@ -158,7 +169,8 @@ TEST(RunProcess, ArgumentsReachTheProgramAsTheyAreWithoutAShell)
   ASSERT_TRUE(result.ok()) << result.start_error;
   EXPECT_EQ(result.output, hostile + "|$HOME|*|");
   EXPECT_FALSE(fs::exists(folder / "PWNED"));
-  const ProcessResult failing = run_process({"sh", "-c", "echo first; echo 'the reason' >&2; exit 3"});
+  const ProcessResult failing =
+      run_process({"sh", "-c", "echo first; echo 'the reason' >&2; exit 3"});
   EXPECT_EQ(failing.exit_code, 3);
   EXPECT_EQ(failing.last_line(), "the reason");
   const ProcessResult missing = run_process({"/nonexistent/program"});
@@ -169,9 +181,10 @@ TEST(RunProcess, ArgumentsReachTheProgramAsTheyAreWithoutAShell)
 
 TEST(PrmText, SubsectionsDirectlyInsideAParent)
 {
-  const std::string text = "subsection Materials\n  set library = m.prm\n  subsection rubber # soft\n"
-                           "    set c1 = 1\n  end\n  # subsection commented\n  subsection ptfe\n"
-                           "    subsection inner\n    end\n  end\nend\nsubsection Crystal\nend\n";
+  const std::string text =
+      "subsection Materials\n  set library = m.prm\n  subsection rubber # soft\n"
+      "    set c1 = 1\n  end\n  # subsection commented\n  subsection ptfe\n"
+      "    subsection inner\n    end\n  end\nend\nsubsection Crystal\nend\n";
   EXPECT_EQ(prm_subsections(text, "Materials"), (std::vector<std::string>{"rubber", "ptfe"}));
   EXPECT_EQ(prm_subsections(text, ""), (std::vector<std::string>{"Materials", "Crystal"}));
   EXPECT_EQ(prm_subsections(text, "Materials/ptfe"), (std::vector<std::string>{"inner"}));
@@ -179,7 +192,7 @@ TEST(PrmText, SubsectionsDirectlyInsideAParent)
 
 TEST(LoadPath, MarksEveryFivePercentUpToTheMaximumStrain)
 {
-  const LoadPath quarter{0.25, true};
+  const LoadPath                  quarter{0.25, true};
   const std::vector<SnapshotMark> marks = quarter.snapshot_marks();
   ASSERT_EQ(marks.size(), 5u);
   EXPECT_EQ(marks.front().label, "eps05");

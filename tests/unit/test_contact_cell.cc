@@ -58,7 +58,7 @@ namespace
     double low = 1e-8, high = 1;
     for (int i = 0; i < 200; ++i)
       {
-        const double mid = 0.5 * (low + high);
+        const double mid                            = 0.5 * (low + high);
         (approach(mid) < delta_over_R ? low : high) = mid;
       }
     return 0.5 * (low + high);
@@ -88,28 +88,31 @@ TEST(SmallOverlap, PlaneStressMatchesTheExactLineContact)
   const ContactCurve        curve = run_contact_cell(s);
   ASSERT_TRUE(curve.failure.empty()) << curve.failure;
   // The brief's values at delta/R = 0.005, 0.01, 0.02 (points 1, 2, 4).
-  const std::vector<std::pair<unsigned, double>> brief = {{0, 0.002032}, {1, 0.004535}, {3, 0.01029}};
+  const std::vector<std::pair<unsigned, double>> brief = {
+      {0, 0.002032}, {1, 0.004535}, {3, 0.01029}};
   for (const auto &[index, expected] : brief)
     {
       const ContactCurvePoint &p           = curve.points[index];
       const double             delta_ratio = p.overlap_mm / s.radius;
       EXPECT_NEAR(per_unit(s, p) / expected, 1, 0.01) << "delta/R = " << delta_ratio;
       EXPECT_NEAR(per_unit(s, p) / analytic_load(delta_ratio), 1, 0.01) << delta_ratio;
-      const double E          = s.body.youngs_modulus();
-      const double P          = p.force_N / s.thickness;
-      const double halfwidth  = std::sqrt(4 * P * s.radius / (M_PI * E));
-      const double peak       = std::sqrt(P * E / (M_PI * s.radius));
+      const double E         = s.body.youngs_modulus();
+      const double P         = p.force_N / s.thickness;
+      const double halfwidth = std::sqrt(4 * P * s.radius / (M_PI * E));
+      const double peak      = std::sqrt(P * E / (M_PI * s.radius));
       // The outermost pressed node: short of the edge by at most the node
       // spacing there (the Gmsh size field grows linearly with distance).
       const auto  &mesh = s.mesh;
       const double near = 0.5 * mesh.contact_size * s.radius, far = mesh.grading * s.radius;
-      const double size = s.radius * (mesh.contact_size + (mesh.far_size - mesh.contact_size) *
-                                                            std::clamp((halfwidth - near) / (far - near), 0.0, 1.0));
+      const double size = s.radius * (mesh.contact_size +
+                                      (mesh.far_size - mesh.contact_size) *
+                                          std::clamp((halfwidth - near) / (far - near), 0.0, 1.0));
       EXPECT_LE(p.contact_halfwidth_mm, 1.02 * halfwidth) << delta_ratio;
       EXPECT_GE(p.contact_halfwidth_mm, halfwidth - 1.1 * size / s.degree) << delta_ratio;
       EXPECT_NEAR(p.peak_pressure_MPa / peak, 1, 0.03) << delta_ratio;
     }
-  const double exponent = std::log(curve.points[1].force_N / curve.points[0].force_N) / std::log(2.0);
+  const double exponent =
+      std::log(curve.points[1].force_N / curve.points[0].force_N) / std::log(2.0);
   EXPECT_NEAR(exponent, 1.16, 0.02);
 }
 
@@ -118,8 +121,8 @@ TEST(SmallOverlap, PlaneStressDoesNotDependOnPoissonsRatio)
   // Same shear modulus, a much smaller bulk modulus: nu 0.49 -> 0.32.
   const Material soft_bulk{"rubber-k0.3", 0.0609, 0.3, 1.05e-9};
   ASSERT_LT(soft_bulk.poisson_ratio(), 0.33);
-  const ContactCellSettings a = fine_contact(wall_cell(rubber, 0.01, 2));
-  const ContactCellSettings b = fine_contact(wall_cell(soft_bulk, 0.01, 2));
+  const ContactCellSettings a  = fine_contact(wall_cell(rubber, 0.01, 2));
+  const ContactCellSettings b  = fine_contact(wall_cell(soft_bulk, 0.01, 2));
   const ContactCurve        ca = run_contact_cell(a), cb = run_contact_cell(b);
   ASSERT_TRUE(ca.failure.empty() && cb.failure.empty());
   for (unsigned k = 0; k < 2; ++k)
@@ -129,8 +132,8 @@ TEST(SmallOverlap, PlaneStressDoesNotDependOnPoissonsRatio)
 TEST(SmallOverlap, PlaneStrainMatchesTheLineContactWithPlaneStrainModulus)
 {
   // Plane strain: the same solution with E' = E / (1 - nu^2).
-  ContactCellSettings s = fine_contact(wall_cell(rubber, 0.01, 2));
-  s.plane               = Plane::strain;
+  ContactCellSettings s    = fine_contact(wall_cell(rubber, 0.01, 2));
+  s.plane                  = Plane::strain;
   const ContactCurve curve = run_contact_cell(s);
   ASSERT_TRUE(curve.failure.empty()) << curve.failure;
   const double nu = rubber.poisson_ratio();
@@ -143,10 +146,10 @@ TEST(SmallOverlap, PlaneStrainMatchesTheLineContactWithPlaneStrainModulus)
 
 TEST(ContactNumerics, PenaltyAndMultiplierToleranceDoNotSetTheForce)
 {
-  const ContactCellSettings base = wall_cell(rubber, 0.3, 3);
+  const ContactCellSettings base    = wall_cell(rubber, 0.3, 3);
   ContactCellSettings       doubled = base, tight = base;
   doubled.penalty_factor *= 2;
-  tight.force_tolerance = 1e-9;
+  tight.force_tolerance       = 1e-9;
   tight.penetration_tolerance = 1e-5;
   const ContactCurve c0 = run_contact_cell(base), c1 = run_contact_cell(doubled),
                      c2 = run_contact_cell(tight);
@@ -163,8 +166,8 @@ TEST(ContactNumerics, PenaltyAndMultiplierToleranceDoNotSetTheForce)
 
 TEST(LoadUnload, RetracesAndTheWorkEqualsTheStoredEnergy)
 {
-  ContactCellSettings s = wall_cell(rubber, 0.3, 30);
-  s.unload              = true;
+  ContactCellSettings s    = wall_cell(rubber, 0.3, 30);
+  s.unload                 = true;
   const ContactCurve curve = run_contact_cell(s);
   ASSERT_TRUE(curve.failure.empty()) << curve.failure;
   ASSERT_EQ(curve.unloading.size(), s.points);
@@ -197,9 +200,9 @@ TEST(MeshConvergence, ForceConvergesUnderRefinementWithARichardsonReference)
   std::vector<std::vector<double>> force; // [level][point]
   for (unsigned level = 0; level <= 3; ++level)
     {
-      ContactCellSettings s = wall_cell(rubber, 0.3, 3);
-      s.degree              = 1;
-      s.refinements         = level;
+      ContactCellSettings s    = wall_cell(rubber, 0.3, 3);
+      s.degree                 = 1;
+      s.refinements            = level;
       const ContactCurve curve = run_contact_cell(s);
       ASSERT_TRUE(curve.failure.empty()) << curve.failure;
       force.emplace_back();
@@ -211,7 +214,7 @@ TEST(MeshConvergence, ForceConvergesUnderRefinementWithARichardsonReference)
       const double finest = force[3][k];
       for (unsigned level = 0; level + 1 < 3; ++level)
         EXPECT_GT(std::abs(force[level][k] - finest), std::abs(force[level + 1][k] - finest))
-          << "delta/R = " << 0.1 * (k + 1) << " level " << level;
+            << "delta/R = " << 0.1 * (k + 1) << " level " << level;
       EXPECT_NEAR(force[2][k] / finest, 1, 0.001) << k;
     }
   // At 0.3 R the sequence converges monotonically: the observed order and
@@ -235,8 +238,8 @@ TEST(StiffCases, PtfeToPointThreeAndRubberToPointFourRadiusFinish)
   // PTFE: forces in kN (945 MPa); rubber to 0.4 R: large strain at the contact.
   for (const auto &[material, reach] : {std::pair{ptfe, 0.3}, std::pair{rubber, 0.4}})
     {
-      ContactCellSettings s = wall_cell(material, reach, 10);
-      s.mesh.far_size       = 0.4;
+      ContactCellSettings s    = wall_cell(material, reach, 10);
+      s.mesh.far_size          = 0.4;
       const ContactCurve curve = run_contact_cell(s);
       ASSERT_TRUE(curve.failure.empty()) << material.name << ": " << curve.failure;
       ASSERT_EQ(curve.points.size(), 10u);
@@ -247,9 +250,9 @@ TEST(StiffCases, PtfeToPointThreeAndRubberToPointFourRadiusFinish)
 
 TEST(Failure, NewtonFailureEndsWithAClearMessageAndTheCurveSoFar)
 {
-  ContactCellSettings s = wall_cell(rubber, 0.3, 5);
-  s.max_newton          = 1; // one iteration never meets the tolerance
-  s.max_step_cuts       = 3;
+  ContactCellSettings s    = wall_cell(rubber, 0.3, 5);
+  s.max_newton             = 1; // one iteration never meets the tolerance
+  s.max_step_cuts          = 3;
   const ContactCurve curve = run_contact_cell(s);
   ASSERT_FALSE(curve.failure.empty());
   EXPECT_NE(curve.failure.find("after 3 step halvings"), std::string::npos) << curve.failure;
@@ -276,10 +279,10 @@ TEST(InputChecks, BadSettingsAreRefused)
   ContactCellSettings s = wall_cell(rubber, 0.3, 3);
   s.delta_max           = 0.9 * s.radius;
   EXPECT_THROW(run_contact_cell(s), InputError);
-  s           = wall_cell(rubber, 0.3, 3);
-  s.degree    = 0;
+  s        = wall_cell(rubber, 0.3, 3);
+  s.degree = 0;
   EXPECT_THROW(run_contact_cell(s), InputError);
-  s           = wall_cell(Material{"x", -1, 1, 1}, 0.3, 3);
+  s = wall_cell(Material{"x", -1, 1, 1}, 0.3, 3);
   EXPECT_THROW(run_contact_cell(s), InputError);
 }
 
@@ -299,5 +302,5 @@ TEST(ReferenceCurve, DefaultWallCurveOfRubberMatchesTheStoredOne)
   const long force = stored.column("force_N");
   for (std::size_t k = 0; k < curve.points.size(); ++k)
     EXPECT_NEAR(curve.points[k].force_N / std::stod(stored.rows[k].fields[force]), 1, 1e-6)
-      << "point " << k;
+        << "point " << k;
 }

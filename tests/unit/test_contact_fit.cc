@@ -19,16 +19,16 @@ namespace
 {
   /// `points` points up to `reach` R of the softer body (of the smaller one
   /// for hard-hard pairs).
-  ForceOverlapCurve synthetic(const ContactRow &row, double noise, unsigned seed,
-                              int points = 200, double reach = 0.3)
+  ForceOverlapCurve synthetic(const ContactRow &row, double noise, unsigned seed, int points = 200,
+                              double reach = 0.3)
   {
-    const bool   hard_pair = row.law.k1() > 100;
-    const double R         = hard_pair ? std::min(row.kind.radius_a, row.kind.radius_b)
-                                       : std::max(row.kind.radius_a, row.kind.radius_b);
-    const double dmax = reach * R;
-    std::mt19937_64 generator(seed);
+    const bool                       hard_pair = row.law.k1() > 100;
+    const double                     R = hard_pair ? std::min(row.kind.radius_a, row.kind.radius_b)
+                                                   : std::max(row.kind.radius_a, row.kind.radius_b);
+    const double                     dmax = reach * R;
+    std::mt19937_64                  generator(seed);
     std::normal_distribution<double> gauss(0.0, 1.0);
-    ForceOverlapCurve curve;
+    ForceOverlapCurve                curve;
     curve.origin = row.kind.label();
     for (int i = 1; i <= points; ++i)
       {
@@ -89,7 +89,7 @@ TEST(ContactFit, NoisyShortCurveStillGivesTheForce)
       const auto fit   = fit_contact_law(curve);
       for (const double d : curve.overlap_mm)
         EXPECT_LT(relative(fit.law.force(d), row.law.force(d)), 0.005)
-          << row.kind.label() << " d=" << d;
+            << row.kind.label() << " d=" << d;
     }
 }
 
@@ -98,11 +98,11 @@ TEST(ContactFit, ReproducesDataWithinReportedError)
   const auto row   = published_rows()[1];
   const auto curve = synthetic(row, 0.01, 3);
   const auto fit   = fit_contact_law(curve);
-  double sum = 0, worst = 0;
+  double     sum = 0, worst = 0;
   for (std::size_t i = 0; i < curve.overlap_mm.size(); ++i)
     {
       const double e =
-        std::abs(fit.law.force(curve.overlap_mm[i]) - curve.force_N[i]) / curve.force_N[i];
+          std::abs(fit.law.force(curve.overlap_mm[i]) - curve.force_N[i]) / curve.force_N[i];
       sum += e * e;
       worst = std::max(worst, e);
     }
@@ -132,11 +132,11 @@ TEST(ContactFit, LinearCurveGivesZeroK2)
 
 TEST(ContactFit, RangeOptionsRestrictThePoints)
 {
-  const auto row = published_rows()[0];
+  const auto        row = published_rows()[0];
   ContactFitOptions options;
   options.delta_min_mm = 0.2;
   options.delta_max_mm = 1.0;
-  const auto fit = fit_contact_law(synthetic(row, 0, 1), options);
+  const auto fit       = fit_contact_law(synthetic(row, 0, 1), options);
   EXPECT_GE(fit.delta_min_mm, 0.2);
   EXPECT_LE(fit.delta_max_mm, 1.0);
   EXPECT_LT(fit.points, 200u);
@@ -165,8 +165,7 @@ TEST(ContactFit, RefusesDegenerateData)
             std::string::npos);
   EXPECT_NE(refused(header + "0.1,1\n0.2,nan\n0.3,3\n0.4,4\n").find("force_N = nan"),
             std::string::npos);
-  EXPECT_NE(refused("d,f\n0.1,1\n0.2,2\n0.3,3\n0.4,4\n").find("overlap_mm"),
-            std::string::npos);
+  EXPECT_NE(refused("d,f\n0.1,1\n0.2,2\n0.3,3\n0.4,4\n").find("overlap_mm"), std::string::npos);
   EXPECT_NE(refused(header + "0.1,abc\n").find("not a number"), std::string::npos);
 }
 
@@ -179,22 +178,22 @@ TEST(ContactFit, IsTheSameInAnyUnitsOfForceAndOverlap)
   const ForceOverlapCurve base = synthetic(row, 0, 1);
   const ContactFit        ref  = fit_contact_law(base);
   // (force unit, overlap unit) pairs whose k1 and k2 are representable.
-  for (const auto &[force_unit, overlap_unit] :
-       std::vector<std::pair<double, double>>{{1e300, 1}, {1e300, 1e3}, {1e-300, 1},
-                                              {1e-300, 1e-3}, {1e6, 1e-3}, {1, 1e3}})
-      {
-        ForceOverlapCurve curve = base;
-        for (auto &f : curve.force_N)
-          f *= force_unit;
-        for (auto &d : curve.overlap_mm)
-          d *= overlap_unit;
-        const ContactFit fit = fit_contact_law(curve);
-        EXPECT_NEAR(fit.law.alpha(), ref.law.alpha(), 1e-6 * ref.law.alpha());
-        EXPECT_NEAR(fit.rms_rel_error, ref.rms_rel_error, 1e-8);
-        const double d = 0.5 * curve.overlap_mm.back();
-        EXPECT_NEAR(fit.law.force(d) / force_unit, ref.law.force(d / overlap_unit), 1e-6 * ref.law.force(d / overlap_unit))
+  for (const auto &[force_unit, overlap_unit] : std::vector<std::pair<double, double>>{
+           {1e300, 1}, {1e300, 1e3}, {1e-300, 1}, {1e-300, 1e-3}, {1e6, 1e-3}, {1, 1e3}})
+    {
+      ForceOverlapCurve curve = base;
+      for (auto &f : curve.force_N)
+        f *= force_unit;
+      for (auto &d : curve.overlap_mm)
+        d *= overlap_unit;
+      const ContactFit fit = fit_contact_law(curve);
+      EXPECT_NEAR(fit.law.alpha(), ref.law.alpha(), 1e-6 * ref.law.alpha());
+      EXPECT_NEAR(fit.rms_rel_error, ref.rms_rel_error, 1e-8);
+      const double d = 0.5 * curve.overlap_mm.back();
+      EXPECT_NEAR(fit.law.force(d) / force_unit, ref.law.force(d / overlap_unit),
+                  1e-6 * ref.law.force(d / overlap_unit))
           << force_unit << " " << overlap_unit;
-      }
+    }
 }
 
 // A curve the law cannot follow is refused with its error, not returned.

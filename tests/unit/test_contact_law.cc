@@ -15,8 +15,7 @@ namespace
   std::vector<PowerLawContact> published_laws()
   {
     std::vector<PowerLawContact> laws;
-    const auto table =
-      ContactTable::read(source_path("scenes/published-table.csv"));
+    const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
     for (const auto &row : table.rows())
       laws.push_back(row.law);
     return laws;

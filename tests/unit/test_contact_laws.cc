@@ -41,7 +41,7 @@ namespace
       {
         if (entry.path().extension() != ".law")
           continue;
-        LawCase            c;
+        LawCase c;
         c.name = entry.path().stem().string();
         for (char &ch : c.name)
           if (ch == '-')
@@ -52,7 +52,7 @@ namespace
             line = trim(line);
             if (line.empty() || line[0] == '#')
               continue;
-            const auto eq = line.find('=');
+            const auto eq                       = line.find('=');
             c.entries[trim(line.substr(0, eq))] = trim(line.substr(eq + 1));
           }
         std::istringstream values(c.entries.at("overlaps"));
@@ -86,8 +86,8 @@ namespace
   /// A 2 x 2 + 1 packing of the case's law, compressed between walls.
   Particles packing()
   {
-    return disks({{1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02},
-                  {2.0, 2.0, 0.45}});
+    return disks(
+        {{1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}});
   }
 
   /// Walls that press on the outer disks (overlaps 0.02-0.04 mm).
@@ -106,7 +106,8 @@ namespace
 } // namespace
 
 class ContactLaw : public ::testing::TestWithParam<LawCase>
-{};
+{
+};
 
 TEST_P(ContactLaw, ForceAndStiffnessAreDerivativesOfTheEnergy)
 {
@@ -116,10 +117,10 @@ TEST_P(ContactLaw, ForceAndStiffnessAreDerivativesOfTheEnergy)
       const double force = law.force(d), stiffness = law.stiffness(d);
       ASSERT_GT(force, 0) << "d = " << d << ": a law must repel";
       EXPECT_NEAR(derivative([&](double x) { return law.energy(x); }, d), force, 1e-7 * force)
-        << "d = " << d;
+          << "d = " << d;
       EXPECT_NEAR(derivative([&](double x) { return law.force(x); }, d), stiffness,
                   1e-7 * stiffness)
-        << "d = " << d;
+          << "d = " << d;
       const ContactResponse   r  = law.response(d);
       const ForceAndStiffness fs = law.force_and_stiffness(d);
       EXPECT_DOUBLE_EQ(r.energy, law.energy(d));
@@ -161,9 +162,9 @@ TEST_P(ContactLaw, TheContactLoopsForceIsMinusTheGradientOfItsEnergy)
   DemSystem system = frictionless_packing(GetParam());
   system.measure();
   ASSERT_GT(system.summary().contacts, 8) << "pairs and walls both loaded";
-  const Particles     at_rest = system.particles();
-  const double        h       = 1e-7;
-  const auto          energy  = [&](std::size_t i, bool along_x, double shift) {
+  const Particles at_rest = system.particles();
+  const double    h       = 1e-7;
+  const auto      energy  = [&](std::size_t i, bool along_x, double shift) {
     Particles &p = system.particles();
     p            = at_rest;
     (along_x ? p.x[i] : p.y[i]) += shift;
@@ -173,7 +174,7 @@ TEST_P(ContactLaw, TheContactLoopsForceIsMinusTheGradientOfItsEnergy)
     for (const bool along_x : {true, false})
       {
         const double gradient = (energy(i, along_x, h) - energy(i, along_x, -h)) / (2 * h);
-        system.particles() = at_rest;
+        system.particles()    = at_rest;
         system.measure();
         const double force = along_x ? system.particles().fx[i] : system.particles().fy[i];
         const double scale = std::abs(system.summary().normal_force_sum) / 4;
@@ -186,10 +187,10 @@ TEST_P(ContactLaw, TheContactLoopsForceIsMinusTheGradientOfItsEnergy)
 // DEM holds at rest (no net force beyond the minimiser's tolerance).
 TEST_P(ContactLaw, TheDemAndTheMinimiserAgreeOnAStaticConfiguration)
 {
-  DemSystem         em = frictionless_packing(GetParam());
+  DemSystem         em   = frictionless_packing(GetParam());
   const LawSet      laws = uniform_laws(law_of<PowerLawContact>(GetParam()));
   MinimiserSettings settings;
-  settings.tolerance       = 1e-9;
+  settings.tolerance           = 1e-9;
   const MinimiserResult result = minimise(em, settings);
   ASSERT_TRUE(result.converged) << "residual " << result.residual;
   em.measure();

@@ -60,12 +60,12 @@ namespace
 
 TEST(IdenticalDisks, PairForceEqualsWallForceAtHalfTheOverlap)
 {
-  const ContactCurve pair_curve = run_ok(pair(rubber, 5, rubber, 5, 3.0, 6));
+  const ContactCurve  pair_curve = run_ok(pair(rubber, 5, rubber, 5, 3.0, 6));
   ContactCellSettings wall;
-  wall.body      = rubber;
-  wall.radius    = 5;
-  wall.delta_max = 1.5;
-  wall.points    = 6;
+  wall.body                     = rubber;
+  wall.radius                   = 5;
+  wall.delta_max                = 1.5;
+  wall.points                   = 6;
   const ContactCurve wall_curve = run_ok(wall);
   for (unsigned k = 0; k < 6; ++k)
     {
@@ -98,11 +98,11 @@ TEST(RigidCounterBody, RubberAgainstPtfeApproachesRubberAgainstARigidDisk)
   // rigid-disk force by a few 1e-4.  Measured: 4e-4 to 6e-4 up to 0.3 R.
   // Bound: 3 E_rubber / E_ptfe (1.2e-3), well below the 0.5 % at which the
   // table stage may use the rigid counter-body.
-  const double       bound = 3 * rubber.youngs_modulus() / ptfe.youngs_modulus();
-  const ContactCurve soft_hard = run_ok(pair(rubber, 5, ptfe, 2.65, 1.5, 5));
-  ContactCellSettings rigid = pair(rubber, 5, ptfe, 2.65, 1.5, 5);
+  const double        bound     = 3 * rubber.youngs_modulus() / ptfe.youngs_modulus();
+  const ContactCurve  soft_hard = run_ok(pair(rubber, 5, ptfe, 2.65, 1.5, 5));
+  ContactCellSettings rigid     = pair(rubber, 5, ptfe, 2.65, 1.5, 5);
   rigid.counter_body.reset();
-  rigid.obstacle.radius = 2.65;
+  rigid.obstacle.radius         = 2.65;
   const ContactCurve soft_rigid = run_ok(rigid);
   for (unsigned k = 0; k < 5; ++k)
     {
@@ -115,8 +115,8 @@ TEST(RigidCounterBody, RubberAgainstPtfeApproachesRubberAgainstARigidDisk)
 
 TEST(PairLoadUnload, Retraces)
 {
-  ContactCellSettings s = pair(rubber, 5, ptfe, 2.65, 1.5, 6);
-  s.unload              = true;
+  ContactCellSettings s    = pair(rubber, 5, ptfe, 2.65, 1.5, 6);
+  s.unload                 = true;
   const ContactCurve curve = run_ok(s);
   ASSERT_EQ(curve.unloading.size(), 6u);
   for (unsigned k = 0; k + 1 < 6; ++k)
@@ -125,8 +125,8 @@ TEST(PairLoadUnload, Retraces)
 
 TEST(PairStiffCases, PtfeAgainstPtfeFinishesInTheKilonewtonRange)
 {
-  ContactCellSettings s = pair(ptfe, 2.65, ptfe, 2.65, 0.6 * 2.65, 4);
-  s.mesh.far_size       = 0.4;
+  ContactCellSettings s    = pair(ptfe, 2.65, ptfe, 2.65, 0.6 * 2.65, 4);
+  s.mesh.far_size          = 0.4;
   const ContactCurve curve = run_ok(s);
   expect_balanced(curve);
   // At 0.1 mm the force is of order a kN (9 mm thick, E = 945 MPa).
@@ -137,8 +137,9 @@ TEST(PairStiffCases, RubberAgainstPtfeToPointThreeRadiusAndRatioFiveToTwoEitherW
 {
   for (const auto &[rubber_radius, ptfe_radius] : {std::pair{5.0, 2.0}, std::pair{2.0, 5.0}})
     {
-      ContactCellSettings s = pair(rubber, rubber_radius, ptfe, ptfe_radius, 0.3 * rubber_radius, 4);
-      s.mesh.far_size       = 0.4;
+      ContactCellSettings s =
+          pair(rubber, rubber_radius, ptfe, ptfe_radius, 0.3 * rubber_radius, 4);
+      s.mesh.far_size          = 0.4;
       const ContactCurve curve = run_ok(s);
       expect_balanced(curve);
     }

@@ -14,8 +14,8 @@ using namespace softcrystal;
 
 namespace
 {
-  const std::string header = std::string(ContactTable::header_line()) + "\n" +
-                             ContactTable::column_line() + "\n";
+  const std::string header =
+      std::string(ContactTable::header_line()) + "\n" + ContactTable::column_line() + "\n";
 
   std::string refusal(const std::string &rows)
   {
@@ -35,8 +35,8 @@ TEST(ContactTable, RoundTripIsExact)
 {
   ContactTable table;
   ContactRow   row;
-  row.kind = ContactKind::pair("rubber", 5.1, "ptfe", 2.7);
-  row.law  = PowerLawContact(0.1 + 0.2, 1.0 / 3.0, 2.0 + 1e-15);
+  row.kind          = ContactKind::pair("rubber", 5.1, "ptfe", 2.7);
+  row.law           = PowerLawContact(0.1 + 0.2, 1.0 / 3.0, 2.0 + 1e-15);
   row.delta_min_mm  = 0.0153;
   row.delta_max_mm  = 1.53;
   row.rms_rel_error = 1.234567890123e-3;
@@ -44,10 +44,9 @@ TEST(ContactTable, RoundTripIsExact)
   row.thickness_mm  = 9;
   row.source        = "fe:abc123";
   table.add(row);
-  table.add(ContactRow{ContactKind::wall("rubber", 5.1), PowerLawContact(1, 0, 1),
-                       {}, {}, {}, {}, {}, "published"});
-  const auto path =
-    std::filesystem::temp_directory_path() / "softcrystal_roundtrip.csv";
+  table.add(ContactRow{
+      ContactKind::wall("rubber", 5.1), PowerLawContact(1, 0, 1), {}, {}, {}, {}, {}, "published"});
+  const auto path = std::filesystem::temp_directory_path() / "softcrystal_roundtrip.csv";
   table.write(path);
   const ContactTable back = ContactTable::read(path);
   ASSERT_EQ(back.rows().size(), 2u);
@@ -65,12 +64,9 @@ TEST(ContactTable, RoundTripIsExact)
 
 TEST(ContactTable, LookupIsSymmetric)
 {
-  const auto table =
-    ContactTable::read(source_path("scenes/published-table.csv"));
-  const auto ab =
-    table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::stress, 9);
-  const auto ba =
-    table.lookup({"ptfe", 2.7, "rubber", 5.1}, Plane::stress, 9);
+  const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto ab    = table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::stress, 9);
+  const auto ba    = table.lookup({"ptfe", 2.7, "rubber", 5.1}, Plane::stress, 9);
   EXPECT_EQ(ab.law.k1(), 2.6443);
   EXPECT_EQ(ba.law.k1(), 2.6443);
   EXPECT_EQ(ab.law.alpha(), ba.law.alpha());
@@ -78,8 +74,7 @@ TEST(ContactTable, LookupIsSymmetric)
 
 TEST(ContactTable, MissNamesPairAndFile)
 {
-  const auto table =
-    ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
   try
     {
       table.lookup({"rubber", 4.0, "steel", 2.7}, Plane::stress, 9);
@@ -92,33 +87,27 @@ TEST(ContactTable, MissNamesPairAndFile)
       EXPECT_NE(m.find("rubber:4-steel:2.7"), std::string::npos) << m;
     }
   // Plane must match what the scene asks for.
-  EXPECT_THROW(table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::strain, 9),
-               InputError);
-  EXPECT_THROW(table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::stress, 5),
-               InputError);
+  EXPECT_THROW(table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::strain, 9), InputError);
+  EXPECT_THROW(table.lookup({"rubber", 5.1, "ptfe", 2.7}, Plane::stress, 5), InputError);
 }
 
 TEST(ContactTable, WallRowFollowsFromIdenticalPairExactly)
 {
-  const auto table =
-    ContactTable::read(source_path("scenes/published-table.csv"));
-  const auto pair = table.lookup(ContactKind::pair("rubber", 5.1, "rubber", 5.1),
-                                 Plane::stress, 9);
-  const auto wall =
-    table.lookup(ContactKind::wall("rubber", 5.1), Plane::stress, 9);
+  const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto pair = table.lookup(ContactKind::pair("rubber", 5.1, "rubber", 5.1), Plane::stress, 9);
+  const auto wall = table.lookup(ContactKind::wall("rubber", 5.1), Plane::stress, 9);
   EXPECT_NE(wall.source.find("derived"), std::string::npos);
   for (const double d : {0.01, 0.3, 1.0})
-    EXPECT_NEAR(wall.law.force(d), pair.law.force(2 * d),
-                1e-12 * pair.law.force(2 * d));
+    EXPECT_NEAR(wall.law.force(d), pair.law.force(2 * d), 1e-12 * pair.law.force(2 * d));
   EXPECT_THROW(table.lookup(ContactKind::wall("steel", 4.0), Plane::stress, 9), InputError);
 }
 
 TEST(ContactTable, SimilarityScalesARowExactly)
 {
-  const auto table =
-    ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
   const auto row5 = table.lookup(ContactKind::pair("rubber", 5.0, "rubber", 5.0), Plane::stress, 9);
-  const auto row51 = table.lookup(ContactKind::pair("rubber", 5.1, "rubber", 5.1), Plane::stress, 9);
+  const auto row51 =
+      table.lookup(ContactKind::pair("rubber", 5.1, "rubber", 5.1), Plane::stress, 9);
   EXPECT_NE(row5.source.find("scaled:similarity"), std::string::npos) << row5.source;
   const double s = 5.0 / 5.1;
   for (const double d : {0.05, 0.5, 1.5})
@@ -135,10 +124,10 @@ TEST(ContactTable, SimilarityScalesARowExactly)
 
 TEST(ContactTable, NearestRatioIsMarkedWithAnErrorEstimate)
 {
-  const auto table =
-    ContactTable::read(source_path("scenes/published-table.csv"));
-  const auto row = table.lookup(ContactKind::pair("rubber", 5.0, "ptfe", 2.5), Plane::stress, 9);
-  EXPECT_NE(row.source.find("approx:nearest radius ratio 1.88889 (wanted 2)"), std::string::npos) << row.source;
+  const auto table = ContactTable::read(source_path("scenes/published-table.csv"));
+  const auto row   = table.lookup(ContactKind::pair("rubber", 5.0, "ptfe", 2.5), Plane::stress, 9);
+  EXPECT_NE(row.source.find("approx:nearest radius ratio 1.88889 (wanted 2)"), std::string::npos)
+      << row.source;
   EXPECT_NE(row.source.find("est. error"), std::string::npos) << row.source;
   // Without the rules the same lookup misses.
   ContactTable strict = table;
@@ -149,12 +138,9 @@ TEST(ContactTable, NearestRatioIsMarkedWithAnErrorEstimate)
 
 TEST(ContactTable, MalformedRowsRefusedWithLineNumber)
 {
-  const std::string good =
-    "rubber,5.1,rubber,5.1,1.3,0.1,2.9,,,,stress,9,published\n";
+  const std::string good = "rubber,5.1,rubber,5.1,1.3,0.1,2.9,,,,stress,9,published\n";
   EXPECT_EQ(refusal(good), "accepted");
-  const auto line3 = [](const std::string &m) {
-    return m.find("t.csv:3") != std::string::npos;
-  };
+  const auto line3 = [](const std::string &m) { return m.find("t.csv:3") != std::string::npos; };
   // Missing column.
   auto m = refusal("rubber,5.1,rubber,5.1,1.3,0.1,2.9,,,stress,9,published\n");
   EXPECT_TRUE(line3(m)) << m;
@@ -185,8 +171,7 @@ TEST(ContactTable, MalformedRowsRefusedWithLineNumber)
 
 TEST(ContactTable, RefusesMissingSchemaLine)
 {
-  EXPECT_THROW(ContactTable::parse(std::string(ContactTable::column_line()) + "\n",
-                                   "t.csv"),
+  EXPECT_THROW(ContactTable::parse(std::string(ContactTable::column_line()) + "\n", "t.csv"),
                InputError);
   EXPECT_THROW(ContactTable::parse("", "t.csv"), InputError);
 }
@@ -195,11 +180,12 @@ TEST(ContactTable, RefusesMissingSchemaLine)
 // one where it stood, also when a row is added or replaced.
 TEST(ContactTable, RewritesKeepEveryCommentWhereItStood)
 {
-  const std::string text = read_file(source_path("scenes/published-table.csv"));
+  const std::string text  = read_file(source_path("scenes/published-table.csv"));
   ContactTable      table = ContactTable::parse(text, "published-table.csv");
   EXPECT_EQ(table.to_csv(), text) << "an unchanged table is rewritten byte for byte";
   ContactTable with_note = ContactTable::parse(
-    text + "# a note about the rows below\nrubber,7,rubber,7,1,0.1,3,,,,stress,9,mine\n", "t.csv");
+      text + "# a note about the rows below\nrubber,7,rubber,7,1,0.1,3,,,,stress,9,mine\n",
+      "t.csv");
   ContactRow row = with_note.rows().front();
   row.kind       = ContactKind::pair("rubber", 9.0, "rubber", 9.0);
   row.source     = "added";
@@ -214,7 +200,8 @@ TEST(ContactTable, RewritesKeepEveryCommentWhereItStood)
           EXPECT_NE(rewritten.find(line + "\n"), std::string::npos) << line;
         }
     }
-  EXPECT_NE(rewritten.find("# a note about the rows below\nrubber,7,"), std::string::npos) << rewritten;
+  EXPECT_NE(rewritten.find("# a note about the rows below\nrubber,7,"), std::string::npos)
+      << rewritten;
   EXPECT_NE(rewritten.find(",added\n"), std::string::npos);
 }
 
@@ -222,7 +209,7 @@ TEST(ContactTable, RewritesKeepEveryCommentWhereItStood)
 TEST(ContactTable, AnApproximationBeyondItsBoundIsRefusedWithItsEstimate)
 {
   ContactTable table = ContactTable::read(source_path("scenes/published-table.csv"));
-  const auto   kind  = ContactKind::pair("rubber", 5.1, "ptfe", 5.1); // ratio 1: far from 1.65, 1.89
+  const auto   kind = ContactKind::pair("rubber", 5.1, "ptfe", 5.1); // ratio 1: far from 1.65, 1.89
   table.set_max_approximation_error(10);
   const std::string source = table.lookup(kind, Plane::stress, 9).source;
   EXPECT_NE(source.find("est. error"), std::string::npos) << source;

@@ -27,35 +27,35 @@ namespace
   {
     FeCrystalSettings s;
     Crystal          &c = s.crystal;
-    c.disks     = {Disk{2 * radius, radius, radius, Species::large}};
-    c.box       = {4 * radius, 2 * radius}; // the side walls stay a radius away
-    c.material  = {"rubber", "rubber"};
-    c.radius    = {radius, radius};
-    c.thickness = 9;
-    s.materials = {rubber, rubber};
-    s.max_strain    = max_strain;
-    s.unload        = false;
-    s.strain_step   = max_strain / points;
-    s.snapshot_step = 1;
-    s.boundary_size = 0.04; // the contact cell's resolution near the contact
-    s.centre_size   = 0.3;
+    c.disks             = {Disk{2 * radius, radius, radius, Species::large}};
+    c.box               = {4 * radius, 2 * radius}; // the side walls stay a radius away
+    c.material          = {"rubber", "rubber"};
+    c.radius            = {radius, radius};
+    c.thickness         = 9;
+    s.materials         = {rubber, rubber};
+    s.max_strain        = max_strain;
+    s.unload            = false;
+    s.strain_step       = max_strain / points;
+    s.snapshot_step     = 1;
+    s.boundary_size     = 0.04; // the contact cell's resolution near the contact
+    s.centre_size       = 0.3;
     return s;
   }
 } // namespace
 
 TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
 {
-  const double      R = 5, max_strain = 0.2; // delta up to 0.2 R
-  const unsigned    points = 10; // the work integral is a trapezoid over them
+  const double          R = 5, max_strain = 0.2; // delta up to 0.2 R
+  const unsigned        points  = 10;            // the work integral is a trapezoid over them
   const FeCrystalResult crystal = run_fe_crystal(one_disk(R, max_strain, points));
   ASSERT_TRUE(crystal.failure.empty()) << crystal.failure;
   ASSERT_EQ(crystal.states.size(), points + 1);
 
   ContactCellSettings cell;
-  cell.body      = rubber;
-  cell.radius    = R;
-  cell.delta_max = max_strain * R;
-  cell.points    = points;
+  cell.body                = rubber;
+  cell.radius              = R;
+  cell.delta_max           = max_strain * R;
+  cell.points              = points;
   const ContactCurve curve = run_contact_cell(cell);
   ASSERT_TRUE(curve.failure.empty()) << curve.failure;
 
@@ -63,14 +63,16 @@ TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
     {
       const FeCrystalState &state = crystal.states[k];
       EXPECT_NEAR(state.strain * 2 * R / 2, curve.points[k - 1].overlap_mm, 1e-12);
-      EXPECT_NEAR(state.top_force_N / curve.points[k - 1].force_N, 1, 0.01) << "strain " << state.strain;
+      EXPECT_NEAR(state.top_force_N / curve.points[k - 1].force_N, 1, 0.01)
+          << "strain " << state.strain;
       EXPECT_NEAR(state.bottom_force_N / state.top_force_N, 1, 1e-3) << "strain " << state.strain;
       EXPECT_LT(std::abs(state.side_force_N), 1e-9 * state.top_force_N);
       // (The trapezoid overestimates the first interval, F ~ delta^1.16.)
       if (state.strain >= 0.1)
         {
-          EXPECT_NEAR((state.elastic_energy_mJ + state.dissipated_mJ) / state.wall_work_mJ, 1, 0.015)
-            << "strain " << state.strain;
+          EXPECT_NEAR((state.elastic_energy_mJ + state.dissipated_mJ) / state.wall_work_mJ, 1,
+                      0.015)
+              << "strain " << state.strain;
         }
       EXPECT_LT(state.stabilisation_energy_fraction(), 0.01);
       // The disk's centroid sits half-way between the walls.
@@ -88,12 +90,12 @@ TEST(FeCrystal, SideWallFrictionCarriesMuTimesTheSideWallForce)
   // harder than the bottom one: F_top - F_bottom = mu (F_left + F_right).
   // Frictionless, the two are equal.
   const double R = 5, mu = 0.2;
-  const auto snug = [&](const double friction) {
-    FeCrystalSettings s = one_disk(R, 0.12, 4);
-    s.crystal.box       = {2 * R, 2 * R};
+  const auto   snug = [&](const double friction) {
+    FeCrystalSettings s  = one_disk(R, 0.12, 4);
+    s.crystal.box        = {2 * R, 2 * R};
     s.crystal.disks[0].x = R;
-    s.boundary_size     = 0.1;
-    s.friction          = friction;
+    s.boundary_size      = 0.1;
+    s.friction           = friction;
     return run_fe_crystal(s);
   };
   const FeCrystalResult frictionless = snug(0), sliding = snug(mu);
@@ -105,8 +107,10 @@ TEST(FeCrystal, SideWallFrictionCarriesMuTimesTheSideWallForce)
       const FeCrystalState &f = frictionless.states[k], &s = sliding.states[k];
       ASSERT_GT(s.side_force_N, 0.1 * s.top_force_N) << "the disk must press on the side walls";
       EXPECT_NEAR(f.bottom_force_N / f.top_force_N, 1, 1e-3) << "strain " << f.strain;
-      EXPECT_NEAR((s.top_force_N - s.bottom_force_N) / (mu * s.side_force_N), 1, 0.01) << "strain " << s.strain;
-      EXPECT_NEAR(s.side_friction_N / (mu * s.side_force_N), 1, 1e-3) << "strain " << s.strain; // all sliding
+      EXPECT_NEAR((s.top_force_N - s.bottom_force_N) / (mu * s.side_force_N), 1, 0.01)
+          << "strain " << s.strain;
+      EXPECT_NEAR(s.side_friction_N / (mu * s.side_force_N), 1, 1e-3)
+          << "strain " << s.strain; // all sliding
       EXPECT_EQ(f.side_friction_N, 0.0);
       EXPECT_GT(s.top_force_N, f.top_force_N) << "strain " << s.strain;
       EXPECT_EQ(f.friction_mJ, 0.0);
@@ -114,7 +118,7 @@ TEST(FeCrystal, SideWallFrictionCarriesMuTimesTheSideWallForce)
       // Energy: the top wall's work = strain energy + stabilisation + friction
       // (measured: the identity above within 0.3 %, the energy within 0.4 %).
       EXPECT_NEAR((s.elastic_energy_mJ + s.dissipated_mJ + s.friction_mJ) / s.wall_work_mJ, 1, 0.01)
-        << "strain " << s.strain;
+          << "strain " << s.strain;
     }
 }
 

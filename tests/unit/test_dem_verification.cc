@@ -30,10 +30,10 @@ namespace
   Collision collide(const double zeta, const double steps_per_contact)
   {
     const double k = 100, R = 1; // N/mm, mm
-    Particles    p = disks({{-R - 1e-6, 0, R}, {R + 1e-6, 0, R}});
+    Particles    p  = disks({{-R - 1e-6, 0, R}, {R + 1e-6, 0, R}});
     const double v0 = 10; // mm/s
-    p.vx[0] = v0 / 2;
-    p.vx[1] = -v0 / 2;
+    p.vx[0]         = v0 / 2;
+    p.vx[1]         = -v0 / 2;
     ForceSettings settings;
     settings.friction      = 0;
     settings.damping_ratio = zeta;
@@ -45,7 +45,7 @@ namespace
       {
         const double before = system.time();
         system.step(dt);
-        const double gap = system.particles().x[1] - system.particles().x[0] - 2 * R;
+        const double gap     = system.particles().x[1] - system.particles().x[0] - 2 * R;
         const bool   pushing = system.particles().fx[1] > 0;
         if (start < 0 && gap < 0)
           {
@@ -71,8 +71,8 @@ TEST(DemTwoDisks, ContactDurationAndRestitutionMatchDampedOscillator)
       // Force-zero criterion (eq. 2.8): the model has no attraction, so the
       // disks part when the force vanishes, at the speed delta'(t_f).
       const double t_f = (M_PI - std::atan2(2 * eta * omega, omega * omega - eta * eta)) / omega;
-      const double r   = -std::exp(-eta * t_f) *
-                       (std::cos(omega * t_f) - eta / omega * std::sin(omega * t_f));
+      const double r =
+          -std::exp(-eta * t_f) * (std::cos(omega * t_f) - eta / omega * std::sin(omega * t_f));
       const Collision c = collide(zeta, 4000);
       EXPECT_NEAR(c.duration, t_f, 2e-3 * t_f) << "zeta " << zeta;
       EXPECT_NEAR(c.restitution, r, 2e-3) << "zeta " << zeta;
@@ -91,7 +91,7 @@ namespace
   DemSystem conservative_crystal()
   {
     const Crystal crystal = published_crystal(4, 4, 0.3, 1e-2);
-    Particles     p = Particles::from_crystal(crystal, {1.05e-9, 2.15e-9});
+    Particles     p       = Particles::from_crystal(crystal, {1.05e-9, 2.15e-9});
     random_velocities(p, 20, 7);
     ForceSettings settings;
     settings.friction = 0;
@@ -127,7 +127,7 @@ TEST(DemEnergy, ConservedWithoutDampingAndConvergesLikeDtSquared)
   // period of the fastest contact; 1e5 steps are about 1700 periods.
   const double coarse = energy_drift(0.03, 100000);
   EXPECT_LT(coarse, 1e-4);
-  const double fine = energy_drift(0.015, 200000);
+  const double fine  = energy_drift(0.015, 200000);
   const double order = std::log2(coarse / fine);
   EXPECT_GT(order, 1.7) << coarse << " " << fine;
   EXPECT_LT(order, 2.3) << coarse << " " << fine;
@@ -181,22 +181,23 @@ TEST(DemForces, ForceIsMinusEnergyGradient)
   walls.walls[3].py -= 0.4;
   DemSystem system(p, walls, published_laws(crystal), settings, 0.5);
   system.measure();
-  const Particles forces = system.particles();
-  const double    h      = 1e-6;
+  const Particles forces  = system.particles();
+  const double    h       = 1e-6;
   int             checked = 0;
   for (std::size_t i = 0; i < forces.size(); ++i)
     for (const int axis : {0, 1})
       {
-        auto &coordinate = axis == 0 ? system.particles().x[i] : system.particles().y[i];
-        const double x0 = coordinate;
-        coordinate      = x0 + h;
-        const double up = system.measure().elastic_energy;
-        coordinate      = x0 - h;
-        const double down = system.measure().elastic_energy;
-        coordinate        = x0;
-        const double fd = -(up - down) / (2 * h);
-        const double f  = axis == 0 ? forces.fx[i] : forces.fy[i];
-        EXPECT_NEAR(f, fd, 1e-6 * std::max(1.0, std::abs(f))) << "particle " << i << " axis " << axis;
+        auto        &coordinate = axis == 0 ? system.particles().x[i] : system.particles().y[i];
+        const double x0         = coordinate;
+        coordinate              = x0 + h;
+        const double up         = system.measure().elastic_energy;
+        coordinate              = x0 - h;
+        const double down       = system.measure().elastic_energy;
+        coordinate              = x0;
+        const double fd         = -(up - down) / (2 * h);
+        const double f          = axis == 0 ? forces.fx[i] : forces.fy[i];
+        EXPECT_NEAR(f, fd, 1e-6 * std::max(1.0, std::abs(f)))
+            << "particle " << i << " axis " << axis;
         ++checked;
       }
   EXPECT_EQ(checked, 2 * static_cast<int>(forces.size()));
@@ -220,9 +221,9 @@ namespace
     settings.damping_ratio    = 0.5;
     settings.gravity_x        = g * std::sin(angle);
     settings.gravity_y        = -g * std::cos(angle);
-    Domain walls = far_walls();
-    walls.walls[2].py = 0; // the slope
-    DemSystem system(p, walls, uniform_laws(PowerLawContact(50, 0, 1)), settings, 0.1);
+    Domain walls              = far_walls();
+    walls.walls[2].py         = 0; // the slope
+    DemSystem    system(p, walls, uniform_laws(PowerLawContact(50, 0, 1)), settings, 0.1);
     const double dt = 0.05 * 2 * std::sqrt(p.mass[0] / (2 * 50.0));
     while (system.time() < T)
       system.step(dt);
@@ -242,7 +243,7 @@ TEST(DemFriction, BlockOnTiltedWallSlidesOnlyAboveFrictionAngle)
 
 TEST(DemStress, QuasiStaticWallStressEqualsMicroStress)
 {
-  const Crystal crystal = published_crystal(4, 5, 0.0, 1e-3);
+  const Crystal   crystal = published_crystal(4, 5, 0.0, 1e-3);
   LoadingSettings loading;
   loading.max_strain = 0.06;
   loading.unload     = false;
@@ -253,8 +254,8 @@ TEST(DemStress, QuasiStaticWallStressEqualsMicroStress)
   dem.output_interval    = 0.01;
   ContactSettings contact;
   contact.friction = 0; // wall friction would carry load past the top wall
-  DemSystem system = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal),
-                                     contact, dem);
+  DemSystem system =
+      make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), contact, dem);
   std::vector<DemRow> rows;
   DemObserver         observer;
   observer.row = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
@@ -272,7 +273,7 @@ namespace
   std::vector<DemRow> compress(const Crystal &crystal, const bool rotate)
   {
     Particles p     = Particles::from_crystal(crystal, {1.05e-9, 2.15e-9});
-    Domain   walls = Domain::box(crystal.box);
+    Domain    walls = Domain::box(crystal.box);
     if (rotate)
       {
         // (x, y) -> (-y, x) for positions, wall points and normals.
@@ -295,7 +296,7 @@ namespace
     settings.friction           = 0.2;
     settings.damping_ratio      = 0.1;
     settings.background_damping = 5;
-    DemSystem system(p, walls, published_laws(crystal), settings, 0.3);
+    DemSystem       system(p, walls, published_laws(crystal), settings, 0.3);
     LoadingSettings loading;
     loading.max_strain = 0.03;
     loading.wall_speed = 10;
@@ -348,18 +349,19 @@ TEST(DemWall, AFastWallMovesAtMostItsTravelBoundPerStep)
   loading.wall_speed = 1e4; // 10 m/s
   DemSettings dem;
   dem.output_interval = 0.001;
-  DemSystem system = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal),
-                                     ContactSettings{}, dem);
+  DemSystem system =
+      make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), ContactSettings{}, dem);
   std::vector<DemRow> rows;
   DemObserver         observer;
-  observer.row = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
+  observer.row            = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
   const DemRunStats stats = run_compression(system, loading, dem, observer);
   EXPECT_EQ(rows.size(), 21u) << "one row per 0.1 % from 0 to 2 %";
-  EXPECT_LE(stats.max_dt * loading.wall_speed, dem.max_wall_travel * crystal.smallest_radius() * (1 + 1e-12));
+  EXPECT_LE(stats.max_dt * loading.wall_speed,
+            dem.max_wall_travel * crystal.smallest_radius() * (1 + 1e-12));
   // The estimate refuses what would never end.
   loading.wall_speed = 1e-5;
-  DemSystem slow = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal),
-                                   ContactSettings{}, dem);
+  DemSystem slow =
+      make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), ContactSettings{}, dem);
   try
     {
       run_compression(slow, loading, dem, observer);

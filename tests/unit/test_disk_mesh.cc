@@ -23,12 +23,12 @@ namespace
   /// Area with a MappingQ2 and the smallest J x W found.
   std::pair<double, double> area(const dealii::Triangulation<2> &tria)
   {
-    const dealii::FE_Q<2>       fe(1);
-    const dealii::MappingQ<2>   mapping(2);
-    const dealii::QGauss<2>     quadrature(4);
-    dealii::FEValues<2>         values(mapping, fe, quadrature, dealii::update_JxW_values);
-    double                      total = 0, smallest = INFINITY;
-    dealii::DoFHandler<2>       dofs(tria);
+    const dealii::FE_Q<2>     fe(1);
+    const dealii::MappingQ<2> mapping(2);
+    const dealii::QGauss<2>   quadrature(4);
+    dealii::FEValues<2>       values(mapping, fe, quadrature, dealii::update_JxW_values);
+    double                    total = 0, smallest = INFINITY;
+    dealii::DoFHandler<2>     dofs(tria);
     dofs.distribute_dofs(fe);
     for (const auto &cell : dofs.active_cell_iterators())
       {
@@ -44,7 +44,8 @@ namespace
 } // namespace
 
 class DiskMesh : public ::testing::TestWithParam<bool>
-{};
+{
+};
 
 TEST_P(DiskMesh, QuadrilateralsWithBoundaryIdsAndConvergingArea)
 {
@@ -78,7 +79,7 @@ TEST_P(DiskMesh, QuadrilateralsWithBoundaryIdsAndConvergingArea)
   EXPECT_TRUE(ids.count(boundary::contact));
   EXPECT_TRUE(ids.count(boundary::cut));
   EXPECT_EQ(ids.count(boundary::symmetry), quarter ? 1u : 0u);
-  const double exact = M_PI * 25 / (quarter ? 4 : 2);
+  const double exact          = M_PI * 25 / (quarter ? 4 : 2);
   double       previous_error = INFINITY;
   for (int level = 0; level < 3; ++level)
     {

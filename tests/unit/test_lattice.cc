@@ -13,8 +13,8 @@ namespace
   CrystalSettings perfect(int nx, int ny, double R, double r)
   {
     CrystalSettings s;
-    s.nx_large = nx;
-    s.ny_large = ny;
+    s.nx_large     = nx;
+    s.ny_large     = ny;
     s.radius_large = R;
     s.radius_small = r;
     s.imperfection = 0;
@@ -28,7 +28,8 @@ namespace
 } // namespace
 
 class LatticeSizes : public ::testing::TestWithParam<double>
-{};
+{
+};
 
 TEST_P(LatticeSizes, TouchingNotCompressed)
 {
@@ -74,8 +75,8 @@ TEST_P(LatticeSizes, TouchingNotCompressed)
 }
 
 INSTANTIATE_TEST_SUITE_P(SizeRatios, LatticeSizes,
-                         ::testing::Values(0.3, std::sqrt(2.0) - 1 + 1e-6, 0.5,
-                                           0.53, 0.61, 0.637, 1.0));
+                         ::testing::Values(0.3, std::sqrt(2.0) - 1 + 1e-6, 0.5, 0.53, 0.61, 0.637,
+                                           1.0));
 
 TEST(Lattice, Chi053MatchesThesisCrystal)
 {
@@ -92,13 +93,13 @@ TEST(Lattice, ImperfectionIsSmallAndReproducible)
   CrystalSettings s = perfect(4, 4, 5.0, 2.5);
   s.imperfection    = 1e-3;
   const Crystal a = build_crystal(s), b = build_crystal(s);
-  const Crystal p = build_crystal(perfect(4, 4, 5.0, 2.5));
-  double largest = 0;
+  const Crystal p       = build_crystal(perfect(4, 4, 5.0, 2.5));
+  double        largest = 0;
   for (std::size_t i = 0; i < a.disks.size(); ++i)
     {
       EXPECT_EQ(a.disks[i].x, b.disks[i].x);
-      largest = std::max({largest, std::abs(a.disks[i].x - p.disks[i].x),
-                          std::abs(a.disks[i].y - p.disks[i].y)});
+      largest = std::max(
+          {largest, std::abs(a.disks[i].x - p.disks[i].x), std::abs(a.disks[i].y - p.disks[i].y)});
     }
   EXPECT_GT(largest, 1e-4);
   EXPECT_LE(largest, 5e-3);
@@ -119,17 +120,16 @@ TEST(Lattice, RefusesBadSettings)
     }
   catch (const InputError &e)
     {
-      EXPECT_NE(std::string(e.what()).find("chi: = 1.2 (allowed: (0, 1])"),
-                std::string::npos)
-        << e.what();
+      EXPECT_NE(std::string(e.what()).find("chi: = 1.2 (allowed: (0, 1])"), std::string::npos)
+          << e.what();
     }
 }
 
 TEST(Lattice, ContactKindsOfOneSpeciesCrystal)
 {
   // One column: no small disks, so only large-large and large-wall.
-  const Crystal c = build_crystal(perfect(1, 5, 5, 2.5));
-  const auto kinds = contact_kinds_needed(c);
+  const Crystal c     = build_crystal(perfect(1, 5, 5, 2.5));
+  const auto    kinds = contact_kinds_needed(c);
   ASSERT_EQ(kinds.size(), 2u);
   EXPECT_EQ(kinds[0].label(), "rubber:5-rubber:5");
   EXPECT_EQ(kinds[1].label(), "rubber:5-wall");

@@ -33,8 +33,7 @@ TEST(UniaxialNeoHookean, LateralStressIsZeroAndSmallStrainSlopeIsE)
 {
   const Material rubber{"rubber", c1_rubber, K_rubber, 1.05e-9};
   const auto     s = uniaxial_stress_state(c1_rubber, K_rubber, 1 - 1e-6);
-  EXPECT_NEAR(s.nominal_stress / -1e-6, rubber.youngs_modulus(),
-              1e-4 * rubber.youngs_modulus());
+  EXPECT_NEAR(s.nominal_stress / -1e-6, rubber.youngs_modulus(), 1e-4 * rubber.youngs_modulus());
   EXPECT_NEAR((s.lateral_stretch - 1) / 1e-6, rubber.poisson_ratio(), 1e-4);
   // Stress-free reference state.
   EXPECT_NEAR(uniaxial_stress_state(c1_rubber, K_rubber, 1).nominal_stress, 0, 1e-15);
@@ -46,7 +45,7 @@ TEST(UniaxialNeoHookean, NearlyIncompressibleLimit)
   for (const double lambda : {0.75, 0.9, 1.2})
     {
       const double incompressible = 2 * c1_rubber * (lambda - 1 / (lambda * lambda));
-      const auto   s = uniaxial_stress_state(c1_rubber, 1e6 * c1_rubber, lambda);
+      const auto   s              = uniaxial_stress_state(c1_rubber, 1e6 * c1_rubber, lambda);
       EXPECT_NEAR(s.nominal_stress, incompressible, 1e-5 * std::abs(incompressible));
       EXPECT_NEAR(s.lateral_stretch, 1 / std::sqrt(lambda), 1e-6);
     }
@@ -71,10 +70,10 @@ TEST(MaterialFit, RecoversRubberC1WithFreeK)
 
 TEST(MaterialFit, CompressionPositiveConvention)
 {
-  std::string text = synthetic_test(c1_rubber, K_rubber, false);
-  std::string flipped;
+  std::string        text = synthetic_test(c1_rubber, K_rubber, false);
+  std::string        flipped;
   std::istringstream in(text);
-  std::string line;
+  std::string        line;
   std::getline(in, line);
   flipped = line + "\n";
   while (std::getline(in, line))

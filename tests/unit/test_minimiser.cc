@@ -23,7 +23,7 @@ namespace
       hi *= 2;
     for (int k = 0; k < 200; ++k)
       {
-        const double mid = 0.5 * (lo + hi);
+        const double mid               = 0.5 * (lo + hi);
         (law.force(mid) < f ? lo : hi) = mid;
       }
     return 0.5 * (lo + hi);
@@ -43,7 +43,7 @@ namespace
   /// Walls at x = 0 and x = length (others far), particles on y = 0.
   Domain channel(const double length)
   {
-    Domain w = far_walls();
+    Domain w      = far_walls();
     w.walls[0].px = 0;
     w.walls[1].px = length;
     return w;
@@ -54,11 +54,11 @@ TEST(MinimiserExact, DiskBetweenTwoWalls)
 {
   for (const auto method : {MinimiserMethod::fire, MinimiserMethod::lbfgs})
     {
-      Particles p = disks({{1.3, 0, 1}});
-      LawSet laws = uniform_laws(PowerLawContact(2.0, 0.5, 2.5));
+      Particles     p    = disks({{1.3, 0, 1}});
+      LawSet        laws = uniform_laws(PowerLawContact(2.0, 0.5, 2.5));
       ForceSettings frictionless;
       frictionless.friction = 0;
-      DemSystem system(p, channel(1.8), laws, frictionless, 0.1);
+      DemSystem             system(p, channel(1.8), laws, frictionless, 0.1);
       const MinimiserResult r = minimise(system, tight(method));
       EXPECT_TRUE(r.converged) << "method " << int(method) << " residual " << r.residual
                                << " iterations " << r.iterations;
@@ -71,30 +71,31 @@ TEST(MinimiserExact, ChainOfThreeDisksBetweenWalls)
 {
   // wall | A (large) | B (small) | C (small) | wall, four different laws.
   const double RA = 2.0, RB = 1.0, RC = 1.0, length = 7.7; // total overlap 0.3 mm
-  LawSet laws;
-  laws.laws     = {PowerLawContact(1.0, 0.2, 3.0),   // A-B (0-1)
-               PowerLawContact(30.0, 8.0, 2.5),  // B-C (1-1)
-               PowerLawContact(2.0, 0.5, 2.0),   // wall-A (0)
-               PowerLawContact(50.0, 5.0, 2.2),  // wall-C (1)
-               PowerLawContact(1.0, 0.0, 1.0)};  // A-A, unused
+  LawSet       laws;
+  laws.laws     = {PowerLawContact(1.0, 0.2, 3.0),  // A-B (0-1)
+                   PowerLawContact(30.0, 8.0, 2.5), // B-C (1-1)
+                   PowerLawContact(2.0, 0.5, 2.0),  // wall-A (0)
+                   PowerLawContact(50.0, 5.0, 2.2), // wall-C (1)
+                   PowerLawContact(1.0, 0.0, 1.0)}; // A-A, unused
   laws.labels   = {"AB", "BC", "wA", "wC", "AA"};
   laws.sources  = laws.labels;
   laws.pair_law = {{{4, 0}, {0, 1}}};
   laws.wall_law = {2, 3};
   Crystal c;
   c.thickness = 1;
-  c.disks = {{2.0, 0, RA, Species::large}, {4.8, 0, RB, Species::small}, {6.6, 0, RC, Species::small}};
+  c.disks     = {
+          {2.0, 0, RA, Species::large}, {4.8, 0, RB, Species::small}, {6.6, 0, RC, Species::small}};
   const Particles start = Particles::from_crystal(c, {1e-9, 2e-9});
 
   // Independent solution: one force F through the chain, overlaps summing
   // to 2 (RA + RB + RC) - length.
-  const double total = 2 * (RA + RB + RC) - length;
+  const double                               total = 2 * (RA + RB + RC) - length;
   const std::vector<const PowerLawContact *> chain = {&laws.laws[2], &laws.laws[0], &laws.laws[1],
                                                       &laws.laws[3]};
-  double lo = 0, hi = 100;
+  double                                     lo = 0, hi = 100;
   for (int k = 0; k < 200; ++k)
     {
-      const double F = 0.5 * (lo + hi);
+      const double F   = 0.5 * (lo + hi);
       double       sum = 0;
       for (const auto *law : chain)
         sum += overlap_for(*law, F);
@@ -109,7 +110,7 @@ TEST(MinimiserExact, ChainOfThreeDisksBetweenWalls)
     {
       ForceSettings frictionless;
       frictionless.friction = 0;
-      DemSystem system(start, channel(length), laws, frictionless, 0.1);
+      DemSystem             system(start, channel(length), laws, frictionless, 0.1);
       const MinimiserResult r = minimise(system, tight(method));
       EXPECT_TRUE(r.converged) << "method " << int(method) << " residual " << r.residual
                                << " iterations " << r.iterations;
@@ -135,11 +136,11 @@ namespace
 
 TEST(MinimiserFire, EnergyNeverIncreasesAcrossAcceptedSteps)
 {
-  DemSystem system = small_crystal_system(0.08);
+  DemSystem         system = small_crystal_system(0.08);
   MinimiserSettings s;
-  s.tolerance = 1e-8;
-  double previous = INFINITY;
-  long   accepted = 0, rises = 0;
+  s.tolerance         = 1e-8;
+  double     previous = INFINITY;
+  long       accepted = 0, rises = 0;
   const auto r = minimise(system, s, [&](double energy) {
     if (energy > previous * (1 + 1e-12)) // beyond round-off of the energy sum
       ++rises;
@@ -155,7 +156,7 @@ TEST(MinimiserFire, EnergyNeverIncreasesAcrossAcceptedSteps)
 // into different local minima of this non-convex energy).
 TEST(MinimiserFire, FireAndLbfgsReachTheSameMinimum)
 {
-  DemSystem fire = small_crystal_system(0.02), lbfgs = small_crystal_system(0.02);
+  DemSystem         fire = small_crystal_system(0.02), lbfgs = small_crystal_system(0.02);
   MinimiserSettings s;
   s.tolerance = 1e-7;
   ASSERT_TRUE(minimise(fire, s).converged);
@@ -184,18 +185,17 @@ TEST(MinimiserFire, PreconditioningCutsIterations)
   double pairs[2];
   for (const bool preconditioned : {false, true})
     {
-      DemSystem system =
-        make_em_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), 0.3);
+      DemSystem system = make_em_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), 0.3);
       MinimiserSettings s;
-      s.preconditioned       = preconditioned;
-      s.increment            = 0.01;
-      s.continue_unconverged = true; // plain FIRE may run out of budget: count it
+      s.preconditioned           = preconditioned;
+      s.increment                = 0.01;
+      s.continue_unconverged     = true; // plain FIRE may run out of budget: count it
       iterations[preconditioned] = run_quasi_static(system, loading, s, {}).iterations;
       pairs[preconditioned]      = system.pair_fraction();
     }
   EXPECT_GT(pairs[1], 0.3); // the pattern formed, with stiff contacts
-  EXPECT_LT(iterations[1], iterations[0]) << "plain " << iterations[0] << ", preconditioned "
-                                          << iterations[1];
+  EXPECT_LT(iterations[1], iterations[0])
+      << "plain " << iterations[0] << ", preconditioned " << iterations[1];
 }
 
 TEST(MinimiserRun, UnconvergedStepStopsWithStrainAndResidual)
@@ -218,9 +218,9 @@ TEST(MinimiserRun, UnconvergedStepStopsWithStrainAndResidual)
       EXPECT_NE(m.find("residual"), std::string::npos) << m;
     }
   // With continue unconverged the run goes on and marks the steps.
-  DemSystem again = small_crystal_system(0.0);
+  DemSystem again        = small_crystal_system(0.0);
   s.continue_unconverged = true;
-  long unmarked = 0, marked = 0;
+  long       unmarked = 0, marked = 0;
   EmObserver observer;
   observer.row = [&](const EmRow &r, const DemSystem &) { (r.converged ? unmarked : marked)++; };
   const auto stats = run_quasi_static(again, loading, s, observer);
@@ -230,12 +230,12 @@ TEST(MinimiserRun, UnconvergedStepStopsWithStrainAndResidual)
 
 TEST(MinimiserRun, DemAndMinimiserGiveTheSameStressForTheSameConfiguration)
 {
-  const Crystal crystal = published_crystal(4, 5, 0.2, 1e-2);
-  DemSystem     em = make_em_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), 0.3);
-  DemSettings   dem_settings;
+  const Crystal   crystal = published_crystal(4, 5, 0.2, 1e-2);
+  DemSystem       em = make_em_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), 0.3);
+  DemSettings     dem_settings;
   ContactSettings contact; // friction 0.01, damping: at rest they do nothing
-  DemSystem dem = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), contact,
-                                  dem_settings);
+  DemSystem       dem =
+      make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), contact, dem_settings);
   em.measure();
   dem.measure();
   const double gap = em.walls().gap();
@@ -263,7 +263,8 @@ TEST(MinimiserRun, AStateThatGoesNonFiniteIsAnErrorNotARow)
     }
   catch (const NumericalError &e)
     {
-      EXPECT_NE(std::string(e.what()).find("particle 3 at a non-finite position"), std::string::npos)
-        << e.what();
+      EXPECT_NE(std::string(e.what()).find("particle 3 at a non-finite position"),
+                std::string::npos)
+          << e.what();
     }
 }

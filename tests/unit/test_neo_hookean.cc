@@ -28,15 +28,16 @@ namespace
 } // namespace
 
 class BothPlanes : public ::testing::TestWithParam<Plane>
-{};
+{
+};
 
 TEST_P(BothPlanes, ReferenceAndRotationsAreStressFree)
 {
   const NeoHookean material(c1, K, GetParam());
   for (const double angle : {0.0, 0.3, 1.2, 3.0})
     {
-      const auto r = material.response(tensor(std::cos(angle), -std::sin(angle), std::sin(angle),
-                                              std::cos(angle)));
+      const auto r = material.response(
+          tensor(std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle)));
       for (unsigned i = 0; i < 3; ++i)
         for (unsigned j = 0; j < 3; ++j)
           EXPECT_NEAR(r.cauchy[i][j], 0, 1e-14) << angle;
@@ -64,7 +65,7 @@ TEST_P(BothPlanes, TangentMatchesFiniteDifferencesOfTheStress)
             {
               const double fd = (pu[i][j] - pd[i][j]) / (2 * h);
               EXPECT_NEAR(r.tangent[i][j][k][l], fd, 1e-6 * std::abs(r.tangent[i][j][k][l]) + 1e-9)
-                << i << j << k << l;
+                  << i << j << k << l;
             }
       }
 }
@@ -130,7 +131,7 @@ TEST(NeoHookeanPlaneStress, EquibiaxialOutOfPlaneStretchSolvesSigma33)
     {
       // Scalar root-solve of sigma33(l3) = 0 for F = diag(lambda, lambda, l3).
       const auto sigma33 = [&](double l3) {
-        const double J = lambda * lambda * l3;
+        const double J     = lambda * lambda * l3;
         const double dev33 = std::pow(J, -2.0 / 3.0) * (2 * l3 * l3 - 2 * lambda * lambda) / 3;
         return 2 * c1 / J * dev33 + K * (J - 1);
       };
@@ -160,10 +161,10 @@ TEST(NeoHookean, IncompressibleLimitOfUniaxialStress)
 {
   for (const double lambda : {0.75, 0.9})
     {
-      const NeoHookean   material(c1, 1e6 * c1, Plane::stress);
-      const double       lateral = 1 / std::sqrt(lambda);
-      const auto         r = material.response(tensor(lambda, 0, 0, lateral), lateral);
-      const double       incompressible = 2 * c1 * (lambda - 1 / (lambda * lambda));
+      const NeoHookean material(c1, 1e6 * c1, Plane::stress);
+      const double     lateral        = 1 / std::sqrt(lambda);
+      const auto       r              = material.response(tensor(lambda, 0, 0, lateral), lateral);
+      const double     incompressible = 2 * c1 * (lambda - 1 / (lambda * lambda));
       EXPECT_NEAR(r.piola[0][0], incompressible, 1e-4 * std::abs(incompressible));
     }
 }

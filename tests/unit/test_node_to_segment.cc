@@ -28,7 +28,8 @@ namespace
 
   /// Nodes on a circle of radius R, counter-clockwise, node `dent` pulled
   /// in radially by `depth`.
-  std::vector<Point2> circle_nodes(const unsigned n, const double R, const int dent = -1, const double depth = 0)
+  std::vector<Point2> circle_nodes(const unsigned n, const double R, const int dent = -1,
+                                   const double depth = 0)
   {
     std::vector<Point2> nodes;
     for (unsigned k = 0; k < n; ++k)
@@ -42,7 +43,8 @@ namespace
   std::vector<Point2> control_points(const std::vector<Point2> &loop, const unsigned segment)
   {
     const unsigned n = loop.size();
-    return {loop[(segment + n - 1) % n], loop[segment], loop[(segment + 1) % n], loop[(segment + 2) % n]};
+    return {loop[(segment + n - 1) % n], loop[segment], loop[(segment + 1) % n],
+            loop[(segment + 2) % n]};
   }
 
   struct Gap
@@ -52,7 +54,8 @@ namespace
 
   /// The closest-point gap of `x` over pieces (node lists) of one kind of segment.
   template <typename Segment>
-  Gap closest_gap(const Segment &segment, const std::vector<std::vector<Point2>> &pieces, const Point2 &x)
+  Gap closest_gap(const Segment &segment, const std::vector<std::vector<Point2>> &pieces,
+                  const Point2 &x)
   {
     Gap        best;
     Projection closest;
@@ -104,7 +107,8 @@ TEST(SplineSurface, PassesThroughItsNodesWithAContinuousTangent)
       const auto                 nodes = control_points(loop, s);
       const SegmentPoint<double> start = evaluate_segment(segment, 0.0, nodes);
       const SegmentPoint<double> end   = evaluate_segment(segment, 1.0, nodes);
-      const SegmentPoint<double> next  = evaluate_segment(segment, 0.0, control_points(loop, (s + 1) % loop.size()));
+      const SegmentPoint<double> next =
+          evaluate_segment(segment, 0.0, control_points(loop, (s + 1) % loop.size()));
       for (unsigned c = 0; c < 2; ++c)
         {
           EXPECT_NEAR(start.x[c], nodes[1][c], 1e-14);
@@ -122,7 +126,8 @@ TEST(SplineSurface, GapOfACircleConvergesAtAboutThirdOrder)
     {
       const auto   loop  = circle_nodes(n, 5.1);
       const double angle = 0.37, radius = 5.15;
-      const double error = std::abs(spline_gap(loop, {radius * std::cos(angle), radius * std::sin(angle)}).gap - 0.05);
+      const double error = std::abs(
+          spline_gap(loop, {radius * std::cos(angle), radius * std::sin(angle)}).gap - 0.05);
       if (previous > 0)
         {
           EXPECT_GT(previous / error, 5.0) << n << " nodes"; // 8 for third order (the FD tangents)
@@ -137,21 +142,23 @@ TEST(SplineSurface, NormalIsContinuousPastADentedNodeWhereTheFaceNormalJumps)
   // 24 nodes = 12 quadratic faces; node 8 (a face vertex) dented by 2 % of
   // R, as a slave node dents a soft master.  A point 1e-3 R inside the
   // surface moves along the surface past node 8.
-  const double R    = 5.1;
-  const auto   loop = circle_nodes(24, R, 8, 0.02 * R);
-  const double node_angle = 2 * M_PI * 8 / 24, radius = R - 0.021 * R;
-  double       largest_spline_turn = 0, largest_face_turn = 0;
-  Gap          spline_before, face_before;
+  const double   R          = 5.1;
+  const auto     loop       = circle_nodes(24, R, 8, 0.02 * R);
+  const double   node_angle = 2 * M_PI * 8 / 24, radius = R - 0.021 * R;
+  double         largest_spline_turn = 0, largest_face_turn = 0;
+  Gap            spline_before, face_before;
   const unsigned steps = 400;
   for (unsigned i = 0; i <= steps; ++i)
     {
-      const double angle = node_angle + 0.05 * (double(i) / steps - 0.5);
-      const Point2 x     = {radius * std::cos(angle), radius * std::sin(angle)};
+      const double angle  = node_angle + 0.05 * (double(i) / steps - 0.5);
+      const Point2 x      = {radius * std::cos(angle), radius * std::sin(angle)};
       const Gap    spline = spline_gap(loop, x), face = face_gap(loop, x);
       if (i > 0)
         {
-          largest_spline_turn = std::max(largest_spline_turn, angle_between(spline.normal, spline_before.normal));
-          largest_face_turn   = std::max(largest_face_turn, angle_between(face.normal, face_before.normal));
+          largest_spline_turn =
+              std::max(largest_spline_turn, angle_between(spline.normal, spline_before.normal));
+          largest_face_turn =
+              std::max(largest_face_turn, angle_between(face.normal, face_before.normal));
         }
       spline_before = spline;
       face_before   = face;
@@ -164,19 +171,22 @@ TEST(SplineSurface, NormalIsContinuousPastADentedNodeWhereTheFaceNormalJumps)
 
 TEST(SplineSurface, AdDerivativesOfTheGapEqualFiniteDifferences)
 {
-  const auto loop  = circle_nodes(24, 5.1, 4, 0.08);
-  const auto nodes = control_points(loop, 4);
-  const SplineSegment segment;
-  std::array<double, 10> x = {5.0 * std::cos(2 * M_PI * 4.4 / 24), 5.0 * std::sin(2 * M_PI * 4.4 / 24)};
+  const auto             loop  = circle_nodes(24, 5.1, 4, 0.08);
+  const auto             nodes = control_points(loop, 4);
+  const SplineSegment    segment;
+  std::array<double, 10> x = {5.0 * std::cos(2 * M_PI * 4.4 / 24),
+                              5.0 * std::sin(2 * M_PI * 4.4 / 24)};
   for (unsigned k = 0; k < 4; ++k)
     {
       x[2 + 2 * k] = nodes[k][0];
       x[3 + 2 * k] = nodes[k][1];
     }
   expect_ad_derivatives_equal_differences(
-    segment, x,
-    [&](const auto &xi, const auto &slave, const auto &control) { return segment_gap(segment, xi, slave, control); },
-    1e-7);
+      segment, x,
+      [&](const auto &xi, const auto &slave, const auto &control) {
+        return segment_gap(segment, xi, slave, control);
+      },
+      1e-7);
 }
 
 TEST(SplineSurface, AdForceAndStiffnessOfAPenaltyEnergyEqualFiniteDifferences)
@@ -185,7 +195,8 @@ TEST(SplineSurface, AdForceAndStiffnessOfAPenaltyEnergyEqualFiniteDifferences)
   const auto          nodes = control_points(loop, 4);
   const SplineSegment segment;
   // A slave node inside the master (by about 0.07 mm at the dent): the penalty energy acts.
-  std::vector<double> x = {4.95 * std::cos(2 * M_PI * 4.4 / 24), 4.95 * std::sin(2 * M_PI * 4.4 / 24)};
+  std::vector<double> x = {4.95 * std::cos(2 * M_PI * 4.4 / 24),
+                           4.95 * std::sin(2 * M_PI * 4.4 / 24)};
   for (const auto &node : nodes)
     x.insert(x.end(), node.begin(), node.end());
   const double stiffness_of_penalty = 3.0; // N/mm^2, any
@@ -201,20 +212,23 @@ TEST(SplineSurface, AdForceAndStiffnessOfAPenaltyEnergyEqualFiniteDifferences)
     const double gap = segment_gap(segment, projected(y).xi, Point2{y[0], y[1]}, control);
     return 0.5 * stiffness_of_penalty * gap * gap;
   };
-  const auto force_at = [&](const std::vector<double> &y, const bool with_matrix, dealii::FullMatrix<double> &matrix) {
+  const auto force_at = [&](const std::vector<double> &y, const bool with_matrix,
+                            dealii::FullMatrix<double> &matrix) {
     const Projection p = projected(y);
     EXPECT_TRUE(p.on_segment);
     dealii::Vector<double> force;
-    differentiate_node_to_segment(segment, p.xi, p.on_segment, y, energy, with_matrix, force, matrix);
+    differentiate_node_to_segment(segment, p.xi, p.on_segment, y, energy, with_matrix, force,
+                                  matrix);
     return force;
   };
   ASSERT_LT(segment_gap(segment, projected(x).xi, Point2{x[0], x[1]},
-                        std::vector<Point2>(nodes.begin(), nodes.end())), -0.01);
-  dealii::FullMatrix<double> stiffness, unused;
+                        std::vector<Point2>(nodes.begin(), nodes.end())),
+            -0.01);
+  dealii::FullMatrix<double>   stiffness, unused;
   const dealii::Vector<double> force          = force_at(x, true, stiffness);
   const dealii::Vector<double> residual_alone = force_at(x, false, unused);
-  const double         h              = 1e-6;
-  double               scale          = 0;
+  const double                 h              = 1e-6;
+  double                       scale          = 0;
   for (unsigned i = 0; i < x.size(); ++i)
     scale = std::max(scale, std::abs(force[i]));
   ASSERT_GT(scale, 0.01);
@@ -224,9 +238,12 @@ TEST(SplineSurface, AdForceAndStiffnessOfAPenaltyEnergyEqualFiniteDifferences)
       auto plus = x, minus = x;
       plus[i] += h;
       minus[i] -= h;
-      EXPECT_NEAR(force[i], -(plain_energy(plus) - plain_energy(minus)) / (2 * h), 1e-7) << "dof " << i;
-      const dealii::Vector<double> force_plus = force_at(plus, false, unused), force_minus = force_at(minus, false, unused);
+      EXPECT_NEAR(force[i], -(plain_energy(plus) - plain_energy(minus)) / (2 * h), 1e-7)
+          << "dof " << i;
+      const dealii::Vector<double> force_plus  = force_at(plus, false, unused),
+                                   force_minus = force_at(minus, false, unused);
       for (unsigned j = 0; j < x.size(); ++j)
-        EXPECT_NEAR(stiffness(j, i), -(force_plus[j] - force_minus[j]) / (2 * h), 1e-6) << "dofs " << j << ", " << i;
+        EXPECT_NEAR(stiffness(j, i), -(force_plus[j] - force_minus[j]) / (2 * h), 1e-6)
+            << "dofs " << j << ", " << i;
     }
 }

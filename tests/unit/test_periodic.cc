@@ -65,8 +65,9 @@ TEST(PeriodicGrid, FindsThePairsOfABruteForceMinimumImageSearch)
 {
   std::mt19937_64                        g(7);
   std::uniform_real_distribution<double> u(0, 1);
-  for (const PeriodicBox periodic : {PeriodicBox{40, 30, true, true}, PeriodicBox{40, 30, true, false},
-                                     PeriodicBox{40, 30, false, true}, PeriodicBox{7.5, 7, true, true}})
+  for (const PeriodicBox periodic :
+       {PeriodicBox{40, 30, true, true}, PeriodicBox{40, 30, true, false},
+        PeriodicBox{40, 30, false, true}, PeriodicBox{7.5, 7, true, true}})
     {
       std::vector<double> x, y, radius;
       for (int i = 0; i < 80; ++i)
@@ -85,11 +86,12 @@ TEST(PeriodicGrid, FindsThePairsOfABruteForceMinimumImageSearch)
       const double margin = 0.2;
       PairMap      found;
       for_each_close_pair(
-        x, y, radius, margin,
-        [&](int i, int j, double dx, double dy, double) {
-          EXPECT_TRUE(found.insert({{i, j}, {dx, dy}}).second) << "pair " << i << "," << j << " twice";
-        },
-        periodic);
+          x, y, radius, margin,
+          [&](int i, int j, double dx, double dy, double) {
+            EXPECT_TRUE(found.insert({{i, j}, {dx, dy}}).second)
+                << "pair " << i << "," << j << " twice";
+          },
+          periodic);
       const PairMap expected = brute_force(x, y, radius, margin, periodic);
       ASSERT_EQ(found.size(), expected.size()) << "box " << periodic.lx << " x " << periodic.ly;
       for (const auto &[pair, d] : expected)
@@ -104,8 +106,9 @@ TEST(PeriodicGrid, FindsThePairsOfABruteForceMinimumImageSearch)
 TEST(PeriodicDomain, RefusesACellSmallerThanTwiceTheContactReach)
 {
   const Crystal crystal = periodic_crystal(1, 1, 0);
-  EXPECT_THROW(make_em_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), skin_of(crystal)),
-               InputError);
+  EXPECT_THROW(
+      make_em_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), skin_of(crystal)),
+      InputError);
   const Crystal cell = periodic_crystal(2, 2, 0);
   EXPECT_NO_THROW(make_em_system(cell, {1.05e-9, 2.15e-9}, published_laws(cell), skin_of(cell)));
 }
@@ -128,13 +131,14 @@ TEST(PeriodicDem, ACrystalTranslatedByABoxLengthIsTheSameState)
   ASSERT_GT(reference.summary().contacts, 20);
   ASSERT_GT(reference.elastic_energy(), 0);
   const double lx = crystal.box.width, ly = crystal.box.height;
-  for (const auto &[sx, sy] : {std::pair{lx, 0.0}, std::pair{0.0, -ly}, std::pair{2 * lx, 3 * ly},
-                               std::pair{3.7, -1.2}})
+  for (const auto &[sx, sy] :
+       {std::pair{lx, 0.0}, std::pair{0.0, -ly}, std::pair{2 * lx, 3 * ly}, std::pair{3.7, -1.2}})
     {
       SCOPED_TRACE("shift " + std::to_string(sx) + ", " + std::to_string(sy));
       const DemSystem moved = state(sx, sy);
       EXPECT_EQ(moved.summary().contacts, reference.summary().contacts);
-      EXPECT_NEAR(moved.elastic_energy(), reference.elastic_energy(), 1e-10 * reference.elastic_energy());
+      EXPECT_NEAR(moved.elastic_energy(), reference.elastic_energy(),
+                  1e-10 * reference.elastic_energy());
       double largest = 0;
       for (const double f : reference.particles().fx)
         largest = std::max(largest, std::abs(f));
@@ -154,11 +158,11 @@ TEST(PeriodicDem, ForceIsMinusTheEnergyGradientThroughTheBoundary)
 {
   // Two disks touching through the x boundary of a 12 x 12 cell.
   const PowerLawContact law(0.5, 0.2, 1.5);
-  Particles             p = disks({{0.4, 5, 1.0}, {11.1, 5.3, 1.2}});
+  Particles             p      = disks({{0.4, 5, 1.0}, {11.1, 5.3, 1.2}});
   Domain                domain = Domain::periodic_box({12, 12}, true, true);
-  DemSystem system(p, domain, uniform_laws(law), ForceSettings{0, 0, 0, 0}, 0.2);
-  const auto energy = [&](const double x0) {
-    system.particles().x[0] = x0;
+  DemSystem             system(p, domain, uniform_laws(law), ForceSettings{0, 0, 0, 0}, 0.2);
+  const auto            energy = [&](const double x0) {
+    system.particles().x[0]  = x0;
     system.particles().vx[0] = 0;
     return system.measure().elastic_energy;
   };
@@ -173,7 +177,7 @@ TEST(PeriodicDem, ForceIsMinusTheEnergyGradientThroughTheBoundary)
 
 TEST(PeriodicDem, CompressingThePeriodKeepsTheEnergyBalance)
 {
-  const Crystal crystal = periodic_crystal(2, 2, 1e-3);
+  const Crystal   crystal = periodic_crystal(2, 2, 1e-3);
   LoadingSettings loading;
   loading.wall_speed = 20;
   loading.max_strain = 0.06;
@@ -181,8 +185,9 @@ TEST(PeriodicDem, CompressingThePeriodKeepsTheEnergyBalance)
   DemSettings settings;
   settings.output_interval = 0.002;
   ContactSettings contact;
-  DemSystem system = make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), contact, settings);
-  const double ly0 = system.walls().gap();
+  DemSystem       system =
+      make_dem_system(crystal, {1.05e-9, 2.15e-9}, published_laws(crystal), contact, settings);
+  const double        ly0 = system.walls().gap();
   std::vector<DemRow> rows;
   DemObserver         observer;
   observer.row = [&](DemRow &r, const DemSystem &) { rows.push_back(r); };
@@ -191,7 +196,7 @@ TEST(PeriodicDem, CompressingThePeriodKeepsTheEnergyBalance)
   double peak = 0, largest_work = 0;
   for (const DemRow &r : rows)
     {
-      peak = std::max(peak, r.stress_kPa);
+      peak         = std::max(peak, r.stress_kPa);
       largest_work = std::max(largest_work, r.work_J);
       // Nominal and micromechanical stress are the same quantity here.
       EXPECT_NEAR(r.stress_kPa, r.stress_micro_kPa, 1e-9 * std::max(1.0, std::abs(r.stress_kPa)));
@@ -203,7 +208,7 @@ TEST(PeriodicDem, CompressingThePeriodKeepsTheEnergyBalance)
   EXPECT_NEAR(system.walls().gap(), ly0, 1e-9 * ly0) << "the period came back";
   for (const DemRow &r : rows)
     EXPECT_NEAR(r.work_J, r.elastic_J + r.kinetic_J + r.dissipated_J, 5e-3 * largest_work)
-      << "at strain " << r.strain;
+        << "at strain " << r.strain;
 }
 
 TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
@@ -225,7 +230,7 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   // stress, of the larger stress component for the smaller one.
   const PowerLawContact law(2.0, 1.0, 1.5);
   MinimiserSettings     settings;
-  settings.tolerance = 1e-9;
+  settings.tolerance    = 1e-9;
   const auto crystal_of = [](const int n, const bool periodic) {
     CrystalSettings s;
     s.nx_large = s.ny_large = n;
@@ -237,7 +242,7 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   const int     n      = 14;
   const Crystal walled = crystal_of(n, false);
   const double  a      = walled.lattice_constant;
-  DemSystem big = make_em_system(walled, {1.05e-9, 2.15e-9}, uniform_laws(law), skin_of(walled));
+  DemSystem    big = make_em_system(walled, {1.05e-9, 2.15e-9}, uniform_laws(law), skin_of(walled));
   const double gap0 = big.walls().gap();
   for (int k = 0; k < 4; ++k)
     {
@@ -257,7 +262,8 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
     /// large-large pair along each axis and four large-small pairs.
     std::array<double, 2> stress(const double cell_area) const
     {
-      return {(sxx[0] + sxx[1] + 4 * sxx[2]) / cell_area, (syy[0] + syy[1] + 4 * syy[2]) / cell_area};
+      return {(sxx[0] + sxx[1] + 4 * sxx[2]) / cell_area,
+              (syy[0] + syy[1] + 4 * syy[2]) / cell_area};
     }
   };
   const auto measure = [&](const DemSystem &system, const std::function<bool(int)> &counted) {
@@ -297,8 +303,8 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   };
   const Measure inside = measure(big, interior);
   // Strains from the spacings of interior large disks (index i + n j).
-  double dy_sum = 0, dx_sum = 0;
-  int    dy_count = 0, dx_count = 0;
+  double           dy_sum = 0, dx_sum = 0;
+  int              dy_count = 0, dx_count = 0;
   const Particles &p = big.particles();
   for (int i = 0; i < n * n; ++i)
     {
@@ -313,10 +319,11 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   ASSERT_GT(strain_y, 0.005);
   ASSERT_LT(std::abs(strain_x), 0.5 * strain_y);
   const std::array<double, 2> stress_in =
-    inside.stress(a * a * (1 - strain_x) * (1 - strain_y) * walled.thickness);
+      inside.stress(a * a * (1 - strain_x) * (1 - strain_y) * walled.thickness);
 
   const Crystal cell_crystal = crystal_of(3, true);
-  DemSystem     cell = make_em_system(cell_crystal, {1.05e-9, 2.15e-9}, uniform_laws(law), skin_of(cell_crystal));
+  DemSystem     cell =
+      make_em_system(cell_crystal, {1.05e-9, 2.15e-9}, uniform_laws(law), skin_of(cell_crystal));
   cell.deform_periodic(1 - strain_x, 1 - strain_y);
   ASSERT_TRUE(minimise(cell, settings).converged);
   cell.measure();
@@ -329,6 +336,6 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   EXPECT_NEAR(stress[0], stress_in[0], 0.01 * stress[1]);
   const double cell_area = cell.walls().gap() * cell.walls().width() * cell_crystal.thickness;
   EXPECT_NEAR(periodic.stress(cell_area / 9)[1], stress[1], 1e-6 * stress[1])
-    << "the DEM's virial of the cell is its contacts' (nine unit cells)";
+      << "the DEM's virial of the cell is its contacts' (nine unit cells)";
   EXPECT_EQ(cell.pair_fraction(), 0);
 }

@@ -25,7 +25,8 @@ TEST(RegularisedCoulomb, TractionIsMinusTheDerivativeOfTheDissipationAndSaturate
   const double             p = 0.7, h = 1e-7;
   for (const double s : {-0.5, -4e-3, -1e-3, 0.0, 5e-4, 2e-3, 0.01, 1.0})
     {
-      const double dD = (law.dissipation_potential(s + h, p) - law.dissipation_potential(s - h, p)) / (2 * h);
+      const double dD =
+          (law.dissipation_potential(s + h, p) - law.dissipation_potential(s - h, p)) / (2 * h);
       EXPECT_NEAR(law.traction(s, p), -dD, 1e-6 * law.coefficient * p) << "slip " << s;
       const double dt = (law.traction(s + h, p) - law.traction(s - h, p)) / (2 * h);
       EXPECT_NEAR(law.stiffness(s, p), -dt, 1e-5 * law.stiffness(0, p)) << "slip " << s;
@@ -34,11 +35,13 @@ TEST(RegularisedCoulomb, TractionIsMinusTheDerivativeOfTheDissipationAndSaturate
       EXPECT_GE(law.dissipation_potential(s, p), 0.0);
     }
   // Sliding: 1 - |t| / (mu p) = eps^2 / (2 s^2) for s >> eps: 5e-5 at 100 eps.
-  EXPECT_NEAR(law.traction(100 * law.slip_scale, p), -law.coefficient * p, 6e-5 * law.coefficient * p);
-  EXPECT_NEAR(law.traction(-100 * law.slip_scale, p), law.coefficient * p, 6e-5 * law.coefficient * p);
+  EXPECT_NEAR(law.traction(100 * law.slip_scale, p), -law.coefficient * p,
+              6e-5 * law.coefficient * p);
+  EXPECT_NEAR(law.traction(-100 * law.slip_scale, p), law.coefficient * p,
+              6e-5 * law.coefficient * p);
   // D(s) = -integral_0^s t ds' (Simpson).
-  const double   s = 0.013;
-  const unsigned n = 2000;
+  const double   s    = 0.013;
+  const unsigned n    = 2000;
   double         work = 0;
   for (unsigned k = 0; k <= n; ++k)
     work -= (k == 0 || k == n ? 1 : k % 2 ? 4 : 2) * law.traction(s * k / n, p) * s / (3 * n);
@@ -63,26 +66,29 @@ namespace
 TEST(SegmentSlip, ZeroForACommonTranslationAndTheRelativeTangentialMotionOtherwise)
 {
   const SplineSegment segment;
-  const auto          start = rim();
+  const auto          start       = rim();
   const Point2        slave_start = {5.0 * std::cos(0.1), 5.0 * std::sin(0.1)};
-  const double        xi = project(segment, slave_start, start).xi;
-  const Point2        tangent = {-std::sin(0.1), std::cos(0.1)}; // at the slave, CCW
-  const double        h = 0.01;
+  const double        xi          = project(segment, slave_start, start).xi;
+  const Point2        tangent     = {-std::sin(0.1), std::cos(0.1)}; // at the slave, CCW
+  const double        h           = 0.01;
   // Both moved by (0.3, -0.2): no slip.
   const Point2 shift = {0.3, -0.2};
-  EXPECT_NEAR(segment_slip(segment, xi, Point2{slave_start[0] + shift[0], slave_start[1] + shift[1]}, rim(shift),
+  EXPECT_NEAR(segment_slip(segment, xi,
+                           Point2{slave_start[0] + shift[0], slave_start[1] + shift[1]}, rim(shift),
                            slave_start, start),
               0, 1e-14);
   // The slave moved along the tangent by h (the master still): slip h.
-  EXPECT_NEAR(segment_slip(segment, xi, Point2{slave_start[0] + h * tangent[0], slave_start[1] + h * tangent[1]},
+  EXPECT_NEAR(segment_slip(segment, xi,
+                           Point2{slave_start[0] + h * tangent[0], slave_start[1] + h * tangent[1]},
                            start, slave_start, start),
               h, 1e-4 * h);
   // The master moved along the tangent by h (the slave still): slip -h.
-  EXPECT_NEAR(segment_slip(segment, xi, slave_start, rim({h * tangent[0], h * tangent[1]}), slave_start, start),
+  EXPECT_NEAR(segment_slip(segment, xi, slave_start, rim({h * tangent[0], h * tangent[1]}),
+                           slave_start, start),
               -h, 1e-2 * h);
   // A normal motion of the slave does not slip.
-  EXPECT_NEAR(segment_slip(segment, xi, Point2{1.01 * slave_start[0], 1.01 * slave_start[1]}, start, slave_start,
-                           start),
+  EXPECT_NEAR(segment_slip(segment, xi, Point2{1.01 * slave_start[0], 1.01 * slave_start[1]}, start,
+                           slave_start, start),
               0, 1e-12);
 }
 
