@@ -24,7 +24,8 @@
 
 namespace softcrystal
 {
-  int run_em(const Scene &scene, const std::filesystem::path &out, const bool pictures)
+  int run_em(const Scene &scene, const std::filesystem::path &out, const bool pictures,
+             const bool quiet)
   {
     const Crystal      crystal = build_crystal(scene.crystal);
     const ContactTable table   = scene.contact_table();
@@ -90,14 +91,15 @@ namespace softcrystal
     write_file_atomically(out / "shape_factor.csv", structure.csv());
     write_file_atomically(out / "stress_strain.csv", rows);
     make_figures("em", out, pictures);
-    std::cout << "em: " << scene.name << " -> " << out.string() << "\n" << timing.str();
+    if (!quiet) // the pipeline's stage lines say it there
+      std::cout << "em: " << scene.name << " -> " << out.string() << "\n" << timing.str();
     return 0;
   }
 
   /// Stage em (pipeline/stages.registry).
   StageOutcome run_em_stage(const StageContext &context, const std::filesystem::path &folder)
   {
-    run_em(context.scene, folder, context.pictures);
+    run_em(context.scene, folder, context.pictures, true);
     return {};
   }
 
@@ -119,7 +121,7 @@ namespace softcrystal
         const std::filesystem::path out =
             o->out.empty() ? scene.output.folder / "em" : std::filesystem::path(o->out);
         const OutputLock lock(out);
-        return run_em(scene, out, !o->no_pictures);
+        return run_em(scene, out, !o->no_pictures, false);
       };
     });
   }
