@@ -43,30 +43,50 @@ namespace softcrystal
     bool   touching() const { return overlap > 0; }
   };
 
+  namespace detail
+  {
+    /// The pairs of the walk; `periodic` a template argument so that a
+    /// walled domain's inner loop carries no minimum-image test.
+    template <bool periodic, class Visitor>
+    void visit_pairs(const Particles &particles, const NeighbourList &list, const PeriodicBox &box,
+                     Visitor &visitor)
+    {
+      const int           n       = static_cast<int>(particles.size());
+      const double *const x       = particles.x.data();
+      const double *const y       = particles.y.data();
+      const double *const radius  = particles.radius.data();
+      const int *const    first   = list.first.data();
+      const int *const    partner = list.partner.data();
+      for (int i = 0; i < n; ++i)
+        {
+          visitor.begin_particle(i);
+          const double xi = x[i], yi = y[i], ri = radius[i];
+          for (int slot = first[i]; slot < first[i + 1]; ++slot)
+            {
+              const int j  = partner[slot];
+              double    dx = xi - x[j], dy = yi - y[j];
+              if constexpr (periodic)
+                box.minimum_image(dx, dy);
+              visitor.pair(PairCandidate{i, j, slot, dx, dy, dx * dx + dy * dy, ri + radius[j]});
+            }
+          visitor.end_particle(i);
+        }
+    }
+  } // namespace detail
+
   template <class Visitor>
   void visit_contacts(const Particles &particles, const NeighbourList &list, const Domain &domain,
                       Visitor &visitor)
   {
-    const int           n       = static_cast<int>(particles.size());
-    const double *const x       = particles.x.data();
-    const double *const y       = particles.y.data();
-    const double *const radius  = particles.radius.data();
-    const int *const    first   = list.first.data();
-    const int *const    partner = list.partner.data();
-    for (int i = 0; i < n; ++i)
-      {
-        visitor.begin_particle(i);
-        const double xi = x[i], yi = y[i], ri = radius[i];
-        for (int slot = first[i]; slot < first[i + 1]; ++slot)
-          {
-            const int j  = partner[slot];
-            double    dx = xi - x[j], dy = yi - y[j];
-            domain.periodic.minimum_image(dx, dy);
-            visitor.pair(PairCandidate{i, j, slot, dx, dy, dx * dx + dy * dy, ri + radius[j]});
-          }
-        visitor.end_particle(i);
-      }
-    const int wall_count = static_cast<int>(domain.walls.size());
+    if (domain.periodic.any())
+      detail::visit_pairs<true>(particles, list, domain.periodic, visitor);
+    else
+      detail::visit_pairs<false>(particles, list, domain.periodic, visitor);
+    const int           n          = static_cast<int>(particles.size());
+    const double *const x          = particles.x.data();
+    const double *const y          = particles.y.data();
+    const double *const radius     = particles.radius.data();
+    const int           wall_count = static_cast<int>(domain.walls.size());
     for (int w = 0; w < wall_count; ++w)
       {
         const Wall &wall = domain.walls[w];

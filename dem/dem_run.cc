@@ -27,13 +27,7 @@ namespace softcrystal
     , forces_(std::move(laws), forces, particles_)
     , rotation_(forces.friction > 0 && forces.tangential_ratio > 0)
   {
-    if (walls_.periodic.any())
-      {
-        double largest = 0;
-        for (const double r : particles_.radius)
-          largest = std::max(largest, r);
-        walls_.validate_periodic(2 * largest + skin);
-      }
+    validate_period();
     list_.build(particles_, walls_.periodic);
     summary_ = forces_.compute(particles_, list_, walls_, 0, true);
   }
@@ -125,8 +119,13 @@ namespace softcrystal
   void DemSystem::deform_periodic(const double scale_x, const double scale_y)
   {
     walls_.deform(scale_x, scale_y, particles_.x, particles_.y);
-    walls_.validate_periodic(
-        2 * *std::max_element(particles_.radius.begin(), particles_.radius.end()) + list_.skin());
+    validate_period();
+  }
+
+  void DemSystem::validate_period() const
+  {
+    if (walls_.periodic.any()) // the largest reach: two of the largest disks and the skin
+      walls_.validate_periodic(2 * particles_.largest_radius() + list_.skin());
   }
 
   double DemSystem::kinetic_energy() const

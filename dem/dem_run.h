@@ -90,6 +90,8 @@ namespace softcrystal
 
   private:
     double external_power() const;
+    /// Refuses a period too short for the minimum-image rule (domain.h).
+    void validate_period() const;
 
     Particles     particles_;
     Domain        walls_;

@@ -48,6 +48,7 @@ namespace softcrystal
         , pair_history_(list.history.data())
         , wall_history_(wall_history.data())
         , wall_count_(static_cast<int>(walls.walls.size()))
+        , virial_(walls.driven < 0)
         , omega2_(omega2)
         , stiffness_(stiffness)
       {
@@ -65,7 +66,9 @@ namespace softcrystal
           p_.torque[i] += ti_;
       }
 
-      void pair(const PairCandidate &c)
+      // Inlined into the walk: it is the hot loop, and gcc stops inlining it
+      // on its own once the walk has a second (periodic) instantiation.
+      [[gnu::always_inline]] void pair(const PairCandidate &c)
       {
         if (!c.touching())
           {
@@ -105,9 +108,12 @@ namespace softcrystal
         count(f.normal, overlap / std::min(p_.radius[i], p_.radius[j]), i, j);
         if (measure)
           summary.elastic_energy += elastic.energy;
-        summary.stress_sum[0] += c.dx * f.fx;
-        summary.stress_sum[1] += c.dy * f.fy;
-        summary.stress_sum[2] += c.dx * f.fy;
+        if (measure || virial_)
+          {
+            summary.stress_sum[0] += c.dx * f.fx;
+            summary.stress_sum[1] += c.dy * f.fy;
+            summary.stress_sum[2] += c.dx * f.fy;
+          }
       }
 
       void begin_wall(int) { wall_fx_ = wall_fy_ = 0; }
@@ -158,9 +164,12 @@ namespace softcrystal
         if (measure)
           summary.elastic_energy += elastic.energy;
         // Branch from the centre to the contact on the wall: -a n.
-        summary.stress_sum[0] += a * wall.nx * f.fx;
-        summary.stress_sum[1] += a * wall.ny * f.fy;
-        summary.stress_sum[2] += a * wall.nx * f.fy;
+        if (measure || virial_)
+          {
+            summary.stress_sum[0] += a * wall.nx * f.fx;
+            summary.stress_sum[1] += a * wall.ny * f.fy;
+            summary.stress_sum[2] += a * wall.nx * f.fy;
+          }
       }
 
       ForceSummary summary;
@@ -229,9 +238,12 @@ namespace softcrystal
       double *const       pair_history_;
       double *const       wall_history_;
       const int           wall_count_;
-      double *const       omega2_;
-      double *const       stiffness_;
-      double              fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
+      /// The stress sum in every pass, not only when measuring: a loaded
+      /// periodic height works against it (DemSystem's power).
+      const bool    virial_;
+      double *const omega2_;
+      double *const stiffness_;
+      double        fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
     };
   } // namespace
 
@@ -287,6 +299,6 @@ namespace softcrystal
     for (std::size_t i = 0; i < n; ++i)
       max_omega2 = std::max(max_omega2, omega2_[i]);
     s.max_omega = std::sqrt(max_omega2);
-    return s;
+    return std::move(pass.summary); // its wall vectors moved, not copied
   }
 } // namespace softcrystal

@@ -53,8 +53,9 @@ namespace softcrystal
     double              normal_force_sum = 0; ///< sum of normal forces over contacts [N]
     // measure = true only:
     double elastic_energy = 0; ///< sum phi(d) + kt s^2 / 2 [N mm]
-    /// sum branch (x) force: xx, yy, xy [N mm] (every pass: a periodic box's
-    /// deformation works against it)
+    /// sum branch (x) force: xx, yy, xy [N mm] (measure = true, and every
+    /// pass in a domain loaded through its periodic height, which works
+    /// against it)
     std::array<double, 3> stress_sum{};
   };
 

@@ -43,6 +43,14 @@ namespace softcrystal
     return smallest;
   }
 
+  double Particles::largest_radius() const
+  {
+    double largest = 0;
+    for (const double r : radius)
+      largest = std::max(largest, r);
+    return largest;
+  }
+
   void Particles::set_masses(const std::vector<double> &masses)
   {
     for (std::size_t i = 0; i < size(); ++i)

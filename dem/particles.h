@@ -33,6 +33,8 @@ namespace softcrystal
 
     /// The smallest radius [mm] (inf for no particles).
     double smallest_radius() const;
+    /// The largest radius [mm] (0 for no particles).
+    double largest_radius() const;
   };
 
 } // namespace softcrystal

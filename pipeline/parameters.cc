@@ -8,15 +8,6 @@ namespace softcrystal::parameters
 {
   namespace Patterns = dealii::Patterns;
 
-  namespace
-  {
-    std::filesystem::path resolve(const std::filesystem::path &base_folder, const std::string &name)
-    {
-      const std::filesystem::path p(name);
-      return p.is_absolute() ? p : base_folder / p;
-    }
-  } // namespace
-
   void Subsection<CrystalSettings>::declare(ParameterHandler &prm)
   {
     const CrystalSettings c;
@@ -123,7 +114,7 @@ namespace softcrystal::parameters
   void Subsection<ContactSettings>::parse(ParameterHandler &prm, ContactSettings &s,
                                           [[maybe_unused]] const ParseContext &where)
   {
-    s.table                   = resolve(where.folder, trim(prm.get("table")));
+    s.table                   = where.resolve(trim(prm.get("table")));
     s.friction                = prm.get_double("friction");
     s.tangential_ratio        = prm.get_double("tangential ratio");
     s.plane                   = plane_from_string(prm.get("plane"), where.file);

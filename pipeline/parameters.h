@@ -53,6 +53,13 @@ namespace softcrystal
       std::string           file;
       std::filesystem::path folder;
       std::string           scene_name;
+
+      /// A path of the file: relative to its folder unless absolute.
+      std::filesystem::path resolve(const std::string &name) const
+      {
+        const std::filesystem::path path(name);
+        return path.is_absolute() ? path : folder / path;
+      }
     };
 
     /// Subsection<Settings>: `name`, `declare(prm)` inside the subsection,

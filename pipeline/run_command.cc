@@ -208,7 +208,7 @@ namespace softcrystal
     for (const StageDefinition &stage : stage_registry())
       {
         if (stage.kind == StageKind::keyed)
-          keys[stage.name] = content_hash(stage_inputs(stage, scene, keys));
+          keys[stage.name] = stage_key(stage, scene, keys);
         if (!stage_wanted(stage, scene, context.options))
           continue;
         if (stage.kind == StageKind::keyed)

@@ -178,12 +178,6 @@ namespace softcrystal
         }
       return entries;
     }
-
-    std::filesystem::path resolve(const std::filesystem::path &base_folder, const std::string &name)
-    {
-      const std::filesystem::path p(name);
-      return p.is_absolute() ? p : base_folder / p;
-    }
   } // namespace
 
   namespace
@@ -220,6 +214,7 @@ namespace softcrystal
   {
     const std::string text = read_file(file);
     const auto folder = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+    const parameters::ParseContext where{file.string(), folder, file.stem().string()};
     // Pass 1: which library file, and which material names exist.
     ParameterHandler probe;
     probe.enter_subsection("Materials");
@@ -235,7 +230,7 @@ namespace softcrystal
     std::string           library_text;
     if (!library_name.empty())
       {
-        library      = resolve(folder, library_name);
+        library      = where.resolve(library_name);
         library_text = read_file(library);
         for (const auto &name : material_names_in(library_text))
           names.insert(name);
@@ -256,7 +251,6 @@ namespace softcrystal
     scene.materials = materials_of(prm, names);
 
     using namespace parameters;
-    const ParseContext where{file.string(), folder, scene.name};
     parse_subsection(prm, scene.crystal, where);
     parse_subsection(prm, scene.loading, where);
     parse_subsection(prm, scene.contact, where);

@@ -113,12 +113,18 @@ namespace softcrystal
     return out.str();
   }
 
+  std::string stage_key(const StageDefinition &stage, const Scene &scene,
+                        const std::map<std::string, std::string> &keys)
+  {
+    return content_hash(stage_inputs(stage, scene, keys));
+  }
+
   std::map<std::string, std::string> stage_keys(const Scene &scene)
   {
     std::map<std::string, std::string> keys;
     for (const StageDefinition &stage : stage_registry())
       if (stage.kind == StageKind::keyed)
-        keys[stage.name] = content_hash(stage_inputs(stage, scene, keys));
+        keys[stage.name] = stage_key(stage, scene, keys);
     return keys;
   }
 } // namespace softcrystal

@@ -86,6 +86,10 @@ namespace softcrystal
   std::string stage_inputs(const StageDefinition &stage, const Scene &scene,
                            const std::map<std::string, std::string> &keys);
 
+  /// content_hash(stage_inputs(...)): the key of one keyed stage.
+  std::string stage_key(const StageDefinition &stage, const Scene &scene,
+                        const std::map<std::string, std::string> &keys);
+
   /// The key of every keyed stage of the registry for `scene` (wanted or
   /// not), each chained to the keys of what it consumes.
   std::map<std::string, std::string> stage_keys(const Scene &scene);
