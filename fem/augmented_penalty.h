@@ -63,5 +63,14 @@ namespace softcrystal
         return x * x * x / (6 * smoothing * epsilon);
       return (x * x / 2 - smoothing * x / 2 + smoothing * smoothing / 6) / epsilon;
     }
+    /// w Phi(x) / epsilon, the energy of a node of weight w [mm] (any
+    /// number type); unsmoothed, w x^2 / (2 epsilon).
+    template <typename Number>
+    Number weighted_potential_of_trial(const double w, const Number &x, const double x_value) const
+    {
+      if (smoothing == 0)
+        return x_value <= 0 ? Number(0.0) : w * x * x / (2 * epsilon);
+      return w * potential_of_trial(x, x_value);
+    }
   };
 } // namespace softcrystal

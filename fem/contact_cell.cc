@@ -1,59 +1,40 @@
 // The disk-against-rigid-body contact cell (see contact_cell.h).
 //
 // The algorithm, per reported overlap (run()):
-//   sub-step the cut-line displacement towards it; for each sub-step
+//   sub-step the cut-line displacement towards it (load_stepper.h); for
+//   each sub-step
 //     predict u by extrapolating the last increment,
-//     Uzawa: Newton (energy line search) at fixed multipliers, then
-//            lambda <- p(g), until the multipliers stop changing;
+//     Uzawa (load_state_solve.h): Newton (energy line search) at fixed
+//            multipliers, then lambda <- p(g), until the contact force
+//            stops changing;
 //     a failed Newton or an inverted element halves the sub-step,
 //     a fast one lets it grow;
 //   measure the forces and write the state.
 // The potential Newton minimises, at fixed multipliers, is
 //   Pi(u) = integral W(F) dA + integral_arc psi(g(u)) dS   (per unit thickness).
+// The discretisation is fe_bodies.h, the contact contact_set.h (the
+// master's FE faces: the arcs are open).
 #include "fem/contact_cell.h"
 
-#include "fem/augmented_penalty.h"
-#include "fem/elastic_cell.h"
-#include "fem/newton.h"
-#include "fem/body_boundary.h"
 #include "common/errors.h"
-#include "common/files.h"
-#include "fem/deformed_output.h"
-#include "fem/direct_solver.h"
+#include "fem/body_boundary.h"
+#include "fem/contact_set.h"
+#include "fem/elastic_cell.h"
+#include "fem/fe_bodies.h"
+#include "fem/load_state_solve.h"
+#include "fem/load_stepper.h"
 #include "fem/neo_hookean.h"
-#include "fem/node_to_segment.h"
-#include "fem/node_to_segment_ad.h"
+#include "fem/newton.h"
 
 #include <deal.II/base/mpi.h>
-#include <deal.II/base/quadrature_lib.h>
-#include <deal.II/base/timer.h>
-#include <deal.II/distributed/shared_tria.h>
-#include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
-#include <deal.II/fe/fe_q.h>
-#include <deal.II/fe/fe_system.h>
-#include <deal.II/fe/fe_values.h>
-#include <deal.II/fe/mapping_q.h>
-#include <deal.II/fe/mapping_q_eulerian.h>
-#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
-#include <deal.II/lac/full_matrix.h>
-#include <deal.II/lac/petsc_solver.h>
-#include <deal.II/lac/petsc_sparse_matrix.h>
-#include <deal.II/lac/petsc_vector.h>
-#include <deal.II/lac/solver_control.h>
-#include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/lac/vector.h>
-#include <deal.II/numerics/data_out.h>
-
-#include <unistd.h>
 
 #include <array>
 #include <chrono>
-#include <map>
-#include <set>
 #include <cmath>
-#include <fstream>
+#include <set>
 #include <sstream>
 
 namespace softcrystal
@@ -80,15 +61,6 @@ namespace softcrystal
       double potential() const { return strain_energy + contact_energy; }
     };
 
-    /// The slave body against the master body (or the obstacle, master -1).
-    struct ContactPass
-    {
-      unsigned            slave  = 0;
-      int                 master = -1;
-      AugmentedPenalty    penalty;
-      std::vector<double> multiplier; ///< per slave node [MPa]
-    };
-
     std::vector<NeoHookean> make_materials(const ContactCellSettings &s)
     {
       std::vector<NeoHookean> m = {NeoHookean(s.body.c1, s.body.bulk_modulus, s.plane)};
@@ -103,15 +75,13 @@ namespace softcrystal
       ContactCellProblem(const ContactCellSettings &settings, const CurveObserver &observer)
         : s_(settings)
         , observer_(observer)
-        , comm_(MPI_COMM_WORLD)
-        , rank_(Utilities::MPI::this_mpi_process(comm_))
         , materials_(make_materials(settings))
-        , triangulation_(comm_)
-        , fe_(FE_Q<2>(QGaussLobatto<1>(settings.degree + 1)), 2)
-        , mapping_(settings.degree)
-        , dof_handler_(triangulation_)
-        , cell_quadrature_(settings.degree + 1)
-        , timer_(timer_stream_, TimerOutput::never, TimerOutput::wall_times)
+        , bodies_(MPI_COMM_WORLD, settings.degree)
+        , contact_(boundaries_, bodies_.dofs, MasterSurface::faces, settings.degree,
+                   [&obstacle = settings.obstacle](unsigned, const std::array<double, 2> &x) {
+                     return obstacle.at(Point<2>(x[0], x[1]));
+                   })
+        , stepper_(settings.delta_max / settings.points, settings.max_step_cuts)
       {
       }
 
@@ -121,9 +91,9 @@ namespace softcrystal
         make_mesh();
         setup_system();
         ContactCurve curve;
-        curve.dofs    = dof_handler_.n_dofs();
-        curve.cells   = triangulation_.n_active_cells();
-        curve.penalty = pass_.penalty.epsilon;
+        curve.dofs    = bodies_.dof_handler.n_dofs();
+        curve.cells   = bodies_.triangulation.n_active_cells();
+        curve.penalty = contact_.candidates().front().penalty.epsilon;
 
         const double        spacing = s_.delta_max / s_.points;
         std::vector<double> targets;
@@ -134,30 +104,63 @@ namespace softcrystal
           for (unsigned k = s_.points; k-- > 0;)
             targets.push_back(k * spacing);
 
-        step_ = 0.5 * spacing; // the first contact is the hardest step
         for (std::size_t k = 0; k < targets.size(); ++k)
           {
-            ContactCurvePoint point;
-            const std::string failure = advance_to(targets[k], spacing, point);
+            point_                    = ContactCurvePoint();
+            const std::string failure = stepper_.advance_to(targets[k], *this);
             if (!failure.empty())
               {
                 curve.failure = failure;
                 break;
               }
-            (k < n_loading ? curve.points : curve.unloading).push_back(point);
-            write_output(k + 1, point.overlap_mm);
-            if (observer_ && rank_ == 0)
-              observer_(point, double(k + 1) / targets.size());
+            (k < n_loading ? curve.points : curve.unloading).push_back(point_);
+            write_output(k + 1, point_.overlap_mm);
+            if (observer_ && bodies_.rank() == 0)
+              observer_(point_, double(k + 1) / targets.size());
           }
-        {
-          const TimerOutput::Scope scope(timer_, "output");
-          write_pvd();
-        }
-        timer_.print_summary();
-        curve.timing = timer_stream_.str();
+        bodies_.write_pvd(s_.output_folder, "cell.pvd");
+        curve.timing = bodies_.timing();
         curve.wall_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return curve;
+      }
+
+      // ------------------------------------------- the stepper's policy
+      struct Checkpoint
+      {
+        Vector<double>    solution;
+        ContactSet::State contact;
+      };
+      Checkpoint checkpoint() const { return {solution_, contact_.state()}; }
+      void       undo_substep(const Checkpoint &saved)
+      {
+        solution_ = saved.solution;
+        contact_.restore(saved.contact);
+      }
+      const Vector<double> &solution() const { return solution_; }
+
+      SubStep try_substep(const double next, double, const Checkpoint &)
+      {
+        predict(next);
+        ContactCurvePoint attempt;
+        std::string       reason;
+        if (!solve_load_state(next, attempt, reason))
+          {
+            point_.newton_iterations += attempt.newton_iterations;
+            return {false, false, reason};
+          }
+        attempt.newton_iterations += point_.newton_iterations;
+        attempt.substeps = point_.substeps + 1;
+        point_           = attempt;
+        return {true, attempt.newton_iterations <= 6 * attempt.substeps, ""};
+      }
+
+      std::string failure(const double from, const double to, const std::string &reason) const
+      {
+        std::ostringstream out;
+        out << "contact cell: no convergence from overlap " << from << " mm to " << to
+            << " mm after " << s_.max_step_cuts << " step halvings (last: " << reason << ")";
+        return out.str();
       }
 
     private:
@@ -183,8 +186,9 @@ namespace softcrystal
 
       void make_mesh()
       {
-        const TimerOutput::Scope  scope(timer_, "mesh (Gmsh, read)");
-        std::vector<CellBodyMesh> bodies;
+        const TimerOutput::Scope  scope(bodies_.timer, "mesh (Gmsh, read)");
+        const MPI_Comm            comm = bodies_.comm();
+        std::vector<CellBodyMesh> meshes;
         const std::vector<double> radii = {s_.radius, s_.counter_radius};
         for (unsigned b = 0; b < n_bodies(); ++b)
           {
@@ -200,40 +204,32 @@ namespace softcrystal
                 mesh.far_size *= s_.master_mesh_coarsening;
               }
             std::filesystem::path file;
-            if (rank_ == 0)
+            if (bodies_.rank() == 0)
               {
-                const std::string name = "mesh" + (b == 0 ? std::string() : "_counter") + ".msh";
-                file                   = s_.output_folder.empty()
-                                             ? std::filesystem::temp_directory_path() /
-                                 ("softcrystal_cell_" + std::to_string(::getpid()) + "_" + name)
-                                             : s_.output_folder / name;
+                file = FeBodies::mesh_file(s_.output_folder, "softcrystal_cell",
+                                           "mesh" + (b == 0 ? std::string() : "_counter") + ".msh");
                 write_disk_mesh(mesh, file);
               }
-            bodies.push_back({Utilities::MPI::broadcast(comm_, file.string(), 0), radii[b]});
+            meshes.push_back({Utilities::MPI::broadcast(comm, file.string(), 0), radii[b]});
           }
-        read_contact_cell_mesh(bodies, triangulation_);
-        MPI_Barrier(comm_);
-        if (rank_ == 0 && s_.output_folder.empty())
-          for (const auto &body : bodies)
-            std::filesystem::remove(body.file);
-        triangulation_.refine_global(s_.refinements);
+        read_contact_cell_mesh(meshes, bodies_.triangulation);
+        MPI_Barrier(comm);
+        if (bodies_.rank() == 0 && s_.output_folder.empty())
+          for (const auto &mesh : meshes)
+            std::filesystem::remove(mesh.file);
+        bodies_.triangulation.refine_global(s_.refinements);
       }
 
       void setup_system()
       {
-        const TimerOutput::Scope scope(timer_, "setup");
-        dof_handler_.distribute_dofs(fe_);
-        owned_           = dof_handler_.locally_owned_dofs();
-        const unsigned n = dof_handler_.n_dofs();
-
-        DofTable table = make_dof_table(dof_handler_, mapping_);
-        support_point_ = std::move(table.support_point);
-        component_     = std::move(table.component);
-        body_of_dof_   = std::move(table.body);
+        const TimerOutput::Scope scope(bodies_.timer, "setup");
+        bodies_.distribute_dofs();
+        const DoFHandler<2> &dof_handler = bodies_.dof_handler;
+        const unsigned       n           = dof_handler.n_dofs();
 
         // Dirichlet: u_x = 0 on the symmetry lines, u_y prescribed on the cuts.
-        const ComponentMask          x_only = fe_.component_mask(FEValuesExtractors::Scalar(0));
-        const ComponentMask          y_only = fe_.component_mask(FEValuesExtractors::Scalar(1));
+        const ComponentMask x_only = bodies_.fe.component_mask(FEValuesExtractors::Scalar(0));
+        const ComponentMask y_only = bodies_.fe.component_mask(FEValuesExtractors::Scalar(1));
         std::set<types::boundary_id> symmetry_ids, cut_ids;
         for (unsigned b = 0; b < n_bodies(); ++b)
           {
@@ -241,41 +237,36 @@ namespace softcrystal
             cut_ids.insert(body_boundary(b, boundary::cut));
           }
         const IndexSet symmetry_x =
-            DoFTools::extract_boundary_dofs(dof_handler_, x_only, symmetry_ids);
-        const IndexSet cut_y = DoFTools::extract_boundary_dofs(dof_handler_, y_only, cut_ids);
+            DoFTools::extract_boundary_dofs(dof_handler, x_only, symmetry_ids);
+        const IndexSet cut_y = DoFTools::extract_boundary_dofs(dof_handler, y_only, cut_ids);
         cut_body_.assign(n, -1);
         for (const auto dof : cut_y)
-          cut_body_[dof] = body_of_dof_[dof];
-        constraints_.clear();
+          cut_body_[dof] = bodies_.dofs.body[dof];
+        AffineConstraints<double> &constraints = bodies_.constraints;
+        constraints.clear();
         for (const auto dof : symmetry_x)
-          constraints_.add_line(dof);
+          constraints.add_line(dof);
         for (const auto dof : cut_y)
-          constraints_.add_line(dof);
-        constraints_.close();
+          constraints.add_line(dof);
+        constraints.close();
 
         collect_arcs();
-        setup_pass();
+        setup_contact();
 
         // Each rank sees the couplings of its own cells, plus every arc-arc
         // coupling a contact node may create; rows it owns may also receive
         // entries from the other ranks.
         IndexSet relevant;
-        DoFTools::extract_locally_relevant_dofs(dof_handler_, relevant);
+        DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
         DynamicSparsityPattern dsp(relevant);
-        DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+        DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
         if (n_bodies() == 2)
           for (const auto row : arc_dofs_)
             if (relevant.is_element(row))
               for (const auto column : arc_dofs_)
                 dsp.add(row, column);
-        SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, relevant);
-        matrix_.reinit(owned_, owned_, dsp, comm_);
-        linear_solver_.pattern_changed();
-        rhs_.reinit(owned_, comm_);
-        update_.reinit(owned_, comm_);
+        bodies_.reinit_matrix(dsp, relevant);
         solution_.reinit(n);
-        previous_.reinit(n);
-        lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
       }
 
       /// The arc of each body as nodes (the slave side) and faces (the
@@ -285,8 +276,9 @@ namespace softcrystal
         std::vector<Point<2>> centres = {Point<2>(0, s_.radius)};
         if (n_bodies() == 2)
           centres.emplace_back(0, -s_.counter_radius);
-        const std::vector<BodyBoundary> bodies = collect_body_boundaries(
-            dof_handler_, mapping_, s_.degree, support_point_, owned_,
+        boundaries_ = collect_body_boundaries(
+            bodies_.dof_handler, bodies_.mapping, s_.degree, bodies_.dofs.support_point,
+            bodies_.owned,
             [](const DoFHandler<2>::active_cell_iterator &cell, const unsigned f) {
               const unsigned b = cell->material_id();
               return cell->face(f)->boundary_id() == body_boundary(b, boundary::contact) ? int(b)
@@ -294,272 +286,102 @@ namespace softcrystal
             },
             centres);
         std::set<types::global_dof_index> arc;
-        for (unsigned b = 0; b < bodies.size(); ++b)
-          {
-            boundaries_[b] = bodies[b];
-            for (const auto &face : bodies[b].faces)
-              {
-                arc.insert(face.x_dof.begin(), face.x_dof.end());
-                arc.insert(face.y_dof.begin(), face.y_dof.end());
-              }
-          }
+        for (const auto &body : boundaries_)
+          for (const auto &face : body.faces)
+            {
+              arc.insert(face.x_dof.begin(), face.x_dof.end());
+              arc.insert(face.y_dof.begin(), face.y_dof.end());
+            }
         arc_dofs_.assign(arc.begin(), arc.end());
       }
 
-      /// Who is slave to whom, and the penalty.
-      void setup_pass()
+      /// Who is slave to whom, and the penalty: the one contact candidate,
+      /// every slave node against every master face (or the obstacle).
+      void setup_contact()
       {
-        const auto plane_modulus = [&](const Material &m) {
-          const double nu = m.poisson_ratio();
-          return m.youngs_modulus() / (s_.plane == Plane::strain ? 1 - nu * nu : 1.0);
-        };
         const std::array<const Material *, 2> body = {&s_.body, s_.counter_body ? &*s_.counter_body
                                                                                 : nullptr};
+        ContactCandidate                      candidate;
         if (n_bodies() == 1)
-          pass_.master = -1;
+          candidate.master = -1;
         else if (same_material() ? s_.radius <= s_.counter_radius
                                  : s_.body.c1 < s_.counter_body->c1)
-          pass_.master = 1;
+          candidate.master = 1;
         else
           {
-            pass_.slave  = 1;
-            pass_.master = 0;
+            candidate.slave  = 1;
+            candidate.master = 0;
           }
-        const unsigned slave = pass_.slave;
-        pass_.penalty.epsilon =
-            s_.penalty_factor * plane_modulus(*body[slave]) / boundaries_[slave].node_spacing;
-        pass_.multiplier.assign(boundaries_[slave].nodes.size(), 0.0);
+        const unsigned slave      = candidate.slave;
+        const double   modulus    = plane_modulus(*body[slave], s_.plane);
+        candidate.penalty.epsilon = s_.penalty_factor * modulus / boundaries_[slave].node_spacing;
+        for (unsigned k = 0; k < boundaries_[slave].nodes.size(); ++k)
+          candidate.nodes.push_back(k);
+        if (!candidate.against_obstacle())
+          for (unsigned f = 0; f < boundaries_[candidate.master].faces.size(); ++f)
+            candidate.faces.push_back(f);
         contact_element_size_ = boundaries_[slave].node_spacing;
-        force_scale_ = plane_modulus(*body[slave]) * (slave == 0 ? s_.radius : s_.counter_radius);
-      }
-
-      // --------------------------------------------------- contact geometry
-      /// Current gap of a slave node: against the rigid obstacle, or the
-      /// closest master face (index into the master's faces, and its xi).
-      struct NodeContact
-      {
-        double                gap = INFINITY;
-        Tensor<1, 2>          normal;
-        Tensor<2, 2>          normal_derivative;
-        int                   face       = -1;
-        double                xi         = 0;
-        bool                  on_segment = true;
-        std::array<double, 2> x{};
-      };
-
-      std::array<double, 2> current(const types::global_dof_index x_dof,
-                                    const types::global_dof_index y_dof,
-                                    const Vector<double>         &u) const
-      {
-        return current_position(support_point_, x_dof, y_dof, u);
-      }
-
-      std::vector<std::array<double, 2>> current_nodes(const BoundaryFace   &face,
-                                                       const Vector<double> &u) const
-      {
-        return softcrystal::current_nodes(support_point_, face, u);
-      }
-
-      NodeContact node_contact(const ContactPass &pass, const BoundaryNode &node,
-                               const Vector<double> &u) const
-      {
-        NodeContact c;
-        c.x = current(node.x_dof, node.y_dof, u);
-        if (pass.master < 0)
-          {
-            const RigidObstacle::Contact r = s_.obstacle.at(Point<2>(c.x[0], c.x[1]));
-            c.gap                          = r.gap;
-            c.normal                       = r.normal;
-            c.normal_derivative            = r.normal_derivative;
-            return c;
-          }
-        // The closest point over the master arc; faces the node projects
-        // onto inside are preferred to end points.
-        Projection  best;
-        const auto &faces = boundaries_[pass.master].faces;
-        for (unsigned f = 0; f < faces.size(); ++f)
-          {
-            const Projection p = project(faces[f].segment, c.x, current_nodes(faces[f], u));
-            if (p.better_than(best))
-              {
-                best   = p;
-                c.face = f;
-              }
-          }
-        if (c.face < 0)
-          return c;
-        c.xi         = best.xi;
-        c.on_segment = best.on_segment;
-        double n[2];
-        c.gap = segment_gap(faces[c.face].segment, c.xi, c.x, current_nodes(faces[c.face], u), n);
-        c.normal[0] = n[0];
-        c.normal[1] = n[1];
-        return c;
+        force_scale_          = modulus * (slave == 0 ? s_.radius : s_.counter_radius);
+        contact_.set_candidates({candidate});
       }
 
       // ------------------------------------------------------------ assembly
-      /// Potential, residual (into rhs_ = -gradient) and, if asked, the
+      /// Potential, residual (into rhs = -gradient) and, if asked, the
       /// tangent at `u`, with the multipliers held fixed.
       Evaluation assemble(const Vector<double> &u, const bool with_matrix)
       {
-        const TimerOutput::Scope scope(timer_, with_matrix ? "assembly" : "assembly (residual)");
-        if (with_matrix)
-          matrix_ = 0;
-        rhs_ = 0;
-        Evaluation  e;
-        FEValues<2> values(mapping_, fe_, cell_quadrature_, update_gradients | update_JxW_values);
-        const unsigned                       n_dofs = fe_.n_dofs_per_cell();
-        const unsigned                       n_q    = cell_quadrature_.size();
-        FullMatrix<double>                   cell_matrix(n_dofs, n_dofs);
-        Vector<double>                       cell_rhs(n_dofs);
-        std::vector<types::global_dof_index> dofs(n_dofs);
-
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            if (!cell->is_locally_owned() || !e.valid)
-              continue;
-            const NeoHookean &material = materials_[cell->material_id()];
-            values.reinit(cell);
-            cell->get_dof_indices(dofs);
-            cell_matrix = 0;
-            cell_rhs    = 0;
-            try
-              {
-                e.strain_energy += assemble_elastic_cell(values, material, u,
-                                                         &lambda3_[cell->active_cell_index() * n_q],
-                                                         with_matrix, cell_matrix, cell_rhs);
-              }
-            catch (const NumericalError &error)
-              {
-                e.valid = false;
-                e.error = error.what();
-              }
-            if (!e.valid)
-              continue;
-            for (unsigned i = 0; i < n_dofs; ++i)
-              if (cut_body_[dofs[i]] == 0)
-                e.reaction += cell_rhs(i);
-              else if (cut_body_[dofs[i]] == 1)
-                e.counter_reaction += cell_rhs(i);
-            if (with_matrix)
-              constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dofs, matrix_, rhs_);
-            else
-              constraints_.distribute_local_to_global(cell_rhs, dofs, rhs_);
-          }
+        const TimerOutput::Scope scope(bodies_.timer,
+                                       with_matrix ? "assembly" : "assembly (residual)");
+        bodies_.begin_assembly(with_matrix);
+        Evaluation          e;
+        const CellsAssembly cells = bodies_.assemble_cells(
+            u, with_matrix, update_gradients | update_JxW_values,
+            [this](const unsigned body) -> const NeoHookean & { return materials_[body]; },
+            [&](const FeBodies::Cell &, const FEValues<2> &,
+                const std::vector<types::global_dof_index> &dofs, FullMatrix<double> &,
+                Vector<double>                             &cell_rhs) {
+              for (unsigned i = 0; i < dofs.size(); ++i)
+                if (cut_body_[dofs[i]] == 0)
+                  e.reaction += cell_rhs(i);
+                else if (cut_body_[dofs[i]] == 1)
+                  e.counter_reaction += cell_rhs(i);
+            },
+            false);
+        e.strain_energy = cells.strain_energy;
+        e.valid         = cells.valid;
+        e.error         = cells.error;
+        ContactSums sums;
         if (e.valid)
           {
-            const TimerOutput::Scope contact_scope(timer_, "assembly: contact part");
-            assemble_contact(u, with_matrix, e);
+            const TimerOutput::Scope contact_scope(bodies_.timer, "assembly: contact part");
+            contact_.assemble(u, u, with_matrix, bodies_, sums, [&](const PressedNode &pressed) {
+              // Force on body 0 (the slave is pushed along the master's normal).
+              e.traction += (pressed.candidate.slave == 0 ? 1.0 : -1.0) * pressed.pressure *
+                            pressed.weight * pressed.contact.normal[1];
+              e.peak_pressure = std::max(e.peak_pressure, pressed.pressure);
+              e.halfwidth     = std::max(e.halfwidth, std::abs(pressed.contact.x[0]));
+            });
           }
-        if (with_matrix)
-          matrix_.compress(VectorOperation::add);
-        rhs_.compress(VectorOperation::add);
-
         // Every rank must agree on validity and on the sums.
-        e.valid = Utilities::MPI::min(e.valid ? 1 : 0, comm_) == 1;
+        e.valid = bodies_.finish_assembly(with_matrix, e.valid, e.error);
         if (!e.valid)
-          {
-            e.error = gather_first_error(e.error);
-            return e;
-          }
-        e.residual_norm    = rhs_.l2_norm();
-        e.strain_energy    = Utilities::MPI::sum(e.strain_energy, comm_);
-        e.contact_energy   = Utilities::MPI::sum(e.contact_energy, comm_);
-        e.reaction         = Utilities::MPI::sum(e.reaction, comm_);
-        e.counter_reaction = Utilities::MPI::sum(e.counter_reaction, comm_);
-        e.traction         = Utilities::MPI::sum(e.traction, comm_);
-        e.halfwidth        = Utilities::MPI::max(e.halfwidth, comm_);
-        e.penetration      = Utilities::MPI::max(e.penetration, comm_);
-        e.peak_pressure    = Utilities::MPI::max(e.peak_pressure, comm_);
+          return e;
+        const MPI_Comm comm = bodies_.comm();
+        e.residual_norm     = bodies_.rhs.l2_norm();
+        e.strain_energy     = Utilities::MPI::sum(e.strain_energy, comm);
+        e.contact_energy    = Utilities::MPI::sum(sums.energy, comm);
+        e.reaction          = Utilities::MPI::sum(e.reaction, comm);
+        e.counter_reaction  = Utilities::MPI::sum(e.counter_reaction, comm);
+        e.traction          = Utilities::MPI::sum(e.traction, comm);
+        e.halfwidth         = Utilities::MPI::max(e.halfwidth, comm);
+        e.penetration       = Utilities::MPI::max(sums.penetration, comm);
+        e.peak_pressure     = Utilities::MPI::max(e.peak_pressure, comm);
         if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
           {
             e.valid = false;
             e.error = "non-finite energy or residual";
           }
         return e;
-      }
-
-      /// The contact nodes this rank owns: rigid obstacle in closed form,
-      /// node-to-segment by automatic differentiation of the node's energy.
-      void assemble_contact(const Vector<double> &u, const bool with_matrix, Evaluation &e)
-      {
-        const ContactPass &pass = pass_;
-        for (unsigned k = 0; k < boundaries_[pass.slave].nodes.size(); ++k)
-          {
-            const BoundaryNode &node = boundaries_[pass.slave].nodes[k];
-            if (!node.owned)
-              continue;
-            const NodeContact c          = node_contact(pass, node, u);
-            const double      multiplier = pass.multiplier[k];
-            const double      p          = pass.penalty.pressure(c.gap, multiplier);
-            const double      w          = node.weight;
-            if (p <= 0)
-              continue;
-            e.contact_energy += w * pass.penalty.potential(c.gap, multiplier);
-            // Force on body 0 (the slave is pushed along the master's normal).
-            e.traction += (pass.slave == 0 ? 1.0 : -1.0) * p * w * c.normal[1];
-            e.peak_pressure = std::max(e.peak_pressure, p);
-            e.halfwidth     = std::max(e.halfwidth, std::abs(c.x[0]));
-            e.penetration   = std::max(e.penetration, -c.gap);
-            if (pass.master < 0)
-              {
-                const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
-                Vector<double>                             local_rhs(2);
-                FullMatrix<double>                         local_matrix(2, 2);
-                for (unsigned i = 0; i < 2; ++i)
-                  {
-                    local_rhs(i) = p * c.normal[i] * w;
-                    for (unsigned j = 0; j < 2; ++j)
-                      local_matrix(i, j) = (pass.penalty.epsilon * c.normal[i] * c.normal[j] -
-                                            p * c.normal_derivative[i][j]) *
-                                           w;
-                  }
-                distribute(local_matrix, local_rhs, dofs, with_matrix);
-                continue;
-              }
-            // Independent variables: the slave node, then the master face's nodes.
-            const BoundaryFace                  &face      = boundaries_[pass.master].faces[c.face];
-            std::vector<types::global_dof_index> dofs      = {node.x_dof, node.y_dof};
-            std::vector<double>                  positions = {c.x[0], c.x[1]};
-            for (unsigned m = 0; m < face.x_dof.size(); ++m)
-              {
-                dofs.push_back(face.x_dof[m]);
-                dofs.push_back(face.y_dof[m]);
-                const auto x = current(face.x_dof[m], face.y_dof[m], u);
-                positions.push_back(x[0]);
-                positions.push_back(x[1]);
-              }
-            const double       epsilon = pass.penalty.epsilon;
-            Vector<double>     gradient;
-            FullMatrix<double> hessian;
-            differentiate_node_to_segment(
-                face.segment, c.xi, c.on_segment, positions,
-                [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
-                  using Number          = typename std::decay_t<decltype(ad)>::Number;
-                  const Number pressure = multiplier - epsilon * ad.gap;
-                  return w * pressure * pressure / (2 * epsilon);
-                },
-                with_matrix, gradient, hessian);
-            distribute(hessian, gradient, dofs, with_matrix);
-          }
-      }
-
-      void distribute(const FullMatrix<double> &local_matrix, const Vector<double> &local_rhs,
-                      const std::vector<types::global_dof_index> &dofs, const bool with_matrix)
-      {
-        if (with_matrix)
-          constraints_.distribute_local_to_global(local_matrix, local_rhs, dofs, matrix_, rhs_);
-        else
-          constraints_.distribute_local_to_global(local_rhs, dofs, rhs_);
-      }
-
-      std::string gather_first_error(const std::string &mine) const
-      {
-        const auto all = Utilities::MPI::all_gather(comm_, mine);
-        for (const auto &message : all)
-          if (!message.empty())
-            return message;
-        return "invalid state";
       }
 
       // -------------------------------------------------------------- Newton
@@ -570,51 +392,32 @@ namespace softcrystal
             [this](const Vector<double> &u, const bool with_matrix) {
               return assemble(u, with_matrix);
             },
-            [this](double) {
-              const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
-              linear_solver_.solve(matrix_, update_, rhs_);
-              return std::make_pair(Vector<double>(update_), -(rhs_ * update_));
-            });
+            [this](double) { return bodies_.newton_step(); });
       }
 
       /// Uzawa loop at one cut-line displacement; the point is measured
-      /// with the multipliers of its last Newton solve.
+      /// with the multipliers of its last Newton solve.  Settled: the
+      /// contact force stopped changing and the remaining penetration is a
+      /// small fraction of the contact element size.
       bool solve_load_state(const double delta, ContactCurvePoint &point, std::string &reason)
       {
-        double last_force = NAN;
-        for (unsigned k = 0; k < s_.max_uzawa; ++k)
-          {
-            const NewtonReport<Evaluation> newton_report = newton();
-            point.newton_iterations += newton_report.iterations;
-            if (!newton_report.converged)
-              {
-                reason = newton_report.reason;
-                return false;
-              }
-            point.uzawa_iterations = k + 1;
-            measure(delta, newton_report.state, point);
-            // Settled: the contact force stopped changing and the remaining
-            // penetration is a small fraction of the contact element size.
-            const double change = std::abs(point.force_traction_N - last_force);
-            if (change <= s_.force_tolerance * std::abs(point.force_traction_N) &&
-                point.max_penetration_mm <= s_.penetration_tolerance * contact_element_size_)
-              return true;
-            last_force = point.force_traction_N;
-            update_multipliers();
-          }
-        reason = "augmented-Lagrangian multipliers did not settle in " +
-                 std::to_string(s_.max_uzawa) + " updates";
-        return false;
-      }
-
-      /// lambda <- p(g) at every contact node this rank owns.
-      void update_multipliers()
-      {
-        for (unsigned k = 0; k < boundaries_[pass_.slave].nodes.size(); ++k)
-          if (boundaries_[pass_.slave].nodes[k].owned)
-            pass_.multiplier[k] = pass_.penalty.pressure(
-                node_contact(pass_, boundaries_[pass_.slave].nodes[k], solution_).gap,
-                pass_.multiplier[k]);
+        double     last_force = NAN;
+        const auto report     = softcrystal::solve_load_state<Evaluation>(
+            s_.max_uzawa, "the augmented-Lagrangian multipliers", [this] { return newton(); },
+            [&](const Evaluation &state) {
+              measure(delta, state, point);
+              const double change = std::abs(point.force_traction_N - last_force);
+              if (change <= s_.force_tolerance * std::abs(point.force_traction_N) &&
+                  point.max_penetration_mm <= s_.penetration_tolerance * contact_element_size_)
+                return true;
+              last_force = point.force_traction_N;
+              contact_.update_multipliers(contact_.pressures(solution_));
+              return false;
+            });
+        point.newton_iterations += report.newton_iterations;
+        point.uzawa_iterations = report.outer_iterations;
+        reason                 = report.reason;
+        return report.settled;
       }
 
       void measure(const double delta, const Evaluation &e, ContactCurvePoint &point) const
@@ -630,66 +433,17 @@ namespace softcrystal
         point.elastic_energy_mJ    = whole * e.strain_energy;
       }
 
-      // ------------------------------------------------------ load stepping
-      /// Sub-steps from the current overlap to `target`; returns a failure
-      /// message (empty on success).  A failed sub-step restores the state.
-      std::string advance_to(const double target, const double spacing, ContactCurvePoint &point)
-      {
-        const double smallest = spacing / std::pow(2.0, s_.max_step_cuts);
-        while (std::abs(target - delta_) > 1e-12 * spacing)
-          {
-            const double         direction = target > delta_ ? 1.0 : -1.0;
-            const double         increment = direction * std::min(step_, std::abs(target - delta_));
-            const double         next      = delta_ + increment;
-            const Vector<double> saved_solution        = solution_;
-            const std::vector<double> saved_multiplier = pass_.multiplier;
-            predict(next);
-            ContactCurvePoint attempt;
-            std::string       reason;
-            if (solve_load_state(next, attempt, reason))
-              {
-                previous_       = saved_solution;
-                last_increment_ = increment;
-                delta_          = next;
-                attempt.newton_iterations += point.newton_iterations;
-                attempt.substeps = point.substeps + 1;
-                point            = attempt;
-                if (attempt.newton_iterations <= 6 * attempt.substeps)
-                  step_ = std::min(spacing, 1.5 * step_);
-                continue;
-              }
-            solution_        = saved_solution;
-            pass_.multiplier = saved_multiplier;
-            step_ *= 0.5;
-            point.newton_iterations += attempt.newton_iterations;
-            if (step_ < smallest)
-              {
-                std::ostringstream out;
-                out << "contact cell: no convergence from overlap " << delta_ << " mm to " << next
-                    << " mm after " << s_.max_step_cuts << " step halvings (last: " << reason
-                    << ")";
-                return out.str();
-              }
-          }
-        delta_ = target; // no round-off drift between reported overlaps
-        return "";
-      }
-
       /// Predictor: extrapolate the last increment (the first step
       /// compresses body 0 uniformly, which keeps its contact point in place).
       void predict(const double next)
       {
-        if (last_increment_ != 0)
-          {
-            const double   ratio     = (next - delta_) / last_increment_;
-            Vector<double> increment = solution_;
-            increment -= previous_;
-            solution_.add(ratio, increment);
-          }
+        const DofTable &dofs = bodies_.dofs;
+        if (stepper_.started())
+          stepper_.extrapolate(solution_, next);
         else
           for (unsigned dof = 0; dof < solution_.size(); ++dof)
-            if (component_[dof] == 1 && body_of_dof_[dof] == 0)
-              solution_[dof] = -next * support_point_[dof][1] / s_.radius;
+            if (dofs.component[dof] == 1 && dofs.body[dof] == 0)
+              solution_[dof] = -next * dofs.support_point[dof][1] / s_.radius;
         for (unsigned dof = 0; dof < solution_.size(); ++dof)
           if (cut_body_[dof] >= 0)
             solution_[dof] = cut_body_[dof] == 0 ? -next : 0.0;
@@ -700,62 +454,26 @@ namespace softcrystal
       {
         if (s_.output_folder.empty() || !s_.write_vtu)
           return;
-        const TimerOutput::Scope scope(timer_, "output");
-        const DeformedOutput     output{
-            dof_handler_,
-            s_.degree,
-            cell_quadrature_,
-            solution_,
-            [this](const unsigned body) -> const NeoHookean     &{ return materials_[body]; },
-            lambda3_};
-        const std::string record =
-            write_deformed_vtu(output, s_.output_folder, "cell", index, comm_);
-        records_.emplace_back(delta, record);
-      }
-
-      void write_pvd() const
-      {
-        if (rank_ != 0 || records_.empty())
-          return;
-        std::ostringstream out;
-        DataOutBase::write_pvd_record(out, records_);
-        write_file_atomically(s_.output_folder / "cell.pvd", out.str());
+        bodies_.write_vtu(
+            s_.output_folder, "cell", index, delta, solution_,
+            [this](const unsigned body) -> const NeoHookean & { return materials_[body]; });
       }
 
       const ContactCellSettings    &s_;
       const CurveObserver          &observer_;
-      const MPI_Comm                comm_;
-      const unsigned                rank_;
       const std::vector<NeoHookean> materials_; ///< per body (material id)
 
-      parallel::shared::Triangulation<2> triangulation_;
-      const FESystem<2>                  fe_;
-      const MappingQ<2>                  mapping_;
-      DoFHandler<2>                      dof_handler_;
-      const QGauss<2>                    cell_quadrature_;
-      IndexSet                           owned_;
-      std::vector<Point<2>>              support_point_; ///< reference position per dof
-      std::vector<unsigned>              component_, body_of_dof_;
-      std::vector<int>                   cut_body_; ///< body whose cut line holds the y dof, or -1
-      std::array<BodyBoundary, 2>        boundaries_; ///< per body: arc faces and nodes
+      FeBodies                  bodies_;
+      std::vector<BodyBoundary> boundaries_; ///< per body: arc faces and nodes
+      ContactSet                contact_;
+      LoadStepper               stepper_;
+      std::vector<int>          cut_body_; ///< body whose cut line holds the y dof, or -1
       std::vector<types::global_dof_index> arc_dofs_;
-      ContactPass                          pass_;
-      AffineConstraints<double>            constraints_;
+      Vector<double>                       solution_; ///< the whole vector on every rank
 
-      PETScWrappers::MPI::SparseMatrix matrix_;
-      DirectSolver               linear_solver_{comm_, true}; ///< the tangent: a Hessian, symmetric
-      PETScWrappers::MPI::Vector rhs_, update_;
-      Vector<double>             solution_, previous_; ///< whole vectors on every rank
-
-      std::vector<double> lambda3_; ///< plane-stress guess per cell quadrature point
-      double              force_scale_          = 1;
-      double              contact_element_size_ = 1; ///< node spacing at the arc [mm]
-
-      double delta_ = 0, step_ = 0, last_increment_ = 0;
-
-      std::vector<std::pair<double, std::string>> records_;
-      std::ostringstream                          timer_stream_;
-      TimerOutput                                 timer_;
+      double            force_scale_          = 1;
+      double            contact_element_size_ = 1; ///< node spacing at the arc [mm]
+      ContactCurvePoint point_;                    ///< the overlap being reached
     };
 
     void validate(const ContactCellSettings &s)

@@ -2,66 +2,51 @@
 //
 // The algorithm (run()):
 //   mesh every disk (one Gmsh mesh per species, placed and rotated);
-//   for each reported strain: sub-step the top wall towards it;
+//   for each reported strain: sub-step the top wall towards it
+//   (load_stepper.h);
 //     per sub-step: broad phase (bounding boxes + margin) -> candidate
 //       contacts, sparsity rebuilt when they change; predict u; Uzawa over
-//       Newton (energy line search) with the pseudo-viscous term about
-//       the sub-step's start u_n; a contact the broad phase missed
-//       (penetration outside the candidates) re-solves the sub-step;
-//       a failed Newton, an inverted element or a strain energy that grew
-//       by more than the top wall's work (a spurious state) halves the
-//       sub-step; the next sub-step extrapolates the last one's motion;
-//     measure wall forces, energies, centroids; VTU at snapshot strains.
+//       Newton (load_state_solve.h, energy line search) with the
+//       pseudo-viscous term about the sub-step's start u_n; a contact the
+//       broad phase missed (penetration outside the candidates) re-solves
+//       the sub-step; a failed Newton, an inverted element or a strain
+//       energy that grew by more than the top wall's work (a spurious
+//       state) halves the sub-step; the next sub-step extrapolates the last
+//       one's motion;
+//     relax the reported state; measure wall forces, energies, centroids;
+//     VTU at snapshot strains.
+// The discretisation is fe_bodies.h, the contact contact_set.h (spline
+// master surfaces, the walls as rigid obstacles); this file holds the
+// crystal's mesh, its stabilisation terms, its continuation through snaps
+// and its measurements.
 #include "fem/crystal_fe.h"
 
-#include "fem/augmented_penalty.h"
-#include "fem/body_boundary.h"
 #include "common/errors.h"
-#include "common/files.h"
 #include "common/load_path.h"
-#include "fem/deformed_output.h"
-#include "fem/direct_solver.h"
-#include "geometry/domain.h"
+#include "fem/body_boundary.h"
+#include "fem/contact_set.h"
 #include "fem/elastic_cell.h"
-#include "meshes/disk_mesh.h"
+#include "fem/fe_bodies.h"
+#include "fem/levenberg_marquardt.h"
+#include "fem/load_state_solve.h"
+#include "fem/load_stepper.h"
 #include "fem/neo_hookean.h"
 #include "fem/newton.h"
-#include "fem/node_to_segment.h"
-#include "fem/node_to_segment_ad.h"
-#include "fem/regularised_coulomb.h"
+#include "fem/rotation_gauge.h"
+#include "geometry/domain.h"
+#include "meshes/disk_mesh.h"
 
 #include <deal.II/base/mpi.h>
-#include <deal.II/base/quadrature_lib.h>
-#include <deal.II/base/timer.h>
-#include <deal.II/differentiation/ad.h>
-#include <deal.II/distributed/shared_tria.h>
-#include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
-#include <deal.II/fe/fe_q.h>
-#include <deal.II/fe/fe_system.h>
-#include <deal.II/fe/fe_values.h>
-#include <deal.II/fe/mapping_q.h>
-#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
-#include <deal.II/lac/full_matrix.h>
-#include <deal.II/lac/petsc_solver.h>
-#include <deal.II/lac/petsc_sparse_matrix.h>
-#include <deal.II/lac/petsc_vector.h>
-#include <deal.II/lac/solver_control.h>
-#include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/lac/vector.h>
-#include <deal.II/numerics/data_out.h>
-
-#include <unistd.h>
 
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
-#include <map>
-#include <set>
 #include <sstream>
-#include <tuple>
 
 namespace softcrystal
 {
@@ -94,30 +79,6 @@ namespace softcrystal
       }
     };
 
-    /// A slave body against a master body (master >= 0) or wall (-1 - w):
-    /// the slave nodes and master faces the broad phase found close.
-    struct Candidate
-    {
-      unsigned              slave  = 0;
-      int                   master = -1;
-      std::vector<unsigned> nodes, faces;
-      AugmentedPenalty      penalty;
-      RegularisedCoulomb    friction;
-
-      bool against_wall() const { return master < 0; }
-      int  wall() const { return -1 - master; }
-    };
-
-    struct NodeContact
-    {
-      double                gap = INFINITY;
-      Tensor<1, 2>          normal;
-      int                   face = -1; ///< the master loop's spline segment (-1: none, or a wall)
-      double                xi   = 0;
-      bool                  on_segment = true;
-      std::array<double, 2> x{};
-    };
-
     /// The material law of a species (of the other one if it is absent:
     /// then no cell uses it, but the array is complete).
     NeoHookean law_of(const FeCrystalSettings &s, const Species species)
@@ -127,6 +88,13 @@ namespace softcrystal
       return NeoHookean(m.c1, m.bulk_modulus, s.plane);
     }
 
+    /// The top-wall displacement between reported states [mm].
+    double reported_spacing(const FeCrystalSettings &s)
+    {
+      const LoadPath path{s.max_strain, s.unload, s.snapshot_step};
+      return s.max_strain / path.increments(s.strain_step) * s.crystal.box.height;
+    }
+
     class CrystalProblem
     {
     public:
@@ -134,17 +102,21 @@ namespace softcrystal
                      const MPI_Comm comm)
         : s_(settings)
         , observer_(observer)
-        , comm_(comm)
-        , rank_(Utilities::MPI::this_mpi_process(comm_))
         , n_bodies_(settings.crystal.disks.size())
         , materials_{law_of(settings, Species::large), law_of(settings, Species::small)}
         , walls_(Domain::box(settings.crystal.box))
-        , triangulation_(comm_)
-        , fe_(FE_Q<2>(QGaussLobatto<1>(settings.degree + 1)), 2)
-        , mapping_(settings.degree)
-        , dof_handler_(triangulation_)
-        , cell_quadrature_(settings.degree + 1)
-        , timer_(timer_stream_, TimerOutput::never, TimerOutput::wall_times)
+        , bodies_(comm, settings.degree)
+        , contact_(boundaries_, bodies_.dofs, MasterSurface::spline_loop, settings.degree,
+                   [this](const unsigned w, const std::array<double, 2> &x) {
+                     const Wall            &wall = walls_.walls[w];
+                     RigidObstacle::Contact c;
+                     c.gap       = wall_gap(w, x);
+                     c.normal[0] = wall.nx;
+                     c.normal[1] = wall.ny;
+                     return c;
+                   })
+        , stepper_(reported_spacing(settings), settings.max_step_cuts)
+        , newton_step_(settings.newton_shift, settings.max_shift_increases)
       {
       }
 
@@ -154,8 +126,8 @@ namespace softcrystal
         make_mesh();
         setup_system();
         FeCrystalResult result;
-        result.dofs  = dof_handler_.n_dofs();
-        result.cells = triangulation_.n_active_cells();
+        result.dofs  = bodies_.dof_handler.n_dofs();
+        result.cells = bodies_.triangulation.n_active_cells();
 
         const double        height = s_.crystal.box.height;
         std::vector<double> targets; // top-wall displacements
@@ -166,48 +138,132 @@ namespace softcrystal
         if (s_.unload)
           for (unsigned k = n_loading; k-- > 0;)
             targets.push_back(k * s_.max_strain / n_loading * height);
-        const double spacing = s_.max_strain / n_loading * height;
 
         FeCrystalState state;
         state.label = "initial";
         measure(assemble(solution_, false), state);
         report(state, 0.0, result);
 
-        step_ = 0.5 * spacing;
         for (std::size_t k = 0; k < targets.size(); ++k)
           {
-            state                     = FeCrystalState();
-            state.loading             = k < n_loading;
-            const std::string failure = advance_to(targets[k], spacing, state);
+            state_                    = FeCrystalState();
+            state_.loading            = k < n_loading;
+            const std::string failure = advance_to(targets[k]);
             if (!failure.empty())
               {
                 result.failure = failure;
                 write_vtu("last_good"); // the last converged state
                 break;
               }
-            const double strain = displacement_ / height;
-            if (state.loading)
-              state.label = path.label_at(strain, 1e-6 * s_.snapshot_step);
-            if (!state.loading && k + 1 == targets.size())
-              state.label = "unloaded";
-            report(state, double(k + 1) / targets.size(), result);
+            const double strain = stepper_.position() / height;
+            if (state_.loading)
+              state_.label = path.label_at(strain, 1e-6 * s_.snapshot_step);
+            if (!state_.loading && k + 1 == targets.size())
+              state_.label = "unloaded";
+            report(state_, double(k + 1) / targets.size(), result);
           }
-        {
-          const TimerOutput::Scope scope(timer_, "output");
-          write_pvd();
-        }
-        timer_.print_summary();
-        result.timing = timer_stream_.str();
+        bodies_.write_pvd(s_.output_folder, "crystal.pvd");
+        result.timing = bodies_.timing();
         result.wall_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return result;
+      }
+
+      // ------------------------------------------- the stepper's policy
+      /// What a failed solve must give back: the displacements, the contact
+      /// multipliers and friction's frozen pressures, the plane-stress state.
+      struct Checkpoint
+      {
+        Vector<double>      solution;
+        ContactSet::State   contact;
+        std::vector<double> lambda3;
+      };
+      Checkpoint checkpoint() const { return {solution_, contact_.state(), bodies_.lambda3}; }
+      void       undo_substep(const Checkpoint &saved)
+      {
+        restore(saved);
+        set_top_wall(stepper_.position());
+      }
+      const Vector<double> &solution() const { return solution_; }
+      std::string failure(const double from, const double to, const std::string &reason) const
+      {
+        std::ostringstream out;
+        out << "FE crystal: no convergence from strain " << from / s_.crystal.box.height << " to "
+            << to / s_.crystal.box.height << " after " << s_.max_step_cuts
+            << " step halvings (last: " << reason << ")";
+        return out.str();
+      }
+
+      /// One sub-step of the top wall to `next`: the contact search, the
+      /// prediction, the solve (through a snap if it must), the energy check.
+      SubStep try_substep(const double next, const double increment, const Checkpoint &saved)
+      {
+        const double direction = increment > 0 ? 1.0 : -1.0;
+        set_top_wall(next);
+        start_      = solution_;
+        slip_start_ = solution_;
+        predict(next);
+        reference_ = solution_; // the stabilisation pulls towards the predicted motion
+        const Vector<double> prediction = solution_;
+        update_candidates(solution_);
+        FeCrystalState attempt;
+        Evaluation     settled;
+        std::string    reason;
+        double         dissipation = 0;
+        unsigned       snap_level  = 0;
+        // Work of the top wall over the sub-step (trapezoid; negative
+        // while unloading) against the growth of the strain energy.
+        const auto work_of = [&](const Evaluation &e) {
+          return 0.5 * (e.wall_force[3] + last_top_force_) * increment;
+        };
+        // Through a snap the sub-steps start at the stabilisation the
+        // last one needed (one level lower if that one needed no more):
+        // each level that fails first costs a whole Newton solve.
+        // The snaps of the pattern transformation come while loading.
+        // While unloading a sub-step that fails is mostly one where
+        // contacts open (no snap: halving passes it), so the raised
+        // stabilisation waits there until halving has run out.
+        const bool     may_raise   = direction > 0 || stepper_.step() < 2 * stepper_.smallest();
+        const unsigned start_level = may_raise ? snap_start_level_ : 0;
+        bool ok = start_level == 0 && solve_with_contact_search(attempt, settled, reason) &&
+                  energy_balanced(settled, work_of(settled), reason);
+        if (ok)
+          dissipation = 2 * settled.viscous_energy;
+        else if (may_raise)
+          ok = pass_snap(saved, prediction, start_level, attempt, settled, reason, dissipation,
+                         snap_level) &&
+               energy_balanced(settled, work_of(settled), reason);
+        snap_start_level_ =
+            snap_level == start_level && snap_level > 0 ? snap_level - 1 : snap_level;
+        state_.newton_iterations += attempt.newton_iterations;
+        state_.uzawa_iterations += attempt.uzawa_iterations;
+        if (trace_newton())
+          std::fprintf(stderr,
+                       "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer, from %s, "
+                       "stabilisation x %g)%s%s\n",
+                       stepper_.position() / s_.crystal.box.height, next / s_.crystal.box.height,
+                       ok ? "converged" : "cut", attempt.newton_iterations,
+                       attempt.uzawa_iterations, prediction_used_.c_str(),
+                       std::pow(s_.snap_stabilisation_factor, snap_level), ok ? "" : ": ",
+                       ok ? "" : reason.c_str());
+        if (!ok)
+          return {false, false, reason};
+        wall_work_ += work_of(settled);
+        last_top_force_ = settled.wall_force[3];
+        dissipated_ += dissipation;
+        friction_work_ += settled.friction_energy;
+        ++state_.substeps;
+        state_.snap_substeps += snap_level > 0;
+        last_settled_ = settled;
+        return {true, attempt.newton_iterations <= 6 * attempt.uzawa_iterations, ""};
       }
 
     private:
       // ---------------------------------------------------------------- setup
       void make_mesh()
       {
-        const TimerOutput::Scope scope(timer_, "mesh (Gmsh, read)");
+        const TimerOutput::Scope scope(bodies_.timer, "mesh (Gmsh, read)");
+        const MPI_Comm           comm     = bodies_.comm();
         const double             smallest = s_.crystal.smallest_radius();
         // Per species two meshes: lattice neighbours of one species (the
         // identical disks that meet in the pattern) alternate between them,
@@ -220,7 +276,7 @@ namespace softcrystal
               if (s_.crystal.count(Species(species)) == 0)
                 continue;
               std::filesystem::path file;
-              if (rank_ == 0)
+              if (bodies_.rank() == 0)
                 {
                   const double coarsening = parity == 0 ? 1.0 : s_.neighbour_mesh_coarsening;
                   FullDiskMeshSettings mesh;
@@ -229,17 +285,13 @@ namespace softcrystal
                   mesh.centre_size       = std::max(s_.centre_size, mesh.boundary_size);
                   const std::string name = std::string(species == 0 ? "large" : "small") +
                                            (parity == 0 ? "" : "_coarser") + ".msh";
-                  file =
-                      s_.output_folder.empty()
-                          ? std::filesystem::temp_directory_path() /
-                                ("softcrystal_crystal_" + std::to_string(::getpid()) + "_" + name)
-                          : s_.output_folder / name;
+                  file = FeBodies::mesh_file(s_.output_folder, "softcrystal_crystal", name);
                   write_full_disk_mesh(mesh, file);
                 }
-              files[species][parity] = Utilities::MPI::broadcast(comm_, file.string(), 0);
+              files[species][parity] = Utilities::MPI::broadcast(comm, file.string(), 0);
             }
         const double                 a = s_.crystal.lattice_constant;
-        std::vector<CrystalBodyMesh> bodies;
+        std::vector<CrystalBodyMesh> meshes;
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
             const Disk  &disk     = s_.crystal.disks[b];
@@ -247,39 +299,39 @@ namespace softcrystal
             const long   i        = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
                        j          = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
             const unsigned parity = a > 0 ? unsigned(std::abs(i + j) % 2) : 0;
-            bodies.push_back(
+            meshes.push_back(
                 {files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle});
           }
-        read_crystal_mesh(bodies, triangulation_);
-        MPI_Barrier(comm_);
-        if (rank_ == 0 && s_.output_folder.empty())
+        read_crystal_mesh(meshes, bodies_.triangulation);
+        MPI_Barrier(comm);
+        if (bodies_.rank() == 0 && s_.output_folder.empty())
           for (const auto &species : files)
             for (const auto &file : species)
               if (!file.empty())
                 std::filesystem::remove(file);
-        triangulation_.refine_global(s_.refinements);
+        bodies_.triangulation.refine_global(s_.refinements);
       }
 
       const Material &material_of(const unsigned body) const
       {
         return s_.materials[int(s_.crystal.disks[body].species)];
       }
+      const NeoHookean &law_of_body(const unsigned body) const
+      {
+        return materials_[int(s_.crystal.disks[body].species)];
+      }
 
       void setup_system()
       {
-        const TimerOutput::Scope scope(timer_, "setup");
-        dof_handler_.distribute_dofs(fe_);
-        owned_               = dof_handler_.locally_owned_dofs();
-        const unsigned n     = dof_handler_.n_dofs();
-        DofTable       table = make_dof_table(dof_handler_, mapping_);
-        support_point_       = std::move(table.support_point);
-        component_           = std::move(table.component);
-        body_of_dof_         = std::move(table.body);
+        const TimerOutput::Scope scope(bodies_.timer, "setup");
+        bodies_.distribute_dofs();
+        const unsigned        n = bodies_.dof_handler.n_dofs();
         std::vector<Point<2>> centres;
         for (const auto &disk : s_.crystal.disks)
           centres.emplace_back(disk.x, disk.y);
         boundaries_ = collect_body_boundaries(
-            dof_handler_, mapping_, s_.degree, support_point_, owned_,
+            bodies_.dof_handler, bodies_.mapping, s_.degree, bodies_.dofs.support_point,
+            bodies_.owned,
             [](const DoFHandler<2>::active_cell_iterator &cell, unsigned) {
               return int(cell->material_id());
             },
@@ -288,8 +340,8 @@ namespace softcrystal
           if (!boundaries_[b].loop.closed())
             throw NumericalError("FE crystal: the boundary of disk " + std::to_string(b) +
                                  " is not one closed curve (mesh)");
-        constraints_.clear();
-        constraints_.close(); // the walls and the stabilisation hold the bodies
+        bodies_.constraints.clear();
+        bodies_.constraints.close(); // the walls and the stabilisation hold the bodies
         make_rotation_gauges();
 
         soft_modulus_ = INFINITY;
@@ -303,131 +355,42 @@ namespace softcrystal
         for (const auto &b : boundaries_)
           smallest_spacing_ = std::min(smallest_spacing_, b.node_spacing);
 
-        rhs_.reinit(owned_, comm_);
-        update_.reinit(owned_, comm_);
         solution_.reinit(n);
-        step_motion_.reinit(n);
         reference_.reinit(n);
         start_.reinit(n);
         slip_start_.reinit(n);
-        lambda3_.assign(triangulation_.n_active_cells() * cell_quadrature_.size(), 1.0);
       }
 
-      /// The rotation of a disk, theta = sum_k (X_k - X_c) x u_k / (4 R^2)
-      /// over four rim nodes, is its only zero-stiffness mode in
-      /// frictionless contact, and its linearisation (not a rigid rotation:
-      /// it stretches the disk by theta^2 R / 2) is what a Newton step
-      /// would take huge; k/2 (theta - theta_n)^2 with k = rotation
-      /// stabilisation x E' R^2 holds it.
+      /// Each disk's rotation gauge (rotation_gauge.h), k = rotation
+      /// stabilisation x E' R^2.
       void make_rotation_gauges()
       {
-        rotation_gauges_.assign(n_bodies_, RotationGauge());
+        rotation_gauges_.clear();
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
-            const Disk    &disk  = s_.crystal.disks[b];
-            RotationGauge &gauge = rotation_gauges_[b];
-            for (unsigned q = 0; q < 4; ++q)
-              {
-                const double        angle = q * M_PI / 2;
-                const Point<2>      target(disk.x + disk.radius * std::cos(angle),
-                                           disk.y + disk.radius * std::sin(angle));
-                const BoundaryNode *nearest = nullptr;
-                for (const auto &node : boundaries_[b].nodes)
-                  if (!nearest || support_point_[node.x_dof].distance(target) <
-                                      support_point_[nearest->x_dof].distance(target))
-                    nearest = &node;
-                const Point<2> &X           = support_point_[nearest->x_dof];
-                const double    scale       = 4 * disk.radius * disk.radius;
-                gauge.dofs[2 * q]           = nearest->x_dof;
-                gauge.dofs[2 * q + 1]       = nearest->y_dof;
-                gauge.derivative[2 * q]     = -(X[1] - disk.y) / scale;
-                gauge.derivative[2 * q + 1] = (X[0] - disk.x) / scale;
-                if (q == 0)
-                  gauge.owned = nearest->owned;
-              }
-            gauge.stiffness = s_.rotation_stabilisation * plane_modulus(material_of(b), s_.plane) *
-                              disk.radius * disk.radius;
+            const Disk &disk = s_.crystal.disks[b];
+            rotation_gauges_.push_back(make_rotation_gauge(
+                boundaries_[b], bodies_.dofs.support_point, Point<2>(disk.x, disk.y), disk.radius,
+                s_.rotation_stabilisation * plane_modulus(material_of(b), s_.plane) * disk.radius *
+                    disk.radius));
           }
       }
 
       /// The matrix's pattern: the cells' couplings plus those of every
-      /// candidate slave node with its candidate master faces.
+      /// candidate slave node with its candidate master segments.
       void make_sparsity()
       {
-        const TimerOutput::Scope scope(timer_, "setup (contact sparsity)");
-        const unsigned           n = dof_handler_.n_dofs();
+        const TimerOutput::Scope scope(bodies_.timer, "setup (contact sparsity)");
+        const unsigned           n = bodies_.dof_handler.n_dofs();
         DynamicSparsityPattern   dsp(n, n);
-        DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
-        for (const auto &c : candidates_)
-          {
-            if (c.against_wall())
-              continue;
-            std::vector<types::global_dof_index> master;
-            const BodyBoundary                  &surface = boundaries_[c.master];
-            for (const unsigned f : c.faces)
-              for (const unsigned segment : surface.loop.segments_of_face[f])
-                {
-                  // A segment's control points span two faces (cells):
-                  // they couple among themselves too.
-                  const auto control = spline_nodes(surface, segment, support_point_, solution_);
-                  master.insert(master.end(), control.dofs.begin(), control.dofs.end());
-                  for (const auto i : control.dofs)
-                    if (owned_.is_element(i))
-                      for (const auto j : control.dofs)
-                        dsp.add(i, j);
-                }
-            for (const unsigned k : c.nodes)
-              {
-                const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-                if (!node.owned)
-                  continue;
-                for (const auto dof : {node.x_dof, node.y_dof})
-                  for (const auto m : master)
-                    {
-                      dsp.add(dof, m);
-                      dsp.add(m, dof);
-                    }
-              }
-          }
-        for (const auto &gauge : rotation_gauges_)
-          if (gauge.owned)
-            for (const auto i : gauge.dofs)
-              for (const auto j : gauge.dofs)
-                dsp.add(i, j);
-        SparsityTools::distribute_sparsity_pattern(dsp, owned_, comm_, complete_index_set(n));
-        matrix_.reinit(owned_, owned_, dsp, comm_);
-        linear_solver_.pattern_changed();
+        DoFTools::make_sparsity_pattern(bodies_.dof_handler, dsp, bodies_.constraints, false);
+        contact_.add_couplings(dsp, bodies_.owned, solution_);
+        add_rotation_gauge_couplings(rotation_gauges_, dsp);
+        bodies_.reinit_matrix(dsp, complete_index_set(n));
       }
 
-      // ---------------------------------------------------------- broad phase
-      struct BoundingBox
-      {
-        double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
-        void   add(const std::array<double, 2> &x)
-        {
-          xmin = std::min(xmin, x[0]);
-          xmax = std::max(xmax, x[0]);
-          ymin = std::min(ymin, x[1]);
-          ymax = std::max(ymax, x[1]);
-        }
-        bool contains(const std::array<double, 2> &x, const double margin) const
-        {
-          return x[0] >= xmin - margin && x[0] <= xmax + margin && x[1] >= ymin - margin &&
-                 x[1] <= ymax + margin;
-        }
-        bool overlaps(const BoundingBox &o, const double margin) const
-        {
-          return xmin - margin <= o.xmax && o.xmin - margin <= xmax && ymin - margin <= o.ymax &&
-                 o.ymin - margin <= ymax;
-        }
-      };
-
-      std::array<double, 2> position(const BoundaryNode &node, const Vector<double> &u) const
-      {
-        return current_position(support_point_, node.x_dof, node.y_dof, u);
-      }
-
-      double wall_gap(const int w, const std::array<double, 2> &x) const
+      // ------------------------------------------------------------ contact
+      double wall_gap(const unsigned w, const std::array<double, 2> &x) const
       {
         const Wall &wall = walls_.walls[w];
         return (x[0] - wall.px) * wall.nx + (x[1] - wall.py) * wall.ny;
@@ -443,282 +406,112 @@ namespace softcrystal
         return ra != rb ? ra < rb : a < b;
       }
 
-      AugmentedPenalty penalty_of(const unsigned slave) const
-      {
-        const double modulus = plane_modulus(material_of(slave), s_.plane);
-        return {s_.penalty_factor * modulus / boundaries_[slave].node_spacing,
-                s_.contact_smoothing * modulus};
-      }
-
-      RegularisedCoulomb friction_of(const unsigned slave) const
-      {
-        return {s_.friction, s_.friction_slip_scale * boundaries_[slave].node_spacing};
-      }
-
       /// Candidate contacts at u (every rank finds the same list).
-      std::vector<Candidate> broad_phase(const Vector<double> &u) const
+      std::vector<ContactCandidate> broad_phase(const Vector<double> &u) const
       {
-        const double             margin = s_.broad_phase_margin * s_.crystal.smallest_radius();
-        std::vector<BoundingBox> box(n_bodies_);
-        for (unsigned b = 0; b < n_bodies_; ++b)
-          for (const auto &node : boundaries_[b].nodes)
-            box[b].add(position(node, u));
-        std::vector<Candidate> found;
-        for (unsigned a = 0; a < n_bodies_; ++a)
-          for (unsigned b = a + 1; b < n_bodies_; ++b)
-            {
-              if (!box[a].overlaps(box[b], margin))
-                continue;
-              Candidate c;
-              c.slave           = is_slave_of(a, b) ? a : b;
-              c.master          = c.slave == a ? b : a;
-              const auto &slave = boundaries_[c.slave], &master = boundaries_[c.master];
-              for (unsigned k = 0; k < slave.nodes.size(); ++k)
-                if (box[c.master].contains(position(slave.nodes[k], u), margin))
-                  c.nodes.push_back(k);
-              for (unsigned f = 0; f < master.faces.size(); ++f)
-                {
-                  const auto &face = master.faces[f];
-                  bool        near = false;
-                  for (unsigned m = 0; m < face.x_dof.size() && !near; ++m)
-                    near = box[c.slave].contains(
-                        current_position(support_point_, face.x_dof[m], face.y_dof[m], u), margin);
-                  if (near)
-                    c.faces.push_back(f);
-                }
-              if (c.nodes.empty() || c.faces.empty())
-                continue;
-              c.penalty  = penalty_of(c.slave);
-              c.friction = friction_of(c.slave);
-              found.push_back(std::move(c));
-            }
-        for (unsigned b = 0; b < n_bodies_; ++b)
-          for (int w = 0; w < 4; ++w)
-            {
-              Candidate c;
-              c.slave  = b;
-              c.master = -1 - w;
-              for (unsigned k = 0; k < boundaries_[b].nodes.size(); ++k)
-                if (wall_gap(w, position(boundaries_[b].nodes[k], u)) < margin)
-                  c.nodes.push_back(k);
-              if (c.nodes.empty())
-                continue;
-              c.penalty  = penalty_of(b);
-              c.friction = friction_of(b);
-              found.push_back(std::move(c));
-            }
-        return found;
-      }
-
-      /// Whether `wider` holds every node and face of `narrower` (as a set of couplings).
-      static bool covers(const std::vector<Candidate> &wider,
-                         const std::vector<Candidate> &narrower)
-      {
-        std::map<std::pair<unsigned, int>, const Candidate *> index;
-        for (const auto &c : wider)
-          index[{c.slave, c.master}] = &c;
-        for (const auto &c : narrower)
-          {
-            const auto it = index.find({c.slave, c.master});
-            if (it == index.end())
-              return false;
-            const auto &w = *it->second;
-            if (!std::includes(w.nodes.begin(), w.nodes.end(), c.nodes.begin(), c.nodes.end()) ||
-                !std::includes(w.faces.begin(), w.faces.end(), c.faces.begin(), c.faces.end()))
-              return false;
-          }
-        return true;
+        BroadPhase rule;
+        rule.margin      = s_.broad_phase_margin * s_.crystal.smallest_radius();
+        rule.obstacles   = walls_.walls.size();
+        rule.is_slave_of = [this](unsigned a, unsigned b) { return is_slave_of(a, b); };
+        rule.penalty_of  = [this](unsigned slave) {
+          const double modulus = plane_modulus(material_of(slave), s_.plane);
+          return AugmentedPenalty{s_.penalty_factor * modulus / boundaries_[slave].node_spacing,
+                                  s_.contact_smoothing * modulus};
+        };
+        rule.friction_of = [this](unsigned slave) {
+          return RegularisedCoulomb{s_.friction,
+                                    s_.friction_slip_scale * boundaries_[slave].node_spacing};
+        };
+        return contact_.broad_phase(u, rule);
       }
 
       /// New candidates at u; the sparsity is rebuilt only if they need it.
       void update_candidates(const Vector<double> &u)
       {
-        const TimerOutput::Scope scope(timer_, "broad phase");
-        std::vector<Candidate>   found   = broad_phase(u);
-        const bool               rebuild = !pattern_ready_ || !covers(pattern_candidates_, found);
-        candidates_                      = std::move(found);
-        if (rebuild)
-          {
-            pattern_candidates_ = candidates_;
-            pattern_ready_      = true;
-            make_sparsity();
-          }
-      }
-
-      // ------------------------------------------------------- narrow phase
-      NodeContact node_contact(const Candidate &c, const BoundaryNode &node,
-                               const Vector<double> &u) const
-      {
-        NodeContact contact;
-        contact.x = position(node, u);
-        if (c.against_wall())
-          {
-            const Wall &wall  = walls_.walls[c.wall()];
-            contact.gap       = wall_gap(c.wall(), contact.x);
-            contact.normal[0] = wall.nx;
-            contact.normal[1] = wall.ny;
-            return contact;
-          }
-        // The closest master segment (those the node projects onto inside
-        // first) of the smooth surface over the candidate faces; segments
-        // whose start node is far are skipped cheaply.
-        const BodyBoundary &master = boundaries_[c.master];
-        const double        reach  = 4 * master.node_spacing * s_.degree;
-        Projection          best;
-        for (const unsigned f : c.faces)
-          for (const unsigned segment : master.loop.segments_of_face[f])
-            {
-              const SplineNodes control = spline_nodes(master, segment, support_point_, u);
-              const double dx = control.x[1][0] - contact.x[0], dy = control.x[1][1] - contact.x[1];
-              if (dx * dx + dy * dy > reach * reach)
-                continue;
-              const Projection p = project(master.loop.segment, contact.x, control.x);
-              if (p.better_than(best))
-                {
-                  best         = p;
-                  contact.face = int(segment);
-                }
-            }
-        if (contact.face < 0)
-          return contact;
-        contact.xi         = best.xi;
-        contact.on_segment = best.on_segment;
-        double n[2];
-        contact.gap       = segment_gap(master.loop.segment, contact.xi, contact.x,
-                                        spline_nodes(master, contact.face, support_point_, u).x, n);
-        contact.normal[0] = n[0];
-        contact.normal[1] = n[1];
-        return contact;
-      }
-
-      using MultiplierKey = std::tuple<unsigned, unsigned, int>; ///< slave body, node, master
-      static double held(const std::map<MultiplierKey, double> &values, const MultiplierKey &key)
-      {
-        const auto it = values.find(key);
-        return it == values.end() ? 0.0 : it->second;
-      }
-      double multiplier(const Candidate &c, const unsigned k) const
-      {
-        return held(multipliers_, {c.slave, k, c.master});
-      }
-
-      /// The pressure friction sees: frozen at the last outer iteration.
-      double slip_pressure(const Candidate &c, const unsigned k) const
-      {
-        return held(slip_pressures_, {c.slave, k, c.master});
+        const TimerOutput::Scope scope(bodies_.timer, "broad phase");
+        if (contact_.set_candidates(broad_phase(u)))
+          make_sparsity();
       }
 
       // ------------------------------------------------------------ assembly
       Evaluation assemble(const Vector<double> &u, const bool with_matrix)
       {
-        const TimerOutput::Scope scope(timer_, with_matrix ? "assembly" : "assembly (residual)");
-        if (with_matrix)
-          matrix_ = 0;
-        rhs_ = 0;
-        Evaluation                           e;
-        FEValues<2>                          values(mapping_, fe_, cell_quadrature_,
-                                                    update_values | update_gradients | update_JxW_values);
-        const FEValuesExtractors::Vector     displacement(0);
-        const unsigned                       n_dofs = fe_.n_dofs_per_cell();
-        const unsigned                       n_q    = cell_quadrature_.size();
-        FullMatrix<double>                   cell_matrix(n_dofs, n_dofs);
-        Vector<double>                       cell_rhs(n_dofs);
-        std::vector<types::global_dof_index> dofs(n_dofs);
-        std::vector<Tensor<1, 2>>            increment(n_q);
-        Vector<double>                       du(u);
+        const TimerOutput::Scope scope(bodies_.timer,
+                                       with_matrix ? "assembly" : "assembly (residual)");
+        bodies_.begin_assembly(with_matrix);
+        Evaluation                       e;
+        const FEValuesExtractors::Vector displacement(0);
+        const unsigned                   n_q = bodies_.cell_quadrature.size();
+        std::vector<Tensor<1, 2>>        increment(n_q);
+        Vector<double>                   du(u);
         du -= reference_;
-        for (const auto &cell : dof_handler_.active_cell_iterators())
-          {
-            if (!cell->is_locally_owned() || !e.valid)
-              continue;
-            values.reinit(cell);
-            cell->get_dof_indices(dofs);
-            cell_matrix = 0;
-            cell_rhs    = 0;
-            try
-              {
-                e.strain_energy += assemble_elastic_cell(
-                    values, materials_[int(s_.crystal.disks[cell->material_id()].species)], u,
-                    &lambda3_[cell->active_cell_index() * n_q], with_matrix, cell_matrix, cell_rhs);
-              }
-            catch (const NumericalError &error)
-              {
-                e.valid = false;
-                e.error = std::string(error.what()) + " (disk " +
-                          std::to_string(cell->material_id()) + ")";
-                continue;
-              }
-            // Pseudo-viscous term c/2 |u - u_n|^2 (a consistent mass matrix).
-            values[displacement].get_function_values(du, increment);
-            for (unsigned q = 0; q < n_q; ++q)
-              {
-                const double dx = values.JxW(q) * viscosity_;
-                e.viscous_energy += 0.5 * increment[q].norm_square() * dx;
-                for (unsigned i = 0; i < n_dofs; ++i)
-                  {
-                    const Tensor<1, 2> phi_i = values[displacement].value(i, q);
-                    cell_rhs(i) -= increment[q] * phi_i * dx;
-                    if (with_matrix)
-                      for (unsigned j = 0; j < n_dofs; ++j)
-                        cell_matrix(i, j) += phi_i * values[displacement].value(j, q) * dx;
-                  }
-              }
-            distribute(cell_matrix, cell_rhs, dofs, with_matrix);
-          }
-        for (const auto &gauge : rotation_gauges_)
-          {
-            if (!gauge.owned || !e.valid)
-              continue;
-            // About the step's start, not the prediction: frictionless
-            // disks have no rotational stiffness, so an extrapolated
-            // rotation would keep turning them step after step.
-            double rotation = 0;
-            for (unsigned i = 0; i < 8; ++i)
-              rotation += gauge.derivative[i] * (u[gauge.dofs[i]] - start_[gauge.dofs[i]]);
-            e.viscous_energy += 0.5 * gauge.stiffness * rotation * rotation;
-            const std::vector<types::global_dof_index> dofs(gauge.dofs.begin(), gauge.dofs.end());
-            Vector<double>                             local_rhs(8);
-            FullMatrix<double>                         local_matrix(8, 8);
-            for (unsigned i = 0; i < 8; ++i)
-              {
-                local_rhs(i) = -gauge.stiffness * rotation * gauge.derivative[i];
-                for (unsigned j = 0; j < 8; ++j)
-                  local_matrix(i, j) = gauge.stiffness * gauge.derivative[i] * gauge.derivative[j];
-              }
-            distribute(local_matrix, local_rhs, dofs, with_matrix);
-          }
+        const CellsAssembly cells = bodies_.assemble_cells(
+            u, with_matrix, update_values | update_gradients | update_JxW_values,
+            [this](const unsigned body) -> const NeoHookean & { return law_of_body(body); },
+            [&](const FeBodies::Cell &, const FEValues<2>                        &values,
+                const std::vector<types::global_dof_index> &, FullMatrix<double> &cell_matrix,
+                Vector<double> &cell_rhs) {
+              // Pseudo-viscous term c/2 |u - u_n|^2 (a consistent mass matrix).
+              const unsigned n_dofs = cell_rhs.size();
+              values[displacement].get_function_values(du, increment);
+              for (unsigned q = 0; q < n_q; ++q)
+                {
+                  const double dx = values.JxW(q) * viscosity_;
+                  e.viscous_energy += 0.5 * increment[q].norm_square() * dx;
+                  for (unsigned i = 0; i < n_dofs; ++i)
+                    {
+                      const Tensor<1, 2> phi_i = values[displacement].value(i, q);
+                      cell_rhs(i) -= increment[q] * phi_i * dx;
+                      if (with_matrix)
+                        for (unsigned j = 0; j < n_dofs; ++j)
+                          cell_matrix(i, j) += phi_i * values[displacement].value(j, q) * dx;
+                    }
+                }
+            },
+            true);
+        e.strain_energy = cells.strain_energy;
+        e.valid         = cells.valid;
+        e.error         = cells.error;
+        // The gauges about the step's start, not the prediction:
+        // frictionless disks have no rotational stiffness, so an
+        // extrapolated rotation would keep turning them step after step.
+        if (e.valid)
+          assemble_rotation_gauges(rotation_gauges_, u, start_, with_matrix, bodies_,
+                                   e.viscous_energy);
+        ContactSums sums;
         if (e.valid)
           {
-            const TimerOutput::Scope contact_scope(timer_, "assembly: contact part");
-            assemble_contact(u, with_matrix, e);
+            const TimerOutput::Scope contact_scope(bodies_.timer, "assembly: contact part");
+            contact_.assemble(u, slip_start_, with_matrix, bodies_, sums,
+                              [&](const PressedNode &pressed) {
+                                if (!pressed.candidate.against_obstacle())
+                                  return;
+                                const unsigned wall = pressed.candidate.obstacle();
+                                e.wall_force[wall] += pressed.pressure * pressed.weight;
+                                // the side walls' friction along their tangent (-n_y, n_x)
+                                if (wall < 2 && pressed.tangential_traction != 0)
+                                  e.side_friction += pressed.tangential_traction *
+                                                     pressed.contact.normal[0] * pressed.weight;
+                              });
           }
-        if (with_matrix)
-          matrix_.compress(VectorOperation::add);
-        rhs_.compress(VectorOperation::add);
-        e.valid = Utilities::MPI::min(e.valid ? 1 : 0, comm_) == 1;
+        e.valid = bodies_.finish_assembly(with_matrix, e.valid, e.error);
         if (!e.valid)
-          {
-            for (const auto &message : Utilities::MPI::all_gather(comm_, e.error))
-              if (!message.empty())
-                {
-                  e.error = message;
-                  break;
-                }
-            return e;
-          }
-        closed_.resize(candidates_.size(), 0);
-        Utilities::MPI::max(closed_, comm_, closed_);
-        e.pairs           = std::count(closed_.begin(), closed_.end(), 1);
-        e.residual_norm   = rhs_.l2_norm();
-        e.strain_energy   = Utilities::MPI::sum(e.strain_energy, comm_);
-        e.contact_energy  = Utilities::MPI::sum(e.contact_energy, comm_);
-        e.viscous_energy  = Utilities::MPI::sum(e.viscous_energy, comm_);
-        e.friction_energy = Utilities::MPI::sum(e.friction_energy, comm_);
+          return e;
+        const MPI_Comm   comm   = bodies_.comm();
+        std::vector<int> closed = sums.closed;
+        closed.resize(contact_.candidates().size(), 0);
+        Utilities::MPI::max(closed, comm, closed);
+        e.pairs           = std::count(closed.begin(), closed.end(), 1);
+        e.residual_norm   = bodies_.rhs.l2_norm();
+        e.strain_energy   = Utilities::MPI::sum(e.strain_energy, comm);
+        e.contact_energy  = Utilities::MPI::sum(sums.energy, comm);
+        e.viscous_energy  = Utilities::MPI::sum(e.viscous_energy, comm);
+        e.friction_energy = Utilities::MPI::sum(sums.friction_energy, comm);
         for (auto &f : e.wall_force)
-          f = Utilities::MPI::sum(f, comm_);
-        e.side_friction = Utilities::MPI::sum(e.side_friction, comm_);
-        e.penetration   = Utilities::MPI::max(e.penetration, comm_);
-        e.active        = Utilities::MPI::sum(e.active, comm_);
+          f = Utilities::MPI::sum(f, comm);
+        e.side_friction = Utilities::MPI::sum(e.side_friction, comm);
+        e.penetration   = Utilities::MPI::max(sums.penetration, comm);
+        e.active        = Utilities::MPI::sum(sums.active, comm);
         if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
           {
             e.valid = false;
@@ -727,279 +520,55 @@ namespace softcrystal
         return e;
       }
 
-      void assemble_contact(const Vector<double> &u, const bool with_matrix, Evaluation &e)
-      {
-        std::vector<int> &closed = closed_;
-        closed.assign(candidates_.size(), 0);
-        for (unsigned index = 0; index < candidates_.size(); ++index)
-          for (const unsigned k : candidates_[index].nodes)
-            {
-              const Candidate    &c    = candidates_[index];
-              const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-              if (!node.owned)
-                continue;
-              const NodeContact contact = node_contact(c, node, u);
-              const double      lambda  = multiplier(c, k);
-              const double      p       = c.penalty.pressure(contact.gap, lambda);
-              if (p <= 0)
-                continue;
-              const double w = node.weight;
-              closed[index]  = 1;
-              e.contact_energy += w * c.penalty.potential(contact.gap, lambda);
-              e.penetration = std::max(e.penetration, -contact.gap);
-              ++e.active;
-              if (c.against_wall())
-                {
-                  e.wall_force[c.wall()] += p * w;
-                  const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
-                  Vector<double>                             local_rhs(2);
-                  FullMatrix<double>                         local_matrix(2, 2);
-                  for (unsigned i = 0; i < 2; ++i)
-                    {
-                      local_rhs(i) = p * contact.normal[i] * w;
-                      for (unsigned j = 0; j < 2; ++j)
-                        local_matrix(i, j) = c.penalty.stiffness(contact.gap, lambda) *
-                                             contact.normal[i] * contact.normal[j] * w;
-                    }
-                  const double friction_pressure = slip_pressure(c, k);
-                  if (c.friction.active() && friction_pressure > 0)
-                    {
-                      // The wall does not move along itself: the slip is the node's.
-                      const std::array<double, 2> start = position(node, slip_start_);
-                      const double tangent[2]           = {-contact.normal[1], contact.normal[0]};
-                      const double slip                 = (contact.x[0] - start[0]) * tangent[0] +
-                                          (contact.x[1] - start[1]) * tangent[1];
-                      e.friction_energy +=
-                          w * c.friction.dissipation_potential(slip, friction_pressure);
-                      const double traction  = c.friction.traction(slip, friction_pressure),
-                                   stiffness = c.friction.stiffness(slip, friction_pressure);
-                      if (c.wall() < 2)
-                        e.side_friction += traction * tangent[1] * w;
-                      for (unsigned i = 0; i < 2; ++i)
-                        {
-                          local_rhs(i) += traction * tangent[i] * w;
-                          for (unsigned j = 0; j < 2; ++j)
-                            local_matrix(i, j) += stiffness * tangent[i] * tangent[j] * w;
-                        }
-                    }
-                  distribute(local_matrix, local_rhs, dofs, with_matrix);
-                  continue;
-                }
-              // Node-to-segment by AD: the slave node, then the segment's control points.
-              const BodyBoundary &master  = boundaries_[c.master];
-              const SplineNodes   control = spline_nodes(master, contact.face, support_point_, u);
-              std::vector<types::global_dof_index> dofs      = {node.x_dof, node.y_dof};
-              std::vector<double>                  positions = {contact.x[0], contact.x[1]};
-              dofs.insert(dofs.end(), control.dofs.begin(), control.dofs.end());
-              for (const auto &x : control.x)
-                positions.insert(positions.end(), x.begin(), x.end());
-              const double       friction_pressure = slip_pressure(c, k);
-              const bool         with_friction     = c.friction.active() && friction_pressure > 0;
-              const double       trial_at_gap      = c.penalty.trial(contact.gap, lambda);
-              Vector<double>     gradient;
-              FullMatrix<double> hessian;
-              differentiate_node_to_segment(
-                  master.loop.segment, contact.xi, contact.on_segment, positions,
-                  [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
-                    using Number        = typename std::decay_t<decltype(ad)>::Number;
-                    const Number trial  = lambda - c.penalty.epsilon * ad.gap;
-                    Number       energy = w * c.penalty.potential_of_trial(trial, trial_at_gap);
-                    if (with_friction)
-                      {
-                        const Number slip = segment_slip(
-                            master.loop.segment, ad.xi, ad.slave, ad.nodes,
-                            position(node, slip_start_),
-                            spline_nodes(master, contact.face, support_point_, slip_start_).x);
-                        const Number friction =
-                            w * c.friction.dissipation_potential(slip, friction_pressure);
-                        e.friction_energy +=
-                            Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
-                        energy += friction;
-                      }
-                    return energy;
-                  },
-                  with_matrix, gradient, hessian);
-              distribute(hessian, gradient, dofs, with_matrix);
-            }
-      }
-
-      void distribute(const FullMatrix<double> &local_matrix, const Vector<double> &local_rhs,
-                      const std::vector<types::global_dof_index> &dofs, const bool with_matrix)
-      {
-        if (with_matrix)
-          constraints_.distribute_local_to_global(local_matrix, local_rhs, dofs, matrix_, rhs_);
-        else
-          constraints_.distribute_local_to_global(local_rhs, dofs, rhs_);
-      }
-
       // ------------------------------------------------------ Newton, Uzawa
       NewtonReport<Evaluation> newton()
       {
-        shift_ = 0;
+        newton_step_.reset();
         return newton_with_line_search<Evaluation>(
             solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_),
             s_.max_newton,
             [this](const Vector<double> &u, const bool with_matrix) {
               return assemble(u, with_matrix);
             },
-            [this](const double previous_alpha) { return shifted_newton_step(previous_alpha); });
-      }
-
-      /// The Newton step of the tangent shifted by mu diag(K) (Levenberg-
-      /// Marquardt): past a buckling-like instability the tangent is
-      /// indefinite and its plain step climbs to a saddle or throws a disk
-      /// across its neighbours.  mu grows (x 4) while the line search cuts
-      /// the step or the step is no descent direction, and falls (/ 4, to
-      /// 0) while full steps are taken, so Newton ends quadratic and the
-      /// equilibrium (the residual) is untouched: only the path to it.
-      std::pair<Vector<double>, double> shifted_newton_step(const double previous_alpha)
-      {
-        if (previous_alpha < 1)
-          shift_ = std::max(s_.newton_shift, 4 * shift_);
-        else
-          shift_ = shift_ > 4 * s_.newton_shift ? shift_ / 4 : 0.0;
-        std::map<types::global_dof_index, double> diagonal;
-        double                                    applied = 0;
-        for (unsigned attempt = 0;; ++attempt)
-          {
-            if (shift_ != applied)
-              {
-                if (diagonal.empty())
-                  for (const auto i : owned_)
-                    diagonal[i] = std::abs(matrix_.diag_element(i));
-                for (const auto &[i, d] : diagonal)
-                  matrix_.add(i, i, (shift_ - applied) * d);
-                matrix_.compress(VectorOperation::add);
-                applied = shift_;
-              }
-            {
-              const TimerOutput::Scope scope(timer_, "linear solve (MUMPS)");
-              linear_solver_.solve(matrix_, update_, rhs_);
-            }
-            const double slope = -(rhs_ * update_);
-            if (slope < 0 || attempt == s_.max_shift_increases)
-              return std::make_pair(Vector<double>(update_), slope);
-            shift_ = std::max(s_.newton_shift, 10 * shift_);
-          }
+            [this](const double previous_alpha) { return newton_step_(bodies_, previous_alpha); });
       }
 
       /// Uzawa over Newton at the current wall position; the state is
-      /// measured with the multipliers of the last Newton solve.
+      /// measured with the multipliers of the last Newton solve.  Settled
+      /// when no node penetrates more than the tolerance (the multipliers
+      /// then only move the penetration, not the forces); with friction
+      /// also when its frozen pressure is the current one.
       bool solve_load_state(FeCrystalState &state, Evaluation &settled, std::string &reason)
       {
-        for (unsigned k = 0; k < s_.max_uzawa; ++k)
-          {
-            const NewtonReport<Evaluation> newton_report = newton();
-            state.newton_iterations += newton_report.iterations;
-            if (!newton_report.converged)
-              {
-                reason = newton_report.reason;
-                return false;
-              }
-            state.uzawa_iterations += 1;
-            settled = newton_report.state;
-            // Settled when no node penetrates more than the tolerance: the
-            // multipliers then only move the penetration, not the forces;
-            // with friction also when its frozen pressure is the current one.
-            const bool penetration_settled =
-                settled.penetration <= s_.penetration_tolerance * smallest_spacing_;
-            if (penetration_settled && s_.friction <= 0)
-              return true; // frictionless: no pass over the nodes needed
-            const auto pressures = contact_pressures();
-            if (update_slip_pressures(pressures) && penetration_settled)
-              return true;
-            update_multipliers(pressures);
-          }
-        reason = "the state did not settle (multipliers, stabilisation) in " +
-                 std::to_string(s_.max_uzawa) + " outer iterations";
-        return false;
-      }
-
-      /// The contact pressure of every owned candidate node at the current
-      /// solution and multipliers (0: open).
-      std::map<MultiplierKey, double> contact_pressures() const
-      {
-        std::map<MultiplierKey, double> pressures;
-        for (const auto &c : candidates_)
-          for (const unsigned k : c.nodes)
-            {
-              const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-              if (node.owned)
-                pressures[{c.slave, k, c.master}] =
-                    c.penalty.pressure(node_contact(c, node, solution_).gap, multiplier(c, k));
-            }
-        return pressures;
-      }
-
-      /// Uzawa: lambda <- the current pressure.
-      void update_multipliers(const std::map<MultiplierKey, double> &pressures)
-      {
-        for (const auto &[key, p] : pressures)
-          if (p > 0)
-            multipliers_[key] = p;
-          else
-            multipliers_.erase(key);
-      }
-
-      /// Friction's pressure <- the current pressure; whether none moved by
-      /// more than the tolerance x the largest (all ranks agree).
-      bool update_slip_pressures(const std::map<MultiplierKey, double> &pressures)
-      {
-        if (s_.friction <= 0)
-          return true;
-        double                          change = 0, largest = 0;
-        std::map<MultiplierKey, double> updated;
-        for (const auto &[key, p] : pressures)
-          {
-            change  = std::max(change, std::abs(p - held(slip_pressures_, key)));
-            largest = std::max(largest, p);
-            if (p > 0)
-              updated[key] = p;
-          }
-        for (const auto &[key, p] : slip_pressures_) // contacts that left the candidates
-          if (!pressures.count(key))
-            change = std::max(change, p);
-        slip_pressures_ = std::move(updated);
-        change          = Utilities::MPI::max(change, comm_);
-        largest         = Utilities::MPI::max(largest, comm_);
-        return change <= s_.friction_pressure_tolerance * largest;
+        const bool frictionless = s_.friction <= 0;
+        const auto report       = softcrystal::solve_load_state<Evaluation>(
+            s_.max_uzawa, "the state (multipliers, stabilisation)", [this] { return newton(); },
+            [&](const Evaluation &e) {
+              const bool penetration_settled =
+                  e.penetration <= s_.penetration_tolerance * smallest_spacing_;
+              if (penetration_settled && frictionless)
+                return true; // no pass over the nodes needed
+              const ContactSet::Pressures pressures = contact_.pressures(solution_);
+              const bool                  slip_settled =
+                  frictionless || contact_.update_slip_pressures(
+                                            pressures, s_.friction_pressure_tolerance, bodies_.comm());
+              if (slip_settled && penetration_settled)
+                return true;
+              contact_.update_multipliers(pressures);
+              return false;
+            });
+        state.newton_iterations += report.newton_iterations;
+        state.uzawa_iterations += report.outer_iterations;
+        if (report.outer_iterations > 0)
+          settled = report.state;
+        reason = report.reason;
+        return report.settled;
       }
 
       /// Any penetrating slave node the candidates missed (all ranks agree)?
       bool missed_contact()
       {
-        const std::vector<Candidate> now = broad_phase(solution_);
-        return Utilities::MPI::max(covers(candidates_, now) ? 0 : 1, comm_) == 1 && [&] {
-          std::set<std::tuple<unsigned, unsigned, int>> known;
-          for (const auto &c : candidates_)
-            for (const unsigned k : c.nodes)
-              known.insert({c.slave, k, c.master});
-          int missed = 0;
-          for (const auto &c : now)
-            for (const unsigned k : c.nodes)
-              if (!known.count({c.slave, k, c.master}) &&
-                  node_contact(c, boundaries_[c.slave].nodes[k], solution_).gap < 0)
-                missed = 1;
-          return Utilities::MPI::max(missed, comm_) == 1;
-        }();
-      }
-
-      // ------------------------------------------------------ load stepping
-      /// What a failed solve must give back: the displacements, the contact
-      /// multipliers, friction's frozen pressures, the plane-stress state.
-      struct Checkpoint
-      {
-        Vector<double>                  solution;
-        std::map<MultiplierKey, double> multipliers, slip_pressures;
-        std::vector<double>             lambda3;
-      };
-      Checkpoint checkpoint() const { return {solution_, multipliers_, slip_pressures_, lambda3_}; }
-      void       restore(const Checkpoint &saved)
-      {
-        solution_       = saved.solution;
-        multipliers_    = saved.multipliers;
-        slip_pressures_ = saved.slip_pressures;
-        lambda3_        = saved.lambda3;
+        return contact_.misses_penetration(broad_phase(solution_), solution_, bodies_.comm());
       }
 
       /// Uzawa over Newton, then again while the contact search finds a
@@ -1014,6 +583,14 @@ namespace softcrystal
             ok = solve_load_state(attempt, settled, reason);
           }
         return ok;
+      }
+
+      // ------------------------------------------------------ continuation
+      void restore(const Checkpoint &saved)
+      {
+        solution_ = saved.solution;
+        contact_.restore(saved.contact);
+        bodies_.lambda3 = saved.lambda3;
       }
 
       /// A sub-step that failed at the stepping stabilisation c: a snap (the
@@ -1082,108 +659,33 @@ namespace softcrystal
         return true;
       }
 
-      std::string advance_to(const double target, const double spacing, FeCrystalState &state)
+      /// Sub-steps to the top-wall displacement `target`, then relaxes the
+      /// state reached and measures it into state_; a failure message, or empty.
+      std::string advance_to(const double target)
       {
-        const double smallest = spacing / std::pow(2.0, s_.max_step_cuts);
-        while (std::abs(target - displacement_) > 1e-12 * spacing)
-          {
-            const double direction = target > displacement_ ? 1.0 : -1.0;
-            const double increment = direction * std::min(step_, std::abs(target - displacement_));
-            const double next      = displacement_ + increment;
-            const Checkpoint saved = checkpoint();
-            set_top_wall(next);
-            start_      = solution_;
-            slip_start_ = solution_;
-            predict(next);
-            reference_ = solution_; // the stabilisation pulls towards the predicted motion
-            const Vector<double> prediction = solution_;
-            update_candidates(solution_);
-            FeCrystalState attempt;
-            Evaluation     settled;
-            std::string    reason;
-            double         dissipation = 0;
-            unsigned       snap_level  = 0;
-            // Work of the top wall over the sub-step (trapezoid; negative
-            // while unloading) against the growth of the strain energy.
-            const auto work_of = [&](const Evaluation &e) {
-              return 0.5 * (e.wall_force[3] + last_top_force_) * increment;
-            };
-            // Through a snap the sub-steps start at the stabilisation the
-            // last one needed (one level lower if that one needed no more):
-            // each level that fails first costs a whole Newton solve.
-            // The snaps of the pattern transformation come while loading.
-            // While unloading a sub-step that fails is mostly one where
-            // contacts open (no snap: halving passes it), so the raised
-            // stabilisation waits there until halving has run out.
-            const bool     may_raise   = direction > 0 || step_ < 2 * smallest;
-            const unsigned start_level = may_raise ? snap_start_level_ : 0;
-            bool ok = start_level == 0 && solve_with_contact_search(attempt, settled, reason) &&
-                      energy_balanced(settled, work_of(settled), reason);
-            if (ok)
-              dissipation = 2 * settled.viscous_energy;
-            else if (may_raise)
-              ok = pass_snap(saved, prediction, start_level, attempt, settled, reason, dissipation,
-                             snap_level) &&
-                   energy_balanced(settled, work_of(settled), reason);
-            snap_start_level_ =
-                snap_level == start_level && snap_level > 0 ? snap_level - 1 : snap_level;
-            state.newton_iterations += attempt.newton_iterations;
-            state.uzawa_iterations += attempt.uzawa_iterations;
-            const double force = settled.wall_force[3];
-            const double work  = work_of(settled);
-            if (trace_newton())
-              std::fprintf(stderr,
-                           "sub-step strain %.6f -> %.6f: %s (%u Newton, %u outer, from %s, "
-                           "stabilisation x %g)%s%s\n",
-                           displacement_ / s_.crystal.box.height, next / s_.crystal.box.height,
-                           ok ? "converged" : "cut", attempt.newton_iterations,
-                           attempt.uzawa_iterations, prediction_used_.c_str(),
-                           std::pow(s_.snap_stabilisation_factor, snap_level), ok ? "" : ": ",
-                           ok ? "" : reason.c_str());
-            if (ok)
-              {
-                step_motion_ = solution_;
-                step_motion_ -= saved.solution;
-                last_increment_ = increment;
-                wall_work_ += work;
-                last_top_force_ = force;
-                dissipated_ += dissipation;
-                friction_work_ += settled.friction_energy;
-                displacement_ = next;
-                ++state.substeps;
-                state.snap_substeps += snap_level > 0;
-                last_settled_ = settled;
-                if (attempt.newton_iterations <= 6 * attempt.uzawa_iterations)
-                  step_ = std::min(spacing, 1.5 * step_);
-                continue;
-              }
-            restore(saved);
-            set_top_wall(displacement_);
-            step_ *= 0.5;
-            if (step_ < smallest)
-              {
-                std::ostringstream out;
-                out << "FE crystal: no convergence from strain "
-                    << displacement_ / s_.crystal.box.height << " to "
-                    << next / s_.crystal.box.height << " after " << s_.max_step_cuts
-                    << " step halvings (last: " << reason << ")";
-                return out.str();
-              }
-          }
-        displacement_ = target;
+        const std::string failure = stepper_.advance_to(target, *this);
+        if (!failure.empty())
+          return failure;
         set_top_wall(target);
-        // Relax the reported state: the stabilisation pulled towards the
-        // predicted motion; each more solve about the converged state
-        // leaves only a fraction c / (c + k) of its force.  Repeated until
-        // the vertical forces of the walls balance: top = bottom + the side
-        // walls' friction (zero when frictionless).
-        // The first relaxation solve takes a tenth of the stabilisation,
-        // the others a hundredth: a nearly free mode of stiffness k (a disk
-        // held by fresh, soft contacts) keeps c / (c + k) of its viscous
-        // force per solve, so a smaller c releases more of it; c stays
-        // > 0, which keeps a rattler's tangent regular (a thousandth left
-        // Newton without convergence in 30 iterations at every state of
-        // the 143-disk crystal).
+        relax();
+        measure(last_settled_, state_);
+        return "";
+      }
+
+      /// Relax the reported state: the stabilisation pulled towards the
+      /// predicted motion; each more solve about the converged state
+      /// leaves only a fraction c / (c + k) of its force.  Repeated until
+      /// the vertical forces of the walls balance: top = bottom + the side
+      /// walls' friction (zero when frictionless).
+      /// The first relaxation solve takes a tenth of the stabilisation,
+      /// the others a hundredth: a nearly free mode of stiffness k (a disk
+      /// held by fresh, soft contacts) keeps c / (c + k) of its viscous
+      /// force per solve, so a smaller c releases more of it; c stays
+      /// > 0, which keeps a rattler's tangent regular (a thousandth left
+      /// Newton without convergence in 30 iterations at every state of
+      /// the 143-disk crystal).
+      void relax()
+      {
         const double stepping_viscosity = viscosity_;
         for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations;
              ++relaxation_solve)
@@ -1197,8 +699,8 @@ namespace softcrystal
             std::string      reason;
             const Checkpoint saved   = checkpoint();
             const bool       relaxed = solve_load_state(relaxation, settled, reason);
-            state.newton_iterations += relaxation.newton_iterations; // a failed solve's too
-            state.uzawa_iterations += relaxation.uzawa_iterations;
+            state_.newton_iterations += relaxation.newton_iterations; // a failed solve's too
+            state_.uzawa_iterations += relaxation.uzawa_iterations;
             if (!relaxed)
               {
                 restore(saved);
@@ -1216,8 +718,6 @@ namespace softcrystal
         viscosity_ = stepping_viscosity;
         reference_ = solution_;
         start_     = solution_;
-        measure(last_settled_, state);
-        return "";
       }
 
       /// The wall is the only source of energy: a sub-step whose strain
@@ -1260,25 +760,26 @@ namespace softcrystal
       /// contact starts closed.
       void predict(const double next)
       {
-        if (last_increment_ == 0)
+        const DofTable &dofs = bodies_.dofs;
+        if (!stepper_.started())
           {
             const double height = s_.crystal.box.height;
             for (unsigned dof = 0; dof < solution_.size(); ++dof)
-              if (component_[dof] == 1)
-                solution_[dof] = -next * s_.crystal.disks[body_of_dof_[dof]].y / height;
+              if (dofs.component[dof] == 1)
+                solution_[dof] = -next * s_.crystal.disks[dofs.body[dof]].y / height;
             prediction_used_ = "disks moved with the affine compression";
             return;
           }
-        const TimerOutput::Scope     scope(timer_, "prediction");
-        const Vector<double>         start = solution_;
-        const std::vector<Candidate> kept  = candidates_;
-        const double                 ratio = (next - displacement_) / last_increment_;
-        Vector<double>               best;
-        double                       best_potential = std::numeric_limits<double>::infinity();
-        const auto                   consider       = [&](const std::string &name) {
-          reference_         = solution_;
-          candidates_        = broad_phase(solution_);
+        const TimerOutput::Scope scope(bodies_.timer, "prediction");
+        const Vector<double>     start = solution_;
+        Vector<double>           best;
+        double                   best_potential = std::numeric_limits<double>::infinity();
+        const auto               consider       = [&](const std::string &name) {
+          reference_                          = solution_;
+          std::vector<ContactCandidate> found = broad_phase(solution_);
+          contact_.swap_candidates(found); // for this evaluation only
           const Evaluation e = assemble(solution_, false);
+          contact_.swap_candidates(found);
           if (e.valid && e.potential() < best_potential)
             {
               best_potential   = e.potential();
@@ -1289,25 +790,24 @@ namespace softcrystal
         for (const double scale : {1.0, 0.5, 0.25})
           {
             solution_ = start;
-            solution_.add(scale * ratio, step_motion_);
+            stepper_.extrapolate(solution_, next, scale);
             consider("extrapolation x " + short_string(scale));
           }
         solution_           = start;
-        const double height = s_.crystal.box.height - displacement_;
+        const double from   = stepper_.position();
+        const double height = s_.crystal.box.height - from;
         for (unsigned dof = 0; dof < solution_.size(); ++dof)
-          if (component_[dof] == 1)
-            solution_[dof] -=
-                (next - displacement_) * (support_point_[dof][1] + start[dof]) / height;
+          if (dofs.component[dof] == 1)
+            solution_[dof] -= (next - from) * (dofs.support_point[dof][1] + start[dof]) / height;
         consider("homogeneous compression");
-        candidates_ = kept;
-        solution_   = best.size() ? best : start;
+        solution_ = best.size() ? best : start;
       }
 
       // ------------------------------------------------------------ measure
       void measure(const Evaluation &e, FeCrystalState &state)
       {
         const double t           = s_.crystal.thickness;
-        state.strain             = displacement_ / s_.crystal.box.height;
+        state.strain             = stepper_.position() / s_.crystal.box.height;
         state.top_force_N        = t * e.wall_force[3];
         state.bottom_force_N     = t * e.wall_force[2];
         state.side_force_N       = t * (e.wall_force[0] + e.wall_force[1]);
@@ -1325,14 +825,15 @@ namespace softcrystal
       /// Deformed centroid of every body: integral (X + u) det F dA / integral det F dA.
       void centroids(FeCrystalState &state) const
       {
+        const QGauss<2>                 &quadrature = bodies_.cell_quadrature;
         std::vector<double>              moment_x(n_bodies_), moment_y(n_bodies_), area(n_bodies_);
-        FEValues<2>                      values(mapping_, fe_, cell_quadrature_,
+        FEValues<2>                      values(bodies_.mapping, bodies_.fe, quadrature,
                                                 update_values | update_gradients | update_quadrature_points |
                                                     update_JxW_values);
         const FEValuesExtractors::Vector displacement(0);
-        std::vector<Tensor<1, 2>>        u(cell_quadrature_.size());
-        std::vector<Tensor<2, 2>>        grad(cell_quadrature_.size());
-        for (const auto &cell : dof_handler_.active_cell_iterators())
+        std::vector<Tensor<1, 2>>        u(quadrature.size());
+        std::vector<Tensor<2, 2>>        grad(quadrature.size());
+        for (const auto &cell : bodies_.dof_handler.active_cell_iterators())
           {
             if (!cell->is_locally_owned())
               continue;
@@ -1340,7 +841,7 @@ namespace softcrystal
             values[displacement].get_function_values(solution_, u);
             values[displacement].get_function_gradients(solution_, grad);
             const unsigned b = cell->material_id();
-            for (unsigned q = 0; q < cell_quadrature_.size(); ++q)
+            for (unsigned q = 0; q < quadrature.size(); ++q)
               {
                 const double da = determinant(unit_symmetric_tensor<2>() + grad[q]) * values.JxW(q);
                 moment_x[b] += (values.quadrature_point(q)[0] + u[q][0]) * da;
@@ -1348,9 +849,10 @@ namespace softcrystal
                 area[b] += da;
               }
           }
-        Utilities::MPI::sum(moment_x, comm_, moment_x);
-        Utilities::MPI::sum(moment_y, comm_, moment_y);
-        Utilities::MPI::sum(area, comm_, area);
+        const MPI_Comm comm = bodies_.comm();
+        Utilities::MPI::sum(moment_x, comm, moment_x);
+        Utilities::MPI::sum(moment_y, comm, moment_y);
+        Utilities::MPI::sum(area, comm, area);
         state.centroid_x.resize(n_bodies_);
         state.centroid_y.resize(n_bodies_);
         for (unsigned b = 0; b < n_bodies_; ++b)
@@ -1363,11 +865,11 @@ namespace softcrystal
       // -------------------------------------------------------------- output
       void report(FeCrystalState &state, const double done, FeCrystalResult &result)
       {
-        state.dofs = dof_handler_.n_dofs();
+        state.dofs = bodies_.dof_handler.n_dofs();
         if (!state.label.empty())
           write_vtu(state.label);
         result.states.push_back(state);
-        if (observer_ && rank_ == 0)
+        if (observer_ && bodies_.rank() == 0)
           observer_(state, done);
       }
 
@@ -1375,88 +877,38 @@ namespace softcrystal
       {
         if (s_.output_folder.empty() || !s_.write_vtu)
           return;
-        const TimerOutput::Scope scope(timer_, "output");
-        const DeformedOutput     output{dof_handler_,
-                                    s_.degree,
-                                    cell_quadrature_,
-                                    solution_,
-                                    [this](const unsigned body) -> const NeoHookean     &{
-                                      return materials_[int(s_.crystal.disks[body].species)];
-                                    },
-                                    lambda3_};
-        const std::string        record =
-            write_deformed_vtu(output, s_.output_folder, "crystal_" + label, 0, comm_);
-        records_.emplace_back(displacement_ / s_.crystal.box.height, record);
-      }
-
-      void write_pvd() const
-      {
-        if (rank_ != 0 || records_.empty())
-          return;
-        std::ostringstream out;
-        DataOutBase::write_pvd_record(out, records_);
-        write_file_atomically(s_.output_folder / "crystal.pvd", out.str());
+        bodies_.write_vtu(
+            s_.output_folder, "crystal_" + label, 0, stepper_.position() / s_.crystal.box.height,
+            solution_,
+            [this](const unsigned body) -> const NeoHookean & { return law_of_body(body); });
       }
 
       const FeCrystalSettings        &s_;
       const CrystalObserver          &observer_;
-      const MPI_Comm                  comm_;
-      const unsigned                  rank_;
       const unsigned                  n_bodies_;
       const std::array<NeoHookean, 2> materials_; ///< per Species
       Domain                          walls_;
 
-      parallel::shared::Triangulation<2> triangulation_;
-      const FESystem<2>                  fe_;
-      const MappingQ<2>                  mapping_;
-      DoFHandler<2>                      dof_handler_;
-      const QGauss<2>                    cell_quadrature_;
-      IndexSet                           owned_;
-      std::vector<Point<2>>              support_point_;
-      std::vector<unsigned>              component_, body_of_dof_;
-      std::vector<BodyBoundary>          boundaries_;
-      /// Per body: four rim nodes (at 0, 90, 180, 270 degrees) whose mean
-      /// tangential displacement / R measures its rotation, and dtheta/du.
-      struct RotationGauge
-      {
-        std::array<types::global_dof_index, 8> dofs{};
-        std::array<double, 8>                  derivative{};
-        double                                 stiffness = 0; ///< k [N mm / rad^2 per mm]
-        bool                                   owned     = false;
-      };
+      FeBodies                   bodies_;
+      std::vector<BodyBoundary>  boundaries_;
+      ContactSet                 contact_;
+      LoadStepper                stepper_;
+      LevenbergMarquardtStep     newton_step_;
       std::vector<RotationGauge> rotation_gauges_;
-      AffineConstraints<double>  constraints_;
 
-      std::vector<Candidate>          candidates_, pattern_candidates_;
-      bool                            pattern_ready_ = false;
-      std::map<MultiplierKey, double> multipliers_; ///< this rank's slave nodes [MPa]
-      std::map<MultiplierKey, double>
-          slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
-
-      PETScWrappers::MPI::SparseMatrix matrix_;
-      PETScWrappers::MPI::Vector       rhs_, update_;
-      DirectSolver                     linear_solver_{comm_, true};
-      Vector<double> solution_, step_motion_, reference_, start_; ///< whole vectors on every rank
+      Vector<double> solution_, reference_, start_; ///< whole vectors on every rank
       // slip_start_: the last sub-step's start; friction's slip is measured
       // from it through the relaxation solves (they belong to that step: a
       // slip reset there would drop a sliding contact's traction)
       Vector<double> slip_start_;
-      // step_motion_: the last converged sub-step's displacement change
 
-      std::vector<double> lambda3_;
-      double              shift_ = 0;       ///< Levenberg-Marquardt mu of the current Newton solve
-      std::vector<int>    closed_;          ///< per candidate: a node of it in contact (this rank)
-      std::string         prediction_used_; ///< for the trace
-      unsigned            snap_start_level_ =
+      std::string prediction_used_; ///< for the trace
+      unsigned    snap_start_level_ =
           0; ///< the stabilisation level the next sub-step starts at (pass_snap)
       double     soft_modulus_ = 1, viscosity_ = 0, residual_tolerance_ = 1, smallest_spacing_ = 1;
-      double     displacement_ = 0, step_ = 0, last_increment_ = 0;
       double     wall_work_ = 0, last_top_force_ = 0, dissipated_ = 0, friction_work_ = 0;
       Evaluation last_settled_;
-
-      std::vector<std::pair<double, std::string>> records_;
-      std::ostringstream                          timer_stream_;
-      TimerOutput                                 timer_;
+      FeCrystalState state_; ///< the state being reached
     };
 
     void validate(const FeCrystalSettings &s)

@@ -9,6 +9,7 @@
 // [mJ/mm per unit thickness]; throws NumericalError for an inverted element.
 #pragma once
 
+#include "common/material.h"
 #include "fem/neo_hookean.h"
 
 #include <deal.II/fe/fe_values.h>

@@ -38,7 +38,7 @@ target_link_libraries(dem_verification_tests PRIVATE sc_dem)
 if(SOFTCRYSTAL_WITH_FEM)
   # The FE building blocks and solvers.
   softcrystal_test(fem_tests unit/test_neo_hookean.cc unit/test_disk_mesh.cc unit/test_node_to_segment.cc
-                   unit/test_regularised_coulomb.cc)
+                   unit/test_regularised_coulomb.cc unit/test_fe_parts.cc)
   target_link_libraries(fem_tests PRIVATE sc_fem sc_meshes)
   softcrystal_test(contact_tests unit/test_contact_cell.cc unit/test_contact_pair.cc)
   target_link_libraries(contact_tests PRIVATE sc_fem)

@@ -1,0 +1,202 @@
+// The contact of the FE problems, written once: which slave nodes may touch
+// which master (candidates, found by a broad phase), the narrow phase (the
+// gap of a slave node to the master surface or a rigid obstacle), the
+// contact part of the potential with its residual and tangent, and the
+// augmented-Lagrangian state between solves (multipliers lambda and
+// friction's frozen pressures, per slave node).
+//
+// Per pressed slave node k of weight w_k (node p_k > 0) the potential gets
+//
+//   w_k psi(g_k; lambda_k)                      (augmented_penalty.h)
+//   + w_k mu p*_k (sqrt(s_k^2 + eps^2) - eps)   (regularised_coulomb.h; p*_k frozen)
+//
+// against a rigid obstacle in closed form (n, dn/dx from the obstacle),
+// against a deformable master by node-to-segment AD (node_to_segment_ad.h)
+// over the master's surface: its FE faces (an open arc: the contact cell's
+// quarter disks) or the C1 spline through its boundary loop (closed bodies:
+// the FE crystal).  The Uzawa update is lambda <- p(g); friction's pressure
+// follows the current one until it moves by less than a tolerance.
+// Lengths mm, pressures MPa, energies per unit thickness.
+#pragma once
+
+#include "fem/augmented_penalty.h"
+#include "fem/body_boundary.h"
+#include "fem/fe_bodies.h"
+#include "fem/regularised_coulomb.h"
+#include "fem/rigid_obstacle.h"
+
+#include <deal.II/base/tensor.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+
+#include <mpi.h>
+
+#include <array>
+#include <functional>
+#include <map>
+#include <tuple>
+#include <vector>
+
+namespace softcrystal
+{
+  /// A slave body's nodes against a master body (master >= 0) or a rigid
+  /// obstacle (master = -1 - obstacle index), and the master faces near them.
+  struct ContactCandidate
+  {
+    unsigned              slave  = 0;
+    int                   master = -1;
+    std::vector<unsigned> nodes, faces; ///< indices into the bodies' BodyBoundary, ascending
+    AugmentedPenalty      penalty;
+    RegularisedCoulomb    friction;
+
+    bool     against_obstacle() const { return master < 0; }
+    unsigned obstacle() const { return unsigned(-1 - master); }
+  };
+
+  /// The gap of one slave node at the current displacements.
+  struct NodeContact
+  {
+    double                    gap = INFINITY;
+    dealii::Tensor<1, 2>      normal;
+    dealii::Tensor<2, 2>      normal_derivative; ///< dn/dx (obstacles)
+    int                       segment    = -1;   ///< master face or loop segment (-1: none)
+    double                    xi         = 0;
+    bool                      on_segment = true;
+    std::array<double, 2>     x{};
+  };
+
+  /// How a master body's surface is represented.
+  enum class MasterSurface
+  {
+    faces,      ///< each FE face its own Lagrange segment (open arcs)
+    spline_loop ///< the C1 spline through the closed boundary loop
+  };
+
+  /// A pressed slave node, for the problem's measurements.
+  struct PressedNode
+  {
+    const ContactCandidate &candidate;
+    unsigned                candidate_index;
+    const NodeContact      &contact;
+    double                  pressure = 0; ///< p [MPa]
+    double                  weight   = 0; ///< w [mm]
+    /// Against an obstacle with friction: the friction traction along the
+    /// tangent (-n_y, n_x) [MPa]; else 0.
+    double tangential_traction = 0;
+  };
+
+  /// The contact part of one assembly on this rank.
+  struct ContactSums
+  {
+    double           energy          = 0; ///< sum w psi
+    double           friction_energy = 0; ///< sum w D(slip)
+    double           penetration     = 0; ///< largest -g of a pressed node
+    unsigned         active          = 0; ///< pressed nodes
+    std::vector<int> closed;              ///< per candidate: 1 if a node of it is pressed
+  };
+
+  /// What the broad phase needs from the problem.
+  struct BroadPhase
+  {
+    double                                            margin = 0; ///< [mm]
+    unsigned                                          obstacles = 0;
+    std::function<bool(unsigned a, unsigned b)>       is_slave_of;
+    std::function<AugmentedPenalty(unsigned slave)>   penalty_of;
+    std::function<RegularisedCoulomb(unsigned slave)> friction_of;
+  };
+
+  class ContactSet
+  {
+  public:
+    using Key       = std::tuple<unsigned, unsigned, int>; ///< slave body, node, master
+    using Pressures = std::map<Key, double>;
+    /// An obstacle's gap, normal and curvature at a current point.
+    using ObstacleAt =
+        std::function<RigidObstacle::Contact(unsigned obstacle, const std::array<double, 2> &x)>;
+
+    /// What a failed solve must give back.
+    struct State
+    {
+      Pressures multipliers, slip_pressures;
+    };
+
+    ContactSet(const std::vector<BodyBoundary> &boundaries, const DofTable &dofs,
+               MasterSurface surface, unsigned degree, ObstacleAt obstacle_at);
+
+    const std::vector<ContactCandidate> &candidates() const { return candidates_; }
+
+    /// Replaces the candidates; whether the matrix needs a new pattern
+    /// (they hold a coupling the last pattern did not).
+    bool set_candidates(std::vector<ContactCandidate> found);
+    /// Replaces them for an evaluation only (the pattern is kept).
+    void swap_candidates(std::vector<ContactCandidate> &other) { candidates_.swap(other); }
+
+    /// Candidates at u: body pairs whose bounding boxes (plus the margin)
+    /// overlap, and bodies within the margin of an obstacle (every rank
+    /// finds the same list).
+    std::vector<ContactCandidate> broad_phase(const dealii::Vector<double> &u,
+                                              const BroadPhase             &rule) const;
+
+    NodeContact node_contact(const ContactCandidate &c, const BoundaryNode &node,
+                             const dealii::Vector<double> &u) const;
+
+    /// The contact part of Pi at u into the system (this rank's slave
+    /// nodes), friction's slip measured from `slip_start`; `pressed` is
+    /// told of every pressed node.
+    void assemble(const dealii::Vector<double> &u, const dealii::Vector<double> &slip_start,
+                  bool with_matrix, FeBodies &system, ContactSums &sums,
+                  const std::function<void(const PressedNode &)> &pressed) const;
+
+    /// The couplings of the candidates' slave nodes with their master
+    /// segments' control points (spline_loop surfaces).
+    void add_couplings(dealii::DynamicSparsityPattern &pattern, const dealii::IndexSet &owned,
+                       const dealii::Vector<double> &u) const;
+
+    /// p(g) of every owned candidate node at u and the current multipliers.
+    Pressures pressures(const dealii::Vector<double> &u) const;
+    /// Uzawa: lambda <- p.
+    void update_multipliers(const Pressures &pressures);
+    /// Friction's pressure <- p; whether none moved by more than
+    /// `tolerance` x the largest (all ranks agree).
+    bool update_slip_pressures(const Pressures &pressures, double tolerance, MPI_Comm comm);
+
+    /// A penetrating node of `now` the current candidates do not hold (all ranks agree)?
+    bool misses_penetration(const std::vector<ContactCandidate> &now,
+                            const dealii::Vector<double> &u, MPI_Comm comm) const;
+
+    State state() const { return {multipliers_, slip_pressures_}; }
+    void  restore(const State &saved)
+    {
+      multipliers_    = saved.multipliers;
+      slip_pressures_ = saved.slip_pressures;
+    }
+
+    /// Whether `wider` holds every node and face of `narrower`.
+    static bool covers(const std::vector<ContactCandidate> &wider,
+                       const std::vector<ContactCandidate> &narrower);
+
+  private:
+    double multiplier(const ContactCandidate &c, unsigned k) const;
+    double slip_pressure(const ContactCandidate &c, unsigned k) const;
+    void   assemble_obstacle_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
+                                  const NodeContact &contact, double lambda, double p,
+                                  const dealii::Vector<double> &slip_start, bool with_matrix,
+                                  FeBodies &system, ContactSums &sums,
+                                  double &tangential_traction) const;
+    void   assemble_segment_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
+                                 const NodeContact &contact, double lambda,
+                                 const dealii::Vector<double> &u,
+                                 const dealii::Vector<double> &slip_start, bool with_matrix,
+                                 FeBodies &system, ContactSums &sums) const;
+
+    const std::vector<BodyBoundary>  &boundaries_;
+    const std::vector<dealii::Point<2>> &support_point_;
+    const MasterSurface               surface_;
+    const unsigned                    degree_;
+    const ObstacleAt                  obstacle_at_;
+    std::vector<ContactCandidate>     candidates_, pattern_candidates_;
+    bool                              pattern_ready_ = false;
+    Pressures multipliers_;    ///< this rank's slave nodes [MPa]; absent: 0
+    Pressures slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
+  };
+} // namespace softcrystal
