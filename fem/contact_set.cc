@@ -54,8 +54,7 @@ namespace softcrystal
   } // namespace
 
   ContactSet::ContactSet(const std::vector<BodyBoundary> &boundaries, const DofTable &dofs,
-                         const MasterSurface surface, const unsigned degree,
-                         ObstacleAt obstacle_at)
+                         const MasterSurface surface, const unsigned degree, ObstacleAt obstacle_at)
     : boundaries_(boundaries)
     , support_point_(dofs.support_point)
     , surface_(surface)
@@ -126,8 +125,7 @@ namespace softcrystal
               bool        near = false;
               for (unsigned m = 0; m < face.x_dof.size() && !near; ++m)
                 near = box[c.slave].contains(
-                    current_position(support_point_, face.x_dof[m], face.y_dof[m], u),
-                    rule.margin);
+                    current_position(support_point_, face.x_dof[m], face.y_dof[m], u), rule.margin);
               if (near)
                 c.faces.push_back(f);
             }
@@ -243,10 +241,9 @@ namespace softcrystal
       return contact;
     contact.xi         = best.xi;
     contact.on_segment = best.on_segment;
-    double n[2];
-    const MasterPoints points =
-        master_points(master, surface_, contact.segment, support_point_, u);
-    contact.gap = with_shape(master, surface_, contact.segment, [&](const auto &shape) {
+    double             n[2];
+    const MasterPoints points = master_points(master, surface_, contact.segment, support_point_, u);
+    contact.gap       = with_shape(master, surface_, contact.segment, [&](const auto &shape) {
       return segment_gap(shape, contact.xi, contact.x, points.x, n);
     });
     contact.normal[0] = n[0];
@@ -282,15 +279,15 @@ namespace softcrystal
           const double      p       = c.penalty.pressure(contact.gap, lambda);
           if (p <= 0)
             continue;
-          const double w      = node.weight;
-          sums.closed[index]  = 1;
-          sums.energy        += w * c.penalty.potential(contact.gap, lambda);
-          sums.penetration    = std::max(sums.penetration, -contact.gap);
+          const double w     = node.weight;
+          sums.closed[index] = 1;
+          sums.energy += w * c.penalty.potential(contact.gap, lambda);
+          sums.penetration = std::max(sums.penetration, -contact.gap);
           ++sums.active;
           double tangential_traction = 0;
           if (c.against_obstacle())
-            assemble_obstacle_node(c, k, node, contact, lambda, p, slip_start, with_matrix,
-                                   system, sums, tangential_traction);
+            assemble_obstacle_node(c, k, node, contact, lambda, p, slip_start, with_matrix, system,
+                                   sums, tangential_traction);
           else
             assemble_segment_node(c, k, node, contact, lambda, u, slip_start, with_matrix, system,
                                   sums);
@@ -300,17 +297,17 @@ namespace softcrystal
   }
 
   void ContactSet::assemble_obstacle_node(const ContactCandidate &c, const unsigned k,
-                                          const BoundaryNode &node,
-                                          const NodeContact &contact, const double lambda,
-                                          const double p, const Vector<double> &slip_start,
-                                          const bool with_matrix, FeBodies &system,
-                                          ContactSums &sums, double &tangential_traction) const
+                                          const BoundaryNode &node, const NodeContact &contact,
+                                          const double lambda, const double p,
+                                          const Vector<double> &slip_start, const bool with_matrix,
+                                          FeBodies &system, ContactSums &sums,
+                                          double &tangential_traction) const
   {
     const double                               w    = node.weight;
     const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
     Vector<double>                             local_rhs(2);
     FullMatrix<double>                         local_matrix(2, 2);
-    const double stiffness = c.penalty.stiffness(contact.gap, lambda);
+    const double                               stiffness = c.penalty.stiffness(contact.gap, lambda);
     for (unsigned i = 0; i < 2; ++i)
       {
         local_rhs(i) = p * contact.normal[i] * w;
@@ -326,12 +323,12 @@ namespace softcrystal
         const std::array<double, 2> start =
             current_position(support_point_, node.x_dof, node.y_dof, slip_start);
         const double tangent[2] = {-contact.normal[1], contact.normal[0]};
-        const double slip       = (contact.x[0] - start[0]) * tangent[0] +
-                            (contact.x[1] - start[1]) * tangent[1];
+        const double slip =
+            (contact.x[0] - start[0]) * tangent[0] + (contact.x[1] - start[1]) * tangent[1];
         sums.friction_energy += w * c.friction.dissipation_potential(slip, friction_pressure);
-        const double traction  = c.friction.traction(slip, friction_pressure),
+        const double traction    = c.friction.traction(slip, friction_pressure),
                      stiffness_t = c.friction.stiffness(slip, friction_pressure);
-        tangential_traction = traction;
+        tangential_traction      = traction;
         for (unsigned i = 0; i < 2; ++i)
           {
             local_rhs(i) += traction * tangent[i] * w;
@@ -350,8 +347,7 @@ namespace softcrystal
   {
     // Independent variables: the slave node, then the segment's nodes.
     const BodyBoundary &master = boundaries_[c.master];
-    const MasterPoints  points =
-        master_points(master, surface_, contact.segment, support_point_, u);
+    const MasterPoints points = master_points(master, surface_, contact.segment, support_point_, u);
     std::vector<types::global_dof_index> dofs      = {node.x_dof, node.y_dof};
     std::vector<double>                  positions = {contact.x[0], contact.x[1]};
     dofs.insert(dofs.end(), points.dofs.begin(), points.dofs.end());
@@ -375,9 +371,9 @@ namespace softcrystal
                 const Number slip = segment_slip(
                     shape, ad.xi, ad.slave, ad.nodes,
                     current_position(support_point_, node.x_dof, node.y_dof, slip_start),
-                    master_points(master, surface_, contact.segment, support_point_, slip_start)
-                        .x);
-                const Number friction = w * c.friction.dissipation_potential(slip, friction_pressure);
+                    master_points(master, surface_, contact.segment, support_point_, slip_start).x);
+                const Number friction =
+                    w * c.friction.dissipation_potential(slip, friction_pressure);
                 sums.friction_energy +=
                     Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
                 energy += friction;

@@ -56,13 +56,13 @@ namespace softcrystal
   /// The gap of one slave node at the current displacements.
   struct NodeContact
   {
-    double                    gap = INFINITY;
-    dealii::Tensor<1, 2>      normal;
-    dealii::Tensor<2, 2>      normal_derivative; ///< dn/dx (obstacles)
-    int                       segment    = -1;   ///< master face or loop segment (-1: none)
-    double                    xi         = 0;
-    bool                      on_segment = true;
-    std::array<double, 2>     x{};
+    double                gap = INFINITY;
+    dealii::Tensor<1, 2>  normal;
+    dealii::Tensor<2, 2>  normal_derivative; ///< dn/dx (obstacles)
+    int                   segment    = -1;   ///< master face or loop segment (-1: none)
+    double                xi         = 0;
+    bool                  on_segment = true;
+    std::array<double, 2> x{};
   };
 
   /// How a master body's surface is represented.
@@ -98,7 +98,7 @@ namespace softcrystal
   /// What the broad phase needs from the problem.
   struct BroadPhase
   {
-    double                                            margin = 0; ///< [mm]
+    double                                            margin    = 0; ///< [mm]
     unsigned                                          obstacles = 0;
     std::function<bool(unsigned a, unsigned b)>       is_slave_of;
     std::function<AugmentedPenalty(unsigned slave)>   penalty_of;
@@ -189,14 +189,14 @@ namespace softcrystal
                                  const dealii::Vector<double> &slip_start, bool with_matrix,
                                  FeBodies &system, ContactSums &sums) const;
 
-    const std::vector<BodyBoundary>  &boundaries_;
+    const std::vector<BodyBoundary>     &boundaries_;
     const std::vector<dealii::Point<2>> &support_point_;
-    const MasterSurface               surface_;
-    const unsigned                    degree_;
-    const ObstacleAt                  obstacle_at_;
-    std::vector<ContactCandidate>     candidates_, pattern_candidates_;
-    bool                              pattern_ready_ = false;
-    Pressures multipliers_;    ///< this rank's slave nodes [MPa]; absent: 0
+    const MasterSurface                  surface_;
+    const unsigned                       degree_;
+    const ObstacleAt                     obstacle_at_;
+    std::vector<ContactCandidate>        candidates_, pattern_candidates_;
+    bool                                 pattern_ready_ = false;
+    Pressures                            multipliers_; ///< this rank's slave nodes [MPa]; absent: 0
     Pressures slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
   };
 } // namespace softcrystal

@@ -44,8 +44,8 @@ namespace softcrystal
   void FeBodies::distribute_dofs()
   {
     dof_handler.distribute_dofs(fe);
-    owned            = dof_handler.locally_owned_dofs();
-    dofs             = make_dof_table(dof_handler, mapping);
+    owned = dof_handler.locally_owned_dofs();
+    dofs  = make_dof_table(dof_handler, mapping);
     rhs.reinit(owned, comm_);
     update.reinit(owned, comm_);
     lambda3.assign(triangulation.n_active_cells() * cell_quadrature.size(), 1.0);

@@ -93,8 +93,8 @@ namespace softcrystal
                                  dealii::UpdateFlags flags, const MaterialOf &material_of,
                                  const CellTerm &cell_term, bool name_body);
 
-    void distribute(const dealii::FullMatrix<double> &local_matrix,
-                    const dealii::Vector<double>     &local_rhs,
+    void distribute(const dealii::FullMatrix<double>                   &local_matrix,
+                    const dealii::Vector<double>                       &local_rhs,
                     const std::vector<dealii::types::global_dof_index> &dofs, bool with_matrix);
 
     /// Compresses the system and makes every rank agree on `valid`; an
@@ -121,12 +121,12 @@ namespace softcrystal
     dealii::DoFHandler<2>                      dof_handler;
     const dealii::QGauss<2>                    cell_quadrature;
     dealii::IndexSet                           owned;
-    DofTable                                   dofs; ///< per dof: reference position, component, body
-    dealii::AffineConstraints<double>          constraints;
-    dealii::PETScWrappers::MPI::SparseMatrix   matrix;
-    dealii::PETScWrappers::MPI::Vector         rhs, update;
-    DirectSolver        linear_solver; ///< the tangent: a Hessian, symmetric
-    std::vector<double> lambda3;       ///< plane-stress guess per cell quadrature point
+    DofTable                                 dofs; ///< per dof: reference position, component, body
+    dealii::AffineConstraints<double>        constraints;
+    dealii::PETScWrappers::MPI::SparseMatrix matrix;
+    dealii::PETScWrappers::MPI::Vector       rhs, update;
+    DirectSolver                             linear_solver; ///< the tangent: a Hessian, symmetric
+    std::vector<double> lambda3; ///< plane-stress guess per cell quadrature point
 
   private:
     const MPI_Comm                              comm_;

@@ -29,7 +29,7 @@ namespace softcrystal
     void reset() { shift_ = 0; }
 
     /// du and the slope -(r . du) from the system's assembled K and r.
-    std::pair<dealii::Vector<double>, double> operator()(FeBodies &system,
+    std::pair<dealii::Vector<double>, double> operator()(FeBodies    &system,
                                                          const double previous_alpha)
     {
       if (previous_alpha < 1)

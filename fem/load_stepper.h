@@ -64,11 +64,11 @@ namespace softcrystal
     {
       while (std::abs(target - position_) > 1e-12 * spacing_)
         {
-          const double direction = target > position_ ? 1.0 : -1.0;
-          const double increment = direction * std::min(step_, std::abs(target - position_));
-          const double next      = position_ + increment;
-          const auto   saved     = problem.checkpoint();
-          const SubStep outcome  = problem.try_substep(next, increment, saved);
+          const double  direction = target > position_ ? 1.0 : -1.0;
+          const double  increment = direction * std::min(step_, std::abs(target - position_));
+          const double  next      = position_ + increment;
+          const auto    saved     = problem.checkpoint();
+          const SubStep outcome   = problem.try_substep(next, increment, saved);
           if (outcome.converged)
             {
               motion_ = problem.solution();

@@ -17,7 +17,7 @@ namespace softcrystal
     return theta;
   }
 
-  RotationGauge make_rotation_gauge(const BodyBoundary &boundary,
+  RotationGauge make_rotation_gauge(const BodyBoundary          &boundary,
                                     const std::vector<Point<2>> &support_point,
                                     const Point<2> &centre, const double radius,
                                     const double stiffness)

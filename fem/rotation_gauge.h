@@ -23,10 +23,10 @@ namespace softcrystal
 {
   struct RotationGauge
   {
-    std::array<dealii::types::global_dof_index, 8> dofs{}; ///< x, y of the four rim nodes
-    std::array<double, 8>                          derivative{}; ///< dtheta/du
+    std::array<dealii::types::global_dof_index, 8> dofs{};        ///< x, y of the four rim nodes
+    std::array<double, 8>                          derivative{};  ///< dtheta/du
     double                                         stiffness = 0; ///< k
-    bool                                           owned     = false; ///< its first node is this rank's
+    bool                                           owned = false; ///< its first node is this rank's
 
     /// theta - theta_n.
     double rotation(const dealii::Vector<double> &u, const dealii::Vector<double> &start) const;
@@ -36,13 +36,15 @@ namespace softcrystal
   /// nodes nearest its four rim points.
   RotationGauge make_rotation_gauge(const BodyBoundary                  &boundary,
                                     const std::vector<dealii::Point<2>> &support_point,
-                                    const dealii::Point<2> &centre, double radius, double stiffness);
+                                    const dealii::Point<2> &centre, double radius,
+                                    double stiffness);
 
   /// Adds k/2 (theta - theta_n)^2 of every owned gauge to `energy` and its
   /// residual (and tangent) to the system.
   void assemble_rotation_gauges(const std::vector<RotationGauge> &gauges,
-                                const dealii::Vector<double> &u, const dealii::Vector<double> &start,
-                                bool with_matrix, FeBodies &system, double &energy);
+                                const dealii::Vector<double>     &u,
+                                const dealii::Vector<double> &start, bool with_matrix,
+                                FeBodies &system, double &energy);
 
   /// The couplings of each owned gauge's dofs among themselves.
   void add_rotation_gauge_couplings(const std::vector<RotationGauge> &gauges,
