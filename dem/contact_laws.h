@@ -4,6 +4,7 @@
 // rows for materials the scene does not use.
 #pragma once
 
+#include "dem/multi_contact.h"
 #include "fit/contact_table.h"
 #include "geometry/crystal.h"
 
@@ -21,6 +22,8 @@ namespace softcrystal
     std::vector<std::string>          sources; ///< the table row's source
     std::array<std::array<int, 2>, 2> pair_law{{{0, 0}, {0, 0}}};
     std::array<int, 2>                wall_law{{0, 0}};
+    /// The multi-contact model on top of the pair laws (off: the pair laws alone).
+    MultiContactSettings multi_contact;
 
     static LawSet from_table(const ContactTable &table, const Crystal &crystal, Plane plane);
 

@@ -21,6 +21,8 @@ namespace softcrystal
       throw InputError("DEM", "friction, tangential ratio and damping", ">= 0");
     omega2_.assign(particles.size(), 0);
     stiffness_.assign(particles.size(), 0);
+    if (laws_.multi_contact.enabled)
+      coupled_ = std::make_unique<MultiContactSolver>(laws_.multi_contact);
   }
 
   double critical_time_step(const double omega, const double damping_ratio)
@@ -32,15 +34,61 @@ namespace softcrystal
 
   namespace
   {
+    /// Hands every candidate contact of the walk to the multi-contact
+    /// solve, in the walk's order (the force pass reads them back so).
+    class GatherPass
+    {
+    public:
+      GatherPass(const Particles &p, const Domain &walls, const LawSet &laws,
+                 MultiContactSolver &solver)
+        : p_(p)
+        , walls_(walls)
+        , laws_(laws)
+        , solver_(solver)
+        , reach_(solver.settings().reach)
+      {
+      }
+      void begin_particle(int) {}
+      void end_particle(int) {}
+      void begin_wall(int) {}
+      void end_wall(int) {}
+      void pair(const PairCandidate &c)
+      {
+        const double far = c.reach + reach_;
+        if (c.dist2 >= far * far)
+          {
+            solver_.add(c.i, c.j, -INFINITY, 0, nullptr);
+            return;
+          }
+        // The contact point seen from i: towards j, along -n.
+        solver_.add(c.i, c.j, c.reach - std::sqrt(c.dist2), std::atan2(-c.dy, -c.dx),
+                    &laws_.pair(p_.species[c.i], p_.species[c.j]));
+      }
+      void wall(const WallCandidate &c)
+      {
+        const Wall &wall = walls_.walls[c.wall];
+        solver_.add(c.i, -1 - c.wall, c.overlap, std::atan2(-wall.ny, -wall.nx),
+                    &laws_.wall(p_.species[c.i]));
+      }
+
+    private:
+      const Particles    &p_;
+      const Domain       &walls_;
+      const LawSet       &laws_;
+      MultiContactSolver &solver_;
+      const double        reach_;
+    };
+
     /// One force pass: forces and torques, the frequency bound, the
     /// per-particle stiffness and, when measuring, energy and stress.
-    template <bool friction, bool measure>
+    /// `coupled`: the elastic forces come from the multi-contact solve.
+    template <bool friction, bool measure, bool coupled>
     class ForcePass
     {
     public:
       ForcePass(Particles &p, NeighbourList &list, const Domain &walls, const LawSet &laws,
                 const ForceSettings &settings, std::vector<double> &wall_history, double *omega2,
-                double *stiffness, const double dt)
+                double *stiffness, const double dt, const MultiContactSolver *solver)
         : p_(p)
         , walls_(walls)
         , laws_(laws)
@@ -51,6 +99,7 @@ namespace softcrystal
         , virial_(walls.driven < 0)
         , omega2_(omega2)
         , stiffness_(stiffness)
+        , solver_(solver)
       {
         summary.wall_force_x.assign(walls.walls.size(), 0.0);
         summary.wall_force_y.assign(walls.walls.size(), 0.0);
@@ -70,16 +119,30 @@ namespace softcrystal
       // on its own once the walk has a second (periodic) instantiation.
       [[gnu::always_inline]] void pair(const PairCandidate &c)
       {
-        if (!c.touching())
+        ContactResponse elastic;
+        if constexpr (coupled)
+          {
+            // Pressed by the model (perhaps closed by the others' loads
+            // across a gap), or apart (perhaps opened by them although
+            // the disks overlap).
+            const std::size_t k = next_++;
+            elastic             = solver_->response(k);
+            if (!(elastic.force > 0))
+              {
+                pair_apart(c);
+                return;
+              }
+            coupling_forces(c, solver_->angular(k));
+          }
+        else if (!c.touching())
           {
             pair_apart(c);
             return;
           }
-        const int          i = c.i, j = c.j;
-        const LawSet::Law &law     = law_of(c);
-        const double       dist    = std::sqrt(c.dist2);
-        const double       overlap = c.reach - dist;
-        ContactMotion      motion;
+        const int     i = c.i, j = c.j;
+        const double  dist    = std::sqrt(c.dist2);
+        const double  overlap = c.reach - dist;
+        ContactMotion motion;
         motion.nx       = c.dx / dist;
         motion.ny       = c.dy / dist;
         motion.dvx      = p_.vx[i] - p_.vx[j];
@@ -87,8 +150,9 @@ namespace softcrystal
         const double ai = p_.radius[i] - 0.5 * overlap, aj = p_.radius[j] - 0.5 * overlap;
         if (friction)
           motion.spin = ai * p_.omega[i] + aj * p_.omega[j];
-        const ContactResponse elastic = response(law, overlap);
-        const ContactForce    f       = kernel_.force<friction, measure, false>(
+        if constexpr (!coupled)
+          elastic = response(law_of(c), overlap);
+        const ContactForce f = kernel_.force<friction, measure, false>(
             elastic, motion, p_.inv_mass[i] + p_.inv_mass[j], pair_history_[c.slot],
             summary.damping_power, summary.slip_dissipation, summary.elastic_energy);
         fxi_ += f.fx;
@@ -135,7 +199,14 @@ namespace softcrystal
         motion.ny  = wall.ny;
         motion.dvx = p_.vx[i] - wall.vx;
         motion.dvy = p_.vy[i] - wall.vy;
-        if (!c.touching())
+        ContactResponse elastic;
+        bool            pressed = c.touching();
+        if constexpr (coupled)
+          {
+            elastic = solver_->response(next_++);
+            pressed = elastic.force > 0;
+          }
+        if (!pressed)
           {
             if (friction)
               spring = 0;
@@ -148,8 +219,9 @@ namespace softcrystal
         const double a = c.dist; // branch: centre to the wall surface
         if (friction)
           motion.spin = a * p_.omega[i];
-        const ContactResponse elastic = response(law, c.overlap);
-        const ContactForce    f       = kernel_.force<friction, measure, true>(
+        if constexpr (!coupled)
+          elastic = response(law, c.overlap);
+        const ContactForce f = kernel_.force<friction, measure, true>(
             elastic, motion, p_.inv_mass[i], spring, summary.damping_power,
             summary.slip_dissipation, summary.elastic_energy);
         p_.fx[i] += f.fx;
@@ -175,6 +247,26 @@ namespace softcrystal
       ForceSummary summary;
 
     private:
+      /// -dE/dtheta grad(theta) on both particles of a pair, theta the
+      /// direction from i to j: grad_j theta = (dy, -dx) / r^2 = -grad_i theta.
+      void coupling_forces(const PairCandidate &c, const double angular)
+      {
+        if (angular == 0)
+          return;
+        const double scale = angular / c.dist2;
+        const double fx = scale * c.dy, fy = -scale * c.dx; // on i
+        fxi_ += fx;
+        fyi_ += fy;
+        p_.fx[c.j] -= fx;
+        p_.fy[c.j] -= fy;
+        if (measure || virial_)
+          {
+            summary.stress_sum[0] += c.dx * fx;
+            summary.stress_sum[1] += c.dy * fy;
+            summary.stress_sum[2] += c.dx * fy;
+          }
+      }
+
       static ContactResponse response(const LawSet::Law &law, const double overlap)
       {
         if (measure)
@@ -240,10 +332,12 @@ namespace softcrystal
       const int           wall_count_;
       /// The stress sum in every pass, not only when measuring: a loaded
       /// periodic height works against it (DemSystem's power).
-      const bool    virial_;
-      double *const omega2_;
-      double *const stiffness_;
-      double        fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
+      const bool                virial_;
+      double *const             omega2_;
+      double *const             stiffness_;
+      const MultiContactSolver *solver_;   ///< coupled only
+      std::size_t               next_ = 0; ///< the next candidate's index in it
+      double                    fxi_ = 0, fyi_ = 0, ti_ = 0, wall_fx_ = 0, wall_fy_ = 0;
     };
   } // namespace
 
@@ -251,14 +345,26 @@ namespace softcrystal
                                    const double dt, const bool measure)
   {
     const bool friction = settings_.friction > 0 && settings_.tangential_ratio > 0;
+    if (coupled_)
+      {
+        GatherPass gather(particles, walls, laws_, *coupled_);
+        coupled_->begin();
+        visit_contacts(particles, list, walls, gather);
+        coupled_->solve(particles.species);
+        if (friction)
+          return measure ? compute_impl<true, true, true>(particles, list, walls, dt)
+                         : compute_impl<true, false, true>(particles, list, walls, dt);
+        return measure ? compute_impl<false, true, true>(particles, list, walls, dt)
+                       : compute_impl<false, false, true>(particles, list, walls, dt);
+      }
     if (friction)
-      return measure ? compute_impl<true, true>(particles, list, walls, dt)
-                     : compute_impl<true, false>(particles, list, walls, dt);
-    return measure ? compute_impl<false, true>(particles, list, walls, dt)
-                   : compute_impl<false, false>(particles, list, walls, dt);
+      return measure ? compute_impl<true, true, false>(particles, list, walls, dt)
+                     : compute_impl<true, false, false>(particles, list, walls, dt);
+    return measure ? compute_impl<false, true, false>(particles, list, walls, dt)
+                   : compute_impl<false, false, false>(particles, list, walls, dt);
   }
 
-  template <bool friction, bool measure>
+  template <bool friction, bool measure, bool coupled>
   ForceSummary ForceField::compute_impl(Particles &p, NeighbourList &list, const Domain &walls,
                                         const double dt)
   {
@@ -271,8 +377,9 @@ namespace softcrystal
     std::fill(stiffness_.begin(), stiffness_.end(), 0.0);
     wall_history.resize(n * walls.walls.size(), 0.0);
 
-    ForcePass<friction, measure> pass(p, list, walls, laws_, settings_, wall_history,
-                                      omega2_.data(), stiffness_.data(), dt);
+    ForcePass<friction, measure, coupled> pass(p, list, walls, laws_, settings_, wall_history,
+                                               omega2_.data(), stiffness_.data(), dt,
+                                               coupled_.get());
     visit_contacts(p, list, walls, pass);
     ForceSummary &s = pass.summary;
 

@@ -17,6 +17,11 @@
 // on M^-1 K: w_p^2 <= sum_c kn_c (1/m_p + 1/sqrt(m_p m_q))) and, when asked
 // (measure), the elastic energy and the micromechanical stress sum
 // (sum_c branch (x) force, compressive positive).
+//
+// With the multi-contact model (multi_contact.h) a gathering walk first
+// hands every candidate to the coupled solve, and the force pass takes each
+// contact's elastic force, energy and tangent from it instead of the pair
+// law at its overlap; damping and the tangential spring are as above.
 #pragma once
 
 #include "dem/contact_kernels.h"
@@ -27,6 +32,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 namespace softcrystal
@@ -81,15 +87,19 @@ namespace softcrystal
     /// [i * walls + w] (sized by the first pass).
     std::vector<double> wall_history;
 
+    /// The multi-contact model's solver (null for the pair laws alone).
+    const MultiContactSolver *multi_contact() const { return coupled_.get(); }
+
   private:
-    template <bool friction, bool measure>
+    template <bool friction, bool measure, bool coupled>
     ForceSummary compute_impl(Particles &particles, NeighbourList &list, const Domain &walls,
                               double dt);
 
-    LawSet              laws_;
-    ForceSettings       settings_;
-    std::vector<double> omega2_;    ///< per-particle frequency bound
-    std::vector<double> stiffness_; ///< per-particle sum of kn
+    LawSet                              laws_;
+    std::unique_ptr<MultiContactSolver> coupled_;
+    ForceSettings                       settings_;
+    std::vector<double>                 omega2_;    ///< per-particle frequency bound
+    std::vector<double>                 stiffness_; ///< per-particle sum of kn
   };
 
   /// Critical velocity-Verlet step for the highest frequency w and damping

@@ -9,11 +9,14 @@
 
 namespace softcrystal
 {
-  NeighbourList::NeighbourList(const double skin)
+  NeighbourList::NeighbourList(const double skin, const double reach)
     : skin_(skin)
+    , reach_(reach)
   {
     if (!(skin > 0))
       throw InputError("neighbour list", "skin = " + short_string(skin), "> 0 mm");
+    if (!(reach >= 0))
+      throw InputError("neighbour list", "reach = " + short_string(reach), ">= 0 mm");
   }
 
   bool NeighbourList::needs_rebuild(const Particles &p) const
@@ -39,7 +42,7 @@ namespace softcrystal
                              " has a non-finite position (the run blew up)");
     std::vector<std::vector<int>> rows(n);
     for_each_close_pair(
-        p.x, p.y, p.radius, skin_,
+        p.x, p.y, p.radius, skin_ + reach_,
         [&rows](int i, int j, double, double, double) { rows[i].push_back(j); }, periodic);
     for (auto &row : rows)
       std::sort(row.begin(), row.end());

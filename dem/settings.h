@@ -25,6 +25,13 @@ namespace softcrystal
     LoadPath path() const { return {max_strain, unload}; }
   };
 
+  /// How the DEM and the minimiser turn overlaps into forces.
+  enum class ContactModel
+  {
+    pair,         ///< each contact its pair law at its own overlap
+    multi_contact ///< the pair laws coupled through each disk's compliance (multi_contact.h)
+  };
+
   struct ContactSettings
   {
     std::filesystem::path table            = "published-table.csv";
@@ -33,7 +40,12 @@ namespace softcrystal
     Plane                 plane            = Plane::stress;
     /// A nearest-ratio approximated row is refused when its own error
     /// estimate is larger (the table stage computes the row instead).
-    double max_approximation_error = 0.03;
+    double       max_approximation_error = 0.03;
+    ContactModel model                   = ContactModel::pair;
+    double       kappa = 1; ///< multi-contact coupling scale (1: linear elasticity)
+    /// Multi-contact: the largest gap a contact may close across under its
+    /// disks' other loads (the bulge), as a fraction of the smallest radius.
+    double reach = 0.25;
   };
 } // namespace softcrystal
 

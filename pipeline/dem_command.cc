@@ -44,7 +44,7 @@ namespace softcrystal
   {
     const Crystal      crystal = build_crystal(scene.crystal);
     const ContactTable table   = scene.contact_table();
-    const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+    const LawSet       laws    = scene.laws(table, crystal);
     DemSystem system = make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
 
     std::string              rows = dem_row_header() + "\n";
@@ -131,7 +131,7 @@ namespace softcrystal
                                "--steps writes nothing: leave them out");
             const Crystal      crystal = build_crystal(scene.crystal);
             const ContactTable table   = scene.contact_table();
-            const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+            const LawSet       laws    = scene.laws(table, crystal);
             DemSystem          system =
                 make_dem_system(crystal, scene.densities(), laws, scene.contact, scene.dem);
             const double rate =

@@ -29,7 +29,7 @@ namespace softcrystal
   {
     const Crystal      crystal = build_crystal(scene.crystal);
     const ContactTable table   = scene.contact_table();
-    const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+    const LawSet       laws    = scene.laws(table, crystal);
     DemSystem          system  = make_em_system(crystal, scene.densities(), laws,
                                                 scene.dem.skin * crystal.smallest_radius());
 

@@ -109,6 +109,14 @@ namespace softcrystal::parameters
                       Patterns::Double(0, 10),
                       "refuse a nearest-ratio approximated row whose estimated error "
                       "is larger (a fraction; `softcrystal table` computes the row)");
+    prm.declare_entry("model", "pair", Patterns::Selection("pair|multi-contact"),
+                      "DEM and minimiser: each contact its pair law (pair), or the pair laws "
+                      "coupled through each disk's elastic compliance (multi-contact)");
+    prm.declare_entry("kappa", exact_string(k.kappa), Patterns::Double(0, 10),
+                      "multi-contact: scale of the coupling (1: linear elasticity)");
+    prm.declare_entry("reach", exact_string(k.reach), Patterns::Double(0, 1),
+                      "multi-contact: the largest gap a contact may close across under its "
+                      "disks' other loads, / smallest radius (pairs so close are listed)");
   }
 
   void Subsection<ContactSettings>::parse(ParameterHandler &prm, ContactSettings &s,
@@ -119,6 +127,10 @@ namespace softcrystal::parameters
     s.tangential_ratio        = prm.get_double("tangential ratio");
     s.plane                   = plane_from_string(prm.get("plane"), where.file);
     s.max_approximation_error = prm.get_double("max approximation error");
+    s.model =
+        prm.get("model") == "multi-contact" ? ContactModel::multi_contact : ContactModel::pair;
+    s.kappa = prm.get_double("kappa");
+    s.reach = prm.get_double("reach");
   }
 
   void Subsection<DemSettings>::declare(ParameterHandler &prm)

@@ -76,7 +76,7 @@ namespace softcrystal
          << (scene.loading.unload ? ", then unloading" : "") << "\n\n## Contact laws used\n\n"
          << "| contact | k1 [N/mm] | k2 [N/mm^alpha] | alpha | source |\n|---|---|---|---|---|\n";
       const ContactTable table = scene.contact_table();
-      const LawSet       laws  = LawSet::from_table(table, crystal, scene.contact.plane);
+      const LawSet       laws  = scene.laws(table, crystal);
       for (std::size_t i = 0; i < laws.laws.size(); ++i)
         md << "| " << laws.labels[i] << " | " << laws.laws[i].k1() << " | " << laws.laws[i].k2()
            << " | " << laws.laws[i].alpha() << " | " << laws.sources[i] << " |\n";

@@ -288,6 +288,22 @@ namespace softcrystal
     return table;
   }
 
+  LawSet Scene::laws(const ContactTable &table, const Crystal &built) const
+  {
+    LawSet laws = LawSet::from_table(table, built, contact.plane);
+    if (contact.model != ContactModel::multi_contact)
+      return laws;
+    MultiContactSettings &model            = laws.multi_contact;
+    model.enabled                          = true;
+    model.kappa                            = contact.kappa;
+    model.thickness                        = built.thickness;
+    const std::array<std::string, 2> names = {crystal.large_material, crystal.small_material};
+    for (int s = 0; s < 2; ++s)
+      model.disk[s] = DiskCompliance::of(material(names[s]), contact.plane);
+    model.reach = contact.reach * built.smallest_radius();
+    return laws;
+  }
+
   std::array<double, 2> Scene::densities() const
   {
     std::array<double, 2>            density{0, 0};

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "common/material.h"
+#include "dem/contact_laws.h"
 #include "geometry/crystal.h"
 #include "dem/settings.h"
 #include "dem/structure.h"
@@ -56,6 +57,11 @@ namespace softcrystal
     /// The scene's contact table, read with the scene's rules (the cap on
     /// approximated rows): every stage reads its laws through here.
     ContactTable contact_table() const;
+
+    /// The DEM's and the minimiser's contact laws for `crystal` from
+    /// `table`, with the scene's contact model (Contact/model, kappa; the
+    /// disks' compliance from their materials and the plane).
+    LawSet laws(const ContactTable &table, const Crystal &crystal) const;
   };
 
   /// materials.at(name), or an InputError at `where` naming the defined ones.

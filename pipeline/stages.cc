@@ -53,7 +53,7 @@ namespace softcrystal
     std::ostringstream out;
     const Crystal      crystal = build_crystal(scene.crystal);
     const ContactTable table   = scene.contact_table();
-    const LawSet       laws    = LawSet::from_table(table, crystal, scene.contact.plane);
+    const LawSet       laws    = scene.laws(table, crystal);
     for (std::size_t i = 0; i < laws.laws.size(); ++i)
       out << "law " << laws.labels[i] << ' ' << exact_string(laws.laws[i].k1()) << ' '
           << exact_string(laws.laws[i].k2()) << ' ' << exact_string(laws.laws[i].alpha()) << ' '

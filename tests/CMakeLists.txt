@@ -32,7 +32,7 @@ target_link_libraries(fit_tests PRIVATE sc_fit)
 softcrystal_test(dem_tests unit/test_lattice.cc unit/test_analysis.cc)
 target_link_libraries(dem_tests PRIVATE sc_dem)
 softcrystal_test(dem_verification_tests unit/test_dem_verification.cc unit/test_minimiser.cc unit/test_periodic.cc
-                 unit/test_contact_laws.cc)
+                 unit/test_contact_laws.cc unit/test_disk_compliance.cc unit/test_multi_contact.cc)
 target_link_libraries(dem_verification_tests PRIVATE sc_dem)
 
 if(SOFTCRYSTAL_WITH_FEM)

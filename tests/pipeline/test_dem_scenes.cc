@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -38,6 +39,41 @@ namespace
         result.push_back({f[0], f[1], f[2], f[3], f[4], f[5], f[6]});
       }
     return result;
+  }
+
+  /// The largest |stress / FE stress - 1| over the FE crystal's loading
+  /// states from 1 % strain to the run's largest (results/<scene>/
+  /// comparison.csv, fe_kPa), the run's stress interpolated linearly.
+  double fe_error(const std::string &scene, const std::vector<double> &strain,
+                  const std::vector<double> &stress)
+  {
+    const fs::path file =
+        source_path("results/" + fs::path(scene).stem().string() + "/comparison.csv");
+    const CsvRows csv    = parse_csv(read_file(file), file.string());
+    const auto    column = [&](const std::string &name) {
+      return std::size_t(std::find(csv.header.begin(), csv.header.end(), name) -
+                            csv.header.begin());
+    };
+    const std::size_t at_strain = column("strain"), at_fe = column("fe_kPa");
+    double            worst = 0, last_strain = -1;
+    for (const auto &row : csv.rows)
+      {
+        const double s = std::stod(row.fields[at_strain]);
+        if (s <= last_strain) // unloading
+          break;
+        last_strain = s;
+        if (s < 0.01 - 1e-9 || s > strain.back() + 1e-9)
+          continue;
+        const std::size_t k =
+            std::lower_bound(strain.begin(), strain.end(), s - 1e-9) - strain.begin();
+        if (k == 0 || k >= strain.size())
+          continue;
+        const double t = (s - strain[k - 1]) / (strain[k] - strain[k - 1]);
+        const double value =
+            std::abs(t) < 1e-12 ? stress[k - 1] : stress[k - 1] + t * (stress[k] - stress[k - 1]);
+        worst = std::max(worst, std::abs(value / std::stod(row.fields[at_fe]) - 1));
+      }
+    return worst;
   }
 
   int run(const std::string &command)
@@ -99,6 +135,8 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
   fs::create_directories(folder);
   for (const std::string name : {"materials.prm", "published-table.csv"})
     fs::copy_file(source_path("scenes/" + name), folder / name);
+  // The FE-fitted table of the default scene's materials (fe-small's).
+  fs::copy_file(source_path("results/default/contact-table.csv"), folder / "fe-table.csv");
   std::vector<std::pair<std::string, std::string>> overrides;
   std::stringstream                                in(c.overrides);
   for (std::string setting; std::getline(in, setting, ';');)
@@ -132,7 +170,7 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
   ASSERT_EQ(code, 0) << message;
   auto                columns = read_columns(folder / "out" / "stress_strain.csv");
   std::vector<double> stress, strain, pairs;
-  std::vector<double> loading_stress;
+  std::vector<double> loading_stress, loading_strain;
   for (std::size_t k = 0; k < columns["strain"].size(); ++k)
     {
       strain.push_back(std::stod(columns["strain"][k]));
@@ -140,7 +178,10 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
       pairs.push_back(std::stod(columns["pair_fraction"][k]));
       ASSERT_TRUE(std::isfinite(stress.back()));
       if (columns["phase"][k] == "loading")
-        loading_stress.push_back(stress.back());
+        {
+          loading_stress.push_back(stress.back());
+          loading_strain.push_back(strain.back());
+        }
     }
   const std::size_t at_max = std::max_element(strain.begin(), strain.end()) - strain.begin();
   std::map<std::string, double> metric = {
@@ -148,6 +189,8 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
       {"final_pair", pairs.back()},
       {"drops", static_cast<double>(count_stress_drops(loading_stress))},
       {"peak_kPa", *std::max_element(stress.begin(), stress.end())}};
+  if (c.checks.find("fe_error") != std::string::npos)
+    metric["fe_error"] = fe_error(c.scene, loading_strain, loading_stress);
   std::istringstream checks(c.checks);
   std::string        check;
   const std::regex   form("(\\w+)(>=|<=|<|>)([-0-9.e]+)");

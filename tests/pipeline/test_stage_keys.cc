@@ -156,6 +156,7 @@ namespace
         {"Crystal/small material", {"hard"}},
         {"Contact/table", {"table-copy.csv"}},
         {"Contact/plane", {"strain"}},
+        {"Contact/model", {"multi-contact"}},
         {"Materials/library", {"materials-copy.prm"}},
         {"Minimiser/method", {"lbfgs"}},
         {"Output/folder", {"elsewhere"}},

@@ -10,6 +10,7 @@
 // and the DEM and the minimiser give the same stress and energy on the same
 // static configuration.
 #include "common/files.h"
+#include "dem/disk_compliance.h"
 #include "dem/minimiser.h"
 #include "dem_helpers.h"
 
@@ -93,21 +94,45 @@ namespace
   /// Walls that press on the outer disks (overlaps 0.02-0.04 mm).
   Domain tight_box() { return Domain::box({3.99, 3.98}); }
 
+  /// The contact models the loop offers: the pair law alone, and the
+  /// multi-contact model (multi_contact.h) on top of it, with disks as
+  /// soft as real ones against their pair laws (E' t = 2.5 x the law's
+  /// stiffness at 0.1 mm), so that the coupling changes the forces by
+  /// several per cent.
+  const std::vector<std::string> models = {"pair", "multi-contact"};
+
+  LawSet laws_of(const LawCase &c, const std::string &model)
+  {
+    const PowerLawContact law  = law_of<PowerLawContact>(c);
+    LawSet                laws = uniform_laws(law);
+    if (model == "multi-contact")
+      {
+        const DiskCompliance disk{2.5 * law.stiffness(0.1), 0.49};
+        laws.multi_contact.enabled   = true;
+        laws.multi_contact.disk      = {disk, disk};
+        laws.multi_contact.thickness = 1;
+        laws.multi_contact.reach     = 0.05;
+      }
+    return laws;
+  }
+
   /// The packing in its box with the case's law everywhere, frictionless
   /// and undamped: its forces are the gradient of its energy.
-  DemSystem frictionless_packing(const LawCase &c)
+  DemSystem frictionless_packing(const LawCase &c, const std::string &model)
   {
     ForceSettings frictionless;
     frictionless.friction      = 0;
     frictionless.damping_ratio = 0;
-    return DemSystem(packing(), tight_box(), uniform_laws(law_of<PowerLawContact>(c)), frictionless,
-                     0.2);
+    return DemSystem(packing(), tight_box(), laws_of(c, model), frictionless, 0.2);
   }
 } // namespace
 
 class ContactLaw : public ::testing::TestWithParam<LawCase>
 {
 };
+
+void expect_force_is_minus_energy_gradient(DemSystem system);
+void expect_dem_and_minimiser_agree(const LawCase &c, const std::string &model);
 
 TEST_P(ContactLaw, ForceAndStiffnessAreDerivativesOfTheEnergy)
 {
@@ -156,10 +181,19 @@ TEST_P(ContactLaw, TableParametersRebuildTheSameLaw)
 }
 
 // The one contact loop, with this law on every pair and wall: the force on
-// each particle is minus the gradient of the loop's own energy.
+// each particle is minus the gradient of the loop's own energy, with each
+// contact model.
 TEST_P(ContactLaw, TheContactLoopsForceIsMinusTheGradientOfItsEnergy)
 {
-  DemSystem system = frictionless_packing(GetParam());
+  for (const std::string &model : models)
+    {
+      SCOPED_TRACE(model);
+      expect_force_is_minus_energy_gradient(frictionless_packing(GetParam(), model));
+    }
+}
+
+void expect_force_is_minus_energy_gradient(DemSystem system)
+{
   system.measure();
   ASSERT_GT(system.summary().contacts, 8) << "pairs and walls both loaded";
   const Particles at_rest = system.particles();
@@ -184,11 +218,21 @@ TEST_P(ContactLaw, TheContactLoopsForceIsMinusTheGradientOfItsEnergy)
 
 // The DEM and the minimiser share the loop: on the same static configuration
 // they give the same stress and energy, and the minimiser's state is one the
-// DEM holds at rest (no net force beyond the minimiser's tolerance).
+// DEM holds at rest (no net force beyond the minimiser's tolerance); with
+// each contact model.
 TEST_P(ContactLaw, TheDemAndTheMinimiserAgreeOnAStaticConfiguration)
 {
-  DemSystem         em   = frictionless_packing(GetParam());
-  const LawSet      laws = uniform_laws(law_of<PowerLawContact>(GetParam()));
+  for (const std::string &model : models)
+    {
+      SCOPED_TRACE(model);
+      expect_dem_and_minimiser_agree(GetParam(), model);
+    }
+}
+
+void expect_dem_and_minimiser_agree(const LawCase &c, const std::string &model)
+{
+  DemSystem         em   = frictionless_packing(c, model);
+  const LawSet      laws = laws_of(c, model);
   MinimiserSettings settings;
   settings.tolerance           = 1e-9;
   const MinimiserResult result = minimise(em, settings);

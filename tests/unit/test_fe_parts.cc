@@ -29,7 +29,7 @@ namespace
   struct LinearProblem
   {
     double                 limit;
-    dealii::Vector<double> u = dealii::Vector<double>(1);
+    dealii::Vector<double> u        = dealii::Vector<double>(1);
     unsigned               attempts = 0, failures = 0;
 
     struct Checkpoint
@@ -38,8 +38,7 @@ namespace
     };
     Checkpoint                    checkpoint() const { return {u}; }
     const dealii::Vector<double> &solution() const { return u; }
-    SubStep                       try_substep(const double next, const double increment,
-                                              const Checkpoint &)
+    SubStep try_substep(const double next, const double increment, const Checkpoint &)
     {
       ++attempts;
       if (std::abs(increment) > limit)
@@ -70,7 +69,7 @@ TEST(LoadStepper, ReachesEachTargetExactlyHalvingAfterFailuresAndGrowingAfterChe
   EXPECT_EQ(stepper.advance_to(1.0, problem), "");
   EXPECT_EQ(stepper.position(), 1.0);
   EXPECT_DOUBLE_EQ(problem.u[0], 2.0);
-  EXPECT_EQ(problem.failures, 2u);    // 0.5, then 0.375 after one growth
+  EXPECT_EQ(problem.failures, 2u); // 0.5, then 0.375 after one growth
   EXPECT_LE(stepper.step(), 1.0);
   EXPECT_EQ(stepper.advance_to(0.0, problem), ""); // and back
   EXPECT_EQ(stepper.position(), 0.0);
@@ -79,8 +78,8 @@ TEST(LoadStepper, ReachesEachTargetExactlyHalvingAfterFailuresAndGrowingAfterChe
 
 TEST(LoadStepper, FailsAfterMaxCutsWithTheLastGoodStateInPlace)
 {
-  LinearProblem problem{1e-6};
-  LoadStepper   stepper(1.0, 4); // smallest sub-step 1/16
+  LinearProblem     problem{1e-6};
+  LoadStepper       stepper(1.0, 4); // smallest sub-step 1/16
   const std::string failure = stepper.advance_to(1.0, problem);
   EXPECT_NE(failure.find("no convergence from 0.000000 to"), std::string::npos) << failure;
   EXPECT_NE(failure.find("too long"), std::string::npos);
@@ -114,7 +113,7 @@ TEST(RotationGauge, MeasuresASmallRigidRotationAndIgnoresTranslation)
   for (unsigned k = 0; k < 16; ++k)
     {
       const double angle = 2 * M_PI * k / 16 + 0.01;
-      support[2 * k] = support[2 * k + 1] =
+      support[2 * k]     = support[2 * k + 1] =
           centre + R * dealii::Point<2>(std::cos(angle), std::sin(angle));
       boundary.nodes.push_back({2 * k, 2 * k + 1, 0.1, true});
     }
@@ -160,10 +159,10 @@ TEST(AugmentedPenalty, WeightedEnergyIsWTimesThePotentialAndItsGapDerivativeIsMi
 TEST(ContactSet, CoversHoldsWhenEveryNodeAndFaceOfTheNarrowerSetIsHeld)
 {
   ContactCandidate wide;
-  wide.slave  = 1;
-  wide.master = 3;
-  wide.nodes  = {1, 2, 3, 5};
-  wide.faces  = {0, 4};
+  wide.slave              = 1;
+  wide.master             = 3;
+  wide.nodes              = {1, 2, 3, 5};
+  wide.faces              = {0, 4};
   ContactCandidate narrow = wide;
   narrow.nodes            = {2, 5};
   narrow.faces            = {4};

@@ -1,0 +1,103 @@
+// The boundary compliance of a linear-elastic disk under radial point
+// loads (Michell's problem, the Brazilian disk test; Timoshenko & Goodier
+// sec. 41): the kernel of the multi-contact model (issue #21), in which a
+// disk's contacts are not independent.
+//
+// A disk of radius R and thickness t loaded on its rim by radial forces F_j
+// [N] (pressing inwards) at angles theta_j, in equilibrium: its stress is
+// the sum of Flamant's radial fields of the loads plus a uniform tension
+// sum F_j / (2 pi R t).  Its rim then moves inwards, at angle theta, by
+//
+//   w(theta) = sum_j F_j g(theta - theta_j) / (E' t)
+//
+// up to a rigid motion, with (derived from the Flamant displacements,
+// theta in (0, 2 pi), g even about pi)
+//
+//   g(theta) = ( -2 cos(theta) ln(2 sin(theta/2)) + (1 - nu)/2 (pi - theta) sin(theta)
+//                - (3 - nu)/4 cos(theta) - 1 ) / pi.
+//
+// The rigid translation is fixed by giving g no cos(theta) Fourier term:
+// for loads in equilibrium (sum F_j (cos, sin) theta_j = 0) any such term
+// cancels, so w is the same; the choice only makes g unique.  The log term
+// is the local (Hertz-like) singularity at the load's own point; a
+// contact's own response is the FE pair law's, so the model uses g away
+// from theta = 0 only.  Plane stress: E' = E, nu; plane strain by the
+// usual substitutions E' = E / (1 - nu^2), nu' = nu / (1 - nu).
+// Checks: for nu = 0.49, g(45) = -0.204, g(90) = -0.191, g(135) = 0.144,
+// g(180) = 0.323; the 90-degree cross-compliance -2 g(90) =
+// ((4 - pi)/pi + nu)/2 (the Brazilian disk's lateral expansion
+// P (4/pi - 1 + nu) / (E t)).  Angles in rad; g is dimensionless.
+#pragma once
+
+#include "common/errors.h"
+#include "common/material.h"
+#include "common/plane.h"
+
+#include <cmath>
+#include <string>
+
+namespace softcrystal
+{
+  struct DiskCompliance
+  {
+    double modulus       = 1;   ///< E' [MPa]
+    double poisson_ratio = 0.3; ///< nu' of the kernel
+
+    /// A disk of this material in plane stress or plane strain.
+    static DiskCompliance of(const Material &material, const Plane plane)
+    {
+      const double E = material.youngs_modulus(), nu = material.poisson_ratio();
+      if (plane == Plane::strain)
+        return {E / (1 - nu * nu), nu / (1 - nu)};
+      return {E, nu};
+    }
+
+    /// g(theta), theta the angle from the load [rad], not a multiple of 2 pi.
+    double kernel(const double angle) const
+    {
+      double theta = std::fmod(angle, 2 * M_PI);
+      if (theta < 0)
+        theta += 2 * M_PI;
+      const double half_chord = std::sin(theta / 2); // |chord| / (2 R), > 0 off the load
+      if (!(half_chord > 0))
+        throw NumericalError("disk compliance: the kernel is singular at the load's own point "
+                             "(angle " +
+                             short_string(angle) + " rad)");
+      const double nu = poisson_ratio;
+      return (-2 * std::cos(theta) * std::log(2 * half_chord) +
+              (1 - nu) / 2 * (M_PI - theta) * std::sin(theta) - (3 - nu) / 4 * std::cos(theta) -
+              1) /
+             M_PI;
+    }
+
+    /// dg/dtheta: the coupling's change as two contacts move round the rim
+    /// (the model's energy depends on the contacts' angles through it).
+    double kernel_derivative(const double angle) const
+    {
+      double theta = std::fmod(angle, 2 * M_PI);
+      if (theta < 0)
+        theta += 2 * M_PI;
+      const double half_chord = std::sin(theta / 2);
+      if (!(half_chord > 0))
+        throw NumericalError("disk compliance: the kernel is singular at the load's own point "
+                             "(angle " +
+                             short_string(angle) + " rad)");
+      const double nu = poisson_ratio, sine = std::sin(theta), cosine = std::cos(theta);
+      return (2 * sine * std::log(2 * half_chord) - cosine * std::cos(theta / 2) / half_chord +
+              (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
+             M_PI;
+    }
+
+    /// Inward rim displacement [mm] at angle theta_c from loads F_j [N] at
+    /// theta_j (none at theta_c), thickness t [mm]: sum F_j g / (E' t).
+    template <typename Loads>
+    double inward_displacement(const double theta_c, const Loads &loads,
+                               const double thickness) const
+    {
+      double sum = 0;
+      for (const auto &[force, theta] : loads)
+        sum += force * kernel(theta_c - theta);
+      return sum / (modulus * thickness);
+    }
+  };
+} // namespace softcrystal

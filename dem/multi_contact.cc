@@ -1,0 +1,207 @@
+// The multi-contact model's coupled solve (see multi_contact.h).
+#include "dem/multi_contact.h"
+
+#include "common/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace softcrystal
+{
+  MultiContactSolver::MultiContactSolver(const MultiContactSettings &settings)
+    : settings_(settings)
+  {
+    if (!(settings.kappa >= 0 && settings.kappa <= 10))
+      throw InputError("Contact/kappa", "= " + short_string(settings.kappa), "0 to 10");
+    if (!(settings.thickness > 0))
+      throw InputError("multi-contact model", "thickness = " + short_string(settings.thickness),
+                       "> 0");
+    for (const DiskCompliance &disk : settings.disk)
+      if (!(disk.modulus > 0) || !(disk.poisson_ratio > -1 && disk.poisson_ratio < 1))
+        throw InputError("multi-contact model",
+                         "disk modulus " + short_string(disk.modulus) + " MPa, Poisson ratio " +
+                             short_string(disk.poisson_ratio),
+                         "E' > 0, -1 < nu' < 1");
+  }
+
+  void MultiContactSolver::begin() { contacts_.clear(); }
+
+  void MultiContactSolver::add(const int i, const int j, const double overlap,
+                               const double angle_i, const Law *law)
+  {
+    Contact c;
+    c.i       = i;
+    c.j       = j;
+    c.overlap = overlap;
+    c.angle_i = angle_i;
+    c.law     = law && overlap > -settings_.reach ? law : nullptr;
+    contacts_.push_back(c);
+  }
+
+  double MultiContactSolver::pair_overlap_for(const Contact &c, const double rhs,
+                                              const double guess) const
+  {
+    if (!(rhs > 0))
+      return 0;
+    if (c.self == 0) // kappa = 0 or rigid bodies: exactly the pair law
+      return rhs;
+    // h(s) = s + C_cc f(s) - rhs, C_cc <= 0 and f convex: h is concave,
+    // -rhs at s = 0.  Newton's tangent lies above a concave curve, so after
+    // the first step every iterate is at or below the root and rises to it
+    // monotonically; where the slope 1 + C_cc f'(s) is no longer positive
+    // below the root there is none (the disk's own share of the far field
+    // outweighs the pair law's compliance).
+    double s = guess > 0 ? guess : rhs;
+    for (int iteration = 0; iteration < 100; ++iteration)
+      {
+        const ForceAndStiffness fs    = c.law->force_and_stiffness(s);
+        const double            value = s + c.self * fs.force - rhs;
+        const double            slope = 1 + c.self * fs.stiffness;
+        if (!(slope > 0))
+          {
+            if (value < 0)
+              throw NumericalError(
+                  "multi-contact: contact " + std::to_string(c.i) + "-" + std::to_string(c.j) +
+                  " at overlap " + short_string(c.overlap) + " mm has no pair overlap for a " +
+                  "load-free overlap of " + short_string(rhs) +
+                  " mm: its disks' own share of the far field outweighs the pair law's "
+                  "compliance at " +
+                  short_string(s) + " mm (the linear coupling does not hold at these loads)");
+            s *= 0.5; // beyond the top of h: back towards the root
+            continue;
+          }
+        const double next = std::max(0.0, s - value / slope);
+        if (std::abs(next - s) <= 1e-15 * std::max(s, next))
+          return next;
+        s = next;
+      }
+    return s;
+  }
+
+  void MultiContactSolver::solve(const std::vector<int> &species)
+  {
+    const std::size_t n = contacts_.size();
+    // Each deformable body's contacts, with the angle of each seen from it.
+    std::vector<std::vector<std::pair<std::size_t, double>>> &on_body = on_body_;
+    on_body.resize(species.size());
+    for (auto &list : on_body)
+      list.clear();
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        Contact &c = contacts_[k];
+        c.self     = 0;
+        if (!c.law)
+          continue;
+        on_body[c.i].push_back({k, c.angle_i});
+        if (c.j >= 0)
+          on_body[c.j].push_back({k, c.angle_i + M_PI});
+      }
+    std::vector<std::vector<Coupling>> &coupled = coupled_;
+    coupled.resize(std::max(coupled.size(), n));
+    for (std::size_t k = 0; k < n; ++k)
+      coupled[k].clear();
+    for (std::size_t b = 0; b < on_body.size(); ++b)
+      {
+        const auto &list = on_body[b];
+        if (list.empty())
+          continue;
+        const DiskCompliance &disk  = settings_.disk[species[b]];
+        const double          scale = settings_.kappa / (disk.modulus * settings_.thickness);
+        const double          self  = -scale * disk.kernel(M_PI);
+        for (std::size_t a = 0; a < list.size(); ++a)
+          {
+            contacts_[list[a].first].self += self;
+            for (std::size_t z = a + 1; z < list.size(); ++z)
+              {
+                const double angle      = list[a].second - list[z].second;
+                const double compliance = scale * disk.kernel(angle);
+                const double derivative = scale * disk.kernel_derivative(angle); // odd in angle
+                coupled[list[a].first].push_back({list[z].first, compliance, derivative});
+                coupled[list[z].first].push_back({list[a].first, compliance, -derivative});
+              }
+          }
+      }
+    coupling_start_.assign(n + 1, 0);
+    couplings_.clear();
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        coupling_start_[k] = couplings_.size();
+        couplings_.insert(couplings_.end(), coupled[k].begin(), coupled[k].end());
+      }
+    coupling_start_[n] = couplings_.size();
+
+    // Warm start: the last configuration's force of the same contact, else
+    // the pair law at the geometric overlap.
+    for (Contact &c : contacts_)
+      {
+        c.force = 0;
+        if (!c.law)
+          continue;
+        const auto it = last_.find(key(c.i, c.j));
+        if (it != last_.end())
+          {
+            c.force        = it->second.first;
+            c.pair_overlap = it->second.second;
+          }
+        else
+          {
+            c.force        = c.law->force(c.overlap);
+            c.pair_overlap = std::max(0.0, c.overlap);
+          }
+      }
+    for (sweeps_ = 1;; ++sweeps_)
+      {
+        double change = 0, largest = 0;
+        for (std::size_t k = 0; k < n; ++k)
+          {
+            Contact &c = contacts_[k];
+            if (!c.law)
+              continue;
+            double rhs = c.overlap;
+            for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
+              rhs -= couplings_[m].compliance * contacts_[couplings_[m].other].force;
+            c.pair_overlap     = pair_overlap_for(c, rhs, c.pair_overlap);
+            const double force = c.law->force(c.pair_overlap);
+            change             = std::max(change, std::abs(force - c.force));
+            largest            = std::max(largest, force);
+            c.force            = force;
+          }
+        if (change <= settings_.tolerance * largest)
+          break;
+        if (sweeps_ == settings_.max_sweeps)
+          throw NumericalError(
+              "multi-contact: the coupled contact forces did not converge in " +
+              std::to_string(settings_.max_sweeps) + " sweeps (last change " +
+              short_string(change) + " N, largest force " + short_string(largest) +
+              " N): the coupled compliance is not positive definite there (disks softer than "
+              "their pair laws allow, or kappa too large)");
+      }
+    last_.clear();
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        Contact &c = contacts_[k];
+        c.response = {};
+        c.angular  = 0;
+        if (!c.law || !(c.force > 0))
+          continue;
+        // dE/dtheta_c = -F_c sum_j F_j dC_cj/dtheta_c (envelope theorem:
+        // dE/dC_cj = -F_c F_j / 2 for each of C_cj and C_jc).  A pair's
+        // angle seen from either disk moves with the line of centres.
+        for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
+          c.angular -= c.force * couplings_[m].derivative * contacts_[couplings_[m].other].force;
+        last_[key(c.i, c.j)] = {c.force, c.pair_overlap};
+        const ContactResponse pair = c.law->response(c.pair_overlap);
+        c.response.force           = c.force;
+        c.response.energy          = pair.energy + 0.5 * c.force * (c.overlap - c.pair_overlap);
+        c.response.stiffness       = pair.stiffness / (1 + c.self * pair.stiffness);
+        if (!std::isfinite(c.response.energy) || !std::isfinite(c.response.stiffness) ||
+            !std::isfinite(c.angular))
+          throw NumericalError("multi-contact: contact " + std::to_string(c.i) + "-" +
+                               std::to_string(c.j) + " at overlap " + short_string(c.overlap) +
+                               " mm has a non-finite energy, stiffness or angular force (force " +
+                               short_string(c.force) + " N, pair overlap " +
+                               short_string(c.pair_overlap) + " mm)");
+      }
+  }
+} // namespace softcrystal

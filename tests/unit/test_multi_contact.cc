@@ -1,0 +1,157 @@
+// The multi-contact model (dem/multi_contact.h) through the DEM's contact
+// loop:
+//   - two opposite contacts of one disk (a disk between two walls) carry
+//     exactly the pair law's force at their overlap;
+//   - four contacts at 90 degrees (a disk in a box that fits it) carry
+//     F = delta / (1/k + 2 kappa g(90) / (E' t)) each with a linear pair law
+//     k: more than the pair law, as the FE shows, and as much more as
+//     linear elasticity says;
+//   - kappa = 0 is the pair law exactly;
+//   - the undamped, frictionless DEM conserves energy with the model (its
+//     forces are the gradient of its energy; the law-generic driver,
+//     test_contact_laws.cc, checks F = -dE/dx and DEM = minimiser for every
+//     law with the model too);
+//   - a contact with a gap closes under the bulging of its disk's other
+//     loads (the model's force where the pair law has none).
+#include "dem/dem_run.h"
+#include "dem/disk_compliance.h"
+#include "dem/multi_contact.h"
+#include "dem_helpers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace softcrystal;
+using namespace softcrystal::testing;
+
+namespace
+{
+  /// The law everywhere, coupled with disks of modulus E' (Poisson nu) and
+  /// thickness 1 (the helpers' disks).
+  LawSet coupled(const PowerLawContact &law, const double modulus, const double nu,
+                 const double kappa = 1)
+  {
+    LawSet laws                  = uniform_laws(law);
+    laws.multi_contact.enabled   = true;
+    laws.multi_contact.disk      = {DiskCompliance{modulus, nu}, DiskCompliance{modulus, nu}};
+    laws.multi_contact.thickness = 1;
+    laws.multi_contact.kappa     = kappa;
+    laws.multi_contact.reach     = 0.05;
+    return laws;
+  }
+
+  ForceSettings frictionless()
+  {
+    ForceSettings s;
+    s.friction      = 0;
+    s.damping_ratio = 0;
+    return s;
+  }
+
+  /// Normal force on each wall of the system [N].
+  std::vector<double> wall_forces(const DemSystem &system)
+  {
+    std::vector<double> forces;
+    for (std::size_t w = 0; w < system.walls().walls.size(); ++w)
+      forces.push_back(std::hypot(system.summary().wall_force_x[w],
+                                  system.summary().wall_force_y[w]));
+    return forces;
+  }
+} // namespace
+
+TEST(MultiContact, TwoOppositeContactsCarryThePairLaw)
+{
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  // A disk R = 1 between the bottom and top walls of a box 2 - 2 d high,
+  // the side walls far: overlap d at each of the two contacts.
+  const double d = 0.03;
+  DemSystem    system(disks({{5.0, 1.0 - d, 1.0}}), Domain::box({10.0, 2.0 - 2 * d}),
+                      coupled(law, 4.0, 0.49), frictionless(), 0.2);
+  system.measure();
+  const std::vector<double> forces = wall_forces(system);
+  EXPECT_NEAR(forces[2], law.force(d), 1e-12 * law.force(d));
+  EXPECT_NEAR(forces[3], law.force(d), 1e-12 * law.force(d));
+  EXPECT_NEAR(system.elastic_energy(), 2 * law.energy(d), 1e-12 * law.energy(d));
+}
+
+TEST(MultiContact, FourContactsAtRightAnglesCarryTheLinearElasticExcess)
+{
+  const double          k = 2.0, modulus = 3.0, nu = 0.49, d = 0.01;
+  const PowerLawContact linear(k, 0, 2);
+  for (const double kappa : {0.0, 1.0, 1.5})
+    {
+      // A disk R = 1 in a square box 2 - 2 d wide: four contacts of overlap d.
+      DemSystem system(disks({{1.0 - d, 1.0 - d, 1.0}}), Domain::box({2.0 - 2 * d, 2.0 - 2 * d}),
+                       coupled(linear, modulus, nu, kappa), frictionless(), 0.2);
+      system.measure();
+      const double g90      = DiskCompliance{modulus, nu}.kernel(M_PI / 2);
+      const double expected = d / (1 / k + 2 * kappa * g90 / (modulus * 1.0));
+      for (const double force : wall_forces(system))
+        EXPECT_NEAR(force, expected, 1e-11 * expected) << "kappa " << kappa;
+      DemSystem alone(disks({{1.0 - d, 1.0 - d, 1.0}}), Domain::box({2.0 - 2 * d, 2.0 - 2 * d}),
+                      uniform_laws(linear), frictionless(), 0.2);
+      alone.measure();
+      if (kappa > 0)
+        EXPECT_GT(wall_forces(system)[0], 1.05 * wall_forces(alone)[0]) << "more than the pair law";
+      else
+        EXPECT_EQ(wall_forces(system), wall_forces(alone)) << "the pair law exactly";
+    }
+}
+
+TEST(MultiContact, TheUndampedFrictionlessDemConservesEnergy)
+{
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  // The 2 x 2 + 1 packing of the law-generic driver, compressed in its box
+  // and set moving.
+  DemSystem system(disks({{1.0, 1.0, 1.02},
+                          {3.0, 1.0, 1.02},
+                          {1.0, 3.0, 1.02},
+                          {3.0, 3.0, 1.02},
+                          {2.0, 2.0, 0.45}}),
+                   Domain::box({3.99, 3.98}), coupled(law, 4.5, 0.49), frictionless(), 0.2);
+  Particles &p = system.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    {
+      p.vx[i] = 3.0 * std::sin(1.0 + i);
+      p.vy[i] = 3.0 * std::cos(2.0 + 3 * i);
+    }
+  system.measure();
+  const double start = system.kinetic_energy() + system.elastic_energy();
+  ASSERT_GT(system.summary().contacts, 6);
+  // Velocity Verlet's energy error is O((w dt)^2) and does not drift.
+  const double dt = 0.005 * system.critical_step();
+  for (int step = 0; step < 20000; ++step)
+    system.step(dt);
+  system.measure();
+  const double end = system.kinetic_energy() + system.elastic_energy();
+  EXPECT_NEAR(end, start, 1e-5 * start);
+  EXPECT_GT(system.forces().multi_contact()->size(), 0u);
+}
+
+TEST(MultiContact, AContactWithAGapClosesUnderItsDisksOtherLoads)
+{
+  // A disk pressed by the bottom and top walls bulges sideways: a side wall
+  // a little beyond its undeformed rim is reached (g(90) < 0), and pressed
+  // while the pair law leaves it open.
+  const PowerLawContact law(1.0, 0.0, 2);
+  const double          modulus = 2.5, d = 0.05;
+  // Height 2 - 2 d: overlap d at the top and bottom.  The left wall at a
+  // gap of a tenth of the bulge the two loads alone would give.
+  const DiskCompliance disk{modulus, 0.49};
+  const double         force_estimate = law.force(d);
+  const double         bulge          = -2 * disk.kernel(M_PI / 2) * force_estimate / modulus;
+  const double         gap            = 0.1 * bulge;
+  Domain               box            = Domain::box({20.0, 2.0 - 2 * d});
+  DemSystem            system(disks({{1.0 + gap, 1.0 - d, 1.0}}), box, coupled(law, modulus, 0.49),
+                              frictionless(), 0.2);
+  system.measure();
+  const std::vector<double> forces = wall_forces(system);
+  EXPECT_GT(forces[0], 0.01 * force_estimate) << "the left wall is pressed across its gap";
+  EXPECT_EQ(forces[1], 0) << "the far right wall is not";
+  // Without the coupling the left wall carries nothing.
+  LawSet    pair_laws = uniform_laws(law);
+  DemSystem alone(disks({{1.0 + gap, 1.0 - d, 1.0}}), box, pair_laws, frictionless(), 0.2);
+  alone.measure();
+  EXPECT_EQ(wall_forces(alone)[0], 0);
+}
