@@ -27,6 +27,17 @@ namespace softcrystal
 
     static LawSet from_table(const ContactTable &table, const Crystal &crystal, Plane plane);
 
+    /// One line naming the contact model in use (provenance, the report).
+    std::string model_description() const
+    {
+      if (!multi_contact.enabled)
+        return "pair: each contact its pair law at its own overlap";
+      return "multi-contact: the pair laws coupled through each disk's rim compliance "
+             "(dem/multi_contact.h), kappa = " +
+             short_string(multi_contact.kappa) + ", reach " + short_string(multi_contact.reach) +
+             " mm";
+    }
+
     const Law &pair(int species_a, int species_b) const
     {
       return laws[pair_law[species_a][species_b]];

@@ -27,8 +27,8 @@ namespace softcrystal
 
   void MultiContactSolver::begin() { contacts_.clear(); }
 
-  void MultiContactSolver::add(const int i, const int j, const double overlap,
-                               const double angle_i, const Law *law)
+  void MultiContactSolver::add(const int i, const int j, const double overlap, const double angle_i,
+                               const Law *law)
   {
     Contact c;
     c.i       = i;
@@ -190,7 +190,7 @@ namespace softcrystal
         // angle seen from either disk moves with the line of centres.
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
           c.angular -= c.force * couplings_[m].derivative * contacts_[couplings_[m].other].force;
-        last_[key(c.i, c.j)] = {c.force, c.pair_overlap};
+        last_[key(c.i, c.j)]       = {c.force, c.pair_overlap};
         const ContactResponse pair = c.law->response(c.pair_overlap);
         c.response.force           = c.force;
         c.response.energy          = pair.energy + 0.5 * c.force * (c.overlap - c.pair_overlap);

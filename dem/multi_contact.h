@@ -43,11 +43,11 @@ namespace softcrystal
   struct MultiContactSettings
   {
     bool                          enabled = false;
-    std::array<DiskCompliance, 2> disk;           ///< per species
-    double                        thickness = 9;  ///< t [mm]
-    double                        kappa     = 1;  ///< coupling scale (1: linear elasticity)
-    double                        reach     = 0;  ///< largest gap of a contact taking part [mm]
-    double                        tolerance = 1e-13; ///< relative force change ending the sweeps
+    std::array<DiskCompliance, 2> disk;               ///< per species
+    double                        thickness  = 9;     ///< t [mm]
+    double                        kappa      = 1;     ///< coupling scale (1: linear elasticity)
+    double                        reach      = 0;     ///< largest gap of a contact taking part [mm]
+    double                        tolerance  = 1e-13; ///< relative force change ending the sweeps
     unsigned                      max_sweeps = 1000;
   };
 
@@ -80,7 +80,7 @@ namespace softcrystal
     /// tangential forces -dE/dtheta grad(theta) on its two particles.
     double angular(const std::size_t k) const { return contacts_[k].angular; }
     /// Its pair overlap s [mm].
-    double pair_overlap(const std::size_t k) const { return contacts_[k].pair_overlap; }
+    double   pair_overlap(const std::size_t k) const { return contacts_[k].pair_overlap; }
     unsigned sweeps() const { return sweeps_; } ///< of the last solve
 
   private:
@@ -109,16 +109,16 @@ namespace softcrystal
     /// s >= 0 with s + C_cc f(s) = rhs.
     double pair_overlap_for(const Contact &c, double rhs, double guess) const;
 
-    MultiContactSettings                 settings_;
-    std::vector<Contact>                 contacts_;
-    std::vector<std::size_t>             coupling_start_;
-    std::vector<Coupling>                couplings_;
+    MultiContactSettings     settings_;
+    std::vector<Contact>     contacts_;
+    std::vector<std::size_t> coupling_start_;
+    std::vector<Coupling>    couplings_;
     /// Warm start: the last configuration's force and pair overlap, by contact.
     std::unordered_map<std::uint64_t, std::pair<double, double>> last_;
     /// Per body its contacts and their angles; per contact its couplings
     /// (buffers kept between configurations).
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;
     std::vector<std::vector<Coupling>>                       coupled_;
-    unsigned                             sweeps_ = 0;
+    unsigned                                                 sweeps_ = 0;
   };
 } // namespace softcrystal

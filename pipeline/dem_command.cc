@@ -30,7 +30,8 @@ namespace softcrystal
       std::ostringstream out;
       out << "scene: " << scene.file.string() << " #" << content_hash(read_file(scene.file))
           << "\ntable: " << scene.contact.table.string() << " #"
-          << content_hash(read_file(scene.contact.table)) << "\ncode: " << code_version() << '\n';
+          << content_hash(read_file(scene.contact.table)) << "\ncode: " << code_version()
+          << "\ncontact model: " << laws.model_description() << '\n';
       for (std::size_t i = 0; i < laws.laws.size(); ++i)
         out << "law " << laws.labels[i] << ": k1=" << laws.laws[i].k1()
             << " k2=" << laws.laws[i].k2() << " alpha=" << laws.laws[i].alpha() << " ("

@@ -80,7 +80,7 @@ namespace softcrystal
       for (std::size_t i = 0; i < laws.laws.size(); ++i)
         md << "| " << laws.labels[i] << " | " << laws.laws[i].k1() << " | " << laws.laws[i].k2()
            << " | " << laws.laws[i].alpha() << " | " << laws.sources[i] << " |\n";
-      md << "\n";
+      md << "\nContact model of the DEM and the minimiser: " << laws.model_description() << ".\n\n";
       const fs::path table_file = scene.contact.table;
       const fs::path curves_png =
           table_file.parent_path() / (table_file.stem().string() + "-curves.png");

@@ -38,9 +38,10 @@ namespace
     const std::array<double, 2> e_r   = {chord[0] / r, chord[1] / r};
     const std::array<double, 2> e_phi = {-e_r[1], e_r[0]};
     const double phi = std::atan2(-e_r[1], -e_r[0]); // from the force direction (-1, 0)
-    const double u_r = -(2 / M_PI) * std::cos(phi) * std::log(r) -
-                       (1 - nu) / M_PI * phi * std::sin(phi);
-    const double u_phi = (2 * nu / M_PI) * std::sin(phi) + (2 / M_PI) * std::log(r) * std::sin(phi) -
+    const double u_r =
+        -(2 / M_PI) * std::cos(phi) * std::log(r) - (1 - nu) / M_PI * phi * std::sin(phi);
+    const double u_phi = (2 * nu / M_PI) * std::sin(phi) +
+                         (2 / M_PI) * std::log(r) * std::sin(phi) -
                          (1 - nu) / M_PI * phi * std::cos(phi) + (1 - nu) / M_PI * std::sin(phi);
     const double outward = (u_r * e_r[0] + u_phi * e_phi[0]) * point[0] +
                            (u_r * e_r[1] + u_phi * e_phi[1]) * point[1] + (1 - nu) / (2 * M_PI);
@@ -84,7 +85,9 @@ TEST(DiskCompliance, IsTheFlamantRimDisplacementWithoutItsRigidTranslation)
   for (const double nu : {0.2, 0.49})
     {
       const DiskCompliance disk{1, nu};
-      const auto flamant = [nu](const double theta) { return flamant_inward_displacement(theta, nu); };
+      const auto           flamant = [nu](const double theta) {
+        return flamant_inward_displacement(theta, nu);
+      };
       const double b1 = cos_coefficient(flamant);
       EXPECT_NEAR(b1, (1 - 3 * nu) / (4 * M_PI), 1e-9) << nu;
       for (double degrees = 5; degrees < 360; degrees += 17.5)
@@ -134,8 +137,8 @@ TEST(DiskCompliance, LoadsInEquilibriumMoveTheRimTheSameWhateverCosTermTheKernel
 TEST(DiskCompliance, PlaneStrainSubstitutesTheModulusAndPoissonRatioAndTheOwnPointIsRefused)
 {
   Material rubber;
-  rubber.c1           = 0.1;
-  rubber.bulk_modulus = 10;
+  rubber.c1              = 0.1;
+  rubber.bulk_modulus    = 10;
   const double         E = rubber.youngs_modulus(), nu = rubber.poisson_ratio();
   const DiskCompliance stress = DiskCompliance::of(rubber, Plane::stress),
                        strain = DiskCompliance::of(rubber, Plane::strain);

@@ -54,8 +54,8 @@ namespace
   {
     std::vector<double> forces;
     for (std::size_t w = 0; w < system.walls().walls.size(); ++w)
-      forces.push_back(std::hypot(system.summary().wall_force_x[w],
-                                  system.summary().wall_force_y[w]));
+      forces.push_back(
+          std::hypot(system.summary().wall_force_x[w], system.summary().wall_force_y[w]));
     return forces;
   }
 } // namespace
@@ -104,12 +104,12 @@ TEST(MultiContact, TheUndampedFrictionlessDemConservesEnergy)
   const PowerLawContact law(1.6, 1.8, 2.04);
   // The 2 x 2 + 1 packing of the law-generic driver, compressed in its box
   // and set moving.
-  DemSystem system(disks({{1.0, 1.0, 1.02},
-                          {3.0, 1.0, 1.02},
-                          {1.0, 3.0, 1.02},
-                          {3.0, 3.0, 1.02},
-                          {2.0, 2.0, 0.45}}),
-                   Domain::box({3.99, 3.98}), coupled(law, 4.5, 0.49), frictionless(), 0.2);
+  DemSystem  system(disks({{1.0, 1.0, 1.02},
+                           {3.0, 1.0, 1.02},
+                           {1.0, 3.0, 1.02},
+                           {3.0, 3.0, 1.02},
+                           {2.0, 2.0, 0.45}}),
+                    Domain::box({3.99, 3.98}), coupled(law, 4.5, 0.49), frictionless(), 0.2);
   Particles &p = system.particles();
   for (std::size_t i = 0; i < p.size(); ++i)
     {
