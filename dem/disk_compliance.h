@@ -55,14 +55,7 @@ namespace softcrystal
     /// g(theta), theta the angle from the load [rad], not a multiple of 2 pi.
     double kernel(const double angle) const
     {
-      double theta = std::fmod(angle, 2 * M_PI);
-      if (theta < 0)
-        theta += 2 * M_PI;
-      const double half_chord = std::sin(theta / 2); // |chord| / (2 R), > 0 off the load
-      if (!(half_chord > 0))
-        throw NumericalError("disk compliance: the kernel is singular at the load's own point "
-                             "(angle " +
-                             short_string(angle) + " rad)");
+      const double theta = off_the_load(angle), half_chord = std::sin(theta / 2);
       const double nu = poisson_ratio;
       return (-2 * std::cos(theta) * std::log(2 * half_chord) +
               (1 - nu) / 2 * (M_PI - theta) * std::sin(theta) - (3 - nu) / 4 * std::cos(theta) -
@@ -74,18 +67,25 @@ namespace softcrystal
     /// (the model's energy depends on the contacts' angles through it).
     double kernel_derivative(const double angle) const
     {
-      double theta = std::fmod(angle, 2 * M_PI);
-      if (theta < 0)
-        theta += 2 * M_PI;
-      const double half_chord = std::sin(theta / 2);
-      if (!(half_chord > 0))
-        throw NumericalError("disk compliance: the kernel is singular at the load's own point "
-                             "(angle " +
-                             short_string(angle) + " rad)");
+      const double theta = off_the_load(angle), half_chord = std::sin(theta / 2);
       const double nu = poisson_ratio, sine = std::sin(theta), cosine = std::cos(theta);
       return (2 * sine * std::log(2 * half_chord) - cosine * std::cos(theta / 2) / half_chord +
               (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
              M_PI;
+    }
+
+    /// The angle reduced to (0, 2 pi), where g is defined: half the chord
+    /// to the load, sin(theta / 2), must be > 0 (off the load's own point).
+    static double off_the_load(const double angle)
+    {
+      double theta = std::fmod(angle, 2 * M_PI);
+      if (theta < 0)
+        theta += 2 * M_PI;
+      if (!(std::sin(theta / 2) > 0))
+        throw NumericalError("disk compliance: the kernel is singular at the load's own point "
+                             "(angle " +
+                             short_string(angle) + " rad)");
+      return theta;
     }
 
     /// Inward rim displacement [mm] at angle theta_c from loads F_j [N] at

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <string>
 
 namespace softcrystal
@@ -139,10 +140,10 @@ namespace softcrystal
         if (!c.law)
           continue;
         const auto it = last_.find(key(c.i, c.j));
-        if (it != last_.end())
+        if (it != last_.end() && it->second.generation == generation_)
           {
-            c.force        = it->second.first;
-            c.pair_overlap = it->second.second;
+            c.force        = it->second.force;
+            c.pair_overlap = it->second.pair_overlap;
           }
         else
           {
@@ -177,7 +178,11 @@ namespace softcrystal
               " N): the coupled compliance is not positive definite there (disks softer than "
               "their pair laws allow, or kappa too large)");
       }
-    last_.clear();
+    ++generation_;
+    // Contacts long gone are dropped once they outnumber the present ones.
+    if (last_.size() > 4 * n + 64)
+      for (auto it = last_.begin(); it != last_.end();)
+        it = it->second.generation + 1 < generation_ ? last_.erase(it) : std::next(it);
     for (std::size_t k = 0; k < n; ++k)
       {
         Contact &c = contacts_[k];
@@ -190,7 +195,7 @@ namespace softcrystal
         // angle seen from either disk moves with the line of centres.
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
           c.angular -= c.force * couplings_[m].derivative * contacts_[couplings_[m].other].force;
-        last_[key(c.i, c.j)]       = {c.force, c.pair_overlap};
+        last_[key(c.i, c.j)]       = {c.force, c.pair_overlap, generation_};
         const ContactResponse pair = c.law->response(c.pair_overlap);
         c.response.force           = c.force;
         c.response.energy          = pair.energy + 0.5 * c.force * (c.overlap - c.pair_overlap);

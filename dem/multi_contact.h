@@ -113,8 +113,16 @@ namespace softcrystal
     std::vector<Contact>     contacts_;
     std::vector<std::size_t> coupling_start_;
     std::vector<Coupling>    couplings_;
-    /// Warm start: the last configuration's force and pair overlap, by contact.
-    std::unordered_map<std::uint64_t, std::pair<double, double>> last_;
+    /// Warm start: a contact's force and pair overlap in the configuration
+    /// solved `generation` (only the last one's are used).  Entries are
+    /// overwritten in place, not rebuilt each pass (the DEM's hot path).
+    struct WarmStart
+    {
+      double   force = 0, pair_overlap = 0;
+      unsigned generation = 0;
+    };
+    std::unordered_map<std::uint64_t, WarmStart> last_;
+    unsigned                                     generation_ = 0; ///< of the last solve
     /// Per body its contacts and their angles; per contact its couplings
     /// (buffers kept between configurations).
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;

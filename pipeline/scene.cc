@@ -293,24 +293,27 @@ namespace softcrystal
     LawSet laws = LawSet::from_table(table, built, contact.plane);
     if (contact.model != ContactModel::multi_contact)
       return laws;
-    MultiContactSettings &model            = laws.multi_contact;
-    model.enabled                          = true;
-    model.kappa                            = contact.kappa;
-    model.thickness                        = built.thickness;
-    const std::array<std::string, 2> names = {crystal.large_material, crystal.small_material};
+    MultiContactSettings &model = laws.multi_contact;
+    model.enabled               = true;
+    model.kappa                 = contact.kappa;
+    model.thickness             = built.thickness;
     for (int s = 0; s < 2; ++s)
-      model.disk[s] = DiskCompliance::of(material(names[s]), contact.plane);
+      model.disk[s] = DiskCompliance::of(species_material(s), contact.plane);
     model.reach = contact.reach * built.smallest_radius();
     return laws;
   }
 
   std::array<double, 2> Scene::densities() const
   {
-    std::array<double, 2>            density{0, 0};
-    const std::array<std::string, 2> names = {crystal.large_material, crystal.small_material};
+    std::array<double, 2> density{0, 0};
     for (int s = 0; s < 2; ++s)
-      density[s] = material(names[s]).density;
+      density[s] = species_material(s).density;
     return density;
+  }
+
+  const Material &Scene::species_material(const int species) const
+  {
+    return material(species == 0 ? crystal.large_material : crystal.small_material);
   }
 
   std::string describe_scene_parameters()

@@ -51,6 +51,8 @@ namespace softcrystal
 
     /// Density per species of the crystal [t/mm^3].
     std::array<double, 2> densities() const;
+    /// The material of a species of the crystal (0 large, 1 small).
+    const Material &species_material(int species) const;
 
     const Material &material(const std::string &name) const;
 
