@@ -76,7 +76,7 @@ ${definitions}    };
 add_library(sc_pipeline STATIC ${pipeline_sources})
 target_compile_definitions(sc_pipeline PRIVATE SOFTCRYSTAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SOFTCRYSTAL_SELECTABLE_STAGES="${selectable}")
-target_link_libraries(sc_pipeline PUBLIC sc_dem sc_fit sc_fem sc_dealii)
+target_link_libraries(sc_pipeline PUBLIC sc_dem sc_bands sc_fit sc_fem sc_dealii)
 
 # The subcommands and the stages' runners: a library, so that tests can ask
 # the registry for stage keys.

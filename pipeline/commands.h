@@ -22,4 +22,5 @@ namespace softcrystal
   void add_table_command(CLI::App &app, Action &action);
   void add_study_command(CLI::App &app, Action &action);
   void add_fe_crystal_command(CLI::App &app, Action &action);
+  void add_bands_command(CLI::App &app, Action &action);
 } // namespace softcrystal

@@ -42,6 +42,7 @@ int main(int argc, char **argv)
   softcrystal::add_table_command(app, action);
   softcrystal::add_study_command(app, action);
   softcrystal::add_fe_crystal_command(app, action);
+  softcrystal::add_bands_command(app, action);
   try
     {
       app.parse(argc, argv);

@@ -371,4 +371,82 @@ namespace softcrystal::parameters
     for (const std::string &stage : dealii::Utilities::split_string_list(prm.get("stages")))
       s.stages.insert(stage);
   }
+
+  void Subsection<BandsStageSettings>::declare(ParameterHandler &prm)
+  {
+    const BandsStageSettings b;
+    prm.declare_entry("tangential ratio", exact_string(b.bands.springs.tangential_ratio),
+                      Patterns::Double(0, 10),
+                      "k_t / k_n of every contact spring (thesis: 0.1481)");
+    prm.declare_entry("prestress", b.bands.springs.prestress ? "true" : "false", Patterns::Bool(),
+                      "add the geometric stiffness of the static contact forces (thesis: off)");
+    prm.declare_entry("zone grid", std::to_string(b.bands.grid), Patterns::Integer(2, 400),
+                      "k points per reciprocal direction over the whole zone (complete gaps)");
+    prm.declare_entry("path points", std::to_string(b.bands.points_per_segment),
+                      Patterns::Integer(2, 2000),
+                      "dispersion samples on the longest segment of the irreducible path");
+    prm.declare_entry("touching", exact_string(b.bands.touching), Patterns::Double(0, 0.5),
+                      "gaps narrower than this fraction of their centre are band touchings");
+    prm.declare_entry("strains", "", Patterns::Anything(),
+                      "nominal strains of the listed states (ascending, within Loading/max "
+                      "strain): dispersion figures; 0 is the initial state; empty: 0, 0.05, "
+                      "0.1, ... up to Loading/max strain");
+    prm.declare_entry("unloaded", b.unloaded ? "true" : "false", Patterns::Bool(),
+                      "the unloaded state is listed too (when Loading/unload)");
+    prm.declare_entry("gap map", b.gap_map ? "true" : "false", Patterns::Bool(),
+                      "complete gaps at every minimiser increment (gap_map.png)");
+    prm.declare_entry("cells", "centre, periodic", Patterns::MultipleSelection("centre|periodic"),
+                      "centre: the primitive cell at the centre of the walled crystal; periodic: "
+                      "a crystal periodic in x and y compressed alike");
+    prm.declare_entry("periodic size", std::to_string(b.periodic_size), Patterns::Integer(3, 40),
+                      "the periodic crystal: n x n large disks (and n x n small)");
+    prm.declare_entry("periodic imperfection", exact_string(b.periodic_imperfection),
+                      Patterns::Double(0, 0.1),
+                      "the periodic crystal's seeded position jitter / R (breaks its symmetry)");
+    prm.declare_entry("contact tolerance", exact_string(b.contact_tolerance),
+                      Patterns::Double(0, 0.5),
+                      "a pair with overlap >= -tolerance * smallest radius is a contact spring");
+    prm.declare_entry("symmetry tolerance", exact_string(b.symmetry_tolerance),
+                      Patterns::Double(1e-6, 0.49),
+                      "a translation is a lattice vector when it maps the cell's particles "
+                      "within this fraction of the lattice constant");
+    prm.declare_entry("rotational inertia scale", exact_string(b.inertia_scale),
+                      Patterns::Double(1e-6, 1e6), "J = scale * m R^2 / 2 (physical: 1)");
+    prm.declare_entry("mass thickness", exact_string(b.mass_thickness), Patterns::Double(0, 1e4),
+                      "cylinder length of the masses [mm]; 0: Crystal/thickness");
+  }
+
+  void Subsection<BandsStageSettings>::parse(ParameterHandler &prm, BandsStageSettings &b,
+                                             const ParseContext &where)
+  {
+    b.bands.springs.tangential_ratio = prm.get_double("tangential ratio");
+    b.bands.springs.prestress        = prm.get_bool("prestress");
+    b.bands.grid                     = prm.get_integer("zone grid");
+    b.bands.points_per_segment       = prm.get_integer("path points");
+    b.bands.touching                 = prm.get_double("touching");
+    b.strains.clear();
+    for (const std::string &text : dealii::Utilities::split_string_list(prm.get("strains")))
+      {
+        const double strain = parse_double(text, where.file, "Bands/strains");
+        if (!(strain >= 0 && strain < 1))
+          throw InputError(where.file, "Bands/strains = " + text, "nominal strains in [0, 1)");
+        if (!b.strains.empty() && !(strain > b.strains.back()))
+          throw InputError(where.file, "Bands/strains = " + prm.get("strains"),
+                           "ascending strains, each once");
+        b.strains.push_back(strain);
+      }
+    b.unloaded              = prm.get_bool("unloaded");
+    b.gap_map               = prm.get_bool("gap map");
+    const std::string cells = prm.get("cells");
+    b.centre_cell           = cells.find("centre") != std::string::npos;
+    b.periodic_cell         = cells.find("periodic") != std::string::npos;
+    if (!b.centre_cell && !b.periodic_cell)
+      throw InputError(where.file, "Bands/cells is empty", "centre, periodic or both");
+    b.periodic_size         = prm.get_integer("periodic size");
+    b.periodic_imperfection = prm.get_double("periodic imperfection");
+    b.contact_tolerance     = prm.get_double("contact tolerance");
+    b.symmetry_tolerance    = prm.get_double("symmetry tolerance");
+    b.inertia_scale         = prm.get_double("rotational inertia scale");
+    b.mass_thickness        = prm.get_double("mass thickness");
+  }
 } // namespace softcrystal::parameters

@@ -11,6 +11,7 @@
 // the stage keys pick it up by themselves (stage_registry.h).
 #pragma once
 
+#include "bands/settings.h"
 #include "dem/settings.h"
 #include "dem/structure.h"
 #include "fem/contact_cell.h"
@@ -84,6 +85,7 @@ namespace softcrystal
     SOFTCRYSTAL_SUBSECTION(FeContactSettings, "FE contact");
     SOFTCRYSTAL_SUBSECTION(FeCrystalSettings, "FE crystal");
     SOFTCRYSTAL_SUBSECTION(OutputSettings, "Output");
+    SOFTCRYSTAL_SUBSECTION(BandsStageSettings, "Bands");
 #undef SOFTCRYSTAL_SUBSECTION
 
     template <class Settings>

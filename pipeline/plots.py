@@ -5,6 +5,7 @@
   plots.py report FOLDER
   plots.py table-convergence FILE.csv
   plots.py contact-curves TABLE.csv
+  plots.py bands FOLDER        (the bands stage: dispersion per state, gap map)
 writes stress_strain.png (loading and unloading), shape_factor.png (the
 probability density of the Voronoi shape factor against the loading step,
 like the thesis's figure 5.4, with the square/pentagon/hexagon values) and
@@ -112,6 +113,79 @@ if kind == "table-convergence":
     ax.set_xlabel("wall time [s]"); ax.set_ylabel("force error at delta max (vs finest)")
     ax.set_title("contact-table FE cells: error against run time"); ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7); fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
+    sys.exit(0)
+
+if kind == "bands":
+    # The bands stage (pipeline/bands_stage.cc): per listed state the
+    # dispersion along the path with the complete gaps shaded and the cell
+    # beside it (thesis fig. 6.2); the gap edges against strain (gap map).
+    from matplotlib.patches import Circle
+    gaps = list(csv.DictReader(open(folder / "gaps.csv")))
+    states = {(r["state"], r["cell"]): r for r in csv.DictReader(open(folder / "states.csv"))}
+    for state_dir in sorted(p for p in folder.iterdir() if p.is_dir()):
+        for cell in ("centre", "periodic"):
+            suffix = "" if cell == "centre" else "_" + cell
+            disp = state_dir / f"dispersion{suffix}.csv"
+            if not disp.exists():
+                continue
+            data = list(csv.DictReader(open(disp)))
+            branches = sorted((k for k in data[0] if k.startswith("w") and k[1:].isdigit()),
+                              key=lambda k: int(k[1:]))
+            s = [float(r["s_per_mm"]) for r in data]
+            fig, (ax, axc) = plt.subplots(1, 2, figsize=(9, 4.2), gridspec_kw={"width_ratios": [2, 1]})
+            for b in branches:
+                ax.plot(s, [float(r[b]) for r in data], "k-", lw=0.9)
+            for g in gaps:
+                if g["state"] == state_dir.name and g["cell"] == cell:
+                    ax.axhspan(float(g["lower"]), float(g["upper"]), color="tab:blue", alpha=0.25)
+            ticks = [(float(r["s_per_mm"]), r["label"]) for r in data if r["label"] != "-"]
+            ax.set_xticks([t[0] for t in ticks])
+            ax.set_xticklabels(["Γ" if t[1] == "Gamma" else t[1] for t in ticks])
+            for t in ticks:
+                ax.axvline(t[0], color="0.7", lw=0.6)
+            ax.set_xlim(s[0], s[-1]); ax.set_ylim(bottom=0)
+            ax.set_ylabel("normalised frequency w A / (2 pi c)")
+            strain = states.get((state_dir.name, cell), {}).get("strain", "?")
+            ax.set_title(f"{state_dir.name} ({cell} cell, strain {strain})")
+            rows = list(csv.DictReader(open(state_dir / f"cell{suffix}.csv")))
+            t = [(float(r["x_mm"]), float(r["y_mm"])) for r in rows if r["kind"] in ("t1", "t2")]
+            parts = [r for r in rows if r["kind"] == "particle"]
+            for i in (-1, 0, 1):
+                for j in (-1, 0, 1):
+                    ox, oy = i * t[0][0] + j * t[1][0], i * t[0][1] + j * t[1][1]
+                    for r in parts:
+                        colour = "tab:orange" if r["species"] == "0" else "tab:grey"
+                        axc.add_patch(Circle((float(r["x_mm"]) + ox, float(r["y_mm"]) + oy),
+                                             float(r["radius_mm"]), fc=colour,
+                                             alpha=0.9 if (i, j) == (0, 0) else 0.25, ec="k", lw=0.4))
+            x0, y0 = float(parts[0]["x_mm"]), float(parts[0]["y_mm"])
+            for v, name in zip(t, ("t1", "t2")):
+                axc.annotate("", (x0 + v[0], y0 + v[1]), (x0, y0), arrowprops=dict(arrowstyle="->"))
+                axc.text(x0 + v[0], y0 + v[1], name, fontsize=8)
+            axc.set_aspect("equal"); axc.autoscale_view(); axc.set_axis_off()
+            axc.set_title("cell (its images faint)", fontsize=9)
+            fig.tight_layout(); fig.savefig(state_dir / f"dispersion{suffix}.png", dpi=110)
+            plt.close(fig)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    colours = {("centre", "loading"): "tab:blue", ("centre", "unloading"): "tab:cyan",
+               ("periodic", "loading"): "tab:red", ("periodic", "unloading"): "tab:orange"}
+    seen = set()
+    for g in gaps:
+        if not g["state"].startswith("inc"):
+            continue
+        phase = states[(g["state"], g["cell"])]["phase"]
+        key = (g["cell"], phase)
+        x = float(g["strain"])
+        ax.plot([x, x], [float(g["lower"]), float(g["upper"])], "-", color=colours[key], lw=1.5,
+                alpha=0.6, label=None if key in seen else f"{key[0]} cell, {key[1]}")
+        seen.add(key)
+    ax.set_xlabel("nominal strain"); ax.set_ylabel("complete gaps, w A / (2 pi c)")
+    ax.set_title(f"gap map: {folder.parent.name}"); ax.grid(alpha=0.3)
+    if seen:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no complete gap at any increment", transform=ax.transAxes, ha="center")
+    fig.tight_layout(); fig.savefig(folder / "gap_map.png", dpi=110)
     sys.exit(0)
 
 if kind == "report":

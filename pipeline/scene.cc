@@ -84,6 +84,7 @@ namespace softcrystal
       declare_subsection<FeContactSettings>(prm);
       declare_subsection<FeCrystalSettings>(prm);
       declare_subsection<OutputSettings>(prm);
+      declare_subsection<BandsStageSettings>(prm);
     }
 
     /// print_info() text of a deal.II exception, on one line.
@@ -260,6 +261,9 @@ namespace softcrystal
     parse_subsection(prm, scene.fe, where);
     parse_subsection(prm, scene.fe_crystal, where);
     parse_subsection(prm, scene.output, where);
+    parse_subsection(prm, scene.bands, where);
+    for (const std::string &section : prm_subsections(text, ""))
+      scene.sections.insert(section);
 
     // What one subsection takes from another: one crystal, one contact
     // model for every stage.
@@ -277,6 +281,14 @@ namespace softcrystal
     for (unsigned species = 0; species < 2; ++species)
       if (crystal.crystal.count(Species(species)) > 0)
         crystal.materials[species] = scene.material(crystal.crystal.material[species]);
+    if (scene.bands.strains.empty()) // the default: every 5 % from the initial state
+      for (int k = 0; 0.05 * k <= scene.loading.max_strain * (1 + 1e-9); ++k)
+        scene.bands.strains.push_back(0.05 * k);
+    for (const double strain : scene.bands.strains)
+      if (scene.sections.count("Bands") > 0 && strain > scene.loading.max_strain + 1e-12)
+        throw InputError(file.string(), "Bands/strains lists " + short_string(strain),
+                         "strains up to Loading/max strain = " +
+                             short_string(scene.loading.max_strain));
     scene.entries = canonical_entries(prm);
     return scene;
   }

@@ -43,6 +43,10 @@ namespace softcrystal
     FeContactSettings               fe;
     FeCrystalSettings               fe_crystal; ///< crystal, materials, loading filled in
     OutputSettings                  output;
+    BandsStageSettings              bands;
+    /// The top-level subsections the scene file itself opens ("Bands": the
+    /// bands stage runs, stages.registry `when = section:Bands`).
+    std::set<std::string> sections;
     /// Every declared entry with the value in effect (the file's, the
     /// library's or the default), as ("DEM/skin", canonical text): numbers
     /// printed exactly (exact_string), so that 0.10 and 1e-1 are one value.

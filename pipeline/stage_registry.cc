@@ -49,6 +49,8 @@ namespace softcrystal
       return selected(stage.name);
     if (stage.when.rfind("with:", 0) == 0)
       return selected(stage.when.substr(5));
+    if (stage.when.rfind("section:", 0) == 0)
+      return scene.sections.count(stage.when.substr(8)) > 0;
     if (stage.when.rfind("option:", 0) == 0)
       {
         const auto option = options.find(stage.when.substr(7));

@@ -34,6 +34,8 @@ target_link_libraries(dem_tests PRIVATE sc_dem)
 softcrystal_test(dem_verification_tests unit/test_dem_verification.cc unit/test_minimiser.cc unit/test_periodic.cc
                  unit/test_contact_laws.cc unit/test_disk_compliance.cc unit/test_multi_contact.cc)
 target_link_libraries(dem_verification_tests PRIVATE sc_dem)
+softcrystal_test(bands_tests unit/test_bands.cc)
+target_link_libraries(bands_tests PRIVATE sc_bands)
 
 if(SOFTCRYSTAL_WITH_FEM)
   # The FE building blocks and solvers.

@@ -160,7 +160,9 @@ namespace
         {"Materials/library", {"materials-copy.prm"}},
         {"Minimiser/method", {"lbfgs"}},
         {"Output/folder", {"elsewhere"}},
-        {"Output/stages", {"em", "dem, em, fe-crystal"}}};
+        {"Output/stages", {"em", "dem, em, fe-crystal"}},
+        {"Bands/cells", {"centre", "periodic"}},
+        {"Bands/strains", {"0, 0.02", "0.01"}}};
     if (const auto it = special.find(path); it != special.end())
       return it->second;
     if (value == "true" || value == "false")

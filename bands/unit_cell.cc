@@ -1,0 +1,164 @@
+// The contact search and the Bloch dynamical matrix of a periodic cell
+// (equations in unit_cell.h).
+#include "bands/unit_cell.h"
+
+#include "common/errors.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <sstream>
+
+namespace softcrystal
+{
+  Eigen::Matrix2d UnitCell::reciprocal() const
+  {
+    return 2 * M_PI * lattice.inverse().transpose();
+  }
+
+  namespace
+  {
+    /// Whether (p, q, shift) is the one of the pair's two descriptions
+    /// (p, q, m) and (q, p, -m) that the cell keeps.
+    bool counted_once(const int p, const int q, const Eigen::Vector2i &shift)
+    {
+      if (p != q)
+        return p < q;
+      return shift[0] > 0 || (shift[0] == 0 && shift[1] > 0);
+    }
+
+    /// The largest |m_i| for which an image can reach: the distance between
+    /// the lines of cells along t_i is area / |t_other|.
+    Eigen::Vector2i image_range(const UnitCell &cell, const double reach)
+    {
+      const double width  = cell.lattice.col(0).norm() + cell.lattice.col(1).norm();
+      const double height0 = cell.area() / cell.lattice.col(1).norm();
+      const double height1 = cell.area() / cell.lattice.col(0).norm();
+      return {int(std::ceil((reach + width) / height0)), int(std::ceil((reach + width) / height1))};
+    }
+  } // namespace
+
+  void find_contacts(UnitCell &cell, const LawSet &laws, const SpringSettings &settings)
+  {
+    require_setting(settings.tangential_ratio, "tangential ratio", settings.tangential_ratio >= 0,
+            ">= 0");
+    require_setting(settings.contact_tolerance, "contact tolerance", settings.contact_tolerance >= 0,
+            ">= 0 mm");
+    if (!(cell.area() > 0) || !std::isfinite(cell.area()))
+      throw InputError("unit cell", "lattice vectors are parallel or not finite",
+                       "two independent lattice vectors");
+    cell.contacts.clear();
+    double largest = 0;
+    for (const CellParticle &particle : cell.particles)
+      largest = std::max(largest, particle.radius);
+    const Eigen::Vector2i range = image_range(cell, 2 * largest + settings.contact_tolerance);
+    const int             n     = int(cell.particles.size());
+    for (int p = 0; p < n; ++p)
+      for (int q = p; q < n; ++q)
+        for (int m0 = -range[0]; m0 <= range[0]; ++m0)
+          for (int m1 = -range[1]; m1 <= range[1]; ++m1)
+            {
+              const Eigen::Vector2i shift(m0, m1);
+              if (!counted_once(p, q, shift))
+                continue;
+              const Eigen::Vector2d branch   = cell.image(q, shift) - cell.particles[p].position;
+              const double          distance = branch.norm();
+              const double          overlap =
+                  cell.particles[p].radius + cell.particles[q].radius - distance;
+              if (overlap < -settings.contact_tolerance)
+                continue;
+              const LawSet::Law &law =
+                  laws.pair(cell.particles[p].species, cell.particles[q].species);
+              CellContact contact;
+              contact.p        = p;
+              contact.q        = q;
+              contact.shift    = shift;
+              contact.normal   = branch / distance;
+              contact.distance = distance;
+              contact.overlap  = overlap;
+              const ForceAndStiffness response = law.force_and_stiffness(std::max(overlap, 0.0));
+              contact.force                    = response.force;
+              // Contacts of the undeformed crystal sit at zero overlap: the
+              // tangent there is the onset stiffness, not the law's 0 outside.
+              contact.k_normal  = overlap > 0 ? response.stiffness : law.onset_stiffness();
+              contact.k_tangent = settings.tangential_ratio * contact.k_normal;
+              cell.contacts.push_back(contact);
+            }
+  }
+
+  Eigen::MatrixXcd bloch_stiffness(const UnitCell &cell, const Eigen::Vector2d &k,
+                                   const bool prestress)
+  {
+    using Complex = std::complex<double>;
+    Eigen::MatrixXcd K = Eigen::MatrixXcd::Zero(cell.dofs(), cell.dofs());
+    for (const CellContact &c : cell.contacts)
+      {
+        const Eigen::Vector2d n = c.normal;
+        const Eigen::Vector2d s(-n[1], n[0]);
+        const double          radius_p = cell.particles[c.p].radius;
+        const double          radius_q = cell.particles[c.q].radius;
+        Eigen::Matrix<double, 6, 1> b_n, b_t;
+        b_n << -n[0], -n[1], 0, n[0], n[1], 0;
+        b_t << -s[0], -s[1], -radius_p, s[0], s[1], -radius_q;
+        Eigen::Matrix<double, 6, 6> element =
+            c.k_normal * b_n * b_n.transpose() + c.k_tangent * b_t * b_t.transpose();
+        if (prestress && c.force != 0)
+          {
+            const Eigen::Matrix2d transverse =
+                -(c.force / c.distance) * (Eigen::Matrix2d::Identity() - n * n.transpose());
+            element.block<2, 2>(0, 0) += transverse;
+            element.block<2, 2>(3, 3) += transverse;
+            element.block<2, 2>(0, 3) -= transverse;
+            element.block<2, 2>(3, 0) -= transverse;
+          }
+        const Complex phase =
+            std::exp(Complex(0, k.dot(cell.lattice * c.shift.cast<double>())));
+        const int p = 3 * c.p, q = 3 * c.q;
+        K.block<3, 3>(p, p) += element.block<3, 3>(0, 0).cast<Complex>();
+        K.block<3, 3>(q, q) += element.block<3, 3>(3, 3).cast<Complex>();
+        K.block<3, 3>(p, q) += element.block<3, 3>(0, 3).cast<Complex>() * phase;
+        K.block<3, 3>(q, p) += element.block<3, 3>(3, 0).cast<Complex>() * std::conj(phase);
+      }
+    return K;
+  }
+
+  Eigen::VectorXd angular_frequencies(const UnitCell &cell, const Eigen::Vector2d &k,
+                                      const bool prestress)
+  {
+    Eigen::MatrixXcd D = bloch_stiffness(cell, k, prestress);
+    Eigen::VectorXd  scale(cell.dofs());
+    for (std::size_t i = 0; i < cell.particles.size(); ++i)
+      {
+        const CellParticle &particle = cell.particles[i];
+        scale[3 * i]                 = 1 / std::sqrt(particle.mass);
+        scale[3 * i + 1]             = 1 / std::sqrt(particle.mass);
+        scale[3 * i + 2]             = 1 / std::sqrt(particle.inertia);
+      }
+    D = scale.asDiagonal() * D * scale.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd> solver(D, Eigen::EigenvaluesOnly);
+    if (solver.info() != Eigen::Success)
+      throw NumericalError("bands: the eigensolver did not converge at k = (" +
+                           std::to_string(k[0]) + ", " + std::to_string(k[1]) + ") 1/mm");
+    const Eigen::VectorXd squared = solver.eigenvalues();
+    const double          largest = std::max(std::abs(squared.maxCoeff()), 1e-300);
+    Eigen::VectorXd       omega(squared.size());
+    for (int i = 0; i < squared.size(); ++i)
+      {
+        if (!std::isfinite(squared[i]))
+          throw NumericalError("bands: a non-finite eigenvalue at k = (" + std::to_string(k[0]) +
+                               ", " + std::to_string(k[1]) + ") 1/mm");
+        if (squared[i] < -1e-9 * largest)
+          {
+            std::ostringstream what;
+            what << "bands: the cell is unstable at k = (" << k[0] << ", " << k[1]
+                 << ") 1/mm: w^2 = " << squared[i]
+                 << " 1/s^2 < 0 (the pre-stress stiffness makes a mode soft; try without it)";
+            throw NumericalError(what.str());
+          }
+        omega[i] = std::sqrt(std::max(squared[i], 0.0));
+      }
+    return omega;
+  }
+} // namespace softcrystal
