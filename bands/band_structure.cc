@@ -10,7 +10,7 @@ namespace softcrystal
     BandStructure         result;
     const Eigen::Matrix2d reciprocal = cell.reciprocal();
     result.length                    = cell.mean_lattice_length();
-    result.path = sample_path(irreducible_path(reciprocal), settings.points_per_segment);
+    result.path   = sample_path(irreducible_path(reciprocal), settings.points_per_segment);
     const auto hz = [&](const Eigen::Vector2d &k) -> Eigen::VectorXd {
       return angular_frequencies(cell, k, settings.springs.prestress) / (2 * M_PI);
     };

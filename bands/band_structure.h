@@ -28,8 +28,8 @@ namespace softcrystal
   struct BandStructure
   {
     std::vector<PathSample>      path;
-    std::vector<Eigen::VectorXd> path_hz; ///< per path sample, ascending
-    std::vector<BandGap>         gaps;    ///< complete gaps [Hz], touchings marked
+    std::vector<Eigen::VectorXd> path_hz;    ///< per path sample, ascending
+    std::vector<BandGap>         gaps;       ///< complete gaps [Hz], touchings marked
     double                       length = 0; ///< A [mm]
   };
 

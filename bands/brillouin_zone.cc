@@ -33,8 +33,8 @@ namespace softcrystal
       for (const Eigen::Vector2d &p : result)
         if (unique.empty() || (p - unique.back()).norm() > 1e-9 * (p.norm() + 1e-300))
           unique.push_back(p);
-      while (unique.size() > 1 && (unique.front() - unique.back()).norm() <=
-                                      1e-9 * (unique.front().norm() + 1e-300))
+      while (unique.size() > 1 &&
+             (unique.front() - unique.back()).norm() <= 1e-9 * (unique.front().norm() + 1e-300))
         unique.pop_back();
       return unique;
     }
@@ -81,16 +81,15 @@ namespace softcrystal
 
   std::vector<KPoint> irreducible_path(const Eigen::Matrix2d &reciprocal)
   {
-    Polygon quarter = brillouin_zone(reciprocal);
-    quarter         = clip(quarter, Eigen::Vector2d(-1, 0), 0); // kx >= 0
-    quarter         = clip(quarter, Eigen::Vector2d(0, -1), 0); // ky >= 0
-    quarter         = without_collinear(quarter);
+    Polygon quarter    = brillouin_zone(reciprocal);
+    quarter            = clip(quarter, Eigen::Vector2d(-1, 0), 0); // kx >= 0
+    quarter            = clip(quarter, Eigen::Vector2d(0, -1), 0); // ky >= 0
+    quarter            = without_collinear(quarter);
     const double scale = reciprocal.col(0).norm() + reciprocal.col(1).norm();
     // Counter-clockwise from Gamma: the kx axis first, the ky axis last.
-    const auto gamma = std::min_element(quarter.begin(), quarter.end(),
-                                        [](const auto &a, const auto &b) {
-                                          return a.norm() < b.norm();
-                                        });
+    const auto gamma =
+        std::min_element(quarter.begin(), quarter.end(),
+                         [](const auto &a, const auto &b) { return a.norm() < b.norm(); });
     std::rotate(quarter.begin(), gamma, quarter.end());
     const bool square_symmetric =
         std::abs(reciprocal.col(0).norm() - reciprocal.col(1).norm()) < 1e-9 * scale &&
@@ -120,9 +119,10 @@ namespace softcrystal
   }
 
   std::vector<PathSample> sample_path(const std::vector<KPoint> &corners,
-                                      const int points_per_segment)
+                                      const int                  points_per_segment)
   {
-    require_setting(double(points_per_segment), "points per segment", points_per_segment >= 1, ">= 1");
+    require_setting(double(points_per_segment), "points per segment", points_per_segment >= 1,
+                    ">= 1");
     double longest = 0;
     for (std::size_t i = 1; i < corners.size(); ++i)
       longest = std::max(longest, (corners[i].k - corners[i - 1].k).norm());
@@ -158,7 +158,7 @@ namespace softcrystal
   }
 
   std::vector<BandGap> complete_gaps(const std::vector<Eigen::VectorXd> &frequencies,
-                                     const double touching)
+                                     const double                        touching)
   {
     std::vector<BandGap> gaps;
     if (frequencies.empty())

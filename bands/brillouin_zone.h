@@ -40,8 +40,8 @@ namespace softcrystal
 
   struct PathSample
   {
-    double      coordinate = 0; ///< distance along the path [1/mm]
-    KPoint      point;
+    double coordinate = 0; ///< distance along the path [1/mm]
+    KPoint point;
   };
 
   /// The path with about `points_per_segment` samples per (longest) segment,
@@ -53,14 +53,14 @@ namespace softcrystal
 
   struct BandGap
   {
-    int    below = 0;          ///< the band under the gap (0-based)
+    int    below = 0; ///< the band under the gap (0-based)
     double lower = 0, upper = 0;
-    bool   touching = false;   ///< narrower than the touching threshold
+    bool   touching = false; ///< narrower than the touching threshold
   };
 
   /// The gaps of the bands `frequencies[point][band]` (ascending per point),
   /// touchings included and marked.  Gaps at zero (under the acoustic
   /// bands) are not gaps.
   std::vector<BandGap> complete_gaps(const std::vector<Eigen::VectorXd> &frequencies,
-                                     double touching);
+                                     double                              touching);
 } // namespace softcrystal

@@ -81,8 +81,8 @@ namespace softcrystal
         if (state.species[i] == 0)
           {
             // A periodic crystal has no centre: any large disk will do.
-            const double d = state.periodic.any() ? double(i) : std::hypot(state.x[i] - cx,
-                                                                            state.y[i] - cy);
+            const double d =
+                state.periodic.any() ? double(i) : std::hypot(state.x[i] - cx, state.y[i] - cy);
             if (d < dist)
               {
                 dist = d;
@@ -96,8 +96,8 @@ namespace softcrystal
   FoundCell primitive_cell(const Configuration &state, const double a,
                            const SpeciesInertia &inertia, const CellSearch &search)
   {
-    require_setting(search.tolerance, "symmetry tolerance", search.tolerance > 0 && search.tolerance < 0.5,
-            "(0, 0.5) lattice constants");
+    require_setting(search.tolerance, "symmetry tolerance",
+                    search.tolerance > 0 && search.tolerance < 0.5, "(0, 0.5) lattice constants");
     FoundCell found;
     const int centre = centre_disk(state);
     if (centre < 0)
@@ -115,7 +115,8 @@ namespace softcrystal
 
     std::vector<Eigen::Vector2d> candidates;
     for (std::size_t j = 0; j < view.size(); ++j)
-      if (view.species(j) == 0 && int(j) != centre && view.relative(j).norm() <= candidate_radius * a)
+      if (view.species(j) == 0 && int(j) != centre &&
+          view.relative(j).norm() <= candidate_radius * a)
         candidates.push_back(view.relative(j));
     if (state.periodic.x)
       candidates.emplace_back(state.periodic.lx, 0);
@@ -147,7 +148,7 @@ namespace softcrystal
       std::vector<Candidate> order = measured;
       if (!only_valid)
         std::stable_sort(order.begin(), order.end(),
-                         [](const Candidate &u, const Candidate &v) { return u.miss < v.miss; });
+                              [](const Candidate &u, const Candidate &v) { return u.miss < v.miss; });
       std::vector<Candidate> basis;
       for (const Candidate &c : order)
         {
@@ -198,8 +199,8 @@ namespace softcrystal
         if (angle(options[i]) < angle(options[best]) - 1e-9)
           best = i;
       const Eigen::Vector2d first = options[best], second = best < 2 ? t2 : t1;
-      t1                          = first;
-      t2                          = cross(first, second) > 0 ? second : Eigen::Vector2d(-second);
+      t1 = first;
+      t2 = cross(first, second) > 0 ? second : Eigen::Vector2d(-second);
     }
 
     UnitCell cell;
@@ -227,8 +228,25 @@ namespace softcrystal
             cell.particles.push_back(particle);
           }
 
-    // Every core particle must be a lattice image of exactly one of the cell's.
+    // Every core particle must be a lattice image of exactly one of the
+    // cell's; a cell of a centre that is not periodic is the thesis's cut,
+    // which only has to hold a disk of each species of the core.
     const Eigen::Vector2d origin(state.x[centre], state.y[centre]);
+    if (!found.periodic)
+      {
+        for (const std::size_t i : core)
+          if (std::none_of(cell.particles.begin(), cell.particles.end(),
+                           [&](const CellParticle &p) { return p.species == view.species(i); }))
+            {
+              found.reason +=
+                  "; the cell holds no disk of species " + std::to_string(view.species(i));
+              found.mismatch = worst / a;
+              return found;
+            }
+        found.cell     = cell;
+        found.mismatch = worst / a;
+        return found;
+      }
     for (const std::size_t i : core)
       {
         int matches = 0;
@@ -236,8 +254,8 @@ namespace softcrystal
           {
             if (particle.species != view.species(i))
               continue;
-            const Eigen::Vector2d d = view.relative(i) - (particle.position - origin);
-            const Eigen::Vector2d m = (inverse * d).array().round().matrix();
+            const Eigen::Vector2d d        = view.relative(i) - (particle.position - origin);
+            const Eigen::Vector2d m        = (inverse * d).array().round().matrix();
             Eigen::Vector2d       residual = d - cell.lattice * m;
             state.periodic.minimum_image(residual[0], residual[1]);
             if (residual.norm() <= tiling * std::max(1.0, m.cwiseAbs().sum()))

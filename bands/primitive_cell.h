@@ -49,10 +49,10 @@ namespace softcrystal
 
   struct FoundCell
   {
-    std::optional<UnitCell> cell;          ///< empty when no cell tiles the centre
+    std::optional<UnitCell> cell;             ///< empty when no cell tiles the centre
     bool                    periodic = false; ///< its vectors are within the tolerance
-    double                  mismatch = 0;  ///< worst landing distance of the lattice vectors / a
-    std::string             reason;        ///< why it is not periodic, or why there is none
+    double                  mismatch = 0;     ///< worst landing distance of the lattice vectors / a
+    std::string             reason;           ///< why it is not periodic, or why there is none
   };
 
   /// The primitive cell of `state` (lattice constant a [mm]), particles

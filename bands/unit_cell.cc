@@ -13,10 +13,7 @@
 
 namespace softcrystal
 {
-  Eigen::Matrix2d UnitCell::reciprocal() const
-  {
-    return 2 * M_PI * lattice.inverse().transpose();
-  }
+  Eigen::Matrix2d UnitCell::reciprocal() const { return 2 * M_PI * lattice.inverse().transpose(); }
 
   namespace
   {
@@ -33,7 +30,7 @@ namespace softcrystal
     /// the lines of cells along t_i is area / |t_other|.
     Eigen::Vector2i image_range(const UnitCell &cell, const double reach)
     {
-      const double width  = cell.lattice.col(0).norm() + cell.lattice.col(1).norm();
+      const double width   = cell.lattice.col(0).norm() + cell.lattice.col(1).norm();
       const double height0 = cell.area() / cell.lattice.col(1).norm();
       const double height1 = cell.area() / cell.lattice.col(0).norm();
       return {int(std::ceil((reach + width) / height0)), int(std::ceil((reach + width) / height1))};
@@ -43,9 +40,9 @@ namespace softcrystal
   void find_contacts(UnitCell &cell, const LawSet &laws, const SpringSettings &settings)
   {
     require_setting(settings.tangential_ratio, "tangential ratio", settings.tangential_ratio >= 0,
-            ">= 0");
-    require_setting(settings.contact_tolerance, "contact tolerance", settings.contact_tolerance >= 0,
-            ">= 0 mm");
+                    ">= 0");
+    require_setting(settings.contact_tolerance, "contact tolerance",
+                    settings.contact_tolerance >= 0, ">= 0 mm");
     if (!(cell.area() > 0) || !std::isfinite(cell.area()))
       throw InputError("unit cell", "lattice vectors are parallel or not finite",
                        "two independent lattice vectors");
@@ -65,19 +62,18 @@ namespace softcrystal
                 continue;
               const Eigen::Vector2d branch   = cell.image(q, shift) - cell.particles[p].position;
               const double          distance = branch.norm();
-              const double          overlap =
-                  cell.particles[p].radius + cell.particles[q].radius - distance;
+              const double overlap = cell.particles[p].radius + cell.particles[q].radius - distance;
               if (overlap < -settings.contact_tolerance)
                 continue;
               const LawSet::Law &law =
                   laws.pair(cell.particles[p].species, cell.particles[q].species);
               CellContact contact;
-              contact.p        = p;
-              contact.q        = q;
-              contact.shift    = shift;
-              contact.normal   = branch / distance;
-              contact.distance = distance;
-              contact.overlap  = overlap;
+              contact.p                        = p;
+              contact.q                        = q;
+              contact.shift                    = shift;
+              contact.normal                   = branch / distance;
+              contact.distance                 = distance;
+              contact.overlap                  = overlap;
               const ForceAndStiffness response = law.force_and_stiffness(std::max(overlap, 0.0));
               contact.force                    = response.force;
               // Contacts of the undeformed crystal sit at zero overlap: the
@@ -91,14 +87,14 @@ namespace softcrystal
   Eigen::MatrixXcd bloch_stiffness(const UnitCell &cell, const Eigen::Vector2d &k,
                                    const bool prestress)
   {
-    using Complex = std::complex<double>;
+    using Complex      = std::complex<double>;
     Eigen::MatrixXcd K = Eigen::MatrixXcd::Zero(cell.dofs(), cell.dofs());
     for (const CellContact &c : cell.contacts)
       {
-        const Eigen::Vector2d n = c.normal;
-        const Eigen::Vector2d s(-n[1], n[0]);
-        const double          radius_p = cell.particles[c.p].radius;
-        const double          radius_q = cell.particles[c.q].radius;
+        const Eigen::Vector2d       n = c.normal;
+        const Eigen::Vector2d       s(-n[1], n[0]);
+        const double                radius_p = cell.particles[c.p].radius;
+        const double                radius_q = cell.particles[c.q].radius;
         Eigen::Matrix<double, 6, 1> b_n, b_t;
         b_n << -n[0], -n[1], 0, n[0], n[1], 0;
         b_t << -s[0], -s[1], -radius_p, s[0], s[1], -radius_q;
@@ -113,9 +109,8 @@ namespace softcrystal
             element.block<2, 2>(0, 3) -= transverse;
             element.block<2, 2>(3, 0) -= transverse;
           }
-        const Complex phase =
-            std::exp(Complex(0, k.dot(cell.lattice * c.shift.cast<double>())));
-        const int p = 3 * c.p, q = 3 * c.q;
+        const Complex phase = std::exp(Complex(0, k.dot(cell.lattice * c.shift.cast<double>())));
+        const int     p = 3 * c.p, q = 3 * c.q;
         K.block<3, 3>(p, p) += element.block<3, 3>(0, 0).cast<Complex>();
         K.block<3, 3>(q, q) += element.block<3, 3>(3, 3).cast<Complex>();
         K.block<3, 3>(p, q) += element.block<3, 3>(0, 3).cast<Complex>() * phase;

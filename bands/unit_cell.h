@@ -51,13 +51,13 @@ namespace softcrystal
   struct CellContact
   {
     int             p = 0, q = 0;
-    Eigen::Vector2i shift{0, 0};    ///< q's image is x_q + T shift
-    Eigen::Vector2d normal{1, 0};   ///< unit, from p to q's image
-    double          distance  = 0;  ///< centre distance [mm]
-    double          overlap   = 0;  ///< R_p + R_q - distance [mm]
-    double          force     = 0;  ///< static normal force f(overlap) [N]
-    double          k_normal  = 0;  ///< df/d delta at the static overlap [N/mm]
-    double          k_tangent = 0;  ///< ratio * k_normal [N/mm]
+    Eigen::Vector2i shift{0, 0};   ///< q's image is x_q + T shift
+    Eigen::Vector2d normal{1, 0};  ///< unit, from p to q's image
+    double          distance  = 0; ///< centre distance [mm]
+    double          overlap   = 0; ///< R_p + R_q - distance [mm]
+    double          force     = 0; ///< static normal force f(overlap) [N]
+    double          k_normal  = 0; ///< df/d delta at the static overlap [N/mm]
+    double          k_tangent = 0; ///< ratio * k_normal [N/mm]
   };
 
   struct UnitCell

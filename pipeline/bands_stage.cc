@@ -143,12 +143,12 @@ namespace softcrystal
         for (const std::string &name : names)
           {
             const Eigen::Matrix2d T = found.cell ? cell.lattice : Eigen::Matrix2d::Zero();
-            states_ += state_rows().row({name, strain, std::string(loading ? "loading" : "unloading"),
-                                         cell_kind, long(found.cell ? 1 : 0),
-                                         long(found.periodic ? 1 : 0),
-                                         long(cell.particles.size()), long(cell.contacts.size()),
-                                         T(0, 0), T(1, 0), T(0, 1), T(1, 1), found.mismatch}) +
-                       "\n";
+            states_ +=
+                state_rows().row({name, strain, std::string(loading ? "loading" : "unloading"),
+                                  cell_kind, long(found.cell ? 1 : 0), long(found.periodic ? 1 : 0),
+                                  long(cell.particles.size()), long(cell.contacts.size()), T(0, 0),
+                                  T(1, 0), T(0, 1), T(1, 1), found.mismatch}) +
+                "\n";
             if (found.cell && !found.periodic)
               {
                 ++approximate_[cell_kind];
@@ -187,7 +187,8 @@ namespace softcrystal
                 << " zone grid and the path: `bands/gaps.csv`; the states and their cells: "
                    "`bands/states.csv`.\n";
         for (const auto &[kind, count] : approximate_)
-          summary << "\n" << count << " " << kind
+          summary << "\n"
+                  << count << " " << kind
                   << " states are not periodic within the symmetry tolerance ("
                   << settings_.symmetry_tolerance
                   << " a): their cell is the nearest equivalent disks' (worst mismatch "
@@ -208,8 +209,8 @@ namespace softcrystal
         return nondimensional_frequency(hz, bands.length, speed_);
       }
 
-      void write_listed(const std::string &name, const std::string &cell_kind,
-                        const UnitCell &cell, const BandStructure &bands) const
+      void write_listed(const std::string &name, const std::string &cell_kind, const UnitCell &cell,
+                        const BandStructure &bands) const
       {
         const std::filesystem::path dir    = folder_ / name;
         const std::string           suffix = cell_kind == "centre" ? "" : "_" + cell_kind;
@@ -225,11 +226,10 @@ namespace softcrystal
         std::string     text = rows.header() + "\n";
         for (std::size_t i = 0; i < bands.path.size(); ++i)
           {
-            const PathSample      &sample = bands.path[i];
-            std::vector<CurveRows::Value> values = {sample.coordinate, sample.point.k[0],
-                                                    sample.point.k[1],
-                                                    sample.point.label.empty() ? std::string("-")
-                                                                               : sample.point.label};
+            const PathSample             &sample = bands.path[i];
+            std::vector<CurveRows::Value> values = {
+                sample.coordinate, sample.point.k[0], sample.point.k[1],
+                sample.point.label.empty() ? std::string("-") : sample.point.label};
             for (int b = 0; b < branches; ++b)
               values.push_back(bands.path_hz[i][b]);
             for (int b = 0; b < branches; ++b)
@@ -243,7 +243,7 @@ namespace softcrystal
                                                      {"y_mm", "%.8g"},
                                                      {"radius_mm", "%.8g"},
                                                      {"species", "%ld"}});
-        std::string cell_text = cell_rows.header() + "\n";
+        std::string     cell_text = cell_rows.header() + "\n";
         for (int c = 0; c < 2; ++c)
           cell_text += cell_rows.row({std::string(c == 0 ? "t1" : "t2"), cell.lattice(0, c),
                                       cell.lattice(1, c), 0.0, long(-1)}) +
@@ -255,13 +255,13 @@ namespace softcrystal
         write_file_atomically(dir / ("cell" + suffix + ".csv"), cell_text);
       }
 
-      BandsStageSettings          settings_;
-      const LawSet               &laws_;
-      std::filesystem::path       folder_;
-      SpeciesInertia              inertia_;
-      double                      speed_, lattice_constant_;
-      std::string                 gaps_, touchings_, states_;
-      std::vector<std::string>    missing_;
+      BandsStageSettings            settings_;
+      const LawSet                 &laws_;
+      std::filesystem::path         folder_;
+      SpeciesInertia                inertia_;
+      double                        speed_, lattice_constant_;
+      std::string                   gaps_, touchings_, states_;
+      std::vector<std::string>      missing_;
       std::map<std::string, long>   approximate_;
       std::map<std::string, double> worst_;
     };
@@ -273,18 +273,18 @@ namespace softcrystal
                      const std::string &cell_kind, BandsRecorder &recorder, Progress &progress,
                      const double progress_from, const double progress_share)
     {
-      const BandsStageSettings &settings = scene.bands;
-      const LawSet              laws     = scene.laws(table, crystal);
-      DemSystem   system = make_em_system(crystal, scene.densities(), laws,
-                                          scene.dem.skin * crystal.smallest_radius());
-      std::size_t next_listed = 0;
-      long        increment   = 0;
-      const bool  listed_zero = !settings.strains.empty() && settings.strains.front() == 0;
+      const BandsStageSettings &settings    = scene.bands;
+      const LawSet              laws        = scene.laws(table, crystal);
+      DemSystem                 system      = make_em_system(crystal, scene.densities(), laws,
+                                                             scene.dem.skin * crystal.smallest_radius());
+      std::size_t               next_listed = 0;
+      long                      increment   = 0;
+      const bool listed_zero = !settings.strains.empty() && settings.strains.front() == 0;
       if (listed_zero)
         next_listed = 1;
       const double tolerance = 0.5 * scene.minimiser.increment;
       EmObserver   observer;
-      observer.snapshot      = [&](const std::string &label, const DemSystem &s) {
+      observer.snapshot = [&](const std::string &label, const DemSystem &s) {
         if (label == "initial" && listed_zero)
           recorder.add({"initial"}, 0, true, cell_kind, s.configuration(), true);
         if (label == "unloaded" && settings.unloaded)
@@ -302,7 +302,7 @@ namespace softcrystal
           recorder.add(names, r.strain, r.loading, cell_kind, s.configuration(),
                        names.front().rfind("inc", 0) != 0);
       };
-      observer.progress  = [&](const double done, const EmRow &r) {
+      observer.progress = [&](const double done, const EmRow &r) {
         char text[120];
         std::snprintf(text, sizeof text, "%s cell strain=%.4f", cell_kind.c_str(), r.strain);
         progress.update(progress_from + progress_share * done, text);
@@ -314,14 +314,14 @@ namespace softcrystal
   int run_bands(const Scene &scene, const std::filesystem::path &out, const bool pictures,
                 const bool quiet)
   {
-    const auto          start = std::chrono::steady_clock::now();
-    const ContactTable  table = scene.contact_table();
-    const Crystal       walled = build_crystal(scene.crystal);
-    const LawSet        laws   = scene.laws(table, walled);
-    BandsRecorder       recorder(scene, laws, out);
-    Progress            progress("bands " + scene.name);
+    const auto                start  = std::chrono::steady_clock::now();
+    const ContactTable        table  = scene.contact_table();
+    const Crystal             walled = build_crystal(scene.crystal);
+    const LawSet              laws   = scene.laws(table, walled);
+    BandsRecorder             recorder(scene, laws, out);
+    Progress                  progress("bands " + scene.name);
     const BandsStageSettings &settings = scene.bands;
-    const double share = settings.centre_cell && settings.periodic_cell ? 0.5 : 1.0;
+    const double              share    = settings.centre_cell && settings.periodic_cell ? 0.5 : 1.0;
     if (settings.centre_cell)
       record_path(scene, walled, table, "centre", recorder, progress, 0, share);
     if (settings.periodic_cell)
@@ -338,8 +338,7 @@ namespace softcrystal
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_file_atomically(out / "timing.txt", "wall_seconds: " + std::to_string(seconds) + "\n");
     if (!quiet)
-      std::cout << "bands: " << scene.name << " -> " << out.string() << " (" << seconds
-                << " s)\n";
+      std::cout << "bands: " << scene.name << " -> " << out.string() << " (" << seconds << " s)\n";
     return 0;
   }
 

@@ -69,6 +69,28 @@ if kind == "study":
     fig.suptitle(path.parent.name); fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
     sys.exit(0)
 
+if kind == "study-gaps":
+    # A study's band gaps (pipeline/study_command.cc): the gap edges of each
+    # listed state against the first swept parameter.
+    path = folder
+    rows = list(csv.DictReader(open(path)))
+    swept = list(rows[0].keys())[1]
+    states = list(dict.fromkeys(r["state"] for r in rows))
+    fig, axes = plt.subplots(1, len(states), figsize=(4 * len(states), 4), squeeze=False)
+    for ax, state in zip(axes.flat, states):
+        for cell, colour in (("centre", "tab:blue"), ("periodic", "tab:red")):
+            pts = [r for r in rows if r["state"] == state and r["cell"] == cell]
+            for i, r in enumerate(pts):
+                x = float(r[swept])
+                ax.plot([x, x], [float(r["lower"]), float(r["upper"])], "-", color=colour, lw=4,
+                        alpha=0.5, label=f"{cell} cell" if i == 0 else None)
+        ax.set_xlabel(swept); ax.set_ylabel("complete gaps, w A / (2 pi c)")
+        ax.set_title(state); ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    fig.tight_layout(); fig.savefig(path.with_suffix(".png"), dpi=110)
+    sys.exit(0)
+
 if kind == "contact-curves":
     # Every FE row of a contact table: its curve (points) and the fitted law
     # (line), like the thesis's figure 5.6.  Identical pairs come from the

@@ -14,6 +14,7 @@
 #include "pipeline/stage_registry.h"
 #include "pipeline/table_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
@@ -55,6 +56,38 @@ namespace softcrystal
             }
           md << '\n';
         }
+      return md.str();
+    }
+
+    /// The bands stage's part of the report: its summary, the complete gaps
+    /// of the listed states, the gap map and the dispersion figures.
+    std::string bands_section(const std::filesystem::path &out)
+    {
+      namespace fs = std::filesystem;
+      std::ostringstream md;
+      md << "## " << find_stage("bands").title << "\n\n"
+         << read_file(out / "bands" / "summary.md") << "\n";
+      const CsvRows gaps = parse_csv(read_file(out / "bands" / "gaps.csv"), "bands/gaps.csv");
+      md << "Complete gaps of the listed states (w~; Hz):\n\n| state | strain | cell | w~ | Hz "
+            "|\n|---|---|---|---|---|\n";
+      for (const auto &row : gaps.rows)
+        if (row.fields[0].rfind("inc", 0) != 0)
+          md << "| " << row.fields[0] << " | " << row.fields[1] << " | " << row.fields[2] << " | "
+             << row.fields[3] << " - " << row.fields[4] << " | " << row.fields[5] << " - "
+             << row.fields[6] << " |\n";
+      md << "\n";
+      if (fs::exists(out / "bands" / "gap_map.png"))
+        md << "![gap map](bands/gap_map.png)\n\n";
+      std::vector<fs::path> figures;
+      for (const auto &entry : fs::directory_iterator(out / "bands"))
+        if (entry.is_directory())
+          for (const std::string name : {"dispersion.png", "dispersion_periodic.png"})
+            if (fs::exists(entry.path() / name))
+              figures.push_back(fs::relative(entry.path() / name, out));
+      std::sort(figures.begin(), figures.end());
+      for (const fs::path &figure : figures)
+        md << "![" << figure.parent_path().filename().string() << "](" << figure.string() << ") ";
+      md << "\n\n```\n" << read_file(out / "bands" / "timing.txt") << "```\n\n";
       return md.str();
     }
 
@@ -132,6 +165,8 @@ namespace softcrystal
               md << "![" << label << "](" << stage << "/snapshots/" << label << ".png) ";
           md << "\n\n```\n" << read_file(out / stage / "timing.txt") << "```\n\n";
         }
+      if (fs::exists(out / "bands" / "summary.md"))
+        md << bands_section(out);
       md << "## Stages\n\n| stage | ran | wall time [s] |\n|---|---|---|\n";
       for (const auto &s : stages)
         md << "| " << s.name << " | " << s.note << " | " << std::fixed << std::setprecision(1)

@@ -14,7 +14,10 @@
 // first by all ranks together, then the scenes are shared among the ranks
 // (scene k on rank k mod N); rank 0 writes DIR/summary.csv (peak stress,
 // pair fraction at the largest strain, stress drops, reversibility against
-// the swept parameters) and DIR/summary.png.
+// the swept parameters) and DIR/summary.png; when the scenes have a bands
+// stage, also DIR/gaps.csv (each scene's complete gaps at its listed states,
+// beside the swept values) and DIR/gaps.png (the gap edges against the first
+// swept parameter, one panel per state).
 #include "pipeline/commands.h"
 #include "common/files.h"
 #include "common/prm_text.h"
@@ -43,8 +46,11 @@ namespace softcrystal
       std::vector<std::string> values;
     };
 
-    /// "A/b = 1, 2; C/d = 0:1:3" -> settings (values expanded).
-    std::vector<Setting> parse_settings(const std::string &text, const std::string &where)
+    /// "A/b = 1, 2; C/d = 0:1:3" -> settings (values expanded).  A fixed
+    /// setting (`expand` false) keeps its whole value, lists included:
+    /// "Bands/strains = 0, 0.25" is one value of one entry.
+    std::vector<Setting> parse_settings(const std::string &text, const std::string &where,
+                                        const bool expand = true)
     {
       std::vector<Setting> settings;
       std::stringstream    items(text);
@@ -60,7 +66,9 @@ namespace softcrystal
                              "Subsection/entry = values (a list a, b or a range start:end:count)");
           Setting     s{trim(item.substr(0, equals)), {}};
           std::string values = trim(item.substr(equals + 1));
-          if (std::count(values.begin(), values.end(), ':') == 2)
+          if (!expand)
+            s.values.push_back(values);
+          else if (std::count(values.begin(), values.end(), ':') == 2)
             {
               std::stringstream range(values);
               std::string       a, b, n;
@@ -84,7 +92,7 @@ namespace softcrystal
                 if (!trim(value).empty())
                   s.values.push_back(trim(value));
             }
-          if (s.values.empty())
+          if (s.values.empty() || s.values.front().empty())
             throw InputError(where, s.path + ": no values", "at least one value");
           settings.push_back(s);
         }
@@ -188,9 +196,9 @@ namespace softcrystal
         prm.enter_subsection("Study");
         const fs::path folder =
             study_file.has_parent_path() ? study_file.parent_path() : fs::path(".");
-        const fs::path    base  = folder / trim(prm.get("base scene"));
-        const auto        fixed = parse_settings(prm.get("fixed"), study_file.string() + ": fixed");
-        const auto        sweep = parse_settings(prm.get("sweep"), study_file.string() + ": sweep");
+        const fs::path base = folder / trim(prm.get("base scene"));
+        const auto fixed = parse_settings(prm.get("fixed"), study_file.string() + ": fixed", false);
+        const auto sweep = parse_settings(prm.get("sweep"), study_file.string() + ": sweep");
         const std::string table_name = trim(prm.get("table"));
         prm.leave_subsection();
         if (sweep.empty())
@@ -290,6 +298,41 @@ namespace softcrystal
           }
         write_file_atomically(out / "summary.csv", csv.str());
         make_figures("study", out / "summary.csv", !o->no_pictures);
+        std::ostringstream gaps;
+        bool               any_gaps = false;
+        for (std::size_t k = 0; k < scenes.size(); ++k)
+          {
+            const fs::path file = scenes[k].out / "bands" / "gaps.csv";
+            if (!fs::exists(file))
+              continue;
+            const CsvRows rows = parse_csv(read_file(file), file.string());
+            if (!any_gaps)
+              {
+                gaps << "scene";
+                for (const auto &s : sweep)
+                  gaps << ',' << s.path;
+                for (const std::string &h : rows.header)
+                  gaps << ',' << h;
+                gaps << '\n';
+                any_gaps = true;
+              }
+            for (const auto &row : rows.rows)
+              {
+                if (row.fields.front().rfind("inc", 0) == 0)
+                  continue; // the gap map stays in the scene's folder
+                gaps << scenes[k].name;
+                for (const auto &v : scenes[k].values)
+                  gaps << ',' << v;
+                for (const std::string &f : row.fields)
+                  gaps << ',' << f;
+                gaps << '\n';
+              }
+          }
+        if (any_gaps)
+          {
+            write_file_atomically(out / "gaps.csv", gaps.str());
+            make_figures("study-gaps", out / "gaps.csv", !o->no_pictures);
+          }
         std::cout << csv.str() << "summary: " << (out / "summary.csv").string() << '\n';
         return 0;
       };

@@ -51,7 +51,7 @@ if(SOFTCRYSTAL_WITH_FEM)
   target_link_libraries(stage_keys_tests PRIVATE sc_commands)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
   foreach(command_test bad_input dem_scenes run contact_command table_command study_command
-                       fe_crystal_command)
+                       fe_crystal_command bands_command)
     softcrystal_test(${command_test}_tests pipeline/test_${command_test}.cc)
     target_link_libraries(${command_test}_tests PRIVATE sc_dem)
     add_dependencies(${command_test}_tests softcrystal)

@@ -52,12 +52,12 @@ namespace
 
   // The thesis's ch. 6 crystal: rubber R = 5, PTFE r = 2.5, 9 mm thick.
   constexpr double R = 5, r = 2.5, thickness = 9;
-  const double     a         = std::sqrt(2.0) * (R + r);
-  const double     mass_r    = 1.05e-9 * M_PI * R * R * thickness;
-  const double     mass_p    = 2.15e-9 * M_PI * r * r * thickness;
-  const LawSet     ch6_laws  = species_laws(PowerLawContact(1.3459, 0.1264, 2.9793),
-                                            PowerLawContact(2.5197, 0.2217, 3.3028),
-                                            PowerLawContact(3468, 1706.9, 2.8147));
+  const double     a      = std::sqrt(2.0) * (R + r);
+  const double     mass_r = 1.05e-9 * M_PI * R * R * thickness;
+  const double     mass_p = 2.15e-9 * M_PI * r * r * thickness;
+  const LawSet     ch6_laws =
+      species_laws(PowerLawContact(1.3459, 0.1264, 2.9793), PowerLawContact(2.5197, 0.2217, 3.3028),
+                   PowerLawContact(3468, 1706.9, 2.8147));
 
   UnitCell undeformed_cell()
   {
@@ -120,7 +120,7 @@ TEST(Bands, DiatomicChainHasItsGapBetweenTheTwoMassFrequencies)
   settings.springs = {0.0, 1e-9, false};
   find_contacts(cell, species_laws(spring, spring, spring), settings.springs);
   ASSERT_EQ(cell.contacts.size(), 2u);
-  const BandStructure bands = band_structure(cell, settings);
+  const BandStructure  bands = band_structure(cell, settings);
   std::vector<BandGap> gaps;
   for (const BandGap &g : bands.gaps)
     if (!g.touching)
@@ -137,7 +137,7 @@ TEST(Bands, UndeformedCrystalAtGammaHasTheAnalyticModes)
   find_contacts(cell, ch6_laws, springs);
   ASSERT_EQ(cell.contacts.size(), 4u); // each large disk touches four small ones; 2R < a
   const double          kn = 2.5197, kt = 0.1481 * kn, inverse = 1 / mass_r + 1 / mass_p;
-  const Eigen::VectorXd w = angular_frequencies(cell, {0, 0}, false);
+  const Eigen::VectorXd w   = angular_frequencies(cell, {0, 0}, false);
   const double          top = std::sqrt(2 * (kn + kt) * inverse);
   for (int i = 0; i < 3; ++i)
     EXPECT_LT(w[i], 1e-6 * top) << i;
@@ -202,8 +202,8 @@ TEST(Bands, SupercellFoldsThePrimitiveBands)
         EXPECT_NEAR(w[i], folded[i], 1e-8 * folded.back()) << i;
     }
   BandSettings settings;
-  settings.springs = springs;
-  settings.grid    = 16;
+  settings.springs                = springs;
+  settings.grid                   = 16;
   const BandStructure small_bands = band_structure(cell, settings);
   settings.grid                   = 8; // the same k points, folded
   const BandStructure big_bands   = band_structure(big, settings);
@@ -245,9 +245,9 @@ TEST(Bands, PathOfSquareRectangularAndCentredCells)
   EXPECT_NEAR(path[2].k[0], M_PI / 10, 1e-12);
   EXPECT_NEAR(path[2].k[1], M_PI / 10, 1e-12);
   // The zone of any lattice has the area of the reciprocal cell.
-  const Eigen::Matrix2d               b    = 2 * M_PI * centred.inverse().transpose();
+  const Eigen::Matrix2d              b    = 2 * M_PI * centred.inverse().transpose();
   const std::vector<Eigen::Vector2d> zone = brillouin_zone(b);
-  double                              area = 0;
+  double                             area = 0;
   for (std::size_t i = 0; i < zone.size(); ++i)
     {
       const Eigen::Vector2d &p = zone[i], &q = zone[(i + 1) % zone.size()];
@@ -284,7 +284,7 @@ namespace
     return build_crystal(s);
   }
 
-  const SpeciesInertia ch6_inertia{{1.05e-9 * M_PI * thickness, 2.15e-9 * M_PI * thickness},
+  const SpeciesInertia ch6_inertia{{1.05e-9 * M_PI * thickness, 2.15e-9 * M_PI *thickness},
                                    {0.5, 0.5}};
 } // namespace
 
@@ -302,7 +302,7 @@ TEST(PrimitiveCell, UndeformedCrystalGivesTheSquareCellOfOneLargeAndOneSmall)
                   1e-12 * mass_r);
       UnitCell cell = *found.cell;
       find_contacts(cell, ch6_laws, {0.1481, 1e-6, false});
-      const Eigen::VectorXd w = angular_frequencies(cell, {0, 0}, false);
+      const Eigen::VectorXd w         = angular_frequencies(cell, {0, 0}, false);
       const UnitCell        reference = [] {
         UnitCell c = undeformed_cell();
         find_contacts(c, ch6_laws, {0.1481, 1e-6, false});
