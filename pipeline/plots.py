@@ -166,6 +166,15 @@ if kind == "bands":
             for t in ticks:
                 ax.axvline(t[0], color="0.7", lw=0.6)
             ax.set_xlim(s[0], s[-1]); ax.set_ylim(bottom=0)
+            # Branches of the stiff (hard-hard) contacts sit orders of
+            # magnitude above the others: show the soft ones, say so.
+            tops = sorted(max(float(r[b]) for r in data) for b in branches)
+            median = tops[len(tops) // 2]
+            soft = [t for t in tops if t <= 5 * median]
+            if len(soft) < len(tops):
+                ax.set_ylim(0, 1.15 * soft[-1])
+                ax.text(0.99, 0.99, f"{len(tops) - len(soft)} stiff branches above (to {tops[-1]:.3g})",
+                        transform=ax.transAxes, ha="right", va="top", fontsize=7)
             ax.set_ylabel("normalised frequency w A / (2 pi c)")
             strain = states.get((state_dir.name, cell), {}).get("strain", "?")
             ax.set_title(f"{state_dir.name} ({cell} cell, strain {strain})")
@@ -201,8 +210,10 @@ if kind == "bands":
         ax.plot([x, x], [float(g["lower"]), float(g["upper"])], "-", color=colours[key], lw=1.5,
                 alpha=0.6, label=None if key in seen else f"{key[0]} cell, {key[1]}")
         seen.add(key)
+    ax.set_yscale("log") # the soft contacts' gaps and the stiff pairs' on one figure
     ax.set_xlabel("nominal strain"); ax.set_ylabel("complete gaps, w A / (2 pi c)")
-    ax.set_title(f"gap map: {folder.parent.name}"); ax.grid(alpha=0.3)
+    name = folder.resolve().parent.name if folder.resolve().name == "bands" else folder.resolve().name
+    ax.set_title(f"gap map: {name}"); ax.grid(alpha=0.3, which="both")
     if seen:
         ax.legend(fontsize=8)
     else:
