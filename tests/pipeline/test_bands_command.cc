@@ -5,7 +5,8 @@
 //   figures; every value finite (the writer refuses others);
 // - the undeformed crystal's centre cell and the periodic crystal's cell are
 //   both the square 1 + 1 cell and have the same complete gaps (1 %);
-// - a gap edge in Hz is the w~ edge times c / A;
+// - a gap edge in Hz is the w~ edge times c / A; rigid translations have
+//   zero frequency at Gamma in every listed state of both cells;
 // - `softcrystal run` on a scene with a Bands subsection runs the stage,
 //   reports it, and skips it the second time.
 #include "common/files.h"
@@ -15,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -100,10 +102,21 @@ TEST(BandsCommand, WritesGapsStatesAndDispersionOfBothCells)
   const double a = std::sqrt(2.0) * 7.5, c = std::sqrt((6.05 + 4 * 0.1218 / 3) / 1.05e-9);
   EXPECT_NEAR(initial["centre"][0][2], initial["centre"][0][0] * c / a,
               1e-4 * initial["centre"][0][2]);
-  // The dispersion starts at Gamma with the zero modes.
-  const CsvRows dispersion = rows_of(out / "initial" / "dispersion.csv");
-  EXPECT_EQ(dispersion.rows.front().fields[dispersion.column("label")], "Gamma");
-  EXPECT_LT(std::abs(std::stod(dispersion.rows.front().fields[dispersion.column("f1_hz")])), 1e-3);
+  // Every listed state's dispersion starts at Gamma, where the two rigid
+  // translations have zero frequency (of both cells, loaded or not).
+  for (const std::string state : {"initial", "eps05", "unloaded"})
+    for (const std::string file : {"dispersion.csv", "dispersion_periodic.csv"})
+      {
+        const CsvRows dispersion = rows_of(out / state / file);
+        const auto   &gamma      = dispersion.rows.front().fields;
+        EXPECT_EQ(gamma[dispersion.column("label")], "Gamma");
+        double top = 0;
+        for (std::size_t i = 0; i < dispersion.header.size(); ++i)
+          if (dispersion.header[i].find("_hz") != std::string::npos)
+            top = std::max(top, std::stod(gamma[i]));
+        EXPECT_LT(std::stod(gamma[dispersion.column("f1_hz")]), 1e-6 * top) << state << file;
+        EXPECT_LT(std::stod(gamma[dispersion.column("f2_hz")]), 1e-6 * top) << state << file;
+      }
 }
 
 TEST(BandsCommand, RunsAsAStageOfTheSceneAndIsCached)
