@@ -17,6 +17,12 @@ namespace softcrystal
 
   namespace
   {
+    const PowerLawContact &law_of(const UnitCell &cell, const LawSet &laws, const std::size_t c)
+    {
+      return laws.pair(cell.particles[cell.contacts[c].p].species,
+                       cell.particles[cell.contacts[c].q].species);
+    }
+
     /// Whether (p, q, shift) is the one of the pair's two descriptions
     /// (p, q, m) and (q, p, -m) that the cell keeps.
     bool counted_once(const int p, const int q, const Eigen::Vector2i &shift)
@@ -34,6 +40,89 @@ namespace softcrystal
       const double height0 = cell.area() / cell.lattice.col(1).norm();
       const double height1 = cell.area() / cell.lattice.col(0).norm();
       return {int(std::ceil((reach + width) / height0)), int(std::ceil((reach + width) / height1))};
+    }
+    /// The coupled compliance and the static forces of the multi-contact
+    /// model (find_contacts, unit_cell.h).
+    void couple_contacts(UnitCell &cell, const LawSet &laws, const SpringSettings &settings)
+    {
+      const MultiContactSettings &model = laws.multi_contact;
+      if (!model.enabled)
+        throw InputError("Bands/multi-contact",
+                         "the band structure of the multi-contact model "
+                         "needs the model in the minimiser",
+                         "Contact/model = multi-contact");
+      struct Touch
+      {
+        int             contact;
+        Eigen::Vector2i cell; ///< the instance of the contact touching the disk at cell 0
+        double          angle;
+      };
+      std::vector<std::vector<Touch>> touches(cell.particles.size());
+      for (std::size_t c = 0; c < cell.contacts.size(); ++c)
+        {
+          const CellContact    &contact = cell.contacts[c];
+          const Eigen::Vector2d n       = contact.normal;
+          touches[contact.p].push_back({int(c), {0, 0}, std::atan2(n[1], n[0])});
+          touches[contact.q].push_back({int(c), -contact.shift, std::atan2(-n[1], -n[0])});
+        }
+      const std::size_t n                 = cell.contacts.size();
+      Eigen::MatrixXd   static_compliance = Eigen::MatrixXd::Zero(n, n);
+      for (std::size_t b = 0; b < touches.size(); ++b)
+        {
+          const DiskCompliance &disk  = model.disk[cell.particles[b].species];
+          const double          scale = model.kappa / (disk.modulus * model.thickness);
+          for (std::size_t u = 0; u < touches[b].size(); ++u)
+            for (std::size_t v = 0; v < touches[b].size(); ++v)
+              {
+                const Touch &first = touches[b][u], &second = touches[b][v];
+                const double compliance = u == v ? -scale * disk.kernel(M_PI)
+                                                 : scale * disk.kernel(first.angle - second.angle);
+                cell.couplings.push_back(
+                    {first.contact, second.contact, second.cell - first.cell, compliance});
+                static_compliance(first.contact, second.contact) += compliance;
+              }
+        }
+      // The static forces: Gauss-Seidel over the contacts, as the DEM's solver.
+      std::vector<double> pair(n, 0), force(n, 0);
+      for (std::size_t c = 0; c < n; ++c)
+        {
+          pair[c]  = std::max(cell.contacts[c].overlap, 0.0);
+          force[c] = law_of(cell, laws, c).force(pair[c]);
+        }
+      for (unsigned sweep = 0;; ++sweep)
+        {
+          double change = 0, largest = 0;
+          for (std::size_t c = 0; c < n; ++c)
+            {
+              double rhs = cell.contacts[c].overlap;
+              for (std::size_t j = 0; j < n; ++j)
+                if (j != c)
+                  rhs -= static_compliance(c, j) * force[j];
+              const PowerLawContact &law = law_of(cell, laws, c);
+              pair[c]        = coupled_pair_overlap(law, static_compliance(c, c), rhs, pair[c],
+                                                    cell.contacts[c].p, cell.contacts[c].q,
+                                                    cell.contacts[c].overlap);
+              const double f = law.force(pair[c]);
+              change         = std::max(change, std::abs(f - force[c]));
+              largest        = std::max(largest, f);
+              force[c]       = f;
+            }
+          if (change <= model.tolerance * largest)
+            break;
+          if (sweep == model.max_sweeps)
+            throw NumericalError(
+                "bands: the multi-contact forces of the cell did not converge in " +
+                std::to_string(model.max_sweeps) + " sweeps");
+        }
+      for (std::size_t c = 0; c < n; ++c)
+        {
+          CellContact           &contact = cell.contacts[c];
+          const PowerLawContact &law     = law_of(cell, laws, c);
+          contact.force                  = force[c];
+          contact.k_normal  = pair[c] > 0 ? law.stiffness(pair[c]) : law.onset_stiffness();
+          contact.k_tangent = settings.tangential_ratio * contact.k_normal /
+                              (1 + static_compliance(c, c) * contact.k_normal);
+        }
     }
   } // namespace
 
@@ -82,13 +171,46 @@ namespace softcrystal
               contact.k_tangent = settings.tangential_ratio * contact.k_normal;
               cell.contacts.push_back(contact);
             }
+    cell.couplings.clear();
+    if (settings.multi_contact)
+      couple_contacts(cell, laws, settings);
   }
 
   Eigen::MatrixXcd bloch_stiffness(const UnitCell &cell, const Eigen::Vector2d &k,
                                    const bool prestress)
   {
-    using Complex      = std::complex<double>;
-    Eigen::MatrixXcd K = Eigen::MatrixXcd::Zero(cell.dofs(), cell.dofs());
+    using Complex            = std::complex<double>;
+    Eigen::MatrixXcd K       = Eigen::MatrixXcd::Zero(cell.dofs(), cell.dofs());
+    const bool       coupled = !cell.couplings.empty();
+    if (coupled)
+      {
+        const std::size_t n = cell.contacts.size();
+        Eigen::MatrixXcd  B = Eigen::MatrixXcd::Zero(n, cell.dofs());
+        Eigen::MatrixXcd  A = Eigen::MatrixXcd::Zero(n, n);
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            const CellContact &c = cell.contacts[i];
+            const Complex      phase =
+                std::exp(Complex(0, k.dot(cell.lattice * c.shift.cast<double>())));
+            for (int d = 0; d < 2; ++d)
+              {
+                B(i, 3 * c.p + d) -= c.normal[d];
+                B(i, 3 * c.q + d) += c.normal[d] * phase;
+              }
+            A(i, i) += 1 / c.k_normal;
+          }
+        for (const ContactCoupling &coupling : cell.couplings)
+          A(coupling.c, coupling.j) +=
+              coupling.compliance *
+              std::exp(Complex(0, k.dot(cell.lattice * coupling.shift.cast<double>())));
+        const Eigen::LDLT<Eigen::MatrixXcd> solve(A);
+        if (solve.info() != Eigen::Success || !(solve.vectorD().real().minCoeff() > 0))
+          throw NumericalError("bands: the multi-contact compliance of the cell is not positive "
+                               "definite at k = (" +
+                               std::to_string(k[0]) + ", " + std::to_string(k[1]) +
+                               ") 1/mm (the linear coupling does not hold at these loads)");
+        K += B.adjoint() * solve.solve(B);
+      }
     for (const CellContact &c : cell.contacts)
       {
         const Eigen::Vector2d       n = c.normal;
@@ -98,8 +220,9 @@ namespace softcrystal
         Eigen::Matrix<double, 6, 1> b_n, b_t;
         b_n << -n[0], -n[1], 0, n[0], n[1], 0;
         b_t << -s[0], -s[1], -radius_p, s[0], s[1], -radius_q;
-        Eigen::Matrix<double, 6, 6> element =
-            c.k_normal * b_n * b_n.transpose() + c.k_tangent * b_t * b_t.transpose();
+        Eigen::Matrix<double, 6, 6> element = c.k_tangent * b_t * b_t.transpose();
+        if (!coupled)
+          element += c.k_normal * b_n * b_n.transpose();
         if (prestress && c.force != 0)
           {
             const Eigen::Matrix2d transverse =

@@ -60,11 +60,22 @@ namespace softcrystal
     double          k_tangent = 0; ///< ratio * k_normal [N/mm]
   };
 
+  /// One term of the multi-contact compliance between contacts c and j of
+  /// the cell: C(k)_cj += compliance exp(i k.T shift) (multi_contact.h).
+  struct ContactCoupling
+  {
+    int             c = 0, j = 0;
+    Eigen::Vector2i shift{0, 0};    ///< j's instance touching the shared disk, from c's
+    double          compliance = 0; ///< mm/N
+  };
+
   struct UnitCell
   {
     Eigen::Matrix2d           lattice = Eigen::Matrix2d::Identity(); ///< columns t1, t2 [mm]
     std::vector<CellParticle> particles;
     std::vector<CellContact>  contacts;
+    /// The multi-contact model's couplings (empty: independent springs).
+    std::vector<ContactCoupling> couplings;
 
     double area() const { return std::abs(lattice.determinant()); }
     /// Columns b1, b2 with b_i . t_j = 2 pi delta_ij [1/mm].
@@ -87,6 +98,9 @@ namespace softcrystal
     double tangential_ratio  = 0.1481; ///< k_t / k_n
     double contact_tolerance = 0;      ///< a pair with overlap >= -tolerance is a contact [mm]
     bool   prestress         = false;  ///< add the geometric stiffness of the static forces
+    /// The Hessian of the multi-contact model (the laws' multi_contact
+    /// settings): contacts on one disk coupled through its rim compliance.
+    bool multi_contact = false;
   };
 
   /// Fills cell.contacts with every pair (p, image of q), each counted once
@@ -94,6 +108,18 @@ namespace softcrystal
   /// whose overlap is at least -tolerance, with k_n = f'(overlap) of the
   /// pair's law (its onset stiffness k1 at overlaps <= 0) and k_t = ratio k_n.
   /// Images are searched far enough out for cells smaller than a contact.
+  ///
+  /// With multi_contact, the cell's contacts are coupled as in the DEM's
+  /// model (dem/multi_contact.h): C_cj = kappa g_b(theta_c - theta_j) / (E'_b t)
+  /// for every disk b two contact instances share (with the Bloch shift
+  /// between them), C_cc = -kappa g_b(pi) / (E'_b t); the static forces solve
+  /// delta = s + C(0) F, F = f(s) on the infinite lattice; k_n = f'(s) and
+  /// k_t = ratio f'(s) / (1 + C_cc f'(s)) (the DEM's tangent).  The normal
+  /// stiffness is then
+  ///   K_n(k) = B(k)^H (diag(1 / k_n) + C(k))^-1 B(k),
+  /// B(k) the contacts' normal displacements (phases on the images): the
+  /// second derivative of the model's energy at fixed contact angles (the
+  /// angles' own terms, like the pre-stress ones, are left out).
   void find_contacts(UnitCell &cell, const LawSet &laws, const SpringSettings &settings);
 
   /// K(k), 3N x 3N (particle-major: u_x, u_y, theta) [N/mm; N; N mm].

@@ -40,12 +40,12 @@ namespace softcrystal
     contacts_.push_back(c);
   }
 
-  double MultiContactSolver::pair_overlap_for(const Contact &c, const double rhs,
-                                              const double guess) const
+  double coupled_pair_overlap(const PowerLawContact &law, const double self, const double rhs,
+                              const double guess, const int i, const int j, const double overlap)
   {
     if (!(rhs > 0))
       return 0;
-    if (c.self == 0) // kappa = 0 or rigid bodies: exactly the pair law
+    if (self == 0) // kappa = 0 or rigid bodies: exactly the pair law
       return rhs;
     // h(s) = s + C_cc f(s) - rhs, C_cc <= 0 and f convex: h is concave,
     // -rhs at s = 0.  Newton's tangent lies above a concave curve, so after
@@ -56,15 +56,15 @@ namespace softcrystal
     double s = guess > 0 ? guess : rhs;
     for (int iteration = 0; iteration < 100; ++iteration)
       {
-        const ForceAndStiffness fs    = c.law->force_and_stiffness(s);
-        const double            value = s + c.self * fs.force - rhs;
-        const double            slope = 1 + c.self * fs.stiffness;
+        const ForceAndStiffness fs    = law.force_and_stiffness(s);
+        const double            value = s + self * fs.force - rhs;
+        const double            slope = 1 + self * fs.stiffness;
         if (!(slope > 0))
           {
             if (value < 0)
               throw NumericalError(
-                  "multi-contact: contact " + std::to_string(c.i) + "-" + std::to_string(c.j) +
-                  " at overlap " + short_string(c.overlap) + " mm has no pair overlap for a " +
+                  "multi-contact: contact " + std::to_string(i) + "-" + std::to_string(j) +
+                  " at overlap " + short_string(overlap) + " mm has no pair overlap for a " +
                   "load-free overlap of " + short_string(rhs) +
                   " mm: its disks' own share of the far field outweighs the pair law's "
                   "compliance at " +
@@ -78,6 +78,12 @@ namespace softcrystal
         s = next;
       }
     return s;
+  }
+
+  double MultiContactSolver::pair_overlap_for(const Contact &c, const double rhs,
+                                              const double guess) const
+  {
+    return coupled_pair_overlap(*c.law, c.self, rhs, guess, c.i, c.j, c.overlap);
   }
 
   void MultiContactSolver::solve(const std::vector<int> &species)

@@ -33,6 +33,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -50,6 +51,12 @@ namespace softcrystal
     double                        tolerance  = 1e-13; ///< relative force change ending the sweeps
     unsigned                      max_sweeps = 1000;
   };
+
+  /// s >= 0 with s + self f(s) = rhs (self = C_cc <= 0), Newton from
+  /// `guess`; NumericalError naming contact i-j (at geometric `overlap`)
+  /// when there is none: the linear coupling does not hold at that load.
+  double coupled_pair_overlap(const PowerLawContact &law, double self, double rhs, double guess,
+                              int i, int j, double overlap);
 
   class MultiContactSolver
   {

@@ -180,6 +180,10 @@ namespace softcrystal
                    "f'(overlap) of the table's pair laws, k_t = "
                 << settings_.bands.springs.tangential_ratio << " k_n"
                 << (settings_.bands.springs.prestress ? ", with the pre-stress stiffness" : "")
+                << (settings_.bands.springs.multi_contact
+                        ? "; the normal stiffness is the Hessian of the multi-contact model (" +
+                              laws_.model_description() + "): contacts on one disk coupled"
+                        : std::string("; independent contact springs"))
                 << "; w~ = f A / c, c = " << speed_ / 1000
                 << " m/s (the large disks' longitudinal speed), A = (|t1| + |t2|) / 2. "
                    "Complete gaps over a "

@@ -380,6 +380,10 @@ namespace softcrystal::parameters
                       "k_t / k_n of every contact spring (thesis: 0.1481)");
     prm.declare_entry("prestress", b.bands.springs.prestress ? "true" : "false", Patterns::Bool(),
                       "add the geometric stiffness of the static contact forces (thesis: off)");
+    prm.declare_entry("multi-contact", b.bands.springs.multi_contact ? "true" : "false",
+                      Patterns::Bool(),
+                      "the Hessian of the multi-contact model (contacts on one disk coupled; "
+                      "needs Contact/model = multi-contact) instead of independent springs");
     prm.declare_entry("zone grid", std::to_string(b.bands.grid), Patterns::Integer(2, 400),
                       "k points per reciprocal direction over the whole zone (complete gaps)");
     prm.declare_entry("path points", std::to_string(b.bands.points_per_segment),
@@ -421,6 +425,7 @@ namespace softcrystal::parameters
   {
     b.bands.springs.tangential_ratio = prm.get_double("tangential ratio");
     b.bands.springs.prestress        = prm.get_bool("prestress");
+    b.bands.springs.multi_contact    = prm.get_bool("multi-contact");
     b.bands.grid                     = prm.get_integer("zone grid");
     b.bands.points_per_segment       = prm.get_integer("path points");
     b.bands.touching                 = prm.get_double("touching");

@@ -36,16 +36,15 @@ namespace
     fs::create_directories(folder);
     for (const std::string f : {"materials.prm", "published-table-ch6.csv"})
       fs::copy_file(source_path("scenes/" + f), folder / f);
-    std::ofstream(folder / "small.prm")
-        << with_overrides(read_file(source_path("scenes/phonon.prm")),
-                          {{"Crystal/nx", "6"},
-                           {"Crystal/ny", "6"},
-                           {"Loading/max strain", "0.06"},
-                           {"Minimiser/increment", "0.005"},
-                           {"Bands/strains", "0, 0.05"},
-                           {"Bands/zone grid", "8"},
-                           {"Bands/path points", "8"},
-                           {"Bands/periodic size", "4"}});
+    std::ofstream(folder / "small.prm") << with_overrides(
+        read_file(source_path("scenes/phonon.prm")), {{"Crystal/nx", "6"},
+                                                      {"Crystal/ny", "6"},
+                                                      {"Loading/max strain", "0.06"},
+                                                      {"Minimiser/increment", "0.005"},
+                                                      {"Bands/strains", "0, 0.05"},
+                                                      {"Bands/zone grid", "8"},
+                                                      {"Bands/path points", "8"},
+                                                      {"Bands/periodic size", "4"}});
     return folder;
   }
 
@@ -69,7 +68,7 @@ TEST(BandsCommand, WritesGapsStatesAndDispersionOfBothCells)
   EXPECT_TRUE(fs::exists(out / "gap_map.png"));
 
   // Every increment of both runs is a state (the gap map), each with a cell.
-  const CsvRows                states = rows_of(out / "states.csv");
+  const CsvRows               states = rows_of(out / "states.csv");
   std::map<std::string, long> per_cell;
   for (const auto &row : states.rows)
     if (row.fields[0].rfind("inc", 0) == 0)
@@ -123,9 +122,8 @@ TEST(BandsCommand, RunsAsAStageOfTheSceneAndIsCached)
 {
   const fs::path folder = prepare("stage");
   const auto     run    = [&] {
-    const ProcessResult result = run_process(
-        {binary, "run", (folder / "small.prm").string(), "--no-pictures", "--out",
-         (folder / "out").string()});
+    const ProcessResult result = run_process({binary, "run", (folder / "small.prm").string(),
+                                              "--no-pictures", "--out", (folder / "out").string()});
     EXPECT_EQ(result.exit_code, 0) << result.output;
     return result.output;
   };
@@ -141,9 +139,8 @@ TEST(BandsCommand, RunsAsAStageOfTheSceneAndIsCached)
       << with_overrides(read_file(source_path("scenes/chi053.prm")),
                         {{"Crystal/nx", "3"}, {"Crystal/ny", "3"}, {"Output/stages", "em"}});
   fs::copy_file(source_path("scenes/published-table.csv"), folder / "published-table.csv");
-  const ProcessResult plain = run_process(
-      {binary, "run", (folder / "plain.prm").string(), "--no-pictures", "--out",
-       (folder / "plain").string()});
+  const ProcessResult plain = run_process({binary, "run", (folder / "plain.prm").string(),
+                                           "--no-pictures", "--out", (folder / "plain").string()});
   EXPECT_EQ(plain.exit_code, 0) << plain.output;
   EXPECT_EQ(plain.output.find("stage bands"), std::string::npos) << plain.output;
   EXPECT_FALSE(fs::exists(folder / "plain" / "bands"));

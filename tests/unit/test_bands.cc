@@ -14,6 +14,7 @@
 //   both have the same complete gaps.
 #include "bands/band_structure.h"
 #include "bands/primitive_cell.h"
+#include "dem/disk_compliance.h"
 #include "dem/minimiser.h"
 #include "dem_helpers.h"
 
@@ -417,4 +418,84 @@ TEST(Bands, PeriodicCrystalMatchesTheWalledCrystalsCentreAtSmallStrain)
       EXPECT_NEAR(results[0].gaps[i].upper, results[1].gaps[i].upper,
                   0.01 * results[1].gaps[i].upper);
     }
+}
+
+namespace
+{
+  LawSet coupled_laws(const double kappa)
+  {
+    LawSet laws                  = ch6_laws;
+    laws.multi_contact.enabled   = true;
+    laws.multi_contact.kappa     = kappa;
+    laws.multi_contact.thickness = thickness;
+    Material rubber{"rubber", 0.0609, 6.05, 1.05e-9}, ptfe{"ptfe", 168, 1670, 2.15e-9};
+    laws.multi_contact.disk = {DiskCompliance::of(rubber, Plane::stress),
+                               DiskCompliance::of(ptfe, Plane::stress)};
+    return laws;
+  }
+} // namespace
+
+TEST(BandsMultiContact, UndeformedCrystalAtGammaStiffensByTheRimCoupling)
+{
+  // Relative translation loads the four contacts of each disk as
+  // (+, -, -, +) at 45, 135, 225, 315 degrees: an eigenvector of each disk's
+  // coupling with compliance -2 g(pi) / (E' t) (the 90-degree terms cancel),
+  // so k_eff = 1 / (1/k1 - 2 kappa sum_b g_b(pi) / (E'_b t)); the rotations
+  // see k_t = ratio k1 / (1 + C_cc k1), C_cc = -kappa sum_b g_b(pi) / (E'_b t).
+  const LawSet   laws = coupled_laws(1.0);
+  UnitCell       cell = undeformed_cell();
+  SpringSettings springs{0.1481, 1e-6, false, true};
+  find_contacts(cell, laws, springs);
+  ASSERT_EQ(cell.contacts.size(), 4u);
+  ASSERT_FALSE(cell.couplings.empty());
+  double self = 0;
+  for (int b = 0; b < 2; ++b)
+    self -=
+        laws.multi_contact.disk[b].kernel(M_PI) / (laws.multi_contact.disk[b].modulus * thickness);
+  const double k1 = 2.5197, k_eff = 1 / (1 / k1 + 2 * self), kt = 0.1481 * k1 / (1 + self * k1);
+  const double inverse      = 1 / mass_r + 1 / mass_p;
+  const Eigen::VectorXd w   = angular_frequencies(cell, {0, 0}, false);
+  const double          top = std::sqrt(2 * (k_eff + kt) * inverse);
+  EXPECT_GT(k_eff, 1.1 * k1); // the coupling stiffens: four loaded contacts carry more
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LT(w[i], 1e-6 * top) << i;
+  EXPECT_NEAR(w[3], std::sqrt(8 * kt * inverse), 1e-9 * top);
+  EXPECT_NEAR(w[4], top, 1e-9 * top);
+  EXPECT_NEAR(w[5], top, 1e-9 * top);
+}
+
+TEST(BandsMultiContact, KappaZeroIsTheSpringsAndTheCoupledMatrixIsHermitian)
+{
+  const SpringSettings springs{0.1481, 1e-6, false, false}, coupled{0.1481, 1e-6, false, true};
+  UnitCell             plain = undeformed_cell(), zero = undeformed_cell();
+  plain.lattice(1, 1) *= 0.9;
+  plain.particles[1].position[1] *= 0.9;
+  zero = plain;
+  find_contacts(plain, ch6_laws, springs);
+  find_contacts(zero, coupled_laws(0.0), coupled);
+  std::mt19937                           g(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int trial = 0; trial < 4; ++trial)
+    {
+      const Eigen::Vector2d  k(u(g), u(g));
+      const Eigen::MatrixXcd a = bloch_stiffness(plain, k, false),
+                             b = bloch_stiffness(zero, k, false);
+      EXPECT_LE((a - b).norm(), 1e-10 * a.norm());
+    }
+  UnitCell full = plain;
+  full.contacts.clear();
+  find_contacts(full, coupled_laws(1.0), coupled);
+  // The static coupled forces are below the pair law's at the same overlap
+  // for a disk loaded from four sides? No: above, it is stiffer.  Each
+  // contact's force still solves delta = s + C F with F = f(s) >= 0.
+  for (const CellContact &c : full.contacts)
+    EXPECT_GE(c.force, 0);
+  for (int trial = 0; trial < 4; ++trial)
+    {
+      const Eigen::Vector2d  k(u(g), u(g));
+      const Eigen::MatrixXcd K = bloch_stiffness(full, k, false);
+      EXPECT_LE((K - K.adjoint()).norm(), 1e-12 * K.norm());
+    }
+  const Eigen::VectorXd w = angular_frequencies(full, {0, 0}, false);
+  EXPECT_LT(w[1], 1e-6 * w.maxCoeff()); // rigid translations stay free
 }
