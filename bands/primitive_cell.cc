@@ -228,6 +228,29 @@ namespace softcrystal
             cell.particles.push_back(particle);
           }
 
+    // The cell must hold as many disks as its area does in the state: a
+    // cut from vectors that are not the lattice's (a fallback mid-way
+    // through a rearrangement) holds too few or too many, and its images
+    // overlap.  The density is counted within 2 a of the centre (or over a
+    // periodic crystal).
+    {
+      const double radius = 2 * a;
+      long         nearby = 0;
+      for (std::size_t i = 0; i < view.size(); ++i)
+        nearby += view.relative(i).norm() <= radius ? 1 : 0;
+      const double density  = periodic_both ? view.size() / (state.periodic.lx * state.periodic.ly)
+                                            : nearby / (M_PI * radius * radius);
+      const double expected = density * cell.area();
+      if (std::abs(double(cell.particles.size()) - expected) > 0.25 * expected + 0.5)
+        {
+          found.reason = "a cell of " + std::to_string(cell.particles.size()) +
+                         " disks where its area holds " + short_string(expected) +
+                         " (its vectors are not the state's lattice)";
+          found.mismatch = worst / a;
+          found.periodic = false;
+          return found;
+        }
+    }
     // Every core particle must be a lattice image of exactly one of the
     // cell's; a cell of a centre that is not periodic is the thesis's cut,
     // which only has to hold a disk of each species of the core.

@@ -47,10 +47,8 @@ namespace softcrystal
     {
       const MultiContactSettings &model = laws.multi_contact;
       if (!model.enabled)
-        throw InputError("Bands/multi-contact",
-                         "the band structure of the multi-contact model "
-                         "needs the model in the minimiser",
-                         "Contact/model = multi-contact");
+        throw InputError("Bands/multi-contact", "= true with Contact/model = pair",
+                         "Contact/model = multi-contact (the states and the Hessian of one model)");
       struct Touch
       {
         int             contact;

@@ -117,6 +117,7 @@ namespace softcrystal
         , inertia_(species_inertia(scene, scene.bands))
         , speed_(longitudinal_wave_speed(scene.species_material(0)))
         , lattice_constant_(build_crystal(scene.crystal).lattice_constant)
+        , overlap_limit_(scene.dem.overlap_limit)
         , gaps_(gap_rows().header() + "\n")
         , touchings_(gap_rows().header() + "\n")
         , states_(state_rows().header() + "\n")
@@ -130,7 +131,7 @@ namespace softcrystal
       void add(const std::vector<std::string> &names, const double strain, const bool loading,
                const std::string &cell_kind, const Configuration &state, const bool listed)
       {
-        const FoundCell found =
+        FoundCell found =
             primitive_cell(state, lattice_constant_, inertia_, {settings_.symmetry_tolerance});
         std::optional<BandStructure> bands;
         UnitCell                     cell;
@@ -138,7 +139,27 @@ namespace softcrystal
           {
             cell = *found.cell;
             find_contacts(cell, laws_, settings_.bands.springs);
-            bands = band_structure(cell, settings_.bands);
+            // The cell's images may not overlap beyond what the minimiser
+            // allows its disks (the DEM's blow-up limit).
+            for (const CellContact &c : cell.contacts)
+              {
+                const double smaller =
+                    std::min(cell.particles[c.p].radius, cell.particles[c.q].radius);
+                if (c.overlap > overlap_limit_ * smaller)
+                  {
+                    found.cell.reset();
+                    found.periodic = false;
+                    found.reason   = "the cell's disks " + std::to_string(c.p) + " and " +
+                                   std::to_string(c.q) + " overlap by " +
+                                   short_string(c.overlap / smaller) +
+                                   " of the smaller radius (more than DEM/overlap limit)";
+                    break;
+                  }
+              }
+            if (found.cell)
+              bands = band_structure(cell, settings_.bands);
+            else
+              cell = UnitCell();
           }
         for (const std::string &name : names)
           {
@@ -263,7 +284,7 @@ namespace softcrystal
       const LawSet                 &laws_;
       std::filesystem::path         folder_;
       SpeciesInertia                inertia_;
-      double                        speed_, lattice_constant_;
+      double                        speed_, lattice_constant_, overlap_limit_;
       std::string                   gaps_, touchings_, states_;
       std::vector<std::string>      missing_;
       std::map<std::string, long>   approximate_;

@@ -289,10 +289,6 @@ namespace softcrystal
         throw InputError(file.string(), "Bands/strains lists " + short_string(strain),
                          "strains up to Loading/max strain = " +
                              short_string(scene.loading.max_strain));
-    if (scene.sections.count("Bands") > 0 && scene.bands.bands.springs.multi_contact &&
-        scene.contact.model != ContactModel::multi_contact)
-      throw InputError(file.string(), "Bands/multi-contact = true with Contact/model = pair",
-                       "Contact/model = multi-contact (the states and the Hessian of one model)");
     scene.entries = canonical_entries(prm);
     return scene;
   }

@@ -64,7 +64,18 @@ TEST(BandsCommand, WritesGapsStatesAndDispersionOfBothCells)
     for (const std::string file :
          {"dispersion.csv", "dispersion_periodic.csv", "cell.csv", "cell_periodic.csv",
           "dispersion.png", "dispersion_periodic.png"})
-      EXPECT_TRUE(fs::exists(out / state / file)) << state << "/" << file;
+      {
+        // The unloaded centre of this small crystal is not periodic: its
+        // cut is refused (its images would overlap) and said so.
+        if (state == "unloaded" && file.find("periodic") == std::string::npos)
+          {
+            EXPECT_FALSE(fs::exists(out / state / file));
+            continue;
+          }
+        EXPECT_TRUE(fs::exists(out / state / file)) << state << "/" << file;
+      }
+  EXPECT_NE(read_file(out / "summary.md").find("- unloaded (centre, strain 0): a cell of"),
+            std::string::npos);
   EXPECT_TRUE(fs::exists(out / "gap_map.png"));
 
   // Every increment of both runs is a state (the gap map), each with a cell.
@@ -106,6 +117,8 @@ TEST(BandsCommand, WritesGapsStatesAndDispersionOfBothCells)
   for (const std::string state : {"initial", "eps05", "unloaded"})
     for (const std::string file : {"dispersion.csv", "dispersion_periodic.csv"})
       {
+        if (!fs::exists(out / state / file))
+          continue;
         const CsvRows dispersion = rows_of(out / state / file);
         const auto   &gamma      = dispersion.rows.front().fields;
         EXPECT_EQ(gamma[dispersion.column("label")], "Gamma");
