@@ -55,6 +55,19 @@ namespace softcrystal::testing
     return build_crystal(s);
   }
 
+  /// n x n large disks at a = 2R with the small disks just touching them
+  /// (r = (sqrt 2 - 1) R): no mechanism, a uniaxial load deforms it
+  /// homogeneously; walled or periodic in x and y.
+  inline Crystal homogeneous_crystal(const int n, const bool periodic)
+  {
+    CrystalSettings s;
+    s.nx_large = s.ny_large = n;
+    s.radius_small          = (std::sqrt(2.0) - 1) * s.radius_large;
+    s.imperfection          = 0;
+    s.periodic_x = s.periodic_y = periodic;
+    return build_crystal(s);
+  }
+
   inline LawSet published_laws(const Crystal &crystal)
   {
     const auto table = ContactTable::read(source_path("scenes/published-table.csv"));

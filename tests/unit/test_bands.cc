@@ -24,6 +24,7 @@
 #include <random>
 
 using namespace softcrystal;
+using softcrystal::testing::homogeneous_crystal;
 using softcrystal::testing::uniform_laws;
 
 namespace
@@ -373,15 +374,7 @@ TEST(Bands, PeriodicCrystalMatchesTheWalledCrystalsCentreAtSmallStrain)
   const PowerLawContact law(2.0, 1.0, 1.5);
   const LawSet          laws = uniform_laws(law);
   MinimiserSettings     settings;
-  settings.tolerance    = 1e-9;
-  const auto crystal_of = [](const int n, const bool periodic) {
-    CrystalSettings s;
-    s.nx_large = s.ny_large = n;
-    s.radius_small          = (std::sqrt(2.0) - 1) * s.radius_large;
-    s.imperfection          = 0;
-    s.periodic_x = s.periodic_y = periodic;
-    return build_crystal(s);
-  };
+  settings.tolerance = 1e-9;
   const SpeciesInertia inertia{{1.05e-9 * M_PI * 9, 2.15e-9 * M_PI * 9}, {0.5, 0.5}};
   BandSettings         bands;
   bands.springs = {0.1481, 0.01 * 2.1, false};
@@ -389,7 +382,7 @@ TEST(Bands, PeriodicCrystalMatchesTheWalledCrystalsCentreAtSmallStrain)
   std::vector<UnitCell>      cells;
   for (const bool periodic : {false, true})
     {
-      const Crystal crystal = crystal_of(periodic ? 4 : 14, periodic);
+      const Crystal crystal = homogeneous_crystal(periodic ? 4 : 14, periodic);
       DemSystem     system =
           make_em_system(crystal, {1.05e-9, 2.15e-9}, laws, 0.1 * crystal.smallest_radius());
       const double gap0 = system.walls().gap();

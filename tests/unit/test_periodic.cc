@@ -230,17 +230,9 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   // stress, of the larger stress component for the smaller one.
   const PowerLawContact law(2.0, 1.0, 1.5);
   MinimiserSettings     settings;
-  settings.tolerance    = 1e-9;
-  const auto crystal_of = [](const int n, const bool periodic) {
-    CrystalSettings s;
-    s.nx_large = s.ny_large = n;
-    s.radius_small          = (std::sqrt(2.0) - 1) * s.radius_large;
-    s.imperfection          = 0;
-    s.periodic_x = s.periodic_y = periodic;
-    return build_crystal(s);
-  };
+  settings.tolerance   = 1e-9;
   const int     n      = 14;
-  const Crystal walled = crystal_of(n, false);
+  const Crystal walled = homogeneous_crystal(n, false);
   const double  a      = walled.lattice_constant;
   DemSystem    big = make_em_system(walled, {1.05e-9, 2.15e-9}, uniform_laws(law), skin_of(walled));
   const double gap0 = big.walls().gap();
@@ -321,7 +313,7 @@ TEST(PeriodicCell, MatchesTheInteriorOfALargeWalledCrystalAtSmallStrain)
   const std::array<double, 2> stress_in =
       inside.stress(a * a * (1 - strain_x) * (1 - strain_y) * walled.thickness);
 
-  const Crystal cell_crystal = crystal_of(3, true);
+  const Crystal cell_crystal = homogeneous_crystal(3, true);
   DemSystem     cell =
       make_em_system(cell_crystal, {1.05e-9, 2.15e-9}, uniform_laws(law), skin_of(cell_crystal));
   cell.deform_periodic(1 - strain_x, 1 - strain_y);
