@@ -27,24 +27,30 @@ namespace softcrystal
       return u[0] * v[1] - u[1] * v[0];
     }
 
+    /// The state seen from its centre disk: every disk's separation from
+    /// it, the nearest image where periodic, computed once (the symmetry
+    /// search asks for them candidates x core x disks times).
     class StateView
     {
     public:
       StateView(const Configuration &state, const int centre)
         : state_(state)
-        , centre_(centre)
+        , origin_(state.x[centre], state.y[centre])
       {
+        for (std::size_t i = 0; i < state.x.size(); ++i)
+          {
+            double dx = state.x[i] - state.x[centre], dy = state.y[i] - state.y[centre];
+            state.periodic.minimum_image(dx, dy);
+            relative_.emplace_back(dx, dy);
+          }
       }
 
       std::size_t size() const { return state_.x.size(); }
       int         species(std::size_t i) const { return state_.species[i]; }
+      /// The centre disk's position [mm].
+      const Eigen::Vector2d &origin() const { return origin_; }
       /// x_i - x_centre, the nearest image where periodic.
-      Eigen::Vector2d relative(std::size_t i) const
-      {
-        double dx = state_.x[i] - state_.x[centre_], dy = state_.y[i] - state_.y[centre_];
-        state_.periodic.minimum_image(dx, dy);
-        return {dx, dy};
-      }
+      const Eigen::Vector2d &relative(std::size_t i) const { return relative_[i]; }
       /// The distance from `point` (relative to the centre) to the nearest
       /// particle of `species`.
       double nearest(const Eigen::Vector2d &point, const int species) const
@@ -61,8 +67,9 @@ namespace softcrystal
       }
 
     private:
-      const Configuration &state_;
-      int                  centre_;
+      const Configuration         &state_;
+      Eigen::Vector2d              origin_;
+      std::vector<Eigen::Vector2d> relative_;
     };
 
     int centre_disk(const Configuration &state)
@@ -178,6 +185,7 @@ namespace softcrystal
       std::swap(basis[0], basis[1]);
     Eigen::Vector2d t1 = basis[0].T, t2 = basis[1].T;
     const double    worst = std::max(basis[0].miss, basis[1].miss);
+    found.mismatch        = worst / a;
     if (!found.periodic)
       {
         std::ostringstream why;
@@ -220,7 +228,7 @@ namespace softcrystal
             if (f[0] < -0.5 || f[0] >= 0.5 || f[1] < -0.5 || f[1] >= 0.5)
               continue;
             CellParticle particle;
-            particle.position = Eigen::Vector2d(state.x[centre], state.y[centre]) + r;
+            particle.position = view.origin() + r;
             particle.radius   = state.radius[i];
             particle.species  = state.species[i];
             particle.mass     = inertia.mass_of(particle.species, particle.radius);
@@ -246,7 +254,6 @@ namespace softcrystal
           found.reason = "a cell of " + std::to_string(cell.particles.size()) +
                          " disks where its area holds " + short_string(expected) +
                          " (its vectors are not the state's lattice)";
-          found.mismatch = worst / a;
           found.periodic = false;
           return found;
         }
@@ -254,7 +261,6 @@ namespace softcrystal
     // Every core particle must be a lattice image of exactly one of the
     // cell's; a cell of a centre that is not periodic is the thesis's cut,
     // which only has to hold a disk of each species of the core.
-    const Eigen::Vector2d origin(state.x[centre], state.y[centre]);
     if (!found.periodic)
       {
         for (const std::size_t i : core)
@@ -263,11 +269,9 @@ namespace softcrystal
             {
               found.reason +=
                   "; the cell holds no disk of species " + std::to_string(view.species(i));
-              found.mismatch = worst / a;
               return found;
             }
-        found.cell     = cell;
-        found.mismatch = worst / a;
+        found.cell = cell;
         return found;
       }
     for (const std::size_t i : core)
@@ -277,7 +281,7 @@ namespace softcrystal
           {
             if (particle.species != view.species(i))
               continue;
-            const Eigen::Vector2d d        = view.relative(i) - (particle.position - origin);
+            const Eigen::Vector2d d        = view.relative(i) - (particle.position - view.origin());
             const Eigen::Vector2d m        = (inverse * d).array().round().matrix();
             Eigen::Vector2d       residual = d - cell.lattice * m;
             state.periodic.minimum_image(residual[0], residual[1]);
@@ -288,13 +292,11 @@ namespace softcrystal
           {
             found.reason = "the cell's particles do not tile the centre (a core disk has " +
                            std::to_string(matches) + " images in it)";
-            found.mismatch = worst / a;
             found.periodic = false;
             return found;
           }
       }
-    found.cell     = cell;
-    found.mismatch = worst / a;
+    found.cell = cell;
     return found;
   }
 } // namespace softcrystal

@@ -23,6 +23,21 @@ namespace softcrystal
                        cell.particles[cell.contacts[c].q].species);
     }
 
+    /// The spring of a contact at `overlap`: the law's tangent, and at
+    /// overlaps <= 0 (the undeformed crystal's contacts sit at zero) the
+    /// onset stiffness, not the law's 0 outside.
+    double spring_stiffness(const PowerLawContact &law, const double overlap)
+    {
+      return overlap > 0 ? law.stiffness(overlap) : law.onset_stiffness();
+    }
+
+    /// exp(i k.T shift): the Bloch phase of an image `shift` cells away.
+    std::complex<double> bloch_phase(const UnitCell &cell, const Eigen::Vector2d &k,
+                                     const Eigen::Vector2i &shift)
+    {
+      return std::exp(std::complex<double>(0, k.dot(cell.lattice * shift.cast<double>())));
+    }
+
     /// Whether (p, q, shift) is the one of the pair's two descriptions
     /// (p, q, m) and (q, p, -m) that the cell keeps.
     bool counted_once(const int p, const int q, const Eigen::Vector2i &shift)
@@ -117,8 +132,8 @@ namespace softcrystal
           CellContact           &contact = cell.contacts[c];
           const PowerLawContact &law     = law_of(cell, laws, c);
           contact.force                  = force[c];
-          contact.k_normal  = pair[c] > 0 ? law.stiffness(pair[c]) : law.onset_stiffness();
-          contact.k_tangent = settings.tangential_ratio * contact.k_normal /
+          contact.k_normal               = spring_stiffness(law, pair[c]);
+          contact.k_tangent              = settings.tangential_ratio * contact.k_normal /
                               (1 + static_compliance(c, c) * contact.k_normal);
         }
     }
@@ -155,17 +170,14 @@ namespace softcrystal
               const LawSet::Law &law =
                   laws.pair(cell.particles[p].species, cell.particles[q].species);
               CellContact contact;
-              contact.p                        = p;
-              contact.q                        = q;
-              contact.shift                    = shift;
-              contact.normal                   = branch / distance;
-              contact.distance                 = distance;
-              contact.overlap                  = overlap;
-              const ForceAndStiffness response = law.force_and_stiffness(std::max(overlap, 0.0));
-              contact.force                    = response.force;
-              // Contacts of the undeformed crystal sit at zero overlap: the
-              // tangent there is the onset stiffness, not the law's 0 outside.
-              contact.k_normal  = overlap > 0 ? response.stiffness : law.onset_stiffness();
+              contact.p         = p;
+              contact.q         = q;
+              contact.shift     = shift;
+              contact.normal    = branch / distance;
+              contact.distance  = distance;
+              contact.overlap   = overlap;
+              contact.force     = law.force(overlap);
+              contact.k_normal  = spring_stiffness(law, overlap);
               contact.k_tangent = settings.tangential_ratio * contact.k_normal;
               cell.contacts.push_back(contact);
             }
@@ -187,9 +199,8 @@ namespace softcrystal
         Eigen::MatrixXcd  A = Eigen::MatrixXcd::Zero(n, n);
         for (std::size_t i = 0; i < n; ++i)
           {
-            const CellContact &c = cell.contacts[i];
-            const Complex      phase =
-                std::exp(Complex(0, k.dot(cell.lattice * c.shift.cast<double>())));
+            const CellContact &c     = cell.contacts[i];
+            const Complex      phase = bloch_phase(cell, k, c.shift);
             for (int d = 0; d < 2; ++d)
               {
                 B(i, 3 * c.p + d) -= c.normal[d];
@@ -198,9 +209,7 @@ namespace softcrystal
             A(i, i) += 1 / c.k_normal;
           }
         for (const ContactCoupling &coupling : cell.couplings)
-          A(coupling.c, coupling.j) +=
-              coupling.compliance *
-              std::exp(Complex(0, k.dot(cell.lattice * coupling.shift.cast<double>())));
+          A(coupling.c, coupling.j) += coupling.compliance * bloch_phase(cell, k, coupling.shift);
         const Eigen::LDLT<Eigen::MatrixXcd> solve(A);
         if (solve.info() != Eigen::Success || !(solve.vectorD().real().minCoeff() > 0))
           throw NumericalError("bands: the multi-contact compliance of the cell is not positive "
@@ -230,7 +239,7 @@ namespace softcrystal
             element.block<2, 2>(0, 3) -= transverse;
             element.block<2, 2>(3, 0) -= transverse;
           }
-        const Complex phase = std::exp(Complex(0, k.dot(cell.lattice * c.shift.cast<double>())));
+        const Complex phase = bloch_phase(cell, k, c.shift);
         const int     p = 3 * c.p, q = 3 * c.q;
         K.block<3, 3>(p, p) += element.block<3, 3>(0, 0).cast<Complex>();
         K.block<3, 3>(q, q) += element.block<3, 3>(3, 3).cast<Complex>();

@@ -110,20 +110,21 @@ namespace softcrystal
     class BandsRecorder
     {
     public:
-      BandsRecorder(const Scene &scene, const LawSet &laws, const std::filesystem::path &folder)
+      BandsRecorder(const Scene &scene, const Crystal &crystal, const LawSet &laws,
+                    const std::filesystem::path &folder)
         : settings_(scene.bands)
         , laws_(laws)
         , folder_(folder)
         , inertia_(species_inertia(scene, scene.bands))
         , speed_(longitudinal_wave_speed(scene.species_material(0)))
-        , lattice_constant_(build_crystal(scene.crystal).lattice_constant)
+        , lattice_constant_(crystal.lattice_constant)
         , overlap_limit_(scene.dem.overlap_limit)
         , gaps_(gap_rows().header() + "\n")
         , touchings_(gap_rows().header() + "\n")
         , states_(state_rows().header() + "\n")
       {
         settings_.bands.springs.contact_tolerance =
-            settings_.contact_tolerance * build_crystal(scene.crystal).smallest_radius();
+            settings_.contact_tolerance * crystal.smallest_radius();
       }
 
       /// One state of `cell` ("centre" | "periodic"); `listed` writes its
@@ -343,7 +344,7 @@ namespace softcrystal
     const ContactTable        table  = scene.contact_table();
     const Crystal             walled = build_crystal(scene.crystal);
     const LawSet              laws   = scene.laws(table, walled);
-    BandsRecorder             recorder(scene, laws, out);
+    BandsRecorder             recorder(scene, walled, laws, out);
     Progress                  progress("bands " + scene.name);
     const BandsStageSettings &settings = scene.bands;
     const double              share    = settings.centre_cell && settings.periodic_cell ? 0.5 : 1.0;
