@@ -204,6 +204,31 @@ namespace softcrystal
     return entries;
   }
 
+  std::string with_block_in_subsection(const std::string &text, const std::string &where,
+                                       const std::string &parent, const std::string &block)
+  {
+    check_prm_text(text, where);
+    std::size_t depth = 0, offset = 0;
+    bool        inside = false;
+    while (offset < text.size())
+      {
+        const std::size_t newline = text.find('\n', offset);
+        const std::size_t next    = newline == std::string::npos ? text.size() : newline + 1;
+        const PrmLine     line    = classify(text.substr(offset, next - offset));
+        if (line.kind == PrmLine::subsection)
+          {
+            if (depth == 0 && line.name == parent)
+              inside = true;
+            ++depth;
+          }
+        else if (line.kind == PrmLine::end && --depth == 0 && inside)
+          return text.substr(0, offset) + block + text.substr(offset);
+        offset = next;
+      }
+    const std::string separator = text.empty() || text.back() == '\n' ? "" : "\n";
+    return text + separator + "subsection " + parent + "\n" + block + "end\n";
+  }
+
   std::vector<std::string> prm_subsections(const std::string &text, const std::string &parent)
   {
     std::vector<std::string> names;

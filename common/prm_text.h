@@ -31,6 +31,14 @@ namespace softcrystal
   /// nx = 4 / end" gives ("Crystal/nx", "4"), for with_overrides().
   std::vector<std::pair<std::string, std::string>> prm_entries(const std::string &text);
 
+  /// `text` with the lines `block` (a whole subsection, indented for its
+  /// place) added at the end of the top-level subsection `parent`, just
+  /// before its `end`; a missing `parent` is opened at the end of the text.
+  /// Every byte of `text` is kept, in order (it is a file somebody wrote).
+  /// `where` names the text in the error for a text that is not well formed.
+  std::string with_block_in_subsection(const std::string &text, const std::string &where,
+                                       const std::string &parent, const std::string &block);
+
   /// The names of the subsections directly inside `parent` (a path such as
   /// "Materials"), in the order they open.
   std::vector<std::string> prm_subsections(const std::string &text, const std::string &parent);

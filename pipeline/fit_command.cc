@@ -3,10 +3,13 @@
 #include "pipeline/commands.h"
 #include "pipeline/options.h"
 #include "common/files.h"
+#include "common/prm_text.h"
 #include "fit/contact_fit.h"
 #include "fit/material_fit.h"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 
 namespace softcrystal
@@ -89,7 +92,7 @@ namespace softcrystal
     struct Options
     {
       std::string           test, mode = "uniaxial-stress", compression = "negative";
-      std::string           name;
+      std::string           name, add_to;
       std::optional<double> ratio;
       double                density = 1.05e-9;
     };
@@ -102,9 +105,15 @@ namespace softcrystal
     cmd->add_option("--compression", o->compression,
                     "sign of compression in the file: negative (default) or positive")
         ->check(CLI::IsMember({"negative", "positive"}));
-    cmd->add_option("--materials-name", o->name, "print a Materials subsection with this name");
+    auto *name = cmd->add_option("--materials-name", o->name,
+                                 "print a Materials subsection with this name (letters, digits, _)")
+                     ->check(material_name());
     cmd->add_option("--density", o->density, "density for that subsection [t/mm^3]")
         ->check(finite_number(0, true, 1e-6));
+    cmd->add_option("--add-to", o->add_to,
+                    "write that subsection into the Materials of this .prm file (a scene or a "
+                    "library; made if missing, the rest of the file kept as it was)")
+        ->needs(name);
     cmd->callback([&action, o] {
       action = [o] {
         const UniaxialTest test = read_uniaxial_test(o->test, o->compression == "positive");
@@ -117,8 +126,29 @@ namespace softcrystal
                   << " max_error_kPa=" << fit.max_error_kPa
                   << " rms_rel_error=" << fit.rms_rel_error << " evaluations=" << fit.evaluations
                   << '\n';
-        if (!o->name.empty())
-          std::cout << materials_subsection(o->name, fit, o->density);
+        const std::string entry =
+            o->name.empty() ? "" : materials_subsection(o->name, fit, o->density);
+        if (o->add_to.empty())
+          std::cout << entry;
+        else
+          {
+            // A material of that name already in the file is refused, not
+            // replaced: the file is somebody's.
+            const std::filesystem::path file = o->add_to;
+            const std::string           text = std::filesystem::exists(file) ? read_file(file) : "";
+            const auto                  names = prm_subsections(text, "Materials");
+            if (std::find(names.begin(), names.end(), o->name) != names.end())
+              throw InputError("--add-to " + file.string(),
+                               "material '" + o->name + "' is already in it",
+                               "a name not yet in its Materials subsection");
+            const std::string updated =
+                with_block_in_subsection(text, file.string(), "Materials", entry);
+            if (file.has_parent_path())
+              std::filesystem::create_directories(file.parent_path());
+            write_file_atomically(file, updated);
+            std::cout << "calibrate: material '" << o->name << "' added to " << file.string()
+                      << '\n';
+          }
         return 0;
       };
     });

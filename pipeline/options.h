@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -35,6 +37,25 @@ namespace softcrystal
           return std::string();
         },
         "NUMBER " + range);
+  }
+
+  /// A material name: a letter, then letters, digits or '_' (it becomes a
+  /// .prm subsection and part of file names); "wall" and "rigid" are the
+  /// table's and the contact command's own words.
+  inline CLI::Validator material_name()
+  {
+    return CLI::Validator(
+        [](std::string &text) -> std::string {
+          const bool ok = !text.empty() && std::isalpha(static_cast<unsigned char>(text[0])) &&
+                          std::all_of(text.begin(), text.end(), [](const char c) {
+                            return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                          });
+          if (!ok || text == "wall" || text == "rigid")
+            return "'" + text +
+                   "' (allowed: a letter, then letters, digits or _; not wall or rigid)";
+          return std::string();
+        },
+        "NAME");
   }
 
   inline CLI::Validator positive_number() { return finite_number(0, true); }

@@ -6,6 +6,8 @@
   plots.py table-convergence FILE.csv
   plots.py contact-curves TABLE.csv
   plots.py bands FOLDER        (the bands stage: dispersion per state, gap map)
+  plots.py overview FOLDER OUT.png   (README: an FE-crystal run folder's crystal
+                               before and after, beside FE, DEM, minimiser)
 writes stress_strain.png (loading and unloading), shape_factor.png (the
 probability density of the Voronoi shape factor against the loading step,
 like the thesis's figure 5.4, with the square/pentagon/hexagon values) and
@@ -18,6 +20,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 kind, folder = sys.argv[1], Path(sys.argv[2])
+
+
+def run_name(path):
+    """The run a figure belongs to: a stage folder (dem/, or dem.partial/ while
+    the stage writes) is named after the run folder holding it."""
+    path = path.resolve()
+    name = path.name[:-len(".partial")] if path.name.endswith(".partial") else path.name
+    return path.parent.name if name in ("dem", "em", "fe-crystal", "bands") else name
+
 
 if kind == "convergence":
     # Error against run time of one stage's runs (pipeline/convergence.h).
@@ -49,6 +60,41 @@ if kind == "comparison":
     dx.axhline(0, color="k", lw=0.6); dx.set_xlabel("nominal strain"); dx.set_ylabel("difference [%]")
     dx.grid(alpha=0.3); dx.legend(fontsize=8)
     fig.tight_layout(); fig.savefig(folder.with_suffix(".png"), dpi=110)
+    sys.exit(0)
+
+if kind == "overview":
+    # The README's picture: the FE crystal undeformed and at its largest
+    # strain (disks from the snapshot CSVs), beside the stress-strain curves
+    # of the FE crystal, the DEM and the minimiser (comparison.csv).
+    from matplotlib.patches import Circle
+    snapshots = folder / "fe-crystal" / "snapshots"
+    last = sorted(snapshots.glob("eps*.csv"))[-1]
+    fig = plt.figure(figsize=(11, 3.9))
+    grid = fig.add_gridspec(1, 3, width_ratios=[1, 1, 1.35])
+    colours = {}
+    for k, (path, title) in enumerate(((snapshots / "initial.csv", "undeformed"),
+                                       (last, "strain 0.%s (FE)" % last.stem[3:]))):
+        ax = fig.add_subplot(grid[0, k])
+        disks = list(csv.DictReader(l for l in open(path) if not l.startswith("#")))
+        for d in disks:
+            colour = colours.setdefault(d["material"], "C%d" % len(colours))
+            ax.add_patch(Circle((float(d["x_mm"]), float(d["y_mm"])), float(d["radius_mm"]),
+                                facecolor=colour, edgecolor="k", lw=0.3))
+        if k == 0:  # both panels at the undeformed crystal's scale
+            limits = ((min(float(d["x_mm"]) - float(d["radius_mm"]) for d in disks),
+                       max(float(d["x_mm"]) + float(d["radius_mm"]) for d in disks)),
+                      (min(float(d["y_mm"]) - float(d["radius_mm"]) for d in disks),
+                       max(float(d["y_mm"]) + float(d["radius_mm"]) for d in disks)))
+        ax.set_xlim(*limits[0]); ax.set_ylim(*limits[1])
+        ax.set_aspect("equal"); ax.set_xticks([]); ax.set_yticks([]); ax.set_title(title)
+    rows = list(csv.DictReader(open(folder / "comparison.csv")))
+    ax = fig.add_subplot(grid[0, 2])
+    strain = [float(r["strain"]) for r in rows]
+    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation")):
+        ax.plot(strain, [float(r[name]) for r in rows], "-o" if name == "fe_kPa" else "-", ms=3, label=label)
+    ax.set_xlabel("nominal strain"); ax.set_ylabel("nominal stress [kPa]")
+    ax.grid(alpha=0.3); ax.legend(fontsize=8); ax.set_title(folder.name + ": stress-strain (loading)")
+    fig.tight_layout(); fig.savefig(sys.argv[3], dpi=90)
     sys.exit(0)
 
 if kind == "study":
@@ -212,8 +258,7 @@ if kind == "bands":
         seen.add(key)
     ax.set_yscale("log") # the soft contacts' gaps and the stiff pairs' on one figure
     ax.set_xlabel("nominal strain"); ax.set_ylabel("complete gaps, w A / (2 pi c)")
-    name = folder.resolve().parent.name if folder.resolve().name == "bands" else folder.resolve().name
-    ax.set_title(f"gap map: {name}"); ax.grid(alpha=0.3, which="both")
+    ax.set_title(f"gap map: {run_name(folder)}"); ax.grid(alpha=0.3, which="both")
     if seen:
         ax.legend(fontsize=8)
     else:
@@ -248,7 +293,7 @@ for phase, style in (("loading", "-"), ("unloading", "--")):
     if any(r["phase"] == phase for r in rows):
         ax.plot(column("strain", phase), column("stress_kPa", phase), style, label=phase)
 ax.set_xlabel("nominal strain"); ax.set_ylabel("nominal stress [kPa]")
-ax.set_title(f"{kind.upper()}: {folder.name}"); ax.grid(alpha=0.3); ax.legend()
+ax.set_title(f"{kind.upper()}: {run_name(folder)}"); ax.grid(alpha=0.3); ax.legend()
 fig.tight_layout(); fig.savefig(folder / "stress_strain.png", dpi=110); plt.close(fig)
 
 fig, ax = plt.subplots(figsize=(5.5, 3.5))

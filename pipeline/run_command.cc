@@ -29,6 +29,34 @@ namespace softcrystal
 {
   namespace
   {
+    /// comparison.csv as a Markdown table: the nominal stress of each at the
+    /// FE crystal's loading states, and the differences in percent.
+    std::string comparison_table(const std::filesystem::path &file)
+    {
+      const CsvRows      rows = parse_csv(read_file(file), file.string());
+      std::ostringstream md;
+      md << "| strain | FE [kPa] | DEM [kPa] | minimiser [kPa] | (DEM - FE) / FE | (minimiser - "
+            "FE) / FE |\n"
+            "|---|---|---|---|---|---|\n";
+      const auto field = [&](const CsvRows::Row &row, const char *name) {
+        const long column = rows.column(name);
+        return column < 0 ? std::string() : row.fields[column];
+      };
+      const auto percent = [](const std::string &fraction) {
+        if (fraction.empty())
+          return std::string();
+        std::ostringstream text;
+        text << std::fixed << std::setprecision(1) << 100 * std::stod(fraction) << " %";
+        return text.str();
+      };
+      for (const auto &row : rows.rows)
+        md << "| " << field(row, "strain") << " | " << field(row, "fe_kPa") << " | "
+           << field(row, "dem_kPa") << " | " << field(row, "em_kPa") << " | "
+           << percent(field(row, "dem_vs_fe")) << " | " << percent(field(row, "em_vs_fe"))
+           << " |\n";
+      return md.str();
+    }
+
     /// A CSV file as a markdown table (numbers to 4 significant digits).
     std::string markdown_table(const std::filesystem::path &file)
     {
@@ -147,8 +175,9 @@ namespace softcrystal
         md << "## Stress-strain\n\n![stress-strain](stress_strain.png)\n\n";
       if (fs::exists(out / "comparison.csv"))
         md << "## FE crystal against DEM and minimiser\n\n![comparison](comparison.png)\n\n```\n"
-           << read_file(out / "comparison.txt")
-           << "```\n\nThe values: `comparison.csv`. The DEM and the "
+           << read_file(out / "comparison.txt") << "```\n\n"
+           << comparison_table(out / "comparison.csv")
+           << "\nThe values: `comparison.csv`. The DEM and the "
               "minimiser use one force-overlap law per contact; the FE crystal resolves every "
               "disk.\n\n";
       for (const std::string &stage : curve_stages())

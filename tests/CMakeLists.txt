@@ -51,11 +51,15 @@ if(SOFTCRYSTAL_WITH_FEM)
   target_link_libraries(stage_keys_tests PRIVATE sc_commands)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
   foreach(command_test bad_input dem_scenes run contact_command table_command study_command
-                       fe_crystal_command bands_command)
+                       fe_crystal_command bands_command calibrate_command walkthroughs)
     softcrystal_test(${command_test}_tests pipeline/test_${command_test}.cc)
     target_link_libraries(${command_test}_tests PRIVATE sc_dem)
     add_dependencies(${command_test}_tests softcrystal)
   endforeach()
+  # The generated parts of README.md and docs/reference.md match the
+  # program's own --help and --print-parameters (scripts/docs-reference).
+  add_test(NAME DocsReference
+    COMMAND ${CMAKE_SOURCE_DIR}/scripts/docs-reference --check --binary $<TARGET_FILE:softcrystal>)
 endif()
 
 # The per-stage code hashes in the stage keys (cmake/version.cmake): which

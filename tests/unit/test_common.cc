@@ -190,6 +190,30 @@ TEST(PrmText, SubsectionsDirectlyInsideAParent)
   EXPECT_EQ(prm_subsections(text, "Materials/ptfe"), (std::vector<std::string>{"inner"}));
 }
 
+TEST(PrmText, ABlockGoesBeforeItsSubsectionsEndAndEveryByteOfTheTextIsKept)
+{
+  const std::string block = "  subsection c\n    set x = 1\n  end\n";
+  // Nested subsections and comments before the end: the block goes before
+  // the end of the top-level subsection, nothing else moves.
+  const std::string text   = "# a file\nsubsection Materials   # here\n  set library = m.prm\n"
+                             "  subsection b\n    set x = 2\n  end\nend\nsubsection Crystal\nend";
+  const std::string edited = with_block_in_subsection(text, "f.prm", "Materials", block);
+  const std::size_t at     = text.find("end\nsubsection Crystal");
+  EXPECT_EQ(edited, text.substr(0, at) + block + text.substr(at));
+  EXPECT_EQ(prm_subsections(edited, "Materials"), (std::vector<std::string>{"b", "c"}));
+  // No such subsection: opened at the end (after a missing final newline).
+  EXPECT_EQ(with_block_in_subsection("subsection Crystal\nend", "f.prm", "Materials", block),
+            "subsection Crystal\nend\nsubsection Materials\n" + block + "end\n");
+  EXPECT_EQ(with_block_in_subsection("", "f.prm", "Materials", block),
+            "subsection Materials\n" + block + "end\n");
+  // A subsection named like the parent deeper down is not the parent.
+  EXPECT_EQ(with_block_in_subsection("subsection A\n  subsection Materials\n  end\nend\n", "f.prm",
+                                     "Materials", block),
+            "subsection A\n  subsection Materials\n  end\nend\nsubsection Materials\n" + block +
+                "end\n");
+  EXPECT_THROW(with_block_in_subsection("subsection A\n", "f.prm", "Materials", block), InputError);
+}
+
 TEST(LoadPath, MarksEveryFivePercentUpToTheMaximumStrain)
 {
   const LoadPath                  quarter{0.25, true};
