@@ -21,13 +21,13 @@ using namespace softcrystal;
 
 namespace
 {
-  const std::string exe = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
+  const std::string exe     = std::string(SOFTCRYSTAL_BINARY_DIR) + "/pipeline/softcrystal";
   const std::string example = source_path("docs/examples/silicone-compression.csv").string();
 
   ProcessResult calibrate(std::vector<std::string> options)
   {
-    std::vector<std::string> argv = {exe, "calibrate", example, "--ratio", "100",
-                                     "--density", "1.1e-9"};
+    std::vector<std::string> argv = {exe,   "calibrate", example, "--ratio",
+                                     "100", "--density", "1.1e-9"};
     argv.insert(argv.end(), options.begin(), options.end());
     return run_process(argv);
   }
@@ -62,7 +62,7 @@ TEST(CalibrateCommand, AddToMakesALibraryOrExtendsAFileKeepingItAndRefusesARepea
 
   // A new library, then a scene that uses it.
   const fs::path library = folder / "lib" / "new-materials.prm";
-  ProcessResult  result  = calibrate({"--materials-name", "silicone", "--add-to", library.string()});
+  ProcessResult  result = calibrate({"--materials-name", "silicone", "--add-to", library.string()});
   ASSERT_TRUE(result.ok()) << result.output;
   EXPECT_NE(result.output.find("added to"), std::string::npos) << result.output;
   EXPECT_EQ(result.output.find("subsection"), std::string::npos) << "printed as well as written";

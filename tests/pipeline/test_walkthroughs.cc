@@ -136,7 +136,7 @@ namespace
   std::vector<std::pair<std::string, std::string>> substitutions_of(const std::string &text)
   {
     std::vector<std::pair<std::string, std::string>> result;
-    const std::regex pattern(R"(<!-- ci-file (\S+) (\S+) -->)");
+    const std::regex                                 pattern(R"(<!-- ci-file (\S+) (\S+) -->)");
     for (auto it = std::sregex_iterator(text.begin(), text.end(), pattern);
          it != std::sregex_iterator(); ++it)
       result.emplace_back((*it)[1], (*it)[2]);
@@ -169,7 +169,7 @@ namespace
   bool exists_matching(const fs::path &root, const std::string &promised)
   {
     // A placeholder such as <scene> stands for any name, like `*`.
-    const fs::path pattern = std::regex_replace(promised, std::regex("<[^>/]*>"), "*");
+    const fs::path        pattern    = std::regex_replace(promised, std::regex("<[^>/]*>"), "*");
     std::vector<fs::path> candidates = {root};
     for (const auto &part : pattern)
       {
@@ -212,7 +212,8 @@ namespace
   }
 
   class Walkthrough : public testing::TestWithParam<Page>
-  {};
+  {
+  };
 } // namespace
 
 TEST(WalkthroughPages, CommandsAreSplitLikeAShellAndShellSyntaxIsRefused)
@@ -266,10 +267,44 @@ TEST(WalkthroughPages, TheReadmesCommandsAreRunByThePages)
     }
 }
 
+TEST(WalkthroughPages, TheReferenceNamesEveryColumnTheProgramWrites)
+{
+  // docs/reference.md lists the output files' columns by hand; each row
+  // must name every column of the file as the program writes it (the
+  // curated runs in results/, which scripts/reproduce-results keeps equal to
+  // what the code writes).
+  const std::string reference = read_file(source_path("docs/reference.md"));
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"`dem/stress_strain.csv`", "results/default/dem/stress_strain.csv"},
+      {"`em/stress_strain.csv`", "results/default/em/stress_strain.csv"},
+      {"`fe-crystal/stress_strain.csv`", "results/fe-small/fe-crystal/stress_strain.csv"},
+      {"`<stage>/shape_factor.csv`", "results/default/dem/shape_factor.csv"},
+      {"`<stage>/snapshots/<label>.csv`", "results/default/dem/snapshots/initial.csv"},
+      {"`comparison.csv`", "results/fe-small/comparison.csv"},
+      {"`bands/gaps.csv`", "results/phonon/bands/gaps.csv"},
+      {"`bands/states.csv`", "results/phonon/bands/states.csv"},
+      {"The contact table", "results/default/contact-table.csv"},
+      {"with its curve", "results/default/contact-table-curves/rubber5.1-wall.csv"},
+      {"A study (", "results/study-chi/summary.csv"}};
+  for (const auto &[anchor, file] : files)
+    {
+      const std::size_t at = reference.find(anchor);
+      ASSERT_NE(at, std::string::npos) << "docs/reference.md has no " << anchor;
+      // The row, or for the paragraphs the sentence, that describes it.
+      const std::size_t end  = reference.find(anchor[0] == '`' ? "\n" : ".  ", at);
+      const std::string text = reference.substr(at, end - at);
+      for (const auto &column : parse_csv(read_file(source_path(file)), file).header)
+        if (column != "Crystal/chi") // the study's swept settings
+          EXPECT_TRUE(std::regex_search(text, std::regex("\\b" + column + "\\b")))
+              << "docs/reference.md, " << anchor << ": column " << column << " of " << file
+              << " is not named";
+    }
+}
+
 TEST_P(Walkthrough, CommandsRunAndThePromisedFilesExist)
 {
-  const fs::path    page = source_path("docs/" + GetParam().name + ".md");
-  const std::string text = read_file(page);
+  const fs::path    page    = source_path("docs/" + GetParam().name + ".md");
+  const std::string text    = read_file(page);
   const fs::path    sandbox = make_sandbox(GetParam().name);
   for (const auto &[dest, source] : substitutions_of(text))
     {
@@ -303,9 +338,8 @@ TEST_P(Walkthrough, CommandsRunAndThePromisedFilesExist)
     EXPECT_TRUE(exists_matching(sandbox, path)) << page << " promises " << path;
 }
 
-INSTANTIATE_TEST_SUITE_P(Docs, Walkthrough, testing::ValuesIn(pages()),
-                         [](const auto &info) {
-                           std::string name = info.param.name;
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(Docs, Walkthrough, testing::ValuesIn(pages()), [](const auto &info) {
+  std::string name = info.param.name;
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+});
