@@ -336,6 +336,8 @@ TEST_P(Walkthrough, CommandsRunAndThePromisedFilesExist)
   EXPECT_FALSE(promised.empty()) << page << " promises no out/ file";
   for (const auto &path : promised)
     EXPECT_TRUE(exists_matching(sandbox, path)) << page << " promises " << path;
+  if (!HasFailure()) // a failed page's sandbox stays, to look into
+    fs::remove_all(sandbox);
 }
 
 INSTANTIATE_TEST_SUITE_P(Docs, Walkthrough, testing::ValuesIn(pages()), [](const auto &info) {
