@@ -30,6 +30,20 @@ def run_name(path):
     return path.parent.name if name in ("dem", "em", "fe-crystal", "bands") else name
 
 
+def comparison_rows(path):
+    """comparison.csv (pipeline/comparison.h) as columns of floats, an empty
+    field (a stage that did not run, a difference below 1 % strain) NaN."""
+    rows = list(csv.DictReader(open(path)))
+    return {name: [float(r[name]) if r[name] else float("nan") for r in rows] for name in rows[0]}
+
+
+def plot_comparison_stresses(ax, values):
+    """The FE crystal's, the DEM's and the minimiser's stress against strain."""
+    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation")):
+        ax.plot(values["strain"], values[name], "-o" if name == "fe_kPa" else "-", ms=3, label=label)
+    ax.set_ylabel("nominal stress [kPa]"); ax.grid(alpha=0.3); ax.legend(fontsize=8)
+
+
 if kind == "convergence":
     # Error against run time of one stage's runs (pipeline/convergence.h).
     path = folder
@@ -46,17 +60,12 @@ if kind == "convergence":
 
 if kind == "comparison":
     # FE crystal, DEM and minimiser on the same axes (pipeline/comparison.h).
-    rows = list(csv.DictReader(open(folder)))
-    def values(name):
-        return [float(r[name]) if r[name] else float("nan") for r in rows]
-    strain = values("strain")
+    values = comparison_rows(folder)
     fig, (ax, dx) = plt.subplots(2, 1, figsize=(6, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
-    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation")):
-        ax.plot(strain, values(name), "-o" if name == "fe_kPa" else "-", ms=3, label=label)
-    ax.set_ylabel("nominal stress [kPa]"); ax.grid(alpha=0.3); ax.legend(fontsize=8)
+    plot_comparison_stresses(ax, values)
     ax.set_title(folder.parent.name + ": FE against DEM and minimiser (loading)")
     for name, label in (("dem_vs_fe", "(DEM - FE) / FE"), ("em_vs_fe", "(minimiser - FE) / FE")):
-        dx.plot(strain, [100 * v for v in values(name)], label=label)
+        dx.plot(values["strain"], [100 * v for v in values[name]], label=label)
     dx.axhline(0, color="k", lw=0.6); dx.set_xlabel("nominal strain"); dx.set_ylabel("difference [%]")
     dx.grid(alpha=0.3); dx.legend(fontsize=8)
     fig.tight_layout(); fig.savefig(folder.with_suffix(".png"), dpi=110)
@@ -87,13 +96,9 @@ if kind == "overview":
                        max(float(d["y_mm"]) + float(d["radius_mm"]) for d in disks)))
         ax.set_xlim(*limits[0]); ax.set_ylim(*limits[1])
         ax.set_aspect("equal"); ax.set_xticks([]); ax.set_yticks([]); ax.set_title(title)
-    rows = list(csv.DictReader(open(folder / "comparison.csv")))
     ax = fig.add_subplot(grid[0, 2])
-    strain = [float(r["strain"]) for r in rows]
-    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation")):
-        ax.plot(strain, [float(r[name]) for r in rows], "-o" if name == "fe_kPa" else "-", ms=3, label=label)
-    ax.set_xlabel("nominal strain"); ax.set_ylabel("nominal stress [kPa]")
-    ax.grid(alpha=0.3); ax.legend(fontsize=8); ax.set_title(folder.name + ": stress-strain (loading)")
+    plot_comparison_stresses(ax, comparison_rows(folder / "comparison.csv"))
+    ax.set_xlabel("nominal strain"); ax.set_title(folder.name + ": stress-strain (loading)")
     fig.tight_layout(); fig.savefig(sys.argv[3], dpi=90)
     sys.exit(0)
 

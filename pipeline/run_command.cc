@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -29,62 +30,79 @@ namespace softcrystal
 {
   namespace
   {
-    /// comparison.csv as a Markdown table: the nominal stress of each at the
-    /// FE crystal's loading states, and the differences in percent.
-    std::string comparison_table(const std::filesystem::path &file)
+    /// A column of a Markdown table made from a CSV file: its header name,
+    /// the label shown, and how a field is written.
+    struct TableColumn
     {
-      const CsvRows      rows = parse_csv(read_file(file), file.string());
-      std::ostringstream md;
-      md << "| strain | FE [kPa] | DEM [kPa] | minimiser [kPa] | (DEM - FE) / FE | (minimiser - "
-            "FE) / FE |\n"
-            "|---|---|---|---|---|---|\n";
-      const auto field = [&](const CsvRows::Row &row, const char *name) {
-        const long column = rows.column(name);
-        return column < 0 ? std::string() : row.fields[column];
-      };
-      const auto percent = [](const std::string &fraction) {
-        if (fraction.empty())
-          return std::string();
-        std::ostringstream text;
-        text << std::fixed << std::setprecision(1) << 100 * std::stod(fraction) << " %";
-        return text.str();
-      };
-      for (const auto &row : rows.rows)
-        md << "| " << field(row, "strain") << " | " << field(row, "fe_kPa") << " | "
-           << field(row, "dem_kPa") << " | " << field(row, "em_kPa") << " | "
-           << percent(field(row, "dem_vs_fe")) << " | " << percent(field(row, "em_vs_fe"))
-           << " |\n";
-      return md.str();
+      std::string                                     name, label;
+      std::function<std::string(const std::string &)> format;
+    };
+
+    /// A field as it stands in the file.
+    std::string as_written(const std::string &field) { return field; }
+
+    /// A number to 4 significant digits; anything else as written.
+    std::string four_digits(const std::string &field)
+    {
+      char        *end   = nullptr;
+      const double value = std::strtod(field.c_str(), &end);
+      if (field.empty() || !end || *end != '\0')
+        return field;
+      std::ostringstream text;
+      text << std::setprecision(4) << value;
+      return text.str();
     }
 
-    /// A CSV file as a markdown table (numbers to 4 significant digits).
-    std::string markdown_table(const std::filesystem::path &file)
+    /// A fraction in percent, one decimal (empty stays empty).
+    std::string percent(const std::string &fraction)
     {
-      const CsvRows      rows = parse_csv(read_file(file), file.string());
+      if (fraction.empty())
+        return fraction;
+      std::ostringstream text;
+      text << std::fixed << std::setprecision(1) << 100 * std::stod(fraction) << " %";
+      return text.str();
+    }
+
+    /// A CSV file as a Markdown table: the given columns (a column the file
+    /// lacks stays empty), or all of them to 4 significant digits.
+    std::string markdown_table(const std::filesystem::path &file,
+                               std::vector<TableColumn>     columns = {})
+    {
+      const CsvRows rows = parse_csv(read_file(file), file.string());
+      if (columns.empty())
+        for (const auto &name : split_csv_line(rows.header_line))
+          columns.push_back({name, name, four_digits});
       std::ostringstream md;
       md << "|";
-      const std::vector<std::string> header = split_csv_line(rows.header_line);
-      for (const auto &h : header)
-        md << ' ' << h << " |";
+      for (const auto &column : columns)
+        md << ' ' << column.label << " |";
       md << "\n|";
-      for (std::size_t k = 0; k < header.size(); ++k)
+      for (std::size_t k = 0; k < columns.size(); ++k)
         md << "---|";
       md << '\n';
       for (const auto &row : rows.rows)
         {
           md << '|';
-          for (const auto &field : row.fields)
+          for (const auto &column : columns)
             {
-              char        *end   = nullptr;
-              const double value = std::strtod(field.c_str(), &end);
-              if (!field.empty() && end && *end == '\0')
-                md << ' ' << std::setprecision(4) << value << " |";
-              else
-                md << ' ' << field << " |";
+              const long at = rows.column(column.name);
+              md << ' ' << column.format(at < 0 ? std::string() : row.fields[at]) << " |";
             }
           md << '\n';
         }
       return md.str();
+    }
+
+    /// comparison.csv: the nominal stress of each at the FE crystal's
+    /// loading states, and the differences in percent.
+    std::string comparison_table(const std::filesystem::path &file)
+    {
+      return markdown_table(file, {{"strain", "strain", as_written},
+                                   {"fe_kPa", "FE [kPa]", as_written},
+                                   {"dem_kPa", "DEM [kPa]", as_written},
+                                   {"em_kPa", "minimiser [kPa]", as_written},
+                                   {"dem_vs_fe", "(DEM - FE) / FE", percent},
+                                   {"em_vs_fe", "(minimiser - FE) / FE", percent}});
     }
 
     /// The bands stage's part of the report: its summary, the complete gaps

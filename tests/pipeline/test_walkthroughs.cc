@@ -100,6 +100,15 @@ namespace
     return words;
   }
 
+  /// A command's words again as one line, for messages.
+  std::string command_line(const std::vector<std::string> &words)
+  {
+    std::string line;
+    for (const auto &word : words)
+      line += (line.empty() ? "" : " ") + word;
+    return line;
+  }
+
   /// The commands of the page's ```sh blocks, continuation lines joined.
   std::vector<std::vector<std::string>> commands_of(const std::string &text)
   {
@@ -259,12 +268,8 @@ TEST(WalkthroughPages, TheReadmesCommandsAreRunByThePages)
   const auto readme = commands_of(read_file(source_path("README.md")));
   EXPECT_GE(readme.size(), 4u);
   for (const auto &command : readme)
-    {
-      std::string line;
-      for (const auto &word : command)
-        line += word + " ";
-      EXPECT_TRUE(run.count(command)) << "README runs a command no walkthrough runs: " << line;
-    }
+    EXPECT_TRUE(run.count(command))
+        << "README runs a command no walkthrough runs: " << command_line(command);
 }
 
 TEST(WalkthroughPages, TheReferenceNamesEveryColumnTheProgramWrites)
@@ -294,10 +299,13 @@ TEST(WalkthroughPages, TheReferenceNamesEveryColumnTheProgramWrites)
       const std::size_t end  = reference.find(anchor[0] == '`' ? "\n" : ".  ", at);
       const std::string text = reference.substr(at, end - at);
       for (const auto &column : parse_csv(read_file(source_path(file)), file).header)
-        if (column != "Crystal/chi") // the study's swept settings
+        {
+          if (column == "Crystal/chi") // the study's swept settings
+            continue;
           EXPECT_TRUE(std::regex_search(text, std::regex("\\b" + column + "\\b")))
               << "docs/reference.md, " << anchor << ": column " << column << " of " << file
               << " is not named";
+        }
     }
 }
 
@@ -323,12 +331,9 @@ TEST_P(Walkthrough, CommandsRunAndThePromisedFilesExist)
   fs::current_path(sandbox);
   for (const auto &command : commands)
     {
-      std::string line;
-      for (const auto &word : command)
-        line += word + " ";
       const ProcessResult result = run_process(command);
-      ASSERT_TRUE(result.ok()) << line << "\nexit " << result.exit_code << result.start_error
-                               << "\n"
+      ASSERT_TRUE(result.ok()) << command_line(command) << "\nexit " << result.exit_code
+                               << result.start_error << "\n"
                                << result.output;
     }
   fs::current_path(here);
