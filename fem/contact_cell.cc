@@ -18,6 +18,7 @@
 
 #include "common/errors.h"
 #include "fem/body_boundary.h"
+#include "fem/contact_checkpoint.h"
 #include "fem/contact_set.h"
 #include "fem/elastic_cell.h"
 #include "fem/fe_bodies.h"
@@ -126,17 +127,9 @@ namespace softcrystal
       }
 
       // ------------------------------------------- the stepper's policy
-      struct Checkpoint
-      {
-        Vector<double>    solution;
-        ContactSet::State contact;
-      };
-      Checkpoint checkpoint() const { return {solution_, contact_.state()}; }
-      void       undo_substep(const Checkpoint &saved)
-      {
-        solution_ = saved.solution;
-        contact_.restore(saved.contact);
-      }
+      using Checkpoint = ContactCheckpoint;
+      Checkpoint checkpoint() const { return Checkpoint::of(solution_, contact_); }
+      void       undo_substep(const Checkpoint &saved) { saved.restore_into(solution_, contact_); }
       const Vector<double> &solution() const { return solution_; }
 
       SubStep try_substep(const double next, double, const Checkpoint &)
@@ -144,15 +137,8 @@ namespace softcrystal
         predict(next);
         ContactCurvePoint attempt;
         std::string       reason;
-        if (!solve_load_state(next, attempt, reason))
-          {
-            point_.newton_iterations += attempt.newton_iterations;
-            return {false, false, reason};
-          }
-        attempt.newton_iterations += point_.newton_iterations;
-        attempt.substeps = point_.substeps + 1;
-        point_           = attempt;
-        return {true, attempt.newton_iterations <= 6 * attempt.substeps, ""};
+        const bool        converged = solve_load_state(next, attempt, reason);
+        return record_attempt(point_, attempt, converged, reason);
       }
 
       std::string failure(const double from, const double to, const std::string &reason) const

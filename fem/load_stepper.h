@@ -35,6 +35,25 @@ namespace softcrystal
     std::string reason;            ///< why it failed
   };
 
+  /// A contact cell's sub-step attempt towards a reported level (a point
+  /// with newton_iterations and substeps): a failed attempt's iterations
+  /// count towards the level's; a converged one becomes the level's state,
+  /// cheap when it took at most 6 Newton iterations per sub-step.
+  template <typename Point>
+  SubStep record_attempt(Point &level, Point attempt, const bool converged,
+                         const std::string &reason)
+  {
+    if (!converged)
+      {
+        level.newton_iterations += attempt.newton_iterations;
+        return {false, false, reason};
+      }
+    attempt.newton_iterations += level.newton_iterations;
+    attempt.substeps = level.substeps + 1;
+    level            = attempt;
+    return {true, attempt.newton_iterations <= 6 * attempt.substeps, ""};
+  }
+
   class LoadStepper
   {
   public:

@@ -9,6 +9,7 @@
 
 #include <gmsh.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -50,8 +51,8 @@ namespace softcrystal
 
     /// Background size: `near` within `near_distance` of what the Distance
     /// field measures from, growing linearly to `far` at `far_distance`.
-    void grow_size_from(const int distance_field, const double near, const double far,
-                        const double near_distance, const double far_distance)
+    int size_from(const int distance_field, const double near, const double far,
+                  const double near_distance, const double far_distance)
     {
       const int threshold = gmsh::model::mesh::field::add("Threshold");
       gmsh::model::mesh::field::setNumber(threshold, "InField", distance_field);
@@ -59,7 +60,13 @@ namespace softcrystal
       gmsh::model::mesh::field::setNumber(threshold, "SizeMax", far);
       gmsh::model::mesh::field::setNumber(threshold, "DistMin", near_distance);
       gmsh::model::mesh::field::setNumber(threshold, "DistMax", far_distance);
-      gmsh::model::mesh::field::setAsBackgroundMesh(threshold);
+      return threshold;
+    }
+    void grow_size_from(const int distance_field, const double near, const double far,
+                        const double near_distance, const double far_distance)
+    {
+      gmsh::model::mesh::field::setAsBackgroundMesh(
+          size_from(distance_field, near, far, near_distance, far_distance));
     }
 
     /// Appends one body's mesh to the lists create_triangulation takes:
@@ -151,28 +158,64 @@ namespace softcrystal
                            short_string(s.boundary_size) + ", centre size " +
                            short_string(s.centre_size),
                        "R > 0, 0 < boundary size <= centre size");
+    if (!s.contact_angles.empty() &&
+        (!(s.contact_size > 0 && s.contact_size <= s.boundary_size) || !(s.grading > 0)))
+      throw InputError("full disk mesh",
+                       "contact size " + short_string(s.contact_size) + ", grading " +
+                           short_string(s.grading),
+                       "0 < contact size <= boundary size, grading > 0");
     const std::lock_guard<std::mutex> lock(gmsh_lock);
     const double                      R = s.radius;
     gmsh::initialize();
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::model::add("full disk");
-    namespace geo           = gmsh::model::geo;
-    const int        centre = geo::addPoint(0, 0, 0);
+    namespace geo    = gmsh::model::geo;
+    const int centre = geo::addPoint(0, 0, 0);
+    // The rim through the quadrant points (every arc below pi) and the
+    // contact points, in order of angle.
+    std::vector<double> angles = {0, M_PI / 2, M_PI, 3 * M_PI / 2};
+    for (const double a : s.contact_angles)
+      angles.push_back(std::fmod(std::fmod(a, 2 * M_PI) + 2 * M_PI, 2 * M_PI));
+    std::sort(angles.begin(), angles.end());
+    angles.erase(std::unique(angles.begin(), angles.end(),
+                             [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+                 angles.end());
     std::vector<int> rim, arcs;
-    for (int k = 0; k < 4; ++k)
-      rim.push_back(geo::addPoint(R * std::cos(k * M_PI / 2), R * std::sin(k * M_PI / 2), 0));
-    for (int k = 0; k < 4; ++k)
-      arcs.push_back(geo::addCircleArc(rim[k], centre, rim[(k + 1) % 4]));
+    for (const double a : angles)
+      rim.push_back(geo::addPoint(R * std::cos(a), R * std::sin(a), 0));
+    for (std::size_t k = 0; k < rim.size(); ++k)
+      arcs.push_back(geo::addCircleArc(rim[k], centre, rim[(k + 1) % rim.size()]));
     const int surface = geo::addPlaneSurface({geo::addCurveLoop(arcs)});
+    const int pin     = s.pin_points ? geo::addPoint(R / 2, 0, 0) : 0;
     geo::synchronize();
+    if (s.pin_points)
+      gmsh::model::mesh::embed(0, {centre, pin}, 2, surface);
     gmsh::model::addPhysicalGroup(1, arcs, boundary::contact);
     gmsh::model::addPhysicalGroup(2, {surface}, 1);
-    const int distance = gmsh::model::mesh::field::add("Distance");
-    gmsh::model::mesh::field::setNumbers(distance, "CurvesList",
-                                         std::vector<double>(arcs.begin(), arcs.end()));
-    gmsh::model::mesh::field::setNumber(distance, "NumPointsPerCurve", 200);
+    namespace field    = gmsh::model::mesh::field;
+    const int distance = field::add("Distance");
+    field::setNumbers(distance, "CurvesList", std::vector<double>(arcs.begin(), arcs.end()));
+    field::setNumber(distance, "NumPointsPerCurve", 200);
     // Recombination and subdivision halve the edges: ask for twice the size.
-    grow_size_from(distance, 2 * s.boundary_size * R, 2 * s.centre_size * R, 0, 0.6 * R);
+    const int rim_size =
+        size_from(distance, 2 * s.boundary_size * R, 2 * s.centre_size * R, 0, 0.6 * R);
+    if (s.contact_angles.empty())
+      field::setAsBackgroundMesh(rim_size);
+    else
+      {
+        std::vector<double> points;
+        for (const double a : s.contact_angles)
+          for (std::size_t k = 0; k < angles.size(); ++k)
+            if (std::abs(std::remainder(a - angles[k], 2 * M_PI)) < 1e-9)
+              points.push_back(rim[k]);
+        const int contacts = field::add("Distance");
+        field::setNumbers(contacts, "PointsList", points);
+        const int contact_size = size_from(contacts, 2 * s.contact_size * R, 2 * s.centre_size * R,
+                                           0.5 * s.contact_size * R, s.grading * R);
+        const int smallest     = field::add("Min");
+        field::setNumbers(smallest, "FieldsList", {double(rim_size), double(contact_size)});
+        field::setAsBackgroundMesh(smallest);
+      }
     generate_and_write(file);
   }
 

@@ -51,6 +51,15 @@ namespace softcrystal
     double radius        = 5.0;
     double boundary_size = 0.1; ///< element size on the rim / R
     double centre_size   = 0.3; ///< element size inside / R
+    /// Rim points where contacts act (the multi-contact cell's indenters)
+    /// [rad]: each is a mesh node, the size there is contact_size R,
+    /// growing to boundary_size R over `grading` R.
+    std::vector<double> contact_angles;
+    double              contact_size = 0.02;
+    double              grading      = 0.3;
+    /// Mesh vertices at the centre and at (R/2, 0), where a problem can pin
+    /// the disk's rigid motion.
+    bool pin_points = false;
   };
 
   void write_full_disk_mesh(const FullDiskMeshSettings  &settings,

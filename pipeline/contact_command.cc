@@ -1,15 +1,21 @@
 // `softcrystal contact --body MATERIAL:RADIUS (--wall | --body MATERIAL:RADIUS | --body rigid:RADIUS)`:
 // one FE force-overlap curve (fem/contact_cell.h) and its fit.
+// `softcrystal contact --body MATERIAL:RADIUS --indenter (rigid:R | wall) --angles A,B,...
+// [--held A,...]`: the multi-contact cell (fem/multi_contact_cell.h), one
+// disk pressed by indenters at those angles [degrees], a force per indenter.
 //
 // Writes DIR/curve.csv (overlap_mm,force_N,... loading branch; the fit and
-// the table read it), DIR/unload.csv with --unload, DIR/fit.txt, DIR/timing.txt,
-// DIR/cell.pvd + VTU pieces (ParaView) and DIR/mesh.msh.  A run that fails
-// after its step cuts writes DIR/curve.partial.csv (never curve.csv) and
-// exits 1 with the reason.  Works under mpirun: rank 0 writes the files.
+// the table read it; the multi-contact cell: overlap_mm,force_<angle>_N per
+// indenter,pin_force_N,...), DIR/unload.csv with --unload, DIR/fit.txt (the
+// multi-contact cell: DIR/summary.txt), DIR/timing.txt, DIR/cell.pvd + VTU
+// pieces (ParaView) and DIR/mesh.msh.  A run that fails after its step cuts
+// writes DIR/curve.partial.csv (never curve.csv) and exits 1 with the
+// reason.  Works under mpirun: rank 0 writes the files.
 #include "pipeline/commands.h"
 #include "pipeline/options.h"
 #include "common/files.h"
 #include "fem/contact_cell.h"
+#include "fem/multi_contact_cell.h"
 #include "fit/contact_fit.h"
 #include "pipeline/progress.h"
 #include "pipeline/scene.h"
@@ -42,6 +48,117 @@ namespace softcrystal
         throw InputError("--body " + text, "radius = " + text.substr(colon + 1), "> 0 mm");
       return body;
     }
+
+    /// Angles in degrees, comma separated, as rad.
+    std::vector<double> parse_angles(const std::string &text, const std::string &option)
+    {
+      std::vector<double> angles;
+      for (const std::string &field : split_csv_line(text))
+        {
+          const double degrees = parse_double(trim(field), option + " " + text, "angle");
+          if (!std::isfinite(degrees) || degrees < -360 || degrees > 360)
+            throw InputError(option + " " + text, "angle " + trim(field),
+                             "degrees from -360 to 360");
+          angles.push_back(degrees * M_PI / 180);
+        }
+      if (angles.empty())
+        throw InputError(option, "no angle", "degrees, comma separated, e.g. 0,90,180,270");
+      return angles;
+    }
+
+    struct MultiContactOptions
+    {
+      std::string indenter, angles, held;
+      double      rim_size = 0.1;
+    };
+
+    /// The multi-contact cell of `contact --angles`: the settings from the
+    /// options, the run, and its files.
+    int run_multi_contact(const MultiContactOptions &o, const BodySpec &body,
+                          const Material &material, MultiContactCellSettings cell,
+                          const std::optional<double> delta_max, const std::string &plane,
+                          const std::string &out)
+    {
+      RigidObstacle shape;
+      std::string   indenter_name = "wall";
+      if (o.indenter != "wall")
+        {
+          const BodySpec rigid = parse_body(o.indenter);
+          if (rigid.material != "rigid")
+            throw InputError("--indenter " + o.indenter, "a deformable indenter",
+                             "rigid:RADIUS or wall (deformable indenters: the pair cell)");
+          shape.radius  = rigid.radius;
+          indenter_name = "rigid" + short_string(rigid.radius);
+        }
+      const std::vector<double> held =
+          o.held.empty() ? std::vector<double>() : parse_angles(o.held, "--held");
+      for (const double angle : parse_angles(o.angles, "--angles"))
+        cell.indenters.push_back({angle, false, shape});
+      for (const double angle : held)
+        {
+          const auto it = std::find_if(
+              cell.indenters.begin(), cell.indenters.end(), [angle](const Indenter &k) {
+                return std::abs(std::remainder(k.angle - angle, 2 * M_PI)) < 1e-9;
+              });
+          if (it == cell.indenters.end())
+            throw InputError("--held " + o.held,
+                             "angle " + short_string(angle * 180 / M_PI) + " is no indenter's",
+                             "angles listed in --angles " + o.angles);
+          it->held = true;
+        }
+      cell.body               = material;
+      cell.radius             = body.radius;
+      cell.plane              = plane_from_string(plane, "--plane");
+      cell.delta_max          = delta_max ? *delta_max : 0.2 * body.radius;
+      cell.mesh.boundary_size = o.rim_size;
+      if (!(cell.mesh.contact_size <= o.rim_size && o.rim_size <= cell.mesh.centre_size))
+        throw InputError("--rim-size", short_string(o.rim_size),
+                         "between --contact-size (" + short_string(cell.mesh.contact_size) +
+                             ") and --far-size (" + short_string(cell.mesh.centre_size) + ")");
+      const std::filesystem::path folder =
+          out.empty()
+              ? std::filesystem::path("contact-" + body.material + short_string(body.radius) + "-" +
+                                      indenter_name + "-x" + std::to_string(cell.indenters.size()))
+              : std::filesystem::path(out);
+      cell.output_folder = folder;
+
+      Progress                progress("contact");
+      const MultiContactCurve curve =
+          run_multi_contact_cell(cell, [&](const MultiContactPoint &p, double fraction) {
+            std::ostringstream text;
+            text << "overlap " << std::setprecision(4) << p.overlap_mm << " mm, force "
+                 << p.force_N.front() << " N, Newton " << p.newton_iterations;
+            progress.update(fraction, text.str());
+          });
+      if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
+        return curve.failure.empty() ? 0 : 1;
+      write_file_atomically(folder / "timing.txt", curve.timing);
+      if (!curve.failure.empty())
+        {
+          write_file_atomically(folder / "curve.partial.csv",
+                                multi_contact_csv(cell, curve.points));
+          throw NumericalError(curve.failure + "; the curve so far is in " +
+                               (folder / "curve.partial.csv").string());
+        }
+      for (const MultiContactPoint &p : curve.points)
+        for (const double f : p.force_N)
+          if (!std::isfinite(f) || !(f >= -1e-9 * std::abs(p.force_N.front()) - 1e-12))
+            throw NumericalError("multi-contact cell: indenter force " + short_string(f) +
+                                 " N at overlap " + short_string(p.overlap_mm) +
+                                 " mm (a contact force pulls or is not finite)");
+      write_file_atomically(folder / "curve.csv", multi_contact_csv(cell, curve.points));
+      std::ostringstream summary;
+      summary << "body=" << material.name << ":" << short_string(body.radius)
+              << " indenter=" << indenter_name << " angles=" << o.angles
+              << " held=" << (o.held.empty() ? "none" : o.held) << " plane=" << plane
+              << " thickness_mm=" << short_string(cell.thickness) << " dofs=" << curve.dofs
+              << " cells=" << curve.cells
+              << " ranks=" << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)
+              << " seconds=" << short_string(curve.wall_seconds) << '\n';
+      write_file_atomically(folder / "summary.txt", summary.str());
+      std::cout << summary.str() << "curve: " << (folder / "curve.csv").string() << '\n';
+      return 0;
+    }
   } // namespace
 
   void add_contact_command(CLI::App &app, Action &action)
@@ -54,6 +171,7 @@ namespace softcrystal
       double                   thickness = 9;
       std::optional<double>    delta_max;
       ContactCellSettings      cell;
+      MultiContactOptions      multi;
     };
     auto  o   = std::make_shared<Options>();
     auto *cmd = app.add_subcommand("contact", "one FE force-overlap curve and its fit");
@@ -61,13 +179,26 @@ namespace softcrystal
                     "MATERIAL:RADIUS [mm] (twice for a pair; rigid:R is rigid)")
         ->required();
     cmd->add_flag("--wall", o->wall, "against the rigid frictionless wall");
+    cmd->add_option(
+        "--indenter", o->multi.indenter,
+        "rigid:RADIUS or wall: the indenters of the multi-contact cell (with --angles)");
+    cmd->add_option(
+        "--angles", o->multi.angles,
+        "A,B,... [degrees]: one disk pressed by an indenter at each angle (multi-contact "
+        "cell; force_<angle>_N per indenter)");
+    cmd->add_option("--held", o->multi.held,
+                    "A,... [degrees]: these indenters stay at overlap 0 (multi-contact cell)");
+    cmd->add_option("--rim-size", o->multi.rim_size,
+                    "multi-contact cell: element size on the rim away from the indenters / R "
+                    "(default 0.1)")
+        ->check(finite_number(0, true, 1));
     cmd->add_option("--plane", o->plane, "stress (default) or strain")
         ->check(CLI::IsMember({"stress", "strain"}));
     cmd->add_option("--thickness", o->thickness, "cylinder length [mm] (default 9)")
         ->check(positive_number());
-    cmd->add_option(
-           "--delta-max", o->delta_max,
-           "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 R_min)")
+    cmd->add_option("--delta-max", o->delta_max,
+                    "largest overlap [mm] (default 0.3 R of the deforming body; like pair: 0.6 "
+                    "R_min; with --angles: 0.2 R)")
         ->check(positive_number());
     cmd->add_option("--points", o->cell.points, "overlaps reported (default 30)")
         ->check(at_least(4));
@@ -105,6 +236,41 @@ namespace softcrystal
         std::vector<BodySpec> bodies;
         for (const auto &text : o->bodies)
           bodies.push_back(parse_body(text));
+        if (!o->multi.angles.empty() || !o->multi.indenter.empty() || !o->multi.held.empty())
+          {
+            if (o->multi.angles.empty() || o->multi.indenter.empty())
+              throw InputError("contact", "--indenter, --angles or --held alone",
+                               "--indenter rigid:R|wall with --angles A,B,... (and --held)");
+            if (bodies.size() != 1 || o->wall || o->unload)
+              throw InputError("contact --angles",
+                               bodies.size() != 1 ? "a second --body"
+                                                  : (o->wall ? "--wall" : "--unload"),
+                               "one --body and the --indenter (loading only)");
+            if (bodies[0].material == "rigid")
+              throw InputError("--body rigid", "the body is rigid", "a deformable body");
+            const std::filesystem::path library =
+                o->materials.empty()
+                    ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
+                    : std::filesystem::path(o->materials);
+            const Material material = find_material(
+                read_material_library(library), bodies[0].material,
+                "--body " + bodies[0].material + " (materials " + library.string() + ")");
+            MultiContactCellSettings cell;
+            cell.thickness         = o->thickness;
+            cell.points            = o->cell.points;
+            cell.degree            = o->cell.degree;
+            cell.refinements       = o->cell.refinements;
+            cell.mesh.contact_size = o->cell.mesh.contact_size;
+            cell.mesh.centre_size  = o->cell.mesh.far_size;
+            cell.mesh.grading      = o->cell.mesh.grading;
+            cell.penalty_factor    = o->cell.penalty_factor;
+            cell.force_tolerance   = o->cell.force_tolerance;
+            cell.max_newton        = o->cell.max_newton;
+            cell.max_step_cuts     = o->cell.max_step_cuts;
+            cell.write_vtu         = !o->no_vtu;
+            return run_multi_contact(o->multi, bodies[0], material, cell, o->delta_max, o->plane,
+                                     o->out);
+          }
         if (bodies.size() > 2)
           throw InputError("--body", std::to_string(bodies.size()) + " bodies", "one or two");
         if (o->wall == (bodies.size() == 2))

@@ -42,8 +42,9 @@ if(SOFTCRYSTAL_WITH_FEM)
   softcrystal_test(fem_tests unit/test_neo_hookean.cc unit/test_disk_mesh.cc unit/test_node_to_segment.cc
                    unit/test_regularised_coulomb.cc unit/test_fe_parts.cc)
   target_link_libraries(fem_tests PRIVATE sc_fem sc_meshes)
-  softcrystal_test(contact_tests unit/test_contact_cell.cc unit/test_contact_pair.cc)
-  target_link_libraries(contact_tests PRIVATE sc_fem)
+  softcrystal_test(contact_tests unit/test_contact_cell.cc unit/test_contact_pair.cc
+                   unit/test_multi_contact_cell.cc)
+  target_link_libraries(contact_tests PRIVATE sc_fem sc_dem)
   softcrystal_test(crystal_tests unit/test_crystal_fe.cc)
   target_link_libraries(crystal_tests PRIVATE sc_fem)
   # The stage registry and the keys derived from it (in-process).

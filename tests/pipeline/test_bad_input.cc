@@ -46,7 +46,7 @@ namespace
     std::vector<Case> result;
     const auto        file = source_path("tests/data/bad_input.csv");
     for (const auto &row : parse_csv(read_file(file), file.string()).rows)
-      result.push_back({row.fields[0], row.fields[1], row.fields[2], unpipe(row.fields[3]),
+      result.push_back({row.fields[0], unpipe(row.fields[1]), row.fields[2], unpipe(row.fields[3]),
                         unpipe(row.fields[4]), unpipe(row.fields[5])});
     return result;
   }

@@ -24,19 +24,21 @@ namespace
     return WEXITSTATUS(std::system(line.c_str()));
   }
 
-  std::vector<double> forces(const fs::path &file)
+  std::vector<double> forces(const fs::path &file, const std::string &column = "force_N")
   {
-    const CsvRows       rows = parse_csv(read_file(file), file.string());
+    const CsvRows rows = parse_csv(read_file(file), file.string());
+    EXPECT_GE(rows.column(column), 0) << column << " in " << file;
     std::vector<double> result;
     for (const auto &row : rows.rows)
-      result.push_back(std::stod(row.fields[rows.column("force_N")]));
+      result.push_back(std::stod(row.fields[rows.column(column)]));
     return result;
   }
 
   /// Runs `softcrystal contact <args>` on one and on two ranks into
   /// folder/one and folder/two; the curves must agree to 1e-6.
   void expect_two_ranks_agree_with_one(const std::string &args, const fs::path &folder,
-                                       const std::size_t points)
+                                       const std::size_t  points,
+                                       const std::string &column = "force_N")
   {
     for (const std::string ranks : {"one", "two"})
       {
@@ -47,8 +49,8 @@ namespace
             0)
             << read_file(folder / (ranks + ".err"));
       }
-    const auto one = forces(folder / "one" / "curve.csv"),
-               two = forces(folder / "two" / "curve.csv");
+    const auto one = forces(folder / "one" / "curve.csv", column),
+               two = forces(folder / "two" / "curve.csv", column);
     ASSERT_EQ(one.size(), points);
     ASSERT_EQ(two.size(), one.size());
     for (std::size_t k = 0; k < one.size(); ++k)
@@ -79,6 +81,33 @@ TEST(ContactCommand, TwoRanksGiveThePairCurveOfOne)
   fs::create_directories(folder);
   expect_two_ranks_agree_with_one("--body rubber:5 --body ptfe:2.65 --points 4 --no-vtu", folder,
                                   4);
+  fs::remove_all(folder);
+}
+
+TEST(ContactCommand, MultiContactCellWritesAForcePerIndenterAndTwoRanksAgree)
+{
+  // The cell: a rubber disk, four rigid indenters, the pair at 0
+  // and 180 degrees held while 90 and 270 press (the bulge loads them).
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_multi_cli";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  expect_two_ranks_agree_with_one("--body rubber:5.1 --indenter rigid:2.7 --angles 0,90,180,270 "
+                                  "--held 0,180 --delta-max 0.25 --points 4 --no-vtu",
+                                  folder, 4, "force_90_N");
+  const CsvRows rows =
+      parse_csv(read_file(folder / "one" / "curve.csv"), (folder / "one" / "curve.csv").string());
+  EXPECT_EQ(rows.header_line, "overlap_mm,force_0_N,force_90_N,force_180_N,force_270_N,pin_force_"
+                              "N,elastic_energy_mJ,max_penetration_mm,newton_iterations,uzawa_"
+                              "iterations,substeps");
+  const auto held   = forces(folder / "one" / "curve.csv", "force_0_N"),
+             moving = forces(folder / "one" / "curve.csv", "force_90_N");
+  for (std::size_t k = 0; k < held.size(); ++k)
+    {
+      EXPECT_GT(held[k], 0) << k;
+      EXPECT_LT(held[k], moving[k]) << k;
+    }
+  EXPECT_NE(read_file(folder / "one" / "summary.txt").find("held=0,180"), std::string::npos);
+  EXPECT_TRUE(fs::exists(folder / "one" / "timing.txt"));
   fs::remove_all(folder);
 }
 

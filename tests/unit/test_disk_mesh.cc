@@ -1,6 +1,7 @@
 // Gmsh contact-cell meshes: all quadrilaterals, boundary ids present, no
 // inverted cells (J x W > 0 at every quadrature point of a MappingQ2), and
-// the area converges to pi R^2 / 2 (half) or / 4 (quarter) under refinement.
+// the area converges to pi R^2 / 2 (half) or / 4 (quarter) under refinement;
+// the multi-contact cell's whole disk has nodes at its contact angles and pins.
 #include "meshes/disk_mesh.h"
 
 #include <deal.II/base/quadrature_lib.h>
@@ -96,3 +97,48 @@ TEST_P(DiskMesh, QuadrilateralsWithBoundaryIdsAndConvergingArea)
 
 INSTANTIATE_TEST_SUITE_P(Shapes, DiskMesh, ::testing::Values(true, false),
                          [](const auto &info) { return info.param ? "quarter" : "half"; });
+
+TEST(FullDiskMesh, ContactAnglesAreNodesWithFineFacesAndThePinsAreVertices)
+{
+  // The multi-contact cell's disk: a vertex at every contact angle (one
+  // off the quadrants), the rim faces there contact_size R long, coarser
+  // away from them, and vertices at the centre and (R/2, 0) for the pin.
+  FullDiskMeshSettings settings;
+  settings.radius         = 5;
+  settings.boundary_size  = 0.1;
+  settings.centre_size    = 0.3;
+  settings.contact_angles = {0, 2.0, M_PI};
+  settings.contact_size   = 0.01;
+  settings.grading        = 0.3;
+  settings.pin_points     = true;
+  const auto file = std::filesystem::temp_directory_path() / "softcrystal_full_disk_contacts.msh";
+  write_full_disk_mesh(settings, file);
+  dealii::Triangulation<2> tria;
+  read_crystal_mesh({{file, dealii::Point<2>(), 0}}, tria);
+  std::filesystem::remove(file);
+  const auto has_vertex = [&](const dealii::Point<2> &p) {
+    for (const auto &v : tria.get_vertices())
+      if (v.distance(p) < 1e-9)
+        return true;
+    return false;
+  };
+  const double R = settings.radius;
+  EXPECT_TRUE(has_vertex(dealii::Point<2>()));
+  EXPECT_TRUE(has_vertex(dealii::Point<2>(R / 2, 0)));
+  for (const double a : settings.contact_angles)
+    {
+      EXPECT_TRUE(has_vertex(dealii::Point<2>(R * std::cos(a), R * std::sin(a)))) << a;
+      double at_contact = INFINITY;
+      for (const auto &face : tria.active_face_iterators())
+        if (face->at_boundary() &&
+            face->center().distance(dealii::Point<2>(R * std::cos(a), R * std::sin(a))) < 0.05 * R)
+          at_contact = std::min(at_contact, face->measure());
+      EXPECT_LT(at_contact, 2.5 * settings.contact_size * R) << a;
+    }
+  double far_from_contacts = 0; // at 3 pi / 2, 1.6 R from the nearest contact
+  for (const auto &face : tria.active_face_iterators())
+    if (face->at_boundary() && face->center().distance(dealii::Point<2>(0, -R)) < 0.2 * R)
+      far_from_contacts = std::max(far_from_contacts, face->measure());
+  EXPECT_GT(far_from_contacts, 0.5 * settings.boundary_size * R);
+  EXPECT_GT(area(tria).second, 0);
+}

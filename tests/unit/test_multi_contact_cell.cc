@@ -1,0 +1,222 @@
+// Verification of the FE multi-contact cell (fem/multi_contact_cell.h), the
+// reference the multi-contact model (dem/multi_contact.h) is checked
+// against (issue #21):
+//  - two opposite moving indenters are the pair contact cell against the
+//    same rigid disk (a quarter disk with mirror symmetry there, a pinned
+//    whole disk here): the same forces, equal on both sides, no pin load;
+//  - in the linear regime four indenters at 90 degrees differ from the
+//    pair by the rim's cross-compliance only, and that is Michell's
+//    kernel: (D(F4) - delta) E t / F4 = -2 g(90) within 1 %, D the FE
+//    pair law's inverse (least squares over 0.001-0.012 R);
+//  - the model itself (the pair law fitted to the 2-indenter cell,
+//    coupled by the kernel, kappa = 1) gives the 4-indenter FE forces
+//    within 1 % there;
+//  - at larger overlaps the FE carries the excess an independent FE found
+//    (32 % at 0.05 R, 42 % at 0.1 R);
+//  - held indenters at 90 degrees from a moving pair are pressed by the
+//    disk's bulge, symmetrically;
+//  - bad settings are refused with the value named.
+#include "dem/disk_compliance.h"
+#include "dem/multi_contact.h"
+#include "fem/contact_cell.h"
+#include "fem/multi_contact_cell.h"
+#include "fit/contact_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+using namespace softcrystal;
+
+namespace
+{
+  const Material rubber{"rubber", 0.0609, 6.05, 1.05e-9};
+  constexpr double disk_radius = 5.1, indenter_radius = 2.7;
+
+  /// The crystal's rubber disk and rigid indenters at these angles
+  /// [degrees], the mesh fine at the contacts.
+  MultiContactCellSettings cell(const std::vector<double> &degrees, const double delta_max,
+                                const unsigned points, const std::vector<bool> &held = {})
+  {
+    MultiContactCellSettings s;
+    s.body      = rubber;
+    s.radius    = disk_radius;
+    s.delta_max = delta_max;
+    s.points    = points;
+    for (std::size_t k = 0; k < degrees.size(); ++k)
+      {
+        Indenter indenter;
+        indenter.angle        = degrees[k] * M_PI / 180;
+        indenter.held         = k < held.size() && held[k];
+        indenter.shape.radius = indenter_radius;
+        s.indenters.push_back(indenter);
+      }
+    s.mesh.contact_size  = 0.005;
+    s.mesh.boundary_size = 0.05;
+    s.mesh.centre_size   = 0.25;
+    s.mesh.grading       = 0.2;
+    return s;
+  }
+
+  MultiContactCurve run(const MultiContactCellSettings &s)
+  {
+    MultiContactCurve curve = run_multi_contact_cell(s);
+    EXPECT_EQ(curve.failure, "");
+    EXPECT_EQ(curve.points.size(), s.points);
+    return curve;
+  }
+
+  /// The overlap at which the FE pair curve carries `force` (log-log
+  /// interpolation between its points; the force is within the curve).
+  double pair_overlap(const MultiContactCurve &pair, const double force)
+  {
+    for (std::size_t k = 1; k < pair.points.size(); ++k)
+      {
+        const auto &a = pair.points[k - 1], &b = pair.points[k];
+        if (force <= b.force_N[0])
+          {
+            const double x = std::log(force / a.force_N[0]) / std::log(b.force_N[0] / a.force_N[0]);
+            return a.overlap_mm * std::pow(b.overlap_mm / a.overlap_mm, x);
+          }
+      }
+    ADD_FAILURE() << "force " << force << " N beyond the pair curve";
+    return NAN;
+  }
+
+  double plane_stress_modulus() { return DiskCompliance::of(rubber, Plane::stress).modulus; }
+} // namespace
+
+TEST(MultiContactCell, TwoOppositeIndentersAreThePairCell)
+{
+  const MultiContactCurve two = run(cell({0, 180}, 0.1 * disk_radius, 5));
+
+  ContactCellSettings pair;
+  pair.body              = rubber;
+  pair.radius            = disk_radius;
+  pair.obstacle.radius   = indenter_radius;
+  pair.delta_max         = 0.1 * disk_radius;
+  pair.points            = 5;
+  pair.mesh.contact_size = 0.01;
+  pair.mesh.far_size     = 0.1;
+  pair.mesh.grading      = 0.3;
+  const ContactCurve reference = run_contact_cell(pair);
+  ASSERT_EQ(reference.failure, "");
+  ASSERT_EQ(reference.points.size(), two.points.size());
+  for (std::size_t k = 0; k < two.points.size(); ++k)
+    {
+      const MultiContactPoint &p = two.points[k];
+      EXPECT_NEAR(p.overlap_mm, reference.points[k].overlap_mm, 1e-12);
+      EXPECT_NEAR(p.force_N[0] / reference.points[k].force_N, 1, 5e-3) << "at " << p.overlap_mm;
+      EXPECT_NEAR(p.force_N[1] / p.force_N[0], 1, 1e-3) << "at " << p.overlap_mm;
+      EXPECT_LT(p.pin_force_N, 2e-3 * p.force_N[0]) << "at " << p.overlap_mm;
+      EXPECT_GT(p.elastic_energy_mJ, 0);
+    }
+}
+
+TEST(MultiContactCell, LinearRegimeCrossComplianceIsMichellsKernel)
+{
+  const double                   delta_max = 0.015 * disk_radius;
+  const MultiContactCellSettings two_cell  = cell({0, 180}, delta_max, 15);
+  const MultiContactCurve        two       = run(two_cell);
+  const MultiContactCurve        four      = run(cell({0, 90, 180, 270}, 0.8 * delta_max, 12));
+
+  // D(F4) - delta = c F4 / (E t): c by least squares through the origin.
+  const double E = plane_stress_modulus(), t = two_cell.thickness;
+  double       xy = 0, xx = 0;
+  for (const MultiContactPoint &p : four.points)
+    {
+      for (const double f : p.force_N)
+        EXPECT_NEAR(f / p.force_N[0], 1, 5e-3) << "at " << p.overlap_mm; // the mesh is not symmetric
+      const double x = p.force_N[0] / (E * t);
+      const double y = pair_overlap(two, p.force_N[0]) - p.overlap_mm;
+      xy += x * y;
+      xx += x * x;
+    }
+  const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
+  EXPECT_NEAR((xy / xx) / (-2 * disk.kernel(M_PI / 2)), 1, 0.01);
+  RecordProperty("cross_compliance_over_kernel", std::to_string((xy / xx) / (-2 * disk.kernel(M_PI / 2))));
+
+  // The model with the pair law fitted to the 2-indenter cell.
+  ForceOverlapCurve curve;
+  for (const MultiContactPoint &p : two.points)
+    {
+      curve.overlap_mm.push_back(p.overlap_mm);
+      curve.force_N.push_back(p.force_N[0]);
+    }
+  const PowerLawContact law = fit_contact_law(curve).law;
+  MultiContactSettings  settings;
+  settings.enabled   = true;
+  settings.disk      = {disk, disk};
+  settings.thickness = t;
+  MultiContactSolver solver(settings);
+  double             worst = 0;
+  for (const MultiContactPoint &p : four.points)
+    {
+      solver.begin();
+      for (int w = 0; w < 4; ++w) // rigid indenters: the disk is the only body
+        solver.add(0, -1 - w, p.overlap_mm, w * M_PI / 2, &law);
+      solver.solve({0});
+      for (std::size_t k = 0; k < 4; ++k)
+        {
+          EXPECT_NEAR(solver.response(k).force / p.force_N[k], 1, 0.01) << "at " << p.overlap_mm;
+          worst = std::max(worst, std::abs(solver.response(k).force / p.force_N[k] - 1));
+        }
+    }
+  RecordProperty("model_worst_relative_difference", std::to_string(worst));
+}
+
+TEST(MultiContactCell, FourIndentersCarryTheExcessOfAnIndependentFE)
+{
+  // 18 % (0.005 R), 32 % (0.05 R), 42 % (0.1 R) more per contact than the
+  // pair at the same overlap (issue #21's independent plane-stress FE).
+  const std::vector<double> overlaps = {0.05 * disk_radius, 0.1 * disk_radius};
+  const std::vector<double> excess   = {0.32, 0.42};
+  for (std::size_t k = 0; k < overlaps.size(); ++k)
+    {
+      auto two_cell = cell({0, 180}, overlaps[k], 4), four_cell = cell({0, 90, 180, 270},
+                                                                       overlaps[k], 4);
+      two_cell.mesh.contact_size = four_cell.mesh.contact_size = 0.02;
+      const double two  = run(two_cell).points.back().force_N[0];
+      const double four = run(four_cell).points.back().force_N[0];
+      EXPECT_NEAR(four / two - 1, excess[k], 0.015) << "at " << overlaps[k] / disk_radius << " R";
+      RecordProperty("excess_at_" + std::to_string(k), std::to_string(four / two - 1));
+    }
+}
+
+TEST(MultiContactCell, HeldIndentersArePressedByTheBulge)
+{
+  const MultiContactCurve curve =
+      run(cell({0, 90, 180, 270}, 0.05 * disk_radius, 4, {false, true, false, true}));
+  for (const MultiContactPoint &p : curve.points)
+    {
+      EXPECT_GT(p.force_N[1], 0.01 * p.force_N[0]) << "at " << p.overlap_mm;
+      EXPECT_LT(p.force_N[1], p.force_N[0]) << "at " << p.overlap_mm;
+      EXPECT_NEAR(p.force_N[3] / p.force_N[1], 1, 1e-2) << "at " << p.overlap_mm;
+      EXPECT_NEAR(p.force_N[2] / p.force_N[0], 1, 1e-3) << "at " << p.overlap_mm;
+    }
+}
+
+TEST(MultiContactCell, BadSettingsAreRefusedWithTheValueNamed)
+{
+  const auto refused = [](const MultiContactCellSettings &s, const std::string &expected) {
+    try
+      {
+        run_multi_contact_cell(s);
+        ADD_FAILURE() << "accepted; expected " << expected;
+      }
+    catch (const InputError &error)
+      {
+        EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
+      }
+  };
+  refused(cell({0, 360}, 0.5, 2), "one indenter per angle");
+  refused(cell({0, 30}, 0.5, 2), "rigid disks that do not touch each other at delta-max");
+  refused(cell({0, 180}, 0.5, 2, {true, true}), "at least one moving indenter");
+  refused(cell({0, 180}, 3, 2), "delta-max = 3 mm");
+  auto walls = cell({0, 60}, 0.5, 2);
+  for (Indenter &k : walls.indenters)
+    k.shape.radius = INFINITY;
+  refused(walls, "walls at least 90 degrees apart");
+}
