@@ -34,8 +34,11 @@ namespace softcrystal
         return "pair: each contact its pair law at its own overlap";
       return "multi-contact: the pair laws coupled through each disk's rim compliance "
              "(dem/multi_contact.h), kappa = " +
-             short_string(multi_contact.kappa) + ", reach " + short_string(multi_contact.reach) +
-             " mm";
+             short_string(multi_contact.kappa) +
+             (multi_contact.softening > 0
+                  ? ", coupling softening " + short_string(multi_contact.softening)
+                  : std::string()) +
+             ", reach " + short_string(multi_contact.reach) + " mm";
     }
 
     const Law &pair(int species_a, int species_b) const

@@ -15,6 +15,14 @@ namespace softcrystal
   {
     if (!(settings.kappa >= 0 && settings.kappa <= 10))
       throw InputError("Contact/kappa", "= " + short_string(settings.kappa), "0 to 10");
+    if (!(settings.softening >= 0 && settings.softening <= 100))
+      throw InputError("Contact/coupling softening", "= " + short_string(settings.softening),
+                       "0 to 100");
+    if (!(settings.radius[0] > 0 && settings.radius[1] > 0))
+      throw InputError("multi-contact model",
+                       "radii " + short_string(settings.radius[0]) + ", " +
+                           short_string(settings.radius[1]) + " mm",
+                       "> 0");
     if (!(settings.thickness > 0))
       throw InputError("multi-contact model", "thickness = " + short_string(settings.thickness),
                        "> 0");
@@ -96,8 +104,9 @@ namespace softcrystal
       list.clear();
     for (std::size_t k = 0; k < n; ++k)
       {
-        Contact &c = contacts_[k];
-        c.self     = 0;
+        Contact &c       = contacts_[k];
+        c.self           = 0;
+        c.self_softening = 0;
         if (!c.law)
           continue;
         on_body[c.i].push_back({k, c.angle_i});
@@ -116,16 +125,33 @@ namespace softcrystal
         const DiskCompliance &disk  = settings_.disk[species[b]];
         const double          scale = settings_.kappa / (disk.modulus * settings_.thickness);
         const double          self  = -scale * disk.kernel(M_PI);
+        // Each contact's share h on this body (1 without softening).
+        const double radius = settings_.radius[species[b]];
+        share_.resize(list.size());
+        growth_.resize(list.size());
         for (std::size_t a = 0; a < list.size(); ++a)
           {
-            contacts_[list[a].first].self += self;
+            const double ratio = std::max(contacts_[list[a].first].overlap, 0.0) / radius;
+            share_[a]          = 1 / std::sqrt(1 + settings_.softening * ratio * ratio);
+            growth_[a]         = -settings_.softening * ratio / radius * share_[a] * share_[a];
+          }
+        for (std::size_t a = 0; a < list.size(); ++a)
+          {
+            Contact     &c         = contacts_[list[a].first];
+            const double own_share = self * share_[a] * share_[a];
+            c.self += own_share;
+            c.self_softening += growth_[a] * own_share;
             for (std::size_t z = a + 1; z < list.size(); ++z)
               {
                 const double angle      = list[a].second - list[z].second;
-                const double compliance = scale * disk.kernel(angle);
-                const double derivative = scale * disk.kernel_derivative(angle); // odd in angle
-                coupled[list[a].first].push_back({list[z].first, compliance, derivative});
-                coupled[list[z].first].push_back({list[a].first, compliance, -derivative});
+                const double shares     = share_[a] * share_[z];
+                const double compliance = scale * shares * disk.kernel(angle);
+                const double derivative =
+                    scale * shares * disk.kernel_derivative(angle); // odd in angle
+                coupled[list[a].first].push_back(
+                    {list[z].first, compliance, derivative, growth_[a]});
+                coupled[list[z].first].push_back(
+                    {list[a].first, compliance, -derivative, growth_[z]});
               }
           }
       }
@@ -199,13 +225,22 @@ namespace softcrystal
         // dE/dtheta_c = -F_c sum_j F_j dC_cj/dtheta_c (envelope theorem:
         // dE/dC_cj = -F_c F_j / 2 for each of C_cj and C_jc).  A pair's
         // angle seen from either disk moves with the line of centres.
+        double softening = c.self_softening * c.force;
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
-          c.angular -= c.force * couplings_[m].derivative * contacts_[couplings_[m].other].force;
+          {
+            const Coupling &coupling = couplings_[m];
+            const double    other    = contacts_[coupling.other].force;
+            c.angular -= c.force * coupling.derivative * other;
+            softening += coupling.softening * coupling.compliance * other;
+          }
         last_[key(c.i, c.j)]       = {c.force, c.pair_overlap, generation_};
         const ContactResponse pair = c.law->response(c.pair_overlap);
-        c.response.force           = c.force;
-        c.response.energy          = pair.energy + 0.5 * c.force * (c.overlap - c.pair_overlap);
-        c.response.stiffness       = pair.stiffness / (1 + c.self * pair.stiffness);
+        // With softening the couplings depend on the overlap too (envelope
+        // theorem): dE/d delta_c = F_c [1 - sum_p (h'/h)_p w_c^p], w_c^p
+        // body p's part of delta_c - s_c.
+        c.response.force     = c.force * (1 - softening);
+        c.response.energy    = pair.energy + 0.5 * c.force * (c.overlap - c.pair_overlap);
+        c.response.stiffness = pair.stiffness / (1 + c.self * pair.stiffness);
         if (!std::isfinite(c.response.energy) || !std::isfinite(c.response.stiffness) ||
             !std::isfinite(c.angular))
           throw NumericalError("multi-contact: contact " + std::to_string(c.i) + "-" +

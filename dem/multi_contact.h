@@ -8,8 +8,16 @@
 //   C_cc    = -kappa sum_{p in c} g_p(pi) / (E'_p t)   (the cell's own opposite load),
 //
 // p the deformable bodies (disks; walls are rigid), theta_c^p the angle of
-// contact c's point seen from p's centre, kappa = 1 linear elasticity.  C
-// is symmetric (g is even), so the forces are the maximiser of
+// contact c's point seen from p's centre, kappa = 1 linear elasticity.
+// Large overlaps: the FE multi-contact cell (fem/multi_contact_cell.h)
+// shows the coupling weakening as the contacts widen (four rigid indenters
+// on a rubber disk: the kappa that fits falls from 0.99 at 0.05 R to 0.92
+// at 0.2 R, and kappa = 1 has no solution from 0.25 R), so each term is
+// scaled by h_c^p h_j^p (h_c^p h_c^p on the diagonal), h = (1 + b
+// (delta/R_p)^2)^(-1/2) of the contact's geometric overlap: a function of
+// the configuration, so the energy below stays exact; its gradient gains
+// dE/d delta_c = F_c [1 - (h_c'/h_c) (delta_c - s_c)] (envelope theorem).
+// C is symmetric (g is even), so the forces are the maximiser of
 //
 //   E(delta) = max_{F >= 0} [ F.delta - sum_c Phi_c(F_c) - F.C.F / 2 ],  Phi_c' = f_c^-1,
 //
@@ -44,12 +52,17 @@ namespace softcrystal
   struct MultiContactSettings
   {
     bool                          enabled = false;
-    std::array<DiskCompliance, 2> disk;               ///< per species
-    double                        thickness  = 9;     ///< t [mm]
-    double                        kappa      = 1;     ///< coupling scale (1: linear elasticity)
-    double                        reach      = 0;     ///< largest gap of a contact taking part [mm]
-    double                        tolerance  = 1e-13; ///< relative force change ending the sweeps
-    unsigned                      max_sweeps = 1000;
+    std::array<DiskCompliance, 2> disk;          ///< per species
+    double                        thickness = 9; ///< t [mm]
+    double                        kappa     = 1; ///< coupling scale (1: linear elasticity)
+    /// Softening of the coupling as contacts widen: contact c's share of
+    /// each coupling on body p is h = (1 + b (delta_c / R_p)^2)^(-1/2)
+    /// (b = 0: linear elasticity at every load); R per species [mm].
+    double                softening = 0;
+    std::array<double, 2> radius{1, 1};
+    double                reach      = 0;     ///< largest gap of a contact taking part [mm]
+    double                tolerance  = 1e-13; ///< relative force change ending the sweeps
+    unsigned              max_sweeps = 1000;
   };
 
   /// s >= 0 with s + self f(s) = rhs (self = C_cc <= 0), Newton from
@@ -95,11 +108,12 @@ namespace softcrystal
     {
       int             i = 0, j = 0;
       double          overlap = 0, angle_i = 0;
-      const Law      *law          = nullptr; ///< null: out of reach
-      double          self         = 0;       ///< C_cc [mm/N]
-      double          pair_overlap = 0;       ///< s
-      double          force        = 0;
-      double          angular      = 0; ///< dE/dtheta [N mm]
+      const Law      *law            = nullptr; ///< null: out of reach
+      double          self           = 0;       ///< C_cc [mm/N]
+      double          pair_overlap   = 0;       ///< s
+      double          force          = 0;
+      double          angular        = 0; ///< dE/dtheta [N mm]
+      double          self_softening = 0; ///< sum_p (h'/h)_p C_cc^p [mm/N / mm]
       ContactResponse response;
     };
     struct Coupling
@@ -107,6 +121,7 @@ namespace softcrystal
       std::size_t other;
       double      compliance; ///< C_cj [mm/N]
       double      derivative; ///< dC_cj / dtheta_c [mm/N/rad]
+      double      softening;  ///< h'/h of contact c on the body they share [1/mm]
     };
 
     static std::uint64_t key(const int i, const int j)
@@ -134,6 +149,7 @@ namespace softcrystal
     /// (buffers kept between configurations).
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;
     std::vector<std::vector<Coupling>>                       coupled_;
-    unsigned                                                 sweeps_ = 0;
+    std::vector<double> share_, growth_; ///< h and h'/h of one body's contacts
+    unsigned            sweeps_ = 0;
   };
 } // namespace softcrystal

@@ -42,13 +42,13 @@ namespace softcrystal
 
     struct Evaluation
     {
-      bool                          valid = true;
-      std::string                   error;
-      double                        strain_energy  = 0; ///< per unit thickness
-      double                        contact_energy = 0;
-      double                        residual_norm  = 0;
-      double                        penetration    = 0;
-      std::vector<Tensor<1, 2>>     force; ///< on the disk from each indenter, per unit thickness
+      bool                      valid = true;
+      std::string               error;
+      double                    strain_energy  = 0; ///< per unit thickness
+      double                    contact_energy = 0;
+      double                    residual_norm  = 0;
+      double                    penetration    = 0;
+      std::vector<Tensor<1, 2>> force; ///< on the disk from each indenter, per unit thickness
 
       double potential() const { return strain_energy + contact_energy; }
     };
@@ -73,12 +73,13 @@ namespace softcrystal
         const Tensor<1, 2>           d{{x[0] - origin[0], x[1] - origin[1]}};
         const RigidObstacle::Contact local = shape.at(Point<2>(d * x_axis, d * y_axis));
         RigidObstacle::Contact       world;
-        world.gap                    = local.gap;
-        world.normal                 = local.normal[0] * x_axis + local.normal[1] * y_axis;
-        const Tensor<1, 2> axes[2]   = {x_axis, y_axis};
+        world.gap                  = local.gap;
+        world.normal               = local.normal[0] * x_axis + local.normal[1] * y_axis;
+        const Tensor<1, 2> axes[2] = {x_axis, y_axis};
         for (unsigned a = 0; a < 2; ++a)
           for (unsigned b = 0; b < 2; ++b)
-            world.normal_derivative += local.normal_derivative[a][b] * outer_product(axes[a], axes[b]);
+            world.normal_derivative +=
+                local.normal_derivative[a][b] * outer_product(axes[a], axes[b]);
         return world;
       }
     };
@@ -198,8 +199,8 @@ namespace softcrystal
               seen[dofs.component[i]]  = true;
             }
         if (!seen[0] || !seen[1])
-          throw NumericalError("multi-contact cell: no mesh node at (" + short_string(p[0]) +
-                               ", " + short_string(p[1]) + ") mm to pin the disk");
+          throw NumericalError("multi-contact cell: no mesh node at (" + short_string(p[0]) + ", " +
+                               short_string(p[1]) + ") mm to pin the disk");
         return found;
       }
 
@@ -208,8 +209,8 @@ namespace softcrystal
         const TimerOutput::Scope scope(bodies_.timer, "setup");
         bodies_.distribute_dofs();
         // The pin: the centre fixed, (R/2, 0) held in y (the rigid rotation).
-        const auto                 centre = dofs_at(Point<2>());
-        const auto                 pin    = dofs_at(Point<2>(s_.radius / 2, 0));
+        const auto                 centre      = dofs_at(Point<2>());
+        const auto                 pin         = dofs_at(Point<2>(s_.radius / 2, 0));
         AffineConstraints<double> &constraints = bodies_.constraints;
         constraints.clear();
         constraints.add_line(centre[0]);
@@ -219,11 +220,10 @@ namespace softcrystal
 
         boundaries_ = collect_body_boundaries(
             bodies_.dof_handler, bodies_.mapping, s_.degree, bodies_.dofs.support_point,
-            bodies_.owned,
-            [](const DoFHandler<2>::active_cell_iterator &, unsigned) { return 0; },
+            bodies_.owned, [](const DoFHandler<2>::active_cell_iterator &, unsigned) { return 0; },
             {Point<2>()});
-        const BodyBoundary &rim     = boundaries_.front();
-        const double        modulus = plane_modulus(s_.body, s_.plane);
+        const BodyBoundary           &rim     = boundaries_.front();
+        const double                  modulus = plane_modulus(s_.body, s_.plane);
         std::vector<ContactCandidate> candidates;
         for (unsigned k = 0; k < s_.indenters.size(); ++k)
           {
@@ -309,7 +309,7 @@ namespace softcrystal
               measure(state, point);
               const double largest =
                   *std::max_element(point.force_N.begin(), point.force_N.end(),
-                                    [](double a, double b) { return std::abs(a) < std::abs(b); });
+                                              [](double a, double b) { return std::abs(a) < std::abs(b); });
               double change = last.empty() ? INFINITY : 0;
               for (std::size_t k = 0; k < last.size(); ++k)
                 change = std::max(change, std::abs(point.force_N[k] - last[k]));
@@ -360,7 +360,7 @@ namespace softcrystal
       std::vector<BodyBoundary> boundaries_; ///< the rim
       ContactSet                contact_;
       LoadStepper               stepper_;
-      Vector<double>            solution_; ///< the whole vector on every rank
+      Vector<double>            solution_;        ///< the whole vector on every rank
       double                    overlap_     = 0; ///< of the moving indenters, being solved
       double                    force_scale_ = 1;
       MultiContactPoint         point_;
@@ -397,10 +397,10 @@ namespace softcrystal
                   "indenter radius = " + short_string(k.shape.radius) + " mm", "> 0");
           for (std::size_t b = 0; b < a; ++b)
             {
-              const Indenter &other = s.indenters[b];
-              const double    apart = angle_between(k.angle, other.angle);
-              const std::string what =
-                  "indenters at " + indenter_label(other) + " and " + indenter_label(k) + " degrees";
+              const Indenter   &other = s.indenters[b];
+              const double      apart = angle_between(k.angle, other.angle);
+              const std::string what  = "indenters at " + indenter_label(other) + " and " +
+                                       indenter_label(k) + " degrees";
               require(apart > 1e-6, what, "one indenter per angle");
               if (k.shape.is_plane() || other.shape.is_plane())
                 {
@@ -409,11 +409,10 @@ namespace softcrystal
                 }
               // Their centres stay further apart than the sum of their
               // radii at the largest overlap.
-              const double reach_k = s.radius + k.shape.radius - s.delta_max;
-              const double reach_o = s.radius + other.shape.radius - s.delta_max;
-              const double distance =
-                  std::sqrt(reach_k * reach_k + reach_o * reach_o -
-                            2 * reach_k * reach_o * std::cos(apart));
+              const double reach_k  = s.radius + k.shape.radius - s.delta_max;
+              const double reach_o  = s.radius + other.shape.radius - s.delta_max;
+              const double distance = std::sqrt(reach_k * reach_k + reach_o * reach_o -
+                                                2 * reach_k * reach_o * std::cos(apart));
               require(distance > k.shape.radius + other.shape.radius, what,
                       "rigid disks that do not touch each other at delta-max");
             }
@@ -467,8 +466,8 @@ namespace softcrystal
         out << exact_string(p.overlap_mm);
         for (const double f : p.force_N)
           out << ',' << exact_string(f);
-        out << ',' << exact_string(p.pin_force_N) << ',' << exact_string(p.elastic_energy_mJ)
-            << ',' << exact_string(p.max_penetration_mm) << ',' << p.newton_iterations << ','
+        out << ',' << exact_string(p.pin_force_N) << ',' << exact_string(p.elastic_energy_mJ) << ','
+            << exact_string(p.max_penetration_mm) << ',' << p.newton_iterations << ','
             << p.uzawa_iterations << ',' << p.substeps << '\n';
       }
     return out.str();

@@ -308,6 +308,8 @@ namespace softcrystal
     MultiContactSettings &model = laws.multi_contact;
     model.enabled               = true;
     model.kappa                 = contact.kappa;
+    model.softening             = contact.coupling_softening;
+    model.radius                = built.radius;
     model.thickness             = built.thickness;
     for (int s = 0; s < 2; ++s)
       model.disk[s] = DiskCompliance::of(species_material(s), contact.plane);

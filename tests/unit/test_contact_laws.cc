@@ -98,20 +98,24 @@ namespace
   /// multi-contact model (multi_contact.h) on top of it, with disks as
   /// soft as real ones against their pair laws (E' t = 2.5 x the law's
   /// stiffness at 0.1 mm), so that the coupling changes the forces by
-  /// several per cent.
-  const std::vector<std::string> models = {"pair", "multi-contact"};
+  /// several per cent; and that model with its coupling softened (a large
+  /// b, so that the overlap-dependent shares change the forces: their
+  /// derivative enters the force, F = -dE/dx must still hold).
+  const std::vector<std::string> models = {"pair", "multi-contact", "multi-contact softened"};
 
   LawSet laws_of(const LawCase &c, const std::string &model)
   {
     const PowerLawContact law  = law_of<PowerLawContact>(c);
     LawSet                laws = uniform_laws(law);
-    if (model == "multi-contact")
+    if (model != "pair")
       {
         const DiskCompliance disk{2.5 * law.stiffness(0.1), 0.49};
         laws.multi_contact.enabled   = true;
         laws.multi_contact.disk      = {disk, disk};
         laws.multi_contact.thickness = 1;
         laws.multi_contact.reach     = 0.05;
+        if (model == "multi-contact softened")
+          laws.multi_contact.softening = 100; // h = 0.93 at 0.04 mm on these unit radii
       }
     return laws;
   }

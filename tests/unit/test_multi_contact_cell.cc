@@ -13,6 +13,8 @@
 //    within 1 % there;
 //  - at larger overlaps the FE carries the excess an independent FE found
 //    (32 % at 0.05 R, 42 % at 0.1 R);
+//  - to 0.2 R the linear coupling overshoots the FE by more than 5 %, the
+//    softened one (Contact/coupling softening = 1.5) stays within 2 %;
 //  - held indenters at 90 degrees from a moving pair are pressed by the
 //    disk's bulge, symmetrically;
 //  - bad settings are refused with the value named.
@@ -32,7 +34,7 @@ using namespace softcrystal;
 
 namespace
 {
-  const Material rubber{"rubber", 0.0609, 6.05, 1.05e-9};
+  const Material   rubber{"rubber", 0.0609, 6.05, 1.05e-9};
   constexpr double disk_radius = 5.1, indenter_radius = 2.7;
 
   /// The crystal's rubber disk and rigid indenters at these angles
@@ -93,14 +95,14 @@ TEST(MultiContactCell, TwoOppositeIndentersAreThePairCell)
   const MultiContactCurve two = run(cell({0, 180}, 0.1 * disk_radius, 5));
 
   ContactCellSettings pair;
-  pair.body              = rubber;
-  pair.radius            = disk_radius;
-  pair.obstacle.radius   = indenter_radius;
-  pair.delta_max         = 0.1 * disk_radius;
-  pair.points            = 5;
-  pair.mesh.contact_size = 0.01;
-  pair.mesh.far_size     = 0.1;
-  pair.mesh.grading      = 0.3;
+  pair.body                    = rubber;
+  pair.radius                  = disk_radius;
+  pair.obstacle.radius         = indenter_radius;
+  pair.delta_max               = 0.1 * disk_radius;
+  pair.points                  = 5;
+  pair.mesh.contact_size       = 0.01;
+  pair.mesh.far_size           = 0.1;
+  pair.mesh.grading            = 0.3;
   const ContactCurve reference = run_contact_cell(pair);
   ASSERT_EQ(reference.failure, "");
   ASSERT_EQ(reference.points.size(), two.points.size());
@@ -128,7 +130,8 @@ TEST(MultiContactCell, LinearRegimeCrossComplianceIsMichellsKernel)
   for (const MultiContactPoint &p : four.points)
     {
       for (const double f : p.force_N)
-        EXPECT_NEAR(f / p.force_N[0], 1, 5e-3) << "at " << p.overlap_mm; // the mesh is not symmetric
+        EXPECT_NEAR(f / p.force_N[0], 1, 5e-3)
+            << "at " << p.overlap_mm; // the mesh is not symmetric
       const double x = p.force_N[0] / (E * t);
       const double y = pair_overlap(two, p.force_N[0]) - p.overlap_mm;
       xy += x * y;
@@ -136,7 +139,8 @@ TEST(MultiContactCell, LinearRegimeCrossComplianceIsMichellsKernel)
     }
   const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
   EXPECT_NEAR((xy / xx) / (-2 * disk.kernel(M_PI / 2)), 1, 0.01);
-  RecordProperty("cross_compliance_over_kernel", std::to_string((xy / xx) / (-2 * disk.kernel(M_PI / 2))));
+  RecordProperty("cross_compliance_over_kernel",
+                 std::to_string((xy / xx) / (-2 * disk.kernel(M_PI / 2))));
 
   // The model with the pair law fitted to the 2-indenter cell.
   ForceOverlapCurve curve;
@@ -175,14 +179,66 @@ TEST(MultiContactCell, FourIndentersCarryTheExcessOfAnIndependentFE)
   const std::vector<double> excess   = {0.32, 0.42};
   for (std::size_t k = 0; k < overlaps.size(); ++k)
     {
-      auto two_cell = cell({0, 180}, overlaps[k], 4), four_cell = cell({0, 90, 180, 270},
-                                                                       overlaps[k], 4);
+      auto two_cell              = cell({0, 180}, overlaps[k], 4),
+           four_cell             = cell({0, 90, 180, 270}, overlaps[k], 4);
       two_cell.mesh.contact_size = four_cell.mesh.contact_size = 0.02;
       const double two  = run(two_cell).points.back().force_N[0];
       const double four = run(four_cell).points.back().force_N[0];
       EXPECT_NEAR(four / two - 1, excess[k], 0.015) << "at " << overlaps[k] / disk_radius << " R";
       RecordProperty("excess_at_" + std::to_string(k), std::to_string(four / two - 1));
     }
+}
+
+TEST(MultiContactCell, TheSoftenedCouplingHoldsToLargeOverlaps)
+{
+  // Four rigid indenters to 0.2 R: the linear coupling (b = 0) overshoots
+  // the FE more and more as the contacts widen (and has no solution from
+  // about 0.25 R); with the shares softened, b = 1.5 (fitted by hand to
+  // this cell; Contact/coupling softening), the model's dE/d delta stays
+  // within 2 % of the FE force, the pair law fitted to the 2-indenter cell.
+  auto two_cell  = cell({0, 180}, 0.3 * disk_radius, 12);
+  auto four_cell = cell({0, 90, 180, 270}, 0.2 * disk_radius, 8);
+  for (auto *s : {&two_cell, &four_cell})
+    {
+      s->mesh.contact_size = 0.02;
+      s->force_tolerance   = 1e-4; // wide contacts: the active set's edge chatters below
+    }
+  const MultiContactCurve two = run(two_cell), four = run(four_cell);
+  ForceOverlapCurve       curve;
+  for (const MultiContactPoint &p : two.points)
+    {
+      curve.overlap_mm.push_back(p.overlap_mm);
+      curve.force_N.push_back(p.force_N[0]);
+    }
+  const ContactFit fit = fit_contact_law(curve);
+  ASSERT_LT(fit.max_rel_error, 0.01);
+  const auto model_force = [&](const double softening, const double overlap) {
+    MultiContactSettings settings;
+    settings.enabled   = true;
+    settings.disk      = {DiskCompliance::of(rubber, Plane::stress),
+                          DiskCompliance::of(rubber, Plane::stress)};
+    settings.thickness = two_cell.thickness;
+    settings.softening = softening;
+    settings.radius    = {disk_radius, disk_radius};
+    MultiContactSolver solver(settings);
+    solver.begin();
+    for (int w = 0; w < 4; ++w)
+      solver.add(0, -1 - w, overlap, w * M_PI / 2, &fit.law);
+    solver.solve({0});
+    return solver.response(0).force;
+  };
+  double worst = 0;
+  for (const MultiContactPoint &p : four.points)
+    {
+      const double softened = model_force(1.5, p.overlap_mm) / p.force_N[0] - 1;
+      EXPECT_LT(std::abs(softened), 0.02) << "at " << p.overlap_mm / disk_radius << " R";
+      worst = std::max(worst, std::abs(softened));
+    }
+  const MultiContactPoint &last = four.points.back();
+  EXPECT_GT(model_force(0, last.overlap_mm) / last.force_N[0] - 1, 0.05);
+  RecordProperty("softened_worst", std::to_string(worst));
+  RecordProperty("linear_at_0.2R",
+                 std::to_string(model_force(0, last.overlap_mm) / last.force_N[0] - 1));
 }
 
 TEST(MultiContactCell, HeldIndentersArePressedByTheBulge)
