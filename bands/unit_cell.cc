@@ -64,11 +64,11 @@ namespace softcrystal
       if (!model.enabled)
         throw InputError("Bands/multi-contact", "= true with Contact/model = pair",
                          "Contact/model = multi-contact (the states and the Hessian of one model)");
-      if (model.softening != 0)
+      if (model.saturation != 0)
         throw InputError("Bands/multi-contact",
-                         "= true with Contact/coupling softening = " +
-                             short_string(model.softening),
-                         "coupling softening = 0 (the Hessian of the softened coupling is not "
+                         "= true with Contact/coupling saturation = " +
+                             short_string(model.saturation),
+                         "coupling saturation = 0 (the Hessian of the saturated coupling is not "
                          "built yet)");
       struct Touch
       {

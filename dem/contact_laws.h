@@ -35,8 +35,8 @@ namespace softcrystal
       return "multi-contact: the pair laws coupled through each disk's rim compliance "
              "(dem/multi_contact.h), kappa = " +
              short_string(multi_contact.kappa) +
-             (multi_contact.softening > 0
-                  ? ", coupling softening " + short_string(multi_contact.softening)
+             (multi_contact.saturation > 0
+                  ? ", coupling saturation " + short_string(multi_contact.saturation)
                   : std::string()) +
              ", reach " + short_string(multi_contact.reach) + " mm";
     }

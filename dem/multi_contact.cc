@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <sstream>
 #include <string>
 
 namespace softcrystal
@@ -15,8 +16,8 @@ namespace softcrystal
   {
     if (!(settings.kappa >= 0 && settings.kappa <= 10))
       throw InputError("Contact/kappa", "= " + short_string(settings.kappa), "0 to 10");
-    if (!(settings.softening >= 0 && settings.softening <= 100))
-      throw InputError("Contact/coupling softening", "= " + short_string(settings.softening),
+    if (!(settings.saturation >= 0 && settings.saturation <= 100))
+      throw InputError("Contact/coupling saturation", "= " + short_string(settings.saturation),
                        "0 to 100");
     if (!(settings.radius[0] > 0 && settings.radius[1] > 0))
       throw InputError("multi-contact model",
@@ -48,50 +49,184 @@ namespace softcrystal
     contacts_.push_back(c);
   }
 
-  double coupled_pair_overlap(const PowerLawContact &law, const double self, const double rhs,
-                              const double guess, const int i, const int j, const double overlap)
+  namespace
   {
-    if (!(rhs > 0))
-      return 0;
-    if (self == 0) // kappa = 0 or rigid bodies: exactly the pair law
-      return rhs;
-    // h(s) = s + C_cc f(s) - rhs, C_cc <= 0 and f convex: h is concave,
-    // -rhs at s = 0.  Newton's tangent lies above a concave curve, so after
-    // the first step every iterate is at or below the root and rises to it
-    // monotonically; where the slope 1 + C_cc f'(s) is no longer positive
-    // below the root there is none (the disk's own share of the far field
-    // outweighs the pair law's compliance).
-    double s = guess > 0 ? guess : rhs;
-    for (int iteration = 0; iteration < 100; ++iteration)
+    /// The top of h(s) = s + C_cc f(s) (C_cc < 0, f convex): where its
+    /// slope 1 + C_cc f'(s) vanishes, in [0, above] (slope <= 0 at `above`).
+    double top_of_coupled_law(const PowerLawContact &law, const double self, const double above)
+    {
+      double low = 0, high = above;
+      if (!(1 + self * law.stiffness(0) > 0))
+        return 0;
+      for (int k = 0; k < 200 && high - low > 1e-15 * high; ++k)
+        {
+          const double middle                                 = 0.5 * (low + high);
+          (1 + self * law.stiffness(middle) > 0 ? low : high) = middle;
+        }
+      return low;
+    }
+  } // namespace
+
+  namespace
+  {
+    /// u(F) = F (1 + (F / F0)^2)^(-1/2) and its first two derivatives.
+    struct SaturatedLoad
+    {
+      double load, slope, curvature;
+    };
+    SaturatedLoad saturated(const double force, const double saturation)
+    {
+      if (!std::isfinite(saturation))
+        return {force, 1, 0};
+      const double x = force / saturation, sigma = 1 / std::sqrt(1 + x * x);
+      const double cube = sigma * sigma * sigma;
+      return {force * sigma, cube, -3 * x * cube * sigma * sigma / saturation};
+    }
+
+    /// r(s) = s + sum_p u_p' (A_p + G_p u_p) - delta and dr/ds.
+    std::pair<double, double> coupled_residual(const PowerLawContact             &law,
+                                               const std::array<CouplingSide, 2> &sides,
+                                               const double delta, const double s)
+    {
+      const ForceAndStiffness fs = law.force_and_stiffness(s);
+      double                  r = s - delta, curvature = 0;
+      for (const CouplingSide &side : sides)
+        {
+          const SaturatedLoad u   = saturated(fs.force, side.saturation);
+          const double        due = side.coupled + side.self * u.load; // (G u)_c
+          r += u.slope * due;
+          curvature += u.curvature * due + side.self * u.slope * u.slope;
+        }
+      return {r, 1 + fs.stiffness * curvature};
+    }
+  } // namespace
+
+  double coupled_pair_overlap_of(const PowerLawContact             &law,
+                                 const std::array<CouplingSide, 2> &sides, const double delta,
+                                 const double guess, bool &beyond, double &slope)
+  {
+    beyond            = false;
+    const bool linear = !std::isfinite(sides[0].saturation) && !std::isfinite(sides[1].saturation);
+    const double at_zero = sides[0].coupled + sides[1].coupled - delta; // r(0): u(0) = 0, u'(0) = 1
+    if (!(at_zero < 0))
       {
-        const ForceAndStiffness fs    = law.force_and_stiffness(s);
-        const double            value = s + self * fs.force - rhs;
-        const double            slope = 1 + self * fs.stiffness;
-        if (!(slope > 0))
+        slope = coupled_residual(law, sides, delta, 0).second;
+        return 0; // the others' loads hold it open: F >= 0
+      }
+    if (linear && sides[0].self == 0 && sides[1].self == 0)
+      {
+        slope = 1;
+        return -at_zero; // kappa = 0 or rigid bodies: the pair law at delta - A, exactly
+      }
+    if (linear)
+      {
+        // h(s) = s + C_cc f(s) - rhs, C_cc < 0 and f convex: concave, -rhs
+        // at 0.  Newton's tangent lies above it, so after the first step
+        // every iterate is at or below the root and rises to it
+        // monotonically (the DEM's hot path: one or two steps from the
+        // warm start); past the top of h the root, if any, lies below it.
+        const double self = sides[0].self + sides[1].self, rhs = -at_zero;
+        double       s = guess > 0 ? guess : rhs;
+        for (int iteration = 0; iteration < 100; ++iteration)
           {
-            if (value < 0)
-              throw NumericalError(
-                  "multi-contact: contact " + std::to_string(i) + "-" + std::to_string(j) +
-                  " at overlap " + short_string(overlap) + " mm has no pair overlap for a " +
-                  "load-free overlap of " + short_string(rhs) +
-                  " mm: its disks' own share of the far field outweighs the pair law's "
-                  "compliance at " +
-                  short_string(s) + " mm (the linear coupling does not hold at these loads)");
-            s *= 0.5; // beyond the top of h: back towards the root
-            continue;
+            const ForceAndStiffness fs    = law.force_and_stiffness(s);
+            const double            value = s + self * fs.force - rhs;
+            slope                         = 1 + self * fs.stiffness;
+            if (!(slope > 0))
+              {
+                const double top = top_of_coupled_law(law, self, s);
+                if (top + self * law.force(top) < rhs)
+                  {
+                    beyond = true;
+                    slope  = 1 + self * law.stiffness(top);
+                    return top;
+                  }
+                s = 0;
+                continue;
+              }
+            const double next = std::max(0.0, s - value / slope);
+            if (std::abs(next - s) <= 1e-15 * std::max(s, next))
+              return next;
+            s = next;
           }
-        const double next = std::max(0.0, s - value / slope);
-        if (std::abs(next - s) <= 1e-15 * std::max(s, next))
-          return next;
+        return s;
+      }
+    // Saturated: r -> infinity with s (u' -> 0), so a root exists.  Newton
+    // from the warm start, safeguarded by the bracket [low, high] found on
+    // the way (r(low) < 0 < r(high)): bisection where a step leaves it,
+    // doubling while no r > 0 is known.
+    double low = 0, high = INFINITY;
+    double s = guess > 0 ? guess : delta;
+    for (int iteration = 0; iteration < 300; ++iteration)
+      {
+        const auto [r, dr] = coupled_residual(law, sides, delta, s);
+        slope              = dr;
+        if (r < 0)
+          low = std::max(low, s);
+        else
+          high = std::min(high, s);
+        double next = dr > 0 ? s - r / dr : NAN;
+        if (std::abs(next - s) <= 1e-15 * std::max(s, next) ||
+            (std::isfinite(high) && high - low <= 1e-15 * high))
+          return std::isfinite(next) ? next : s;
+        if (!(next >= low && next <= high))
+          next = std::isfinite(high) ? 0.5 * (low + high) : 2 * std::max({s, low, 1e-12});
         s = next;
       }
+    beyond = !std::isfinite(high);
     return s;
   }
 
-  double MultiContactSolver::pair_overlap_for(const Contact &c, const double rhs,
-                                              const double guess) const
+  double coupled_pair_overlap_or_top(const PowerLawContact &law, const double self,
+                                     const double rhs, const double guess, bool &beyond)
   {
-    return coupled_pair_overlap(*c.law, c.self, rhs, guess, c.i, c.j, c.overlap);
+    std::array<CouplingSide, 2> sides{};
+    sides[0].self = self;
+    double slope  = 0;
+    return coupled_pair_overlap_of(law, sides, rhs, guess, beyond, slope);
+  }
+
+  std::string no_pair_overlap(const int i, const int j, const double overlap, const double rhs,
+                              const double top)
+  {
+    return "multi-contact: contact " + std::to_string(i) + "-" + std::to_string(j) +
+           " at overlap " + short_string(overlap) + " mm has no pair overlap for a " +
+           "load-free overlap of " + short_string(rhs) +
+           " mm: its disks' own share of the far field outweighs the pair law's compliance "
+           "beyond " +
+           short_string(top) + " mm (the coupling does not hold at these loads)";
+  }
+
+  double coupled_pair_overlap(const PowerLawContact &law, const double self, const double rhs,
+                              const double guess, const int i, const int j, const double overlap)
+  {
+    bool         beyond = false;
+    const double s      = coupled_pair_overlap_or_top(law, self, rhs, guess, beyond);
+    if (beyond)
+      throw NumericalError(no_pair_overlap(i, j, overlap, rhs, s));
+    return s;
+  }
+
+  std::string MultiContactSolver::neighbourhood(const std::size_t k) const
+  {
+    // What loads contact k's disks: every other contact on them, its angle
+    // from k's point, its geometric overlap and current force.
+    const Contact     &c = contacts_[k];
+    std::ostringstream out;
+    out << "its disks' other contacts (angle from it [deg], overlap [mm], force [N]):";
+    for (const int body : {c.i, c.j})
+      {
+        if (body < 0)
+          continue;
+        out << " disk " << body << ":";
+        const double own = body == c.i ? c.angle_i : c.angle_i + M_PI;
+        for (const auto &[other, angle] : on_body_[body])
+          if (other != k)
+            out << " (" << std::lround(std::remainder(angle - own, 2 * M_PI) * 180 / M_PI) << ", "
+                << short_string(contacts_[other].overlap) << ", "
+                << short_string(contacts_[other].force) << ")";
+      }
+    return out.str();
   }
 
   void MultiContactSolver::solve(const std::vector<int> &species)
@@ -102,16 +237,26 @@ namespace softcrystal
     on_body.resize(species.size());
     for (auto &list : on_body)
       list.clear();
+    const auto saturation_of = [&](const int body) {
+      const int             kind = species[body];
+      const DiskCompliance &disk = settings_.disk[kind];
+      return settings_.saturation > 0 ? settings_.saturation * disk.modulus * settings_.thickness *
+                                            settings_.radius[kind]
+                                      : INFINITY;
+    };
     for (std::size_t k = 0; k < n; ++k)
       {
-        Contact &c       = contacts_[k];
-        c.self           = 0;
-        c.self_softening = 0;
+        Contact &c = contacts_[k];
+        c.side     = {};
         if (!c.law)
           continue;
         on_body[c.i].push_back({k, c.angle_i});
+        c.side[0].saturation = saturation_of(c.i);
         if (c.j >= 0)
-          on_body[c.j].push_back({k, c.angle_i + M_PI});
+          {
+            on_body[c.j].push_back({k, c.angle_i + M_PI});
+            c.side[1].saturation = saturation_of(c.j);
+          }
       }
     std::vector<std::vector<Coupling>> &coupled = coupled_;
     coupled.resize(std::max(coupled.size(), n));
@@ -122,36 +267,23 @@ namespace softcrystal
         const auto &list = on_body[b];
         if (list.empty())
           continue;
-        const DiskCompliance &disk  = settings_.disk[species[b]];
-        const double          scale = settings_.kappa / (disk.modulus * settings_.thickness);
-        const double          self  = -scale * disk.kernel(M_PI);
-        // Each contact's share h on this body (1 without softening).
-        const double radius = settings_.radius[species[b]];
-        share_.resize(list.size());
-        growth_.resize(list.size());
+        const DiskCompliance &disk    = settings_.disk[species[b]];
+        const double          scale   = settings_.kappa / (disk.modulus * settings_.thickness);
+        const auto            side_of = [&](const std::size_t k) {
+          return contacts_[k].i == int(b) ? 0u : 1u;
+        };
         for (std::size_t a = 0; a < list.size(); ++a)
           {
-            const double ratio = std::max(contacts_[list[a].first].overlap, 0.0) / radius;
-            share_[a]          = 1 / std::sqrt(1 + settings_.softening * ratio * ratio);
-            growth_[a]         = -settings_.softening * ratio / radius * share_[a] * share_[a];
-          }
-        for (std::size_t a = 0; a < list.size(); ++a)
-          {
-            Contact     &c         = contacts_[list[a].first];
-            const double own_share = self * share_[a] * share_[a];
-            c.self += own_share;
-            c.self_softening += growth_[a] * own_share;
+            const std::size_t ka                 = list[a].first;
+            contacts_[ka].side[side_of(ka)].self = -scale * disk.kernel(M_PI);
             for (std::size_t z = a + 1; z < list.size(); ++z)
               {
-                const double angle      = list[a].second - list[z].second;
-                const double shares     = share_[a] * share_[z];
-                const double compliance = scale * shares * disk.kernel(angle);
-                const double derivative =
-                    scale * shares * disk.kernel_derivative(angle); // odd in angle
-                coupled[list[a].first].push_back(
-                    {list[z].first, compliance, derivative, growth_[a]});
-                coupled[list[z].first].push_back(
-                    {list[a].first, compliance, -derivative, growth_[z]});
+                const std::size_t kz         = list[z].first;
+                const double      angle      = list[a].second - list[z].second;
+                const double      compliance = scale * disk.kernel(angle);
+                const double derivative = scale * disk.kernel_derivative(angle); // odd in angle
+                coupled[ka].push_back({kz, compliance, derivative, side_of(ka), side_of(kz)});
+                coupled[kz].push_back({ka, compliance, -derivative, side_of(kz), side_of(ka)});
               }
           }
       }
@@ -164,44 +296,76 @@ namespace softcrystal
       }
     coupling_start_[n] = couplings_.size();
 
+    const auto set_force = [](Contact &c, const double force) {
+      c.force = force;
+      for (CouplingSide &side : c.side)
+        side.load = saturated(force, side.saturation).load;
+    };
+    const auto gather = [&](const std::size_t k) {
+      Contact &c = contacts_[k];
+      for (CouplingSide &side : c.side)
+        side.coupled = 0;
+      for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
+        {
+          const Coupling &coupling = couplings_[m];
+          c.side[coupling.side].coupled +=
+              coupling.compliance * contacts_[coupling.other].side[coupling.other_side].load;
+        }
+    };
     // Warm start: the last configuration's force of the same contact, else
     // the pair law at the geometric overlap.
     for (Contact &c : contacts_)
       {
-        c.force = 0;
+        set_force(c, 0);
         if (!c.law)
           continue;
         const auto it = last_.find(key(c.i, c.j));
         if (it != last_.end() && it->second.generation == generation_)
           {
-            c.force        = it->second.force;
+            set_force(c, it->second.force);
             c.pair_overlap = it->second.pair_overlap;
           }
         else
           {
-            c.force        = c.law->force(c.overlap);
+            set_force(c, c.law->force(c.overlap));
             c.pair_overlap = std::max(0.0, c.overlap);
           }
       }
     for (sweeps_ = 1;; ++sweeps_)
       {
-        double change = 0, largest = 0;
+        double      change = 0, largest = 0;
+        std::size_t stuck = n;
         for (std::size_t k = 0; k < n; ++k)
           {
             Contact &c = contacts_[k];
             if (!c.law)
               continue;
-            double rhs = c.overlap;
-            for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
-              rhs -= couplings_[m].compliance * contacts_[couplings_[m].other].force;
-            c.pair_overlap     = pair_overlap_for(c, rhs, c.pair_overlap);
+            gather(k);
+            // A contact past the top of its coupled law waits there for
+            // the others: only a converged state with one there has none.
+            bool beyond = false;
+            c.pair_overlap =
+                coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap, beyond, c.slope);
+            if (beyond)
+              stuck = k;
             const double force = c.law->force(c.pair_overlap);
             change             = std::max(change, std::abs(force - c.force));
             largest            = std::max(largest, force);
-            c.force            = force;
+            set_force(c, force);
           }
         if (change <= settings_.tolerance * largest)
-          break;
+          {
+            if (stuck < n)
+              {
+                const Contact &c = contacts_[stuck];
+                throw NumericalError(
+                    no_pair_overlap(c.i, c.j, c.overlap,
+                                    c.overlap - c.side[0].coupled - c.side[1].coupled,
+                                    c.pair_overlap) +
+                    "; " + neighbourhood(stuck));
+              }
+            break;
+          }
         if (sweeps_ == settings_.max_sweeps)
           throw NumericalError(
               "multi-contact: the coupled contact forces did not converge in " +
@@ -222,25 +386,24 @@ namespace softcrystal
         c.angular  = 0;
         if (!c.law || !(c.force > 0))
           continue;
-        // dE/dtheta_c = -F_c sum_j F_j dC_cj/dtheta_c (envelope theorem:
-        // dE/dC_cj = -F_c F_j / 2 for each of C_cj and C_jc).  A pair's
+        gather(k);
+        // dE/dtheta_c = -sum_j u_c dG_cj/dtheta_c u_j (envelope theorem:
+        // dE/dG_cj = -u_c u_j / 2 for each of G_cj and G_jc).  A pair's
         // angle seen from either disk moves with the line of centres.
-        double softening = c.self_softening * c.force;
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
           {
             const Coupling &coupling = couplings_[m];
-            const double    other    = contacts_[coupling.other].force;
-            c.angular -= c.force * coupling.derivative * other;
-            softening += coupling.softening * coupling.compliance * other;
+            c.angular -= c.side[coupling.side].load * coupling.derivative *
+                         contacts_[coupling.other].side[coupling.other_side].load;
           }
-        last_[key(c.i, c.j)]       = {c.force, c.pair_overlap, generation_};
-        const ContactResponse pair = c.law->response(c.pair_overlap);
-        // With softening the couplings depend on the overlap too (envelope
-        // theorem): dE/d delta_c = F_c [1 - sum_p (h'/h)_p w_c^p], w_c^p
-        // body p's part of delta_c - s_c.
-        c.response.force     = c.force * (1 - softening);
-        c.response.energy    = pair.energy + 0.5 * c.force * (c.overlap - c.pair_overlap);
-        c.response.stiffness = pair.stiffness / (1 + c.self * pair.stiffness);
+        last_[key(c.i, c.j)]                  = {c.force, c.pair_overlap, generation_};
+        const ContactResponse pair            = c.law->response(c.pair_overlap);
+        double                coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
+        for (const CouplingSide &side : c.side)
+          coupling_energy += 0.5 * side.load * (side.coupled + side.self * side.load);
+        c.response.force  = c.force; // dE/d delta_c, the envelope theorem
+        c.response.energy = pair.energy + c.force * (c.overlap - c.pair_overlap) - coupling_energy;
+        c.response.stiffness = pair.stiffness / c.slope;
         if (!std::isfinite(c.response.energy) || !std::isfinite(c.response.stiffness) ||
             !std::isfinite(c.angular))
           throw NumericalError("multi-contact: contact " + std::to_string(c.i) + "-" +

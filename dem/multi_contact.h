@@ -9,27 +9,33 @@
 //
 // p the deformable bodies (disks; walls are rigid), theta_c^p the angle of
 // contact c's point seen from p's centre, kappa = 1 linear elasticity.
-// Large overlaps: the FE multi-contact cell (fem/multi_contact_cell.h)
-// shows the coupling weakening as the contacts widen (four rigid indenters
-// on a rubber disk: the kappa that fits falls from 0.99 at 0.05 R to 0.92
-// at 0.2 R, and kappa = 1 has no solution from 0.25 R), so each term is
-// scaled by h_c^p h_j^p (h_c^p h_c^p on the diagonal), h = (1 + b
-// (delta/R_p)^2)^(-1/2) of the contact's geometric overlap: a function of
-// the configuration, so the energy below stays exact; its gradient gains
-// dE/d delta_c = F_c [1 - (h_c'/h_c) (delta_c - s_c)] (envelope theorem).
+// Large loads: the FE multi-contact cell (fem/multi_contact_cell.h) shows
+// the coupling weakening as the contacts widen (four rigid indenters on a
+// rubber disk: the linear coupling overshoots by 6 % at 0.2 R and has no
+// solution from 0.25 R), and in a crystal the linear coupling of a disk's
+// heavily loaded contacts loses its solution altogether (a contact pushed
+// beyond its pair law's range by its neighbours' bulge).  So each contact
+// enters body p's couplings with a saturated load u_p(F) = F (1 + (F /
+// F0_p)^2)^(-1/2) in place of F: the complementary energy below becomes
+// sum_c Phi_c(F_c) + sum_p u^p.G^p.u^p / 2 (G^p = the kernel terms of
+// body p), the overlap delta_c = s_c + sum_p u_p'(F_c) (G^p u^p)_c, and
+// since u_p' -> 0 a solution exists at every load.  F0 = infinity is the
+// linear model above.
 // C is symmetric (g is even), so the forces are the maximiser of
 //
-//   E(delta) = max_{F >= 0} [ F.delta - sum_c Phi_c(F_c) - F.C.F / 2 ],  Phi_c' = f_c^-1,
+//   E(delta) = max_{F >= 0} [ F.delta - sum_c Phi_c(F_c) - sum_p u^p.G^p.u^p / 2 ],  Phi_c' = f_c^-1,
 //
 // the Legendre transform of the complementary energy: E is the elastic
 // energy, F_c = dE/d delta_c exactly at the solution (F = -dE/dx for the
 // particles, the DEM conserves energy, the minimiser minimises E), and
-// at the solution E = sum_c [ phi_c(s_c) + F_c (delta_c - s_c) / 2 ].
+// at the solution E = sum_c [ phi_c(s_c) + F_c (delta_c - s_c) - sum_p u_p (G^p u^p)_c / 2 ]
+// (linear: phi_c(s_c) + F_c (delta_c - s_c) / 2).
 // Two opposite contacts of equal force give s = delta: the pair law.
 //
 // Solved per configuration by Gauss-Seidel sweeps over the contacts, each
-// a scalar solve of s_c + C_cc f_c(s_c) = delta_c - sum_{j != c} C_cj F_j
-// (s_c = 0 where the right side is <= 0: F >= 0), warm-started from the
+// a scalar solve of s_c + sum_p u_p'(F) (A_p + G^p_cc u_p(F)) = delta_c, F =
+// f_c(s_c), A_p = sum_{j != c} G^p_cj u_p(F_j) (s_c = 0 where A - delta_c
+// >= 0: F >= 0; linear: s_c + C_cc f_c(s_c) = delta_c - sum C_cj F_j), warm-started from the
 // last configuration's forces, to a relative change of the forces below the
 // tolerance.  Contacts with a gap up to `reach` take part: the others'
 // loads can close them (a disk bulges at 90 degrees from its loads).
@@ -40,6 +46,7 @@
 #include "fit/contact_law.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -55,21 +62,42 @@ namespace softcrystal
     std::array<DiskCompliance, 2> disk;          ///< per species
     double                        thickness = 9; ///< t [mm]
     double                        kappa     = 1; ///< coupling scale (1: linear elasticity)
-    /// Softening of the coupling as contacts widen: contact c's share of
-    /// each coupling on body p is h = (1 + b (delta_c / R_p)^2)^(-1/2)
-    /// (b = 0: linear elasticity at every load); R per species [mm].
-    double                softening = 0;
-    std::array<double, 2> radius{1, 1};
+    /// Saturation of the coupling at large loads: contact c enters body
+    /// p's terms with its load u = F (1 + (F / F0_p)^2)^(-1/2), F0_p = this x
+    /// E'_p t R_p (0: u = F, linear elasticity at every load); R per species.
+    double                saturation = 0;
+    std::array<double, 2> radius{1, 1};       ///< R per species [mm]
     double                reach      = 0;     ///< largest gap of a contact taking part [mm]
     double                tolerance  = 1e-13; ///< relative force change ending the sweeps
     unsigned              max_sweeps = 1000;
   };
+
+  /// A contact's part in one body's couplings.
+  struct CouplingSide
+  {
+    double self       = 0;        ///< G^p_cc [mm/N]
+    double saturation = INFINITY; ///< F0_p [N]
+    double load       = 0;        ///< u_p(F) [N]
+    double coupled    = 0;        ///< A_p = sum_{j != c} G^p_cj u_p(F_j) [mm]
+  };
+
+  /// s >= 0 with s + sum_p u_p'(f(s)) (A_p + G^p_cc u_p(f(s))) = delta (a
+  /// bracketed Newton from `guess`); where the linear coupling (no
+  /// saturation) has none, the top of the left side, `beyond` set.
+  /// `slope` is the left side's derivative in s there.
+  double coupled_pair_overlap_of(const PowerLawContact             &law,
+                                 const std::array<CouplingSide, 2> &sides, double delta,
+                                 double guess, bool &beyond, double &slope);
 
   /// s >= 0 with s + self f(s) = rhs (self = C_cc <= 0), Newton from
   /// `guess`; NumericalError naming contact i-j (at geometric `overlap`)
   /// when there is none: the linear coupling does not hold at that load.
   double coupled_pair_overlap(const PowerLawContact &law, double self, double rhs, double guess,
                               int i, int j, double overlap);
+  /// The same without throwing: where there is no such s, the top of
+  /// s + self f(s) (the nearest it comes), with `beyond` set.
+  double coupled_pair_overlap_or_top(const PowerLawContact &law, double self, double rhs,
+                                     double guess, bool &beyond);
 
   class MultiContactSolver
   {
@@ -93,7 +121,7 @@ namespace softcrystal
 
     std::size_t size() const { return contacts_.size(); }
     /// Candidate k's share of the energy (phi(s) + F (delta - s) / 2), its
-    /// force, and its tangent f'(s) / (1 + C_kk f'(s)) [N mm, N, N/mm].
+    /// force, and its tangent dF/d delta at the others' loads [N mm, N, N/mm].
     ContactResponse response(const std::size_t k) const { return contacts_[k].response; }
     /// dE/dtheta of candidate k [N mm]: its angle theta (the direction
     /// between the two centres) enters the couplings, so a pair feels the
@@ -106,30 +134,30 @@ namespace softcrystal
   private:
     struct Contact
     {
-      int             i = 0, j = 0;
-      double          overlap = 0, angle_i = 0;
-      const Law      *law            = nullptr; ///< null: out of reach
-      double          self           = 0;       ///< C_cc [mm/N]
-      double          pair_overlap   = 0;       ///< s
-      double          force          = 0;
-      double          angular        = 0; ///< dE/dtheta [N mm]
-      double          self_softening = 0; ///< sum_p (h'/h)_p C_cc^p [mm/N / mm]
-      ContactResponse response;
+      int                         i = 0, j = 0;
+      double                      overlap = 0, angle_i = 0;
+      const Law                  *law = nullptr;    ///< null: out of reach
+      std::array<CouplingSide, 2> side;             ///< body i, body j
+      double                      pair_overlap = 0; ///< s
+      double                      force        = 0;
+      double                      angular      = 0; ///< dE/dtheta [N mm]
+      double                      slope        = 1; ///< dr/ds of its scalar equation
+      ContactResponse             response;
     };
     struct Coupling
     {
       std::size_t other;
-      double      compliance; ///< C_cj [mm/N]
-      double      derivative; ///< dC_cj / dtheta_c [mm/N/rad]
-      double      softening;  ///< h'/h of contact c on the body they share [1/mm]
+      double      compliance;       ///< G^p_cj [mm/N]
+      double      derivative;       ///< dG^p_cj / dtheta_c [mm/N/rad]
+      unsigned    side, other_side; ///< the shared body p as side of c and of j
     };
 
     static std::uint64_t key(const int i, const int j)
     {
       return (std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j);
     }
-    /// s >= 0 with s + C_cc f(s) = rhs.
-    double pair_overlap_for(const Contact &c, double rhs, double guess) const;
+    /// The other contacts on contact k's disks, for an error message.
+    std::string neighbourhood(std::size_t k) const;
 
     MultiContactSettings     settings_;
     std::vector<Contact>     contacts_;
@@ -149,7 +177,6 @@ namespace softcrystal
     /// (buffers kept between configurations).
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;
     std::vector<std::vector<Coupling>>                       coupled_;
-    std::vector<double> share_, growth_; ///< h and h'/h of one body's contacts
-    unsigned            sweeps_ = 0;
+    unsigned                                                 sweeps_ = 0;
   };
 } // namespace softcrystal

@@ -42,8 +42,8 @@ namespace softcrystal
     /// estimate is larger (the table stage computes the row instead).
     double       max_approximation_error = 0.03;
     ContactModel model                   = ContactModel::pair;
-    double       kappa              = 1; ///< multi-contact coupling scale (1: linear elasticity)
-    double       coupling_softening = 0; ///< multi-contact: b of h = (1 + b (delta/R)^2)^(-1/2)
+    double       kappa               = 1; ///< multi-contact coupling scale (1: linear elasticity)
+    double       coupling_saturation = 0; ///< multi-contact: beta of F0 = beta E' t R (0: none)
     /// Multi-contact: the largest gap a contact may close across under its
     /// disks' other loads (the bulge), as a fraction of the smallest radius.
     double reach = 0.25;

@@ -114,11 +114,12 @@ namespace softcrystal::parameters
                       "coupled through each disk's elastic compliance (multi-contact)");
     prm.declare_entry("kappa", exact_string(k.kappa), Patterns::Double(0, 10),
                       "multi-contact: scale of the coupling (1: linear elasticity)");
-    prm.declare_entry("coupling softening", exact_string(k.coupling_softening),
+    prm.declare_entry("coupling saturation", exact_string(k.coupling_saturation),
                       Patterns::Double(0, 100),
-                      "multi-contact: b, the coupling weakening as contacts widen, each "
-                      "contact's share (1 + b (overlap / R)^2)^(-1/2) (0: linear elasticity; "
-                      "the FE multi-contact cell of a rubber disk: about 2)");
+                      "multi-contact: beta, the coupling saturating at large loads, each "
+                      "contact entering its disk's terms with F (1 + (F / F0)^2)^(-1/2), "
+                      "F0 = beta E' t R (0: linear elasticity at every load; the FE "
+                      "multi-contact cell of a rubber disk: about 1)");
     prm.declare_entry("reach", exact_string(k.reach), Patterns::Double(0, 1),
                       "multi-contact: the largest gap a contact may close across under its "
                       "disks' other loads, / smallest radius (pairs so close are listed)");
@@ -134,9 +135,9 @@ namespace softcrystal::parameters
     s.max_approximation_error = prm.get_double("max approximation error");
     s.model =
         prm.get("model") == "multi-contact" ? ContactModel::multi_contact : ContactModel::pair;
-    s.kappa              = prm.get_double("kappa");
-    s.coupling_softening = prm.get_double("coupling softening");
-    s.reach              = prm.get_double("reach");
+    s.kappa               = prm.get_double("kappa");
+    s.coupling_saturation = prm.get_double("coupling saturation");
+    s.reach               = prm.get_double("reach");
   }
 
   void Subsection<DemSettings>::declare(ParameterHandler &prm)

@@ -308,7 +308,7 @@ namespace softcrystal
     MultiContactSettings &model = laws.multi_contact;
     model.enabled               = true;
     model.kappa                 = contact.kappa;
-    model.softening             = contact.coupling_softening;
+    model.saturation            = contact.coupling_saturation;
     model.radius                = built.radius;
     model.thickness             = built.thickness;
     for (int s = 0; s < 2; ++s)

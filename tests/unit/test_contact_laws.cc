@@ -98,10 +98,10 @@ namespace
   /// multi-contact model (multi_contact.h) on top of it, with disks as
   /// soft as real ones against their pair laws (E' t = 2.5 x the law's
   /// stiffness at 0.1 mm), so that the coupling changes the forces by
-  /// several per cent; and that model with its coupling softened (a large
-  /// b, so that the overlap-dependent shares change the forces: their
-  /// derivative enters the force, F = -dE/dx must still hold).
-  const std::vector<std::string> models = {"pair", "multi-contact", "multi-contact softened"};
+  /// several per cent; and that model with its coupling saturated (a small
+  /// F0, so that the saturated loads differ from the forces: F = -dE/dx
+  /// must still hold).
+  const std::vector<std::string> models = {"pair", "multi-contact", "multi-contact saturated"};
 
   LawSet laws_of(const LawCase &c, const std::string &model)
   {
@@ -114,8 +114,8 @@ namespace
         laws.multi_contact.disk      = {disk, disk};
         laws.multi_contact.thickness = 1;
         laws.multi_contact.reach     = 0.05;
-        if (model == "multi-contact softened")
-          laws.multi_contact.softening = 100; // h = 0.93 at 0.04 mm on these unit radii
+        if (model == "multi-contact saturated")
+          laws.multi_contact.saturation = 0.05; // F0 = 0.05 E' t R: u' well below 1 here
       }
     return laws;
   }

@@ -14,7 +14,8 @@
 //  - at larger overlaps the FE carries the excess an independent FE found
 //    (32 % at 0.05 R, 42 % at 0.1 R);
 //  - to 0.2 R the linear coupling overshoots the FE by more than 5 %, the
-//    softened one (Contact/coupling softening = 1.5) stays within 2 %;
+//    saturated one (Contact/coupling saturation = 1) stays within 2.5 %,
+//    four moving indenters and a moving pair with two held ones alike;
 //  - held indenters at 90 degrees from a moving pair are pressed by the
 //    disk's bulge, symmetrically;
 //  - bad settings are refused with the value named.
@@ -189,21 +190,24 @@ TEST(MultiContactCell, FourIndentersCarryTheExcessOfAnIndependentFE)
     }
 }
 
-TEST(MultiContactCell, TheSoftenedCouplingHoldsToLargeOverlaps)
+TEST(MultiContactCell, TheSaturatedCouplingHoldsToLargeOverlaps)
 {
-  // Four rigid indenters to 0.2 R: the linear coupling (b = 0) overshoots
-  // the FE more and more as the contacts widen (and has no solution from
-  // about 0.25 R); with the shares softened, b = 1.5 (fitted by hand to
-  // this cell; Contact/coupling softening), the model's dE/d delta stays
-  // within 2 % of the FE force, the pair law fitted to the 2-indenter cell.
+  // Four rigid indenters to 0.2 R, and a moving pair with two held
+  // indenters at 90 degrees: the linear coupling (no saturation)
+  // overshoots the FE more and more as the contacts widen (and has no
+  // solution from about 0.25 R); with each contact's load saturated, beta
+  // = 1 (F0 = E' t R; fitted by hand to these cells; Contact/coupling
+  // saturation), the model stays within 2.5 % of the FE forces, the pair
+  // law fitted to the 2-indenter cell.
   auto two_cell  = cell({0, 180}, 0.3 * disk_radius, 12);
   auto four_cell = cell({0, 90, 180, 270}, 0.2 * disk_radius, 8);
-  for (auto *s : {&two_cell, &four_cell})
+  auto held_cell = cell({0, 90, 180, 270}, 0.2 * disk_radius, 8, {false, true, false, true});
+  for (auto *s : {&two_cell, &four_cell, &held_cell})
     {
       s->mesh.contact_size = 0.02;
       s->force_tolerance   = 1e-4; // wide contacts: the active set's edge chatters below
     }
-  const MultiContactCurve two = run(two_cell), four = run(four_cell);
+  const MultiContactCurve two = run(two_cell), four = run(four_cell), held = run(held_cell);
   ForceOverlapCurve       curve;
   for (const MultiContactPoint &p : two.points)
     {
@@ -212,33 +216,46 @@ TEST(MultiContactCell, TheSoftenedCouplingHoldsToLargeOverlaps)
     }
   const ContactFit fit = fit_contact_law(curve);
   ASSERT_LT(fit.max_rel_error, 0.01);
-  const auto model_force = [&](const double softening, const double overlap) {
+  const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
+  // The model's forces of the four contacts, the held ones at overlap 0.
+  const auto model_forces = [&](const double saturation, const double overlap,
+                                const bool with_held) {
     MultiContactSettings settings;
-    settings.enabled   = true;
-    settings.disk      = {DiskCompliance::of(rubber, Plane::stress),
-                          DiskCompliance::of(rubber, Plane::stress)};
-    settings.thickness = two_cell.thickness;
-    settings.softening = softening;
-    settings.radius    = {disk_radius, disk_radius};
+    settings.enabled    = true;
+    settings.disk       = {disk, disk};
+    settings.thickness  = two_cell.thickness;
+    settings.saturation = saturation;
+    settings.radius     = {disk_radius, disk_radius};
+    settings.reach      = 0.05 * disk_radius;
     MultiContactSolver solver(settings);
     solver.begin();
     for (int w = 0; w < 4; ++w)
-      solver.add(0, -1 - w, overlap, w * M_PI / 2, &fit.law);
+      solver.add(0, -1 - w, with_held && w % 2 == 1 ? 0.0 : overlap, w * M_PI / 2, &fit.law);
     solver.solve({0});
-    return solver.response(0).force;
+    std::vector<double> forces;
+    for (int w = 0; w < 4; ++w)
+      forces.push_back(solver.response(w).force);
+    return forces;
   };
   double worst = 0;
-  for (const MultiContactPoint &p : four.points)
+  for (std::size_t k = 0; k < four.points.size(); ++k)
     {
-      const double softened = model_force(1.5, p.overlap_mm) / p.force_N[0] - 1;
-      EXPECT_LT(std::abs(softened), 0.02) << "at " << p.overlap_mm / disk_radius << " R";
-      worst = std::max(worst, std::abs(softened));
+      const MultiContactPoint &all = four.points[k], &pair = held.points[k];
+      const double all_error  = model_forces(1, all.overlap_mm, false)[0] / all.force_N[0] - 1;
+      const auto   with_held  = model_forces(1, pair.overlap_mm, true);
+      const double held_error = with_held[1] / pair.force_N[1] - 1;
+      EXPECT_LT(std::abs(all_error), 0.025) << "at " << all.overlap_mm / disk_radius << " R";
+      EXPECT_LT(std::abs(with_held[0] / pair.force_N[0] - 1), 0.025)
+          << "at " << pair.overlap_mm / disk_radius << " R";
+      if (pair.overlap_mm >= 0.1 * disk_radius) // a held contact's load is small below
+        EXPECT_LT(std::abs(held_error), 0.025) << "at " << pair.overlap_mm / disk_radius << " R";
+      worst = std::max(worst, std::abs(all_error));
     }
   const MultiContactPoint &last = four.points.back();
-  EXPECT_GT(model_force(0, last.overlap_mm) / last.force_N[0] - 1, 0.05);
-  RecordProperty("softened_worst", std::to_string(worst));
+  EXPECT_GT(model_forces(0, last.overlap_mm, false)[0] / last.force_N[0] - 1, 0.05);
+  RecordProperty("saturated_worst", std::to_string(worst));
   RecordProperty("linear_at_0.2R",
-                 std::to_string(model_force(0, last.overlap_mm) / last.force_N[0] - 1));
+                 std::to_string(model_forces(0, last.overlap_mm, false)[0] / last.force_N[0] - 1));
 }
 
 TEST(MultiContactCell, HeldIndentersArePressedByTheBulge)
