@@ -246,8 +246,10 @@ namespace softcrystal
     };
     for (std::size_t k = 0; k < n; ++k)
       {
-        Contact &c = contacts_[k];
-        c.side     = {};
+        Contact &c   = contacts_[k];
+        c.side       = {};
+        c.solved_for = {NAN, NAN};
+        c.beyond     = false;
         if (!c.law)
           continue;
         on_body[c.i].push_back({k, c.angle_i});
@@ -341,13 +343,18 @@ namespace softcrystal
             if (!c.law)
               continue;
             gather(k);
+            // The others' loads as at its last solve: the same s again
+            // (the sweeps' hot path once most contacts have settled).
+            if (c.side[0].coupled == c.solved_for[0] && c.side[1].coupled == c.solved_for[1])
+              {
+                largest = std::max(largest, c.force);
+                continue;
+              }
+            c.solved_for = {c.side[0].coupled, c.side[1].coupled};
             // A contact past the top of its coupled law waits there for
             // the others: only a converged state with one there has none.
-            bool beyond = false;
-            c.pair_overlap =
-                coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap, beyond, c.slope);
-            if (beyond)
-              stuck = k;
+            c.pair_overlap     = coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap,
+                                                         c.beyond, c.slope);
             const double force = c.law->force(c.pair_overlap);
             change             = std::max(change, std::abs(force - c.force));
             largest            = std::max(largest, force);
@@ -355,6 +362,9 @@ namespace softcrystal
           }
         if (change <= settings_.tolerance * largest)
           {
+            for (std::size_t k = 0; k < n && stuck == n; ++k)
+              if (contacts_[k].law && contacts_[k].beyond)
+                stuck = k;
             if (stuck < n)
               {
                 const Contact &c = contacts_[stuck];

@@ -142,7 +142,11 @@ namespace softcrystal
       double                      force        = 0;
       double                      angular      = 0; ///< dE/dtheta [N mm]
       double                      slope        = 1; ///< dr/ds of its scalar equation
-      ContactResponse             response;
+      /// The others' loads its last scalar solve saw (A of each side; NaN:
+      /// none yet): unchanged, the solve would return the same s.
+      std::array<double, 2> solved_for{NAN, NAN};
+      bool                  beyond = false; ///< past the top of its coupled law at its last solve
+      ContactResponse       response;
     };
     struct Coupling
     {
