@@ -65,10 +65,7 @@ namespace softcrystal
         }
       return low;
     }
-  } // namespace
 
-  namespace
-  {
     /// u(F) = F (1 + (F / F0)^2)^(-1/2) and its first two derivatives.
     struct SaturatedLoad
     {
@@ -177,15 +174,6 @@ namespace softcrystal
     return s;
   }
 
-  double coupled_pair_overlap_or_top(const PowerLawContact &law, const double self,
-                                     const double rhs, const double guess, bool &beyond)
-  {
-    std::array<CouplingSide, 2> sides{};
-    sides[0].self = self;
-    double slope  = 0;
-    return coupled_pair_overlap_of(law, sides, rhs, guess, beyond, slope);
-  }
-
   std::string no_pair_overlap(const int i, const int j, const double overlap, const double rhs,
                               const double top)
   {
@@ -200,8 +188,11 @@ namespace softcrystal
   double coupled_pair_overlap(const PowerLawContact &law, const double self, const double rhs,
                               const double guess, const int i, const int j, const double overlap)
   {
+    std::array<CouplingSide, 2> sides{};
+    sides[0].self       = self;
     bool         beyond = false;
-    const double s      = coupled_pair_overlap_or_top(law, self, rhs, guess, beyond);
+    double       slope  = 0;
+    const double s      = coupled_pair_overlap_of(law, sides, rhs, guess, beyond, slope);
     if (beyond)
       throw NumericalError(no_pair_overlap(i, j, overlap, rhs, s));
     return s;
@@ -335,8 +326,7 @@ namespace softcrystal
       }
     for (sweeps_ = 1;; ++sweeps_)
       {
-        double      change = 0, largest = 0;
-        std::size_t stuck = n;
+        double change = 0, largest = 0;
         for (std::size_t k = 0; k < n; ++k)
           {
             Contact &c = contacts_[k];
@@ -362,17 +352,16 @@ namespace softcrystal
           }
         if (change <= settings_.tolerance * largest)
           {
-            for (std::size_t k = 0; k < n && stuck == n; ++k)
-              if (contacts_[k].law && contacts_[k].beyond)
-                stuck = k;
-            if (stuck < n)
+            const auto stuck = std::find_if(contacts_.begin(), contacts_.end(),
+                                            [](const Contact &c) { return c.law && c.beyond; });
+            if (stuck != contacts_.end())
               {
-                const Contact &c = contacts_[stuck];
+                const Contact &c = *stuck;
                 throw NumericalError(
                     no_pair_overlap(c.i, c.j, c.overlap,
                                     c.overlap - c.side[0].coupled - c.side[1].coupled,
                                     c.pair_overlap) +
-                    "; " + neighbourhood(stuck));
+                    "; " + neighbourhood(std::size_t(stuck - contacts_.begin())));
               }
             break;
           }

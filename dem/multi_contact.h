@@ -94,10 +94,6 @@ namespace softcrystal
   /// when there is none: the linear coupling does not hold at that load.
   double coupled_pair_overlap(const PowerLawContact &law, double self, double rhs, double guess,
                               int i, int j, double overlap);
-  /// The same without throwing: where there is no such s, the top of
-  /// s + self f(s) (the nearest it comes), with `beyond` set.
-  double coupled_pair_overlap_or_top(const PowerLawContact &law, double self, double rhs,
-                                     double guess, bool &beyond);
 
   class MultiContactSolver
   {
@@ -120,7 +116,8 @@ namespace softcrystal
     void solve(const std::vector<int> &species);
 
     std::size_t size() const { return contacts_.size(); }
-    /// Candidate k's share of the energy (phi(s) + F (delta - s) / 2), its
+    /// Candidate k's share of the energy (phi(s) + F (delta - s) - sum_p
+    /// u_p (G^p u^p)_k / 2; linear: phi(s) + F (delta - s) / 2), its
     /// force, and its tangent dF/d delta at the others' loads [N mm, N, N/mm].
     ContactResponse response(const std::size_t k) const { return contacts_[k].response; }
     /// dE/dtheta of candidate k [N mm]: its angle theta (the direction

@@ -362,12 +362,7 @@ namespace softcrystal
         e.halfwidth         = Utilities::MPI::max(e.halfwidth, comm);
         e.penetration       = Utilities::MPI::max(sums.penetration, comm);
         e.peak_pressure     = Utilities::MPI::max(e.peak_pressure, comm);
-        if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
-          {
-            e.valid = false;
-            e.error = "non-finite energy or residual";
-          }
-        return e;
+        return refuse_non_finite(e);
       }
 
       // -------------------------------------------------------------- Newton
@@ -495,14 +490,7 @@ namespace softcrystal
   ContactCurve run_contact_cell(const ContactCellSettings &settings, const CurveObserver &observer)
   {
     validate(settings);
-    if (!settings.output_folder.empty())
-      {
-        std::error_code error;
-        std::filesystem::create_directories(settings.output_folder, error);
-        if (error)
-          throw InputError(settings.output_folder.string(), "cannot create the output folder",
-                           "a writable path");
-      }
+    FeBodies::create_output_folder(settings.output_folder);
     ContactCellProblem problem(settings, observer);
     return problem.run();
   }

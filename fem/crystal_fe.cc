@@ -512,12 +512,7 @@ namespace softcrystal
         e.side_friction = Utilities::MPI::sum(e.side_friction, comm);
         e.penetration   = Utilities::MPI::max(sums.penetration, comm);
         e.active        = Utilities::MPI::sum(sums.active, comm);
-        if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
-          {
-            e.valid = false;
-            e.error = "non-finite energy or residual";
-          }
-        return e;
+        return refuse_non_finite(e);
       }
 
       // ------------------------------------------------------ Newton, Uzawa
@@ -957,14 +952,7 @@ namespace softcrystal
                                  const MPI_Comm comm)
   {
     validate(settings);
-    if (!settings.output_folder.empty())
-      {
-        std::error_code error;
-        std::filesystem::create_directories(settings.output_folder, error);
-        if (error)
-          throw InputError(settings.output_folder.string(), "cannot create the output folder",
-                           "a writable path");
-      }
+    FeBodies::create_output_folder(settings.output_folder);
     CrystalProblem problem(settings, observer, comm);
     return problem.run();
   }

@@ -41,6 +41,16 @@ namespace softcrystal
            (prefix + "_" + std::to_string(::getpid()) + "_" + name);
   }
 
+  void FeBodies::create_output_folder(const std::filesystem::path &folder)
+  {
+    if (folder.empty())
+      return;
+    std::error_code error;
+    std::filesystem::create_directories(folder, error);
+    if (error)
+      throw InputError(folder.string(), "cannot create the output folder", "a writable path");
+  }
+
   void FeBodies::distribute_dofs()
   {
     dof_handler.distribute_dofs(fe);

@@ -75,6 +75,10 @@ namespace softcrystal
     static std::filesystem::path mesh_file(const std::filesystem::path &folder,
                                            const std::string &prefix, const std::string &name);
 
+    /// Creates a problem's output folder before it runs (none: nothing);
+    /// InputError when it cannot be made.
+    static void create_output_folder(const std::filesystem::path &folder);
+
     /// After the mesh is read: the dofs, their table (reference position,
     /// component, body), the vectors and the plane-stress stretches.
     void distribute_dofs();

@@ -95,7 +95,7 @@ namespace softcrystal
         , bodies_(MPI_COMM_WORLD, settings.degree)
         , contact_(boundaries_, bodies_.dofs, MasterSurface::faces, settings.degree,
                    [this](const unsigned k, const std::array<double, 2> &x) {
-                     return frame(k).at(s_.indenters[k].shape, x);
+                     return frames_[k].at(s_.indenters[k].shape, x);
                    })
         , stepper_(settings.delta_max / settings.points, settings.max_step_cuts)
       {
@@ -140,7 +140,7 @@ namespace softcrystal
       {
         if (stepper_.started())
           stepper_.extrapolate(solution_, next);
-        overlap_ = next;
+        place_indenters(next);
         MultiContactPoint attempt;
         std::string       reason;
         const bool        converged = solve_load_state(attempt, reason);
@@ -156,10 +156,14 @@ namespace softcrystal
       }
 
     private:
-      IndenterFrame frame(const unsigned k) const
+      /// The moving indenters at `overlap` (held ones at 0): their frames,
+      /// which every rim node's gap is measured in.
+      void place_indenters(const double overlap)
       {
-        const Indenter &indenter = s_.indenters[k];
-        return IndenterFrame(indenter.angle, s_.radius - (indenter.held ? 0.0 : overlap_));
+        overlap_ = overlap;
+        frames_.clear();
+        for (const Indenter &indenter : s_.indenters)
+          frames_.emplace_back(indenter.angle, s_.radius - (indenter.held ? 0.0 : overlap));
       }
 
       void make_mesh()
@@ -236,6 +240,7 @@ namespace softcrystal
             candidates.push_back(c);
           }
         contact_.set_candidates(candidates);
+        place_indenters(0);
         force_scale_ = modulus * s_.radius;
 
         IndexSet relevant;
@@ -278,12 +283,7 @@ namespace softcrystal
         e.penetration       = Utilities::MPI::max(sums.penetration, comm);
         for (Tensor<1, 2> &f : e.force)
           f = Utilities::MPI::sum(f, comm);
-        if (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm))
-          {
-            e.valid = false;
-            e.error = "non-finite energy or residual";
-          }
-        return e;
+        return refuse_non_finite(e);
       }
 
       NewtonReport<Evaluation> newton()
@@ -356,14 +356,15 @@ namespace softcrystal
       const MultiContactObserver     &observer_;
       const NeoHookean                material_;
 
-      FeBodies                  bodies_;
-      std::vector<BodyBoundary> boundaries_; ///< the rim
-      ContactSet                contact_;
-      LoadStepper               stepper_;
-      Vector<double>            solution_;        ///< the whole vector on every rank
-      double                    overlap_     = 0; ///< of the moving indenters, being solved
-      double                    force_scale_ = 1;
-      MultiContactPoint         point_;
+      FeBodies                   bodies_;
+      std::vector<BodyBoundary>  boundaries_; ///< the rim
+      ContactSet                 contact_;
+      LoadStepper                stepper_;
+      Vector<double>             solution_;    ///< the whole vector on every rank
+      double                     overlap_ = 0; ///< of the moving indenters, being solved
+      std::vector<IndenterFrame> frames_;      ///< at overlap_
+      double                     force_scale_ = 1;
+      MultiContactPoint          point_;
     };
 
     /// Angular distance in (-pi, pi].
@@ -440,14 +441,7 @@ namespace softcrystal
                                            const MultiContactObserver     &observer)
   {
     validate(settings);
-    if (!settings.output_folder.empty())
-      {
-        std::error_code error;
-        std::filesystem::create_directories(settings.output_folder, error);
-        if (error)
-          throw InputError(settings.output_folder.string(), "cannot create the output folder",
-                           "a writable path");
-      }
+    FeBodies::create_output_folder(settings.output_folder);
     MultiContactCellProblem problem(settings, observer);
     return problem.run();
   }

@@ -19,6 +19,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -50,6 +51,19 @@ namespace softcrystal
              dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
     }();
     return trace;
+  }
+
+  /// An assembled state whose potential or residual is not finite is
+  /// invalid (the line search then cuts the step; never NaN onwards).
+  template <typename Evaluation>
+  Evaluation refuse_non_finite(Evaluation e)
+  {
+    if (e.valid && (!std::isfinite(e.potential()) || !std::isfinite(e.residual_norm)))
+      {
+        e.valid = false;
+        e.error = "non-finite energy or residual";
+      }
+    return e;
   }
 
   template <typename Evaluation, typename Assemble, typename Solve>

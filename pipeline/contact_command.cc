@@ -23,6 +23,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <iomanip>
+#include <map>
 #include <iostream>
 
 namespace softcrystal
@@ -64,6 +65,50 @@ namespace softcrystal
       if (angles.empty())
         throw InputError(option, "no angle", "degrees, comma separated, e.g. 0,90,180,270");
       return angles;
+    }
+
+    /// The material library of --materials (default scenes/materials.prm)
+    /// and a lookup that names it in its error.
+    struct MaterialLibrary
+    {
+      std::filesystem::path           file;
+      std::map<std::string, Material> materials;
+
+      explicit MaterialLibrary(const std::string &option)
+        : file(option.empty()
+                   ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
+                   : std::filesystem::path(option))
+        , materials(read_material_library(file))
+      {
+      }
+      Material named(const std::string &name) const
+      {
+        return find_material(materials, name,
+                             "--body " + name + " (materials " + file.string() + ")");
+      }
+    };
+
+    /// The progress line of either cell at a converged overlap.
+    void report_overlap(Progress &progress, const double fraction, const double overlap,
+                        const double force, const unsigned newton_iterations)
+    {
+      std::ostringstream text;
+      text << "overlap " << std::setprecision(4) << overlap << " mm, force " << force
+           << " N, Newton " << newton_iterations;
+      progress.update(fraction, text.str());
+    }
+
+    /// Rank 0 after either cell: its timing, and on failure the curve so
+    /// far as curve.partial.csv (never curve.csv) with the one-line error.
+    void write_timing_or_fail(const std::filesystem::path &folder, const std::string &timing,
+                              const std::string &failure, const std::string &partial_csv)
+    {
+      write_file_atomically(folder / "timing.txt", timing);
+      if (failure.empty())
+        return;
+      write_file_atomically(folder / "curve.partial.csv", partial_csv);
+      throw NumericalError(failure + "; the curve so far is in " +
+                           (folder / "curve.partial.csv").string());
     }
 
     struct MultiContactOptions
@@ -123,23 +168,15 @@ namespace softcrystal
       cell.output_folder = folder;
 
       Progress                progress("contact");
-      const MultiContactCurve curve =
-          run_multi_contact_cell(cell, [&](const MultiContactPoint &p, double fraction) {
-            std::ostringstream text;
-            text << "overlap " << std::setprecision(4) << p.overlap_mm << " mm, force "
-                 << p.force_N.front() << " N, Newton " << p.newton_iterations;
-            progress.update(fraction, text.str());
-          });
+      const MultiContactCurve curve = run_multi_contact_cell(cell, [&](const MultiContactPoint &p,
+                                                                       double fraction) {
+        report_overlap(progress, fraction, p.overlap_mm, p.force_N.front(), p.newton_iterations);
+      });
       if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
         return curve.failure.empty() ? 0 : 1;
-      write_file_atomically(folder / "timing.txt", curve.timing);
-      if (!curve.failure.empty())
-        {
-          write_file_atomically(folder / "curve.partial.csv",
-                                multi_contact_csv(cell, curve.points));
-          throw NumericalError(curve.failure + "; the curve so far is in " +
-                               (folder / "curve.partial.csv").string());
-        }
+      write_timing_or_fail(folder, curve.timing, curve.failure,
+                           curve.failure.empty() ? std::string()
+                                                 : multi_contact_csv(cell, curve.points));
       for (const MultiContactPoint &p : curve.points)
         for (const double f : p.force_N)
           if (!std::isfinite(f) || !(f >= -1e-9 * std::abs(p.force_N.front()) - 1e-12))
@@ -248,13 +285,7 @@ namespace softcrystal
                                "one --body and the --indenter (loading only)");
             if (bodies[0].material == "rigid")
               throw InputError("--body rigid", "the body is rigid", "a deformable body");
-            const std::filesystem::path library =
-                o->materials.empty()
-                    ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
-                    : std::filesystem::path(o->materials);
-            const Material material = find_material(
-                read_material_library(library), bodies[0].material,
-                "--body " + bodies[0].material + " (materials " + library.string() + ")");
+            const Material material = MaterialLibrary(o->materials).named(bodies[0].material);
             MultiContactCellSettings cell;
             cell.thickness         = o->thickness;
             cell.points            = o->cell.points;
@@ -279,17 +310,9 @@ namespace softcrystal
         if (bodies[0].material == "rigid")
           throw InputError("--body rigid", "the first body is rigid",
                            "a deformable first body (rigid:R as the second)");
-        ContactCellSettings         cell = o->cell;
-        const std::filesystem::path library =
-            o->materials.empty()
-                ? std::filesystem::path(SOFTCRYSTAL_SOURCE_DIR) / "scenes" / "materials.prm"
-                : std::filesystem::path(o->materials);
-        const auto materials      = read_material_library(library);
-        const auto material_named = [&](const std::string &name) {
-          return find_material(materials, name,
-                               "--body " + name + " (materials " + library.string() + ")");
-        };
-        std::string counter = "wall";
+        ContactCellSettings   cell = o->cell;
+        const MaterialLibrary library(o->materials);
+        std::string           counter = "wall";
         if (bodies.size() == 2 && bodies[1].material == "rigid")
           {
             cell.obstacle.radius = bodies[1].radius;
@@ -297,11 +320,11 @@ namespace softcrystal
           }
         else if (bodies.size() == 2)
           {
-            cell.counter_body   = material_named(bodies[1].material);
+            cell.counter_body   = library.named(bodies[1].material);
             cell.counter_radius = bodies[1].radius;
             counter             = bodies[1].material + short_string(bodies[1].radius);
           }
-        cell.body      = material_named(bodies[0].material);
+        cell.body      = library.named(bodies[0].material);
         cell.radius    = bodies[0].radius;
         cell.plane     = plane_from_string(o->plane, "--plane");
         cell.thickness = o->thickness;
@@ -317,20 +340,12 @@ namespace softcrystal
         Progress           progress("contact");
         const ContactCurve curve =
             run_contact_cell(cell, [&](const ContactCurvePoint &p, double fraction) {
-              std::ostringstream text;
-              text << "overlap " << std::setprecision(4) << p.overlap_mm << " mm, force "
-                   << p.force_N << " N, Newton " << p.newton_iterations;
-              progress.update(fraction, text.str());
+              report_overlap(progress, fraction, p.overlap_mm, p.force_N, p.newton_iterations);
             });
         if (!root)
           return curve.failure.empty() ? 0 : 1;
-        write_file_atomically(folder / "timing.txt", curve.timing);
-        if (!curve.failure.empty())
-          {
-            write_file_atomically(folder / "curve.partial.csv", curve_csv(curve.points));
-            throw NumericalError(curve.failure + "; the curve so far is in " +
-                                 (folder / "curve.partial.csv").string());
-          }
+        write_timing_or_fail(folder, curve.timing, curve.failure,
+                             curve.failure.empty() ? std::string() : curve_csv(curve.points));
         if (cell.unload)
           write_file_atomically(folder / "unload.csv", curve_csv(curve.unloading));
         const std::string csv = curve_csv(curve.points);
