@@ -17,6 +17,14 @@ namespace softcrystal
     {
       return std::chrono::duration<double>(Clock::now() - start).count();
     }
+
+    /// The laws for a trajectory: the multi-contact model's warm start
+    /// follows it.
+    LawSet along_a_trajectory(LawSet laws)
+    {
+      laws.multi_contact.extrapolate = true;
+      return laws;
+    }
   } // namespace
 
   DemSystem::DemSystem(Particles particles, Domain walls, LawSet laws, const ForceSettings &forces,
@@ -24,7 +32,7 @@ namespace softcrystal
     : particles_(std::move(particles))
     , walls_(walls)
     , list_(skin, laws.multi_contact.enabled ? laws.multi_contact.reach : 0.0)
-    , forces_(std::move(laws), forces, particles_)
+    , forces_(along_a_trajectory(std::move(laws)), forces, particles_)
     , rotation_(forces.friction > 0 && forces.tangential_ratio > 0)
   {
     validate_period();

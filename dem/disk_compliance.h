@@ -52,40 +52,49 @@ namespace softcrystal
       return {E, nu};
     }
 
-    /// g(theta), theta the angle from the load [rad], not a multiple of 2 pi.
-    double kernel(const double angle) const
+    /// g(theta) and dg/dtheta (the coupling's change as two contacts move
+    /// round the rim: the model's energy depends on the contacts' angles
+    /// through it), theta the angle from the load [rad], not a multiple of
+    /// 2 pi: one logarithm and two sine-cosine pairs for both (the DEM's
+    /// hot path evaluates them for every pair of contacts on a disk).
+    struct KernelValue
     {
-      const double theta = off_the_load(angle), half_chord = std::sin(theta / 2);
-      const double nu = poisson_ratio;
-      return (-2 * std::cos(theta) * std::log(2 * half_chord) +
-              (1 - nu) / 2 * (M_PI - theta) * std::sin(theta) - (3 - nu) / 4 * std::cos(theta) -
-              1) /
-             M_PI;
+      double value, derivative;
+    };
+    KernelValue kernel_and_derivative(const double angle) const
+    {
+      const double theta = reduced(angle), nu = poisson_ratio;
+      double       sine, cosine, half_sine, half_cosine;
+      sincos(theta, &sine, &cosine);
+      sincos(theta / 2, &half_sine, &half_cosine);
+      if (!(half_sine > 0))
+        singular(angle);
+      const double log_chord = std::log(2 * half_sine);
+      return {(-2 * cosine * log_chord + (1 - nu) / 2 * (M_PI - theta) * sine -
+               (3 - nu) / 4 * cosine - 1) /
+                  M_PI,
+              (2 * sine * log_chord - cosine * half_cosine / half_sine +
+               (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
+                  M_PI};
     }
-
-    /// dg/dtheta: the coupling's change as two contacts move round the rim
-    /// (the model's energy depends on the contacts' angles through it).
+    double kernel(const double angle) const { return kernel_and_derivative(angle).value; }
     double kernel_derivative(const double angle) const
     {
-      const double theta = off_the_load(angle), half_chord = std::sin(theta / 2);
-      const double nu = poisson_ratio, sine = std::sin(theta), cosine = std::cos(theta);
-      return (2 * sine * std::log(2 * half_chord) - cosine * std::cos(theta / 2) / half_chord +
-              (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
-             M_PI;
+      return kernel_and_derivative(angle).derivative;
     }
 
-    /// The angle reduced to (0, 2 pi), where g is defined: half the chord
-    /// to the load, sin(theta / 2), must be > 0 (off the load's own point).
-    static double off_the_load(const double angle)
+    /// The angle reduced to [0, 2 pi); g is defined where half the chord
+    /// to the load, sin(theta / 2), is > 0 (off the load's own point).
+    static double reduced(const double angle)
     {
-      double theta = std::fmod(angle, 2 * M_PI);
-      if (theta < 0)
-        theta += 2 * M_PI;
-      if (!(std::sin(theta / 2) > 0))
-        throw NumericalError("disk compliance: the kernel is singular at the load's own point "
-                             "(angle " +
-                             short_string(angle) + " rad)");
-      return theta;
+      const double theta = std::fmod(angle, 2 * M_PI);
+      return theta < 0 ? theta + 2 * M_PI : theta;
+    }
+    [[noreturn]] static void singular(const double angle)
+    {
+      throw NumericalError("disk compliance: the kernel is singular at the load's own point "
+                           "(angle " +
+                           short_string(angle) + " rad)");
     }
 
     /// Inward rim displacement [mm] at angle theta_c from loads F_j [N] at

@@ -117,6 +117,15 @@ namespace softcrystal
 
       // Inlined into the walk: it is the hot loop, and gcc stops inlining it
       // on its own once the walk has a second (periodic) instantiation.
+      /// The stiffness a contact sets the time step with: with the
+      /// multi-contact model, at least the stiffest coupled mode's.
+      double time_step_stiffness(const ContactResponse &elastic) const
+      {
+        if constexpr (coupled)
+          return std::max(elastic.stiffness, solver_->stiffest_mode());
+        return elastic.stiffness;
+      }
+
       [[gnu::always_inline]] void pair(const PairCandidate &c)
       {
         ContactResponse elastic;
@@ -164,9 +173,10 @@ namespace softcrystal
             ti_ += -ai * f.tangential;
             p_.torque[j] += -aj * f.tangential;
           }
-        const double cross = p_.root_inv_mass[i] * p_.root_inv_mass[j];
-        omega2_[i] += elastic.stiffness * (p_.inv_mass[i] + cross);
-        omega2_[j] += elastic.stiffness * (p_.inv_mass[j] + cross);
+        const double cross    = p_.root_inv_mass[i] * p_.root_inv_mass[j];
+        const double for_step = time_step_stiffness(elastic);
+        omega2_[i] += for_step * (p_.inv_mass[i] + cross);
+        omega2_[j] += for_step * (p_.inv_mass[j] + cross);
         stiffness_[i] += elastic.stiffness;
         stiffness_[j] += elastic.stiffness;
         count(f.normal, overlap / std::min(p_.radius[i], p_.radius[j]), i, j);
@@ -230,7 +240,7 @@ namespace softcrystal
         wall_fy_ -= f.fy;
         if (friction)
           p_.torque[i] += -a * f.tangential;
-        omega2_[i] += elastic.stiffness * p_.inv_mass[i];
+        omega2_[i] += time_step_stiffness(elastic) * p_.inv_mass[i];
         stiffness_[i] += elastic.stiffness;
         count(f.normal, c.overlap / p_.radius[i], i, -1 - c.wall);
         if (measure)

@@ -3,6 +3,9 @@
 
 #include "common/errors.h"
 
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -220,6 +223,227 @@ namespace softcrystal
     return out.str();
   }
 
+  void MultiContactSolver::set_force(Contact &c, const double force)
+  {
+    c.force = force;
+    for (CouplingSide &side : c.side)
+      side.load = saturated(force, side.saturation).load;
+  }
+
+  void MultiContactSolver::gather(const std::size_t k)
+  {
+    Contact &c = contacts_[k];
+    for (CouplingSide &side : c.side)
+      side.coupled = 0;
+    for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
+      {
+        const Coupling &coupling = couplings_[m];
+        c.side[coupling.side].coupled +=
+            coupling.compliance * contacts_[coupling.other].side[coupling.other_side].load;
+      }
+  }
+
+  double MultiContactSolver::complementary_energy()
+  {
+    // Psi(F) = sum_c [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2, Phi_c(F)
+    // = F s - phi_c(s): convex where the model holds, its minimum the
+    // solution (the sweeps are exact coordinate descent on it).
+    double energy = 0;
+    for (std::size_t k = 0; k < contacts_.size(); ++k)
+      {
+        Contact &c = contacts_[k];
+        if (!c.law || !(c.force > 0))
+          continue;
+        gather(k);
+        energy += c.force * (c.pair_overlap - c.overlap) - c.law->energy(c.pair_overlap);
+        for (const CouplingSide &side : c.side)
+          energy += 0.5 * side.load * (side.coupled + side.self * side.load);
+      }
+    return energy;
+  }
+
+  std::vector<std::size_t> MultiContactSolver::hessian(Eigen::SparseMatrix<double> &matrix,
+                                                       Eigen::VectorXd             &gradient)
+  {
+    // Over the loaded contacts (s > 0, below the top of their coupled law):
+    // dPsi/dF_c = s_c + sum_p u_p'(F_c) (G^p u^p)_c - delta_c and
+    //   d2Psi/dF_c2     = 1 / f_c'(s_c) + sum_p [u_p'' (G^p u^p)_c + G^p_cc u_p'^2],
+    //   d2Psi/dF_c dF_j = sum_p u_p'(F_c) G^p_cj u_p'(F_j).
+    std::vector<std::size_t> free;
+    std::vector<long>       &index = newton_index_;
+    index.assign(contacts_.size(), -1);
+    for (std::size_t k = 0; k < contacts_.size(); ++k)
+      {
+        const Contact &c = contacts_[k];
+        if (c.law && !c.beyond && c.pair_overlap > 0 && c.law->stiffness(c.pair_overlap) > 0)
+          {
+            index[k] = long(free.size());
+            free.push_back(k);
+          }
+      }
+    std::vector<Eigen::Triplet<double>> &entries = newton_entries_;
+    entries.clear();
+    gradient.resize(long(free.size()));
+    for (std::size_t a = 0; a < free.size(); ++a)
+      {
+        const std::size_t k = free[a];
+        Contact          &c = contacts_[k];
+        gather(k);
+        double diagonal = 1 / c.law->stiffness(c.pair_overlap);
+        double residual = c.pair_overlap - c.overlap;
+        for (const CouplingSide &side : c.side)
+          {
+            const SaturatedLoad u    = saturated(c.force, side.saturation);
+            const double        load = side.coupled + side.self * u.load; // (G^p u^p)_c
+            residual += u.slope * load;
+            diagonal += u.curvature * load + side.self * u.slope * u.slope;
+          }
+        gradient(long(a)) = residual;
+        entries.emplace_back(long(a), long(a), diagonal);
+        for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
+          {
+            const Coupling &coupling = couplings_[m];
+            const long      b        = index[coupling.other];
+            if (b < 0)
+              continue;
+            const Contact &other = contacts_[coupling.other];
+            entries.emplace_back(
+                long(a), b,
+                saturated(c.force, c.side[coupling.side].saturation).slope * coupling.compliance *
+                    saturated(other.force, other.side[coupling.other_side].saturation).slope);
+          }
+      }
+    matrix.resize(long(free.size()), long(free.size()));
+    matrix.setFromTriplets(entries.begin(), entries.end());
+    return free;
+  }
+
+  bool MultiContactSolver::newton_step()
+  {
+    // Newton on the loaded contacts, in s: J ds = -dPsi/dF with J = H
+    // diag(f'(s)), so H dF = -dPsi/dF and ds_c = dF_c / f_c'(s_c); H
+    // symmetric (sparse Cholesky, which also checks it positive definite),
+    // the step halved until Psi falls.  Contacts opening or closing are
+    // the sweeps' (the bound F >= 0).
+    Eigen::SparseMatrix<double>    matrix;
+    Eigen::VectorXd                gradient;
+    const std::vector<std::size_t> free = hessian(matrix, gradient);
+    if (free.empty())
+      return false;
+    // The pattern (which contacts are loaded, and their couplings) mostly
+    // stays from one configuration to the next: its ordering and symbolic
+    // factorisation are kept while it does.
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> &factor = newton_factor_;
+    const bool                                          same_pattern =
+        matrix.rows() == newton_pattern_rows_ &&
+        matrix.nonZeros() == long(newton_pattern_.size()) &&
+        std::equal(newton_pattern_.begin(), newton_pattern_.end(), matrix.innerIndexPtr()) &&
+        std::equal(newton_pattern_starts_.begin(), newton_pattern_starts_.end(),
+                   matrix.outerIndexPtr());
+    if (!same_pattern)
+      {
+        factor.analyzePattern(matrix);
+        newton_pattern_rows_ = matrix.rows();
+        newton_pattern_.assign(matrix.innerIndexPtr(), matrix.innerIndexPtr() + matrix.nonZeros());
+        newton_pattern_starts_.assign(matrix.outerIndexPtr(),
+                                      matrix.outerIndexPtr() + matrix.outerSize() + 1);
+      }
+    factor.factorize(matrix);
+    if (factor.info() != Eigen::Success || !(factor.vectorD().minCoeff() > 0))
+      return false; // not convex here: the sweeps go on (and report it if they fail)
+    // One step of inverse iteration per factorisation (from the last
+    // one's vector) follows H's lowest eigenvalue: 1 / lambda_min is the
+    // stiffest coupled mode [N/mm], which the DEM's time step must resolve
+    // (a contact's own tangent, at the others' loads, can be far softer).
+    if (lowest_mode_.size() != matrix.rows())
+      {
+        // A start with a part in every mode (a uniform one is an
+        // eigenvector of a symmetric disk's couplings).
+        lowest_mode_.resize(matrix.rows());
+        for (long a = 0; a < matrix.rows(); ++a)
+          lowest_mode_(a) = 1 + 0.5 * std::sin(1.0 + 2.3 * double(a));
+      }
+    const Eigen::VectorXd image = factor.solve(lowest_mode_);
+    if (image.allFinite() && image.norm() > 0)
+      {
+        stiffest_mode_ = lowest_mode_.dot(image) / lowest_mode_.squaredNorm();
+        lowest_mode_   = image / image.norm();
+      }
+    const Eigen::VectorXd step = factor.solve(-gradient);
+    if (!step.allFinite())
+      return false;
+    std::vector<double> start(free.size()), slope(free.size());
+    for (std::size_t a = 0; a < free.size(); ++a)
+      {
+        const Contact &c = contacts_[free[a]];
+        start[a]         = c.pair_overlap;
+        slope[a]         = c.law->stiffness(c.pair_overlap);
+      }
+    const double before = complementary_energy();
+    double       scale  = 0; // of Psi's terms, for a fall lost in rounding
+    for (const Contact &c : contacts_)
+      if (c.law)
+        scale += c.force * std::abs(c.overlap);
+    // A trust region: no force changes by more than half the larger of its
+    // own and a tenth of the largest (where the coupling has several
+    // solutions, a long step may leave the one the sweeps follow).
+    double largest = 0, first = 1;
+    for (const std::size_t k : free)
+      largest = std::max(largest, contacts_[k].force);
+    for (std::size_t a = 0; a < free.size(); ++a)
+      {
+        const double room = 0.5 * std::max(contacts_[free[a]].force, 0.1 * largest);
+        if (std::abs(step(long(a))) > room)
+          first = std::min(first, room / std::abs(step(long(a))));
+      }
+    for (double fraction = first; fraction > 1e-3 * first; fraction /= 2)
+      {
+        for (std::size_t a = 0; a < free.size(); ++a)
+          {
+            Contact &c     = contacts_[free[a]];
+            c.pair_overlap = std::max(0.0, start[a] + fraction * step(long(a)) / slope[a]);
+            set_force(c, c.law->force(c.pair_overlap));
+          }
+        if (complementary_energy() <= before + 1e-14 * scale)
+          return true;
+      }
+    for (std::size_t a = 0; a < free.size(); ++a)
+      {
+        Contact &c     = contacts_[free[a]];
+        c.pair_overlap = start[a];
+        set_force(c, c.law->force(c.pair_overlap));
+      }
+    return false;
+  }
+
+  std::string MultiContactSolver::definiteness()
+  {
+    Eigen::SparseMatrix<double>    matrix;
+    Eigen::VectorXd                gradient;
+    const std::vector<std::size_t> free = hessian(matrix, gradient);
+    if (free.empty() || free.size() > 2000)
+      return "";
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen{Eigen::MatrixXd(matrix)};
+    const Eigen::VectorXd                               &values = eigen.eigenvalues();
+    std::ostringstream                                   out;
+    out << "; the Hessian of its complementary energy over the " << free.size()
+        << " loaded contacts has eigenvalues " << short_string(values(0)) << " .. "
+        << short_string(values(values.size() - 1)) << " mm/N";
+    if (!(values(0) > 0))
+      out << " (not convex: the model does not hold at these loads)";
+    else
+      out << " (convex, the sweeps slowed by its condition)";
+    out << ", its lowest mode on contacts";
+    const Eigen::VectorXd mode = eigen.eigenvectors().col(0);
+    for (long a = 0; a < mode.size(); ++a)
+      if (std::abs(mode(a)) > 0.2)
+        {
+          const Contact &c = contacts_[free[std::size_t(a)]];
+          out << " " << c.i << "-" << c.j << " (" << short_string(c.force) << " N)";
+        }
+    return out.str();
+  }
+
   void MultiContactSolver::solve(const std::vector<int> &species)
   {
     const std::size_t n = contacts_.size();
@@ -260,21 +484,23 @@ namespace softcrystal
         const auto &list = on_body[b];
         if (list.empty())
           continue;
-        const DiskCompliance &disk    = settings_.disk[species[b]];
-        const double          scale   = settings_.kappa / (disk.modulus * settings_.thickness);
-        const auto            side_of = [&](const std::size_t k) {
+        const DiskCompliance &disk        = settings_.disk[species[b]];
+        const double          scale       = settings_.kappa / (disk.modulus * settings_.thickness);
+        const double          self_kernel = disk.kernel(M_PI);
+        const auto            side_of     = [&](const std::size_t k) {
           return contacts_[k].i == int(b) ? 0u : 1u;
         };
         for (std::size_t a = 0; a < list.size(); ++a)
           {
             const std::size_t ka                 = list[a].first;
-            contacts_[ka].side[side_of(ka)].self = -scale * disk.kernel(M_PI);
+            contacts_[ka].side[side_of(ka)].self = -scale * self_kernel;
             for (std::size_t z = a + 1; z < list.size(); ++z)
               {
-                const std::size_t kz         = list[z].first;
-                const double      angle      = list[a].second - list[z].second;
-                const double      compliance = scale * disk.kernel(angle);
-                const double derivative = scale * disk.kernel_derivative(angle); // odd in angle
+                const std::size_t                 kz         = list[z].first;
+                const double                      angle      = list[a].second - list[z].second;
+                const DiskCompliance::KernelValue g          = disk.kernel_and_derivative(angle);
+                const double                      compliance = scale * g.value,
+                             derivative                      = scale * g.derivative; // dg odd
                 coupled[ka].push_back({kz, compliance, derivative, side_of(ka), side_of(kz)});
                 coupled[kz].push_back({ka, compliance, -derivative, side_of(kz), side_of(ka)});
               }
@@ -289,22 +515,6 @@ namespace softcrystal
       }
     coupling_start_[n] = couplings_.size();
 
-    const auto set_force = [](Contact &c, const double force) {
-      c.force = force;
-      for (CouplingSide &side : c.side)
-        side.load = saturated(force, side.saturation).load;
-    };
-    const auto gather = [&](const std::size_t k) {
-      Contact &c = contacts_[k];
-      for (CouplingSide &side : c.side)
-        side.coupled = 0;
-      for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
-        {
-          const Coupling &coupling = couplings_[m];
-          c.side[coupling.side].coupled +=
-              coupling.compliance * contacts_[coupling.other].side[coupling.other_side].load;
-        }
-    };
     // Warm start: the last configuration's force of the same contact, else
     // the pair law at the geometric overlap.
     for (Contact &c : contacts_)
@@ -315,8 +525,18 @@ namespace softcrystal
         const auto it = last_.find(key(c.i, c.j));
         if (it != last_.end() && it->second.generation == generation_)
           {
-            set_force(c, it->second.force);
-            c.pair_overlap = it->second.pair_overlap;
+            const WarmStart &last = it->second;
+            if (settings_.extrapolate && last.previous_generation != 0 &&
+                last.previous_generation + 1 == last.generation)
+              {
+                c.pair_overlap = std::max(0.0, 2 * last.pair_overlap - last.previous_pair_overlap);
+                set_force(c, c.law->force(c.pair_overlap));
+              }
+            else
+              {
+                set_force(c, last.force);
+                c.pair_overlap = last.pair_overlap;
+              }
           }
         else
           {
@@ -361,17 +581,17 @@ namespace softcrystal
                     no_pair_overlap(c.i, c.j, c.overlap,
                                     c.overlap - c.side[0].coupled - c.side[1].coupled,
                                     c.pair_overlap) +
-                    "; " + neighbourhood(std::size_t(stuck - contacts_.begin())));
+                    "; " + neighbourhood(std::size_t(stuck - contacts_.begin())) + definiteness());
               }
             break;
           }
         if (sweeps_ == settings_.max_sweeps)
-          throw NumericalError(
-              "multi-contact: the coupled contact forces did not converge in " +
-              std::to_string(settings_.max_sweeps) + " sweeps (last change " +
-              short_string(change) + " N, largest force " + short_string(largest) +
-              " N): the coupled compliance is not positive definite there (disks softer than "
-              "their pair laws allow, or kappa too large)");
+          throw NumericalError("multi-contact: the coupled contact forces did not converge in " +
+                               std::to_string(settings_.max_sweeps) + " sweeps (last change " +
+                               short_string(change) + " N, largest force " + short_string(largest) +
+                               " N)" + definiteness());
+        if (settings_.newton)
+          newton_step();
       }
     ++generation_;
     // Contacts long gone are dropped once they outnumber the present ones.
@@ -395,7 +615,8 @@ namespace softcrystal
             c.angular -= c.side[coupling.side].load * coupling.derivative *
                          contacts_[coupling.other].side[coupling.other_side].load;
           }
-        last_[key(c.i, c.j)]                  = {c.force, c.pair_overlap, generation_};
+        WarmStart &last = last_[key(c.i, c.j)];
+        last = {c.force, c.pair_overlap, generation_, last.pair_overlap, last.generation};
         const ContactResponse pair            = c.law->response(c.pair_overlap);
         double                coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
         for (const CouplingSide &side : c.side)

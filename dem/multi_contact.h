@@ -36,14 +36,27 @@
 // a scalar solve of s_c + sum_p u_p'(F) (A_p + G^p_cc u_p(F)) = delta_c, F =
 // f_c(s_c), A_p = sum_{j != c} G^p_cj u_p(F_j) (s_c = 0 where A - delta_c
 // >= 0: F >= 0; linear: s_c + C_cc f_c(s_c) = delta_c - sum C_cj F_j), warm-started from the
-// last configuration's forces, to a relative change of the forces below the
-// tolerance.  Contacts with a gap up to `reach` take part: the others'
+// last configuration's forces (the DEM: extrapolated from the last two),
+// to a relative change of the forces below the tolerance.  The sweeps are
+// exact coordinate descent on the complementary energy Psi(F) = sum_c
+// [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2, and slow where its
+// Hessian H is ill-conditioned; after each sweep that does not converge, a
+// Newton step on the loaded contacts (H dF = -dPsi/dF, sparse Cholesky,
+// damped until Psi falls) makes the convergence quadratic, and where H is
+// not positive definite (the model has lost convexity: no unique solution)
+// the error says so with its eigenvalues.  1 / lambda_min(H), followed by
+// inverse iteration, is the stiffest coupled mode, which the DEM's time
+// step resolves.  Contacts with a gap up to `reach` take part: the others'
 // loads can close them (a disk bulges at 90 degrees from its loads).
 // Units: mm, N, MPa.
 #pragma once
 
 #include "dem/disk_compliance.h"
 #include "fit/contact_law.h"
+
+#include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 
 #include <array>
 #include <cmath>
@@ -68,8 +81,15 @@ namespace softcrystal
     double                saturation = 0;
     std::array<double, 2> radius{1, 1};       ///< R per species [mm]
     double                reach      = 0;     ///< largest gap of a contact taking part [mm]
-    double                tolerance  = 1e-13; ///< relative force change ending the sweeps
+    double                tolerance  = 1e-12; ///< relative force change ending the sweeps
     unsigned              max_sweeps = 1000;
+    /// A Newton step on the whole coupled system after each sweep that does
+    /// not converge (false: sweeps alone, the reference the tests compare).
+    bool newton = true;
+    /// Warm start extrapolated from the last two configurations (a time
+    /// series: the DEM).  Not for the minimiser, whose line search jumps;
+    /// where the coupling has several solutions the start picks one.
+    bool extrapolate = false;
   };
 
   /// A contact's part in one body's couplings.
@@ -127,6 +147,11 @@ namespace softcrystal
     /// Its pair overlap s [mm].
     double   pair_overlap(const std::size_t k) const { return contacts_[k].pair_overlap; }
     unsigned sweeps() const { return sweeps_; } ///< of the last solve
+    /// The stiffest coupled mode of the loaded contacts [N/mm] (1 / the
+    /// lowest eigenvalue of the complementary energy's Hessian, followed by
+    /// inverse iteration; 0 before the first Newton step): the DEM's time
+    /// step resolves it.
+    double stiffest_mode() const { return stiffest_mode_; }
 
   private:
     struct Contact
@@ -159,6 +184,21 @@ namespace softcrystal
     }
     /// The other contacts on contact k's disks, for an error message.
     std::string neighbourhood(std::size_t k) const;
+    /// The smallest and largest eigenvalue of the complementary energy's
+    /// Hessian and its lowest mode, for an error message.
+    std::string definiteness();
+
+    static void set_force(Contact &c, double force);
+    /// Contact k's A_p = sum_{j != c} G^p_cj u_p(F_j) from the others' loads.
+    void gather(std::size_t k);
+    /// Psi(F) = sum_c [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2 [N mm].
+    double complementary_energy();
+    /// d2Psi/dF2 and dPsi/dF over the loaded contacts (returned, in order).
+    std::vector<std::size_t> hessian(Eigen::SparseMatrix<double> &matrix,
+                                     Eigen::VectorXd             &gradient);
+    /// A damped Newton step on the loaded contacts; false where none is
+    /// taken (not convex there, or Psi does not fall).
+    bool newton_step();
 
     MultiContactSettings     settings_;
     std::vector<Contact>     contacts_;
@@ -170,7 +210,9 @@ namespace softcrystal
     struct WarmStart
     {
       double   force = 0, pair_overlap = 0;
-      unsigned generation = 0;
+      unsigned generation            = 0;
+      double   previous_pair_overlap = 0; ///< s in the configuration before
+      unsigned previous_generation   = 0;
     };
     std::unordered_map<std::uint64_t, WarmStart> last_;
     unsigned                                     generation_ = 0; ///< of the last solve
@@ -179,5 +221,12 @@ namespace softcrystal
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;
     std::vector<std::vector<Coupling>>                       coupled_;
     unsigned                                                 sweeps_ = 0;
+    std::vector<long>                                        newton_index_;
+    std::vector<Eigen::Triplet<double>>                      newton_entries_;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>       newton_factor_;
+    long                                                     newton_pattern_rows_ = -1;
+    Eigen::VectorXd                                          lowest_mode_;
+    double                                                   stiffest_mode_ = 0;
+    std::vector<int> newton_pattern_, newton_pattern_starts_; ///< of the factorised matrix
   };
 } // namespace softcrystal

@@ -155,3 +155,118 @@ TEST(MultiContact, AContactWithAGapClosesUnderItsDisksOtherLoads)
   alone.measure();
   EXPECT_EQ(wall_forces(alone)[0], 0);
 }
+
+namespace
+{
+  /// A disk of radius 1 pressed by four walls at 0, 90, 180 and 270 degrees
+  /// with a linear pair law k, coupled through the solver.
+  MultiContactSettings four_walls_settings(const double modulus, const double kappa)
+  {
+    MultiContactSettings settings;
+    settings.enabled   = true;
+    settings.disk      = {DiskCompliance{modulus, 0.49}, DiskCompliance{modulus, 0.49}};
+    settings.thickness = 1;
+    settings.kappa     = kappa;
+    return settings;
+  }
+
+  void solve_four_walls(MultiContactSolver &solver, const PowerLawContact &law, const double d)
+  {
+    solver.begin();
+    for (int w = 0; w < 4; ++w)
+      solver.add(0, -1 - w, d * (1 + 0.1 * w), w * M_PI / 2, &law);
+    solver.solve({0});
+  }
+} // namespace
+
+TEST(MultiContact, NewtonOnTheWholeSystemReachesTheSweepsForcesInFewerSweeps)
+{
+  // The compressed 2 x 2 + 1 packing (a hard small disk between four soft
+  // ones, each on two walls): the forces of the Newton-accelerated solve
+  // and of Gauss-Seidel sweeps alone agree to the sweeps' tolerance.
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  const auto            packing = disks(
+                 {{1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}});
+  LawSet newton               = coupled(law, 4.5, 0.49);
+  LawSet sweeps               = newton;
+  sweeps.multi_contact.newton = false;
+  DemSystem with_newton(packing, Domain::box({3.9, 3.9}), newton, frictionless(), 0.2);
+  DemSystem sweeps_alone(packing, Domain::box({3.9, 3.9}), sweeps, frictionless(), 0.2);
+  const MultiContactSolver &a = *with_newton.forces().multi_contact();
+  const MultiContactSolver &b = *sweeps_alone.forces().multi_contact();
+  ASSERT_EQ(a.size(), b.size());
+  double largest = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    largest = std::max(largest, a.response(k).force);
+  ASSERT_GT(largest, 0);
+  for (std::size_t k = 0; k < a.size(); ++k)
+    {
+      EXPECT_NEAR(a.response(k).force, b.response(k).force, 1e-10 * largest) << "contact " << k;
+      EXPECT_NEAR(a.response(k).energy, b.response(k).energy, 1e-10 * largest) << "contact " << k;
+    }
+  EXPECT_LT(a.sweeps(), b.sweeps());
+  EXPECT_LE(a.sweeps(), 6u) << "Newton converges quadratically from the pair law's start";
+}
+
+TEST(MultiContact, TheStiffestCoupledModeIsFollowedAndSetsTheDemTimeStep)
+{
+  // Four walls at right angles and a linear pair law k: the complementary
+  // energy's Hessian is constant, its eigenvalues for the modes (1,1,1,1),
+  // (1,-1,1,-1) and (1,0,-1,0) are 1/k + 2 c g(90), 1/k - 2 c g(90) and
+  // 1/k - 2 c g(pi), c = kappa / (E' t).  With kappa = 0.9 E' t / (2 g(pi)
+  // k) the last is 0.1 / k: the stiffest coupled mode is 10 k, stiffer than
+  // the four contacts' own tangents together (each 1 / (1/k - c g(pi)) =
+  // k / 0.55).
+  const double          k = 2.0, modulus = 3.0, d = 0.02;
+  const PowerLawContact law(k, 0.0, 2);
+  const double          self  = DiskCompliance{modulus, 0.49}.kernel(M_PI);
+  const double          kappa = 0.9 * modulus / (2 * self * k);
+  MultiContactSolver    solver(four_walls_settings(modulus, kappa));
+  for (int n = 0; n < 60; ++n) // a new configuration each time: a Newton step in each
+    solve_four_walls(solver, law, d * (1 + 1e-3 * (n % 2)));
+  EXPECT_NEAR(solver.stiffest_mode(), 10 * k, 1e-9 * k);
+  double own = 0;
+  for (std::size_t c = 0; c < solver.size(); ++c)
+    own += solver.response(c).stiffness;
+  EXPECT_NEAR(own, 4 * k / 0.55, 1e-9 * k);
+
+  // The DEM's time step resolves the mode: the disk in a box of the same
+  // walls, moving a little so that each step is a new configuration.
+  LawSet laws               = uniform_laws(law);
+  laws.multi_contact        = four_walls_settings(modulus, kappa);
+  laws.multi_contact.radius = {1, 1};
+  DemSystem  system(disks({{1.0 - d, 1.0 - d, 1.0}}), Domain::box({2 - 2 * d, 2 - 2 * d}), laws,
+                    frictionless(), 0.2);
+  Particles &p = system.particles();
+  p.x[0] += 0.01 * d;
+  p.vx[0] = 1e-3;
+  p.vy[0] = 2e-3;
+  for (int step = 0; step < 60; ++step)
+    system.step(0.01 * system.critical_step());
+  const double mode = system.forces().multi_contact()->stiffest_mode();
+  EXPECT_NEAR(mode, 10 * k, 0.05 * k);
+  EXPECT_LE(system.critical_step(), 2 / std::sqrt(mode * p.inv_mass[0]) * (1 + 1e-12));
+}
+
+TEST(MultiContact, ANonConvexCouplingIsReportedWithItsHessiansEigenvalues)
+{
+  // The four walls above with kappa past 1/k + 2 c g(90) = 0: no set of
+  // loaded contacts is convex with the others open (opening one needs a
+  // positive coupling to it, and g(90) < 0), so the model has no solution,
+  // and the error says why, not only that the sweeps did not converge (each
+  // contact's own 1/k - c g(pi) stays positive).
+  const double          k = 2.0, modulus = 3.0;
+  const PowerLawContact law(k, 0.0, 2);
+  const double          side = DiskCompliance{modulus, 0.49}.kernel(M_PI / 2);
+  MultiContactSolver    solver(four_walls_settings(modulus, 1.1 * modulus / (-2 * side * k)));
+  try
+    {
+      solve_four_walls(solver, law, 0.02);
+      FAIL() << "a non-convex coupling was solved";
+    }
+  catch (const NumericalError &error)
+    {
+      EXPECT_NE(std::string(error.what()).find("eigenvalues"), std::string::npos) << error.what();
+      EXPECT_NE(std::string(error.what()).find("not convex"), std::string::npos) << error.what();
+    }
+}
