@@ -10,7 +10,8 @@
 //    pair law's inverse (least squares over 0.001-0.012 R);
 //  - the model itself (the pair law fitted to the 2-indenter cell,
 //    coupled by the kernel, kappa = 1) gives the 4-indenter FE forces
-//    within 1 % there;
+//    within 1 % there; both for rigid disks and for walls (a disk in a
+//    square box: wide, flat contacts);
 //  - at larger overlaps the FE carries the excess an independent FE found
 //    (32 % at 0.05 R, 42 % at 0.1 R);
 //  - to 0.2 R the linear coupling overshoots the FE by more than 5 %, the
@@ -41,7 +42,8 @@ namespace
   /// The crystal's rubber disk and rigid indenters at these angles
   /// [degrees], the mesh fine at the contacts.
   MultiContactCellSettings cell(const std::vector<double> &degrees, const double delta_max,
-                                const unsigned points, const std::vector<bool> &held = {})
+                                const unsigned points, const std::vector<bool> &held = {},
+                                const RigidObstacle &shape = RigidObstacle{indenter_radius})
   {
     MultiContactCellSettings s;
     s.body      = rubber;
@@ -51,9 +53,9 @@ namespace
     for (std::size_t k = 0; k < degrees.size(); ++k)
       {
         Indenter indenter;
-        indenter.angle        = degrees[k] * M_PI / 180;
-        indenter.held         = k < held.size() && held[k];
-        indenter.shape.radius = indenter_radius;
+        indenter.angle = degrees[k] * M_PI / 180;
+        indenter.held  = k < held.size() && held[k];
+        indenter.shape = shape;
         s.indenters.push_back(indenter);
       }
     s.mesh.contact_size  = 0.005;
@@ -118,58 +120,76 @@ TEST(MultiContactCell, TwoOppositeIndentersAreThePairCell)
     }
 }
 
+namespace
+{
+  /// In the linear regime (to 0.015 R) four indenters of this shape at 90
+  /// degrees differ from the pair (two opposite ones) by Michell's
+  /// cross-compliance -2 g(90) F / (E t) (least squares, within 1 %), and
+  /// the model with the pair law fitted to the pair cell, kappa = 1, gives
+  /// the four-indenter FE forces within 1 %.
+  void check_linear_regime(const RigidObstacle &shape)
+  {
+    const double                   delta_max = 0.015 * disk_radius;
+    const MultiContactCellSettings two_cell  = cell({0, 180}, delta_max, 15, {}, shape);
+    const MultiContactCurve        two       = run(two_cell);
+    const MultiContactCurve four = run(cell({0, 90, 180, 270}, 0.8 * delta_max, 12, {}, shape));
+    // D(F4) - delta = c F4 / (E t): c by least squares through the origin.
+    const double E = plane_stress_modulus(), t = two_cell.thickness;
+    double       xy = 0, xx = 0;
+    for (const MultiContactPoint &p : four.points)
+      {
+        for (const double f : p.force_N)
+          EXPECT_NEAR(f / p.force_N[0], 1, 5e-3)
+              << "at " << p.overlap_mm; // the mesh is not symmetric
+        const double x = p.force_N[0] / (E * t);
+        const double y = pair_overlap(two, p.force_N[0]) - p.overlap_mm;
+        xy += x * y;
+        xx += x * x;
+      }
+    const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
+    EXPECT_NEAR((xy / xx) / (-2 * disk.kernel(M_PI / 2)), 1, 0.01);
+    ::testing::Test::RecordProperty("cross_compliance_over_kernel",
+                                    std::to_string((xy / xx) / (-2 * disk.kernel(M_PI / 2))));
+
+    // The model with the pair law fitted to the 2-indenter cell.
+    ForceOverlapCurve curve;
+    for (const MultiContactPoint &p : two.points)
+      {
+        curve.overlap_mm.push_back(p.overlap_mm);
+        curve.force_N.push_back(p.force_N[0]);
+      }
+    const PowerLawContact law = fit_contact_law(curve).law;
+    MultiContactSettings  settings;
+    settings.enabled   = true;
+    settings.disk      = {disk, disk};
+    settings.thickness = t;
+    MultiContactSolver solver(settings);
+    double             worst = 0;
+    for (const MultiContactPoint &p : four.points)
+      {
+        solver.begin();
+        for (int w = 0; w < 4; ++w) // rigid indenters: the disk is the only body
+          solver.add(0, -1 - w, p.overlap_mm, w * M_PI / 2, &law);
+        solver.solve({0});
+        for (std::size_t k = 0; k < 4; ++k)
+          {
+            EXPECT_NEAR(solver.response(k).force / p.force_N[k], 1, 0.01) << "at " << p.overlap_mm;
+            worst = std::max(worst, std::abs(solver.response(k).force / p.force_N[k] - 1));
+          }
+      }
+    ::testing::Test::RecordProperty("model_worst_relative_difference", std::to_string(worst));
+  }
+} // namespace
+
 TEST(MultiContactCell, LinearRegimeCrossComplianceIsMichellsKernel)
 {
-  const double                   delta_max = 0.015 * disk_radius;
-  const MultiContactCellSettings two_cell  = cell({0, 180}, delta_max, 15);
-  const MultiContactCurve        two       = run(two_cell);
-  const MultiContactCurve        four      = run(cell({0, 90, 180, 270}, 0.8 * delta_max, 12));
+  check_linear_regime(RigidObstacle{indenter_radius});
+}
 
-  // D(F4) - delta = c F4 / (E t): c by least squares through the origin.
-  const double E = plane_stress_modulus(), t = two_cell.thickness;
-  double       xy = 0, xx = 0;
-  for (const MultiContactPoint &p : four.points)
-    {
-      for (const double f : p.force_N)
-        EXPECT_NEAR(f / p.force_N[0], 1, 5e-3)
-            << "at " << p.overlap_mm; // the mesh is not symmetric
-      const double x = p.force_N[0] / (E * t);
-      const double y = pair_overlap(two, p.force_N[0]) - p.overlap_mm;
-      xy += x * y;
-      xx += x * x;
-    }
-  const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
-  EXPECT_NEAR((xy / xx) / (-2 * disk.kernel(M_PI / 2)), 1, 0.01);
-  RecordProperty("cross_compliance_over_kernel",
-                 std::to_string((xy / xx) / (-2 * disk.kernel(M_PI / 2))));
-
-  // The model with the pair law fitted to the 2-indenter cell.
-  ForceOverlapCurve curve;
-  for (const MultiContactPoint &p : two.points)
-    {
-      curve.overlap_mm.push_back(p.overlap_mm);
-      curve.force_N.push_back(p.force_N[0]);
-    }
-  const PowerLawContact law = fit_contact_law(curve).law;
-  MultiContactSettings  settings;
-  settings.enabled   = true;
-  settings.disk      = {disk, disk};
-  settings.thickness = t;
-  MultiContactSolver solver(settings);
-  double             worst = 0;
-  for (const MultiContactPoint &p : four.points)
-    {
-      solver.begin();
-      for (int w = 0; w < 4; ++w) // rigid indenters: the disk is the only body
-        solver.add(0, -1 - w, p.overlap_mm, w * M_PI / 2, &law);
-      solver.solve({0});
-      for (std::size_t k = 0; k < 4; ++k)
-        {
-          EXPECT_NEAR(solver.response(k).force / p.force_N[k], 1, 0.01) << "at " << p.overlap_mm;
-          worst = std::max(worst, std::abs(solver.response(k).force / p.force_N[k] - 1));
-        }
-    }
-  RecordProperty("model_worst_relative_difference", std::to_string(worst));
+TEST(MultiContactCell, FourWallsCoupleAsLinearElasticityInTheLinearRegime)
+{
+  // Walls (a disk in a square box): wide, flat contacts, the same kernel.
+  check_linear_regime(RigidObstacle{});
 }
 
 TEST(MultiContactCell, FourIndentersCarryTheExcessOfAnIndependentFE)
