@@ -544,6 +544,8 @@ namespace softcrystal
             c.pair_overlap = std::max(0.0, c.overlap);
           }
       }
+    constexpr double divergence    = 1e6;
+    double           first_largest = 0;
     for (sweeps_ = 1;; ++sweeps_)
       {
         double change = 0, largest = 0;
@@ -585,9 +587,15 @@ namespace softcrystal
               }
             break;
           }
-        if (sweeps_ == settings_.max_sweeps)
-          throw NumericalError("multi-contact: the coupled contact forces did not converge in " +
-                               std::to_string(settings_.max_sweeps) + " sweeps (last change " +
+        // Diverging sweeps (a non-convex coupling) are stopped at once, not
+        // after max_sweeps: no solution is a million times the first sweep's.
+        if (sweeps_ == 1)
+          first_largest = largest;
+        const bool diverging = !(largest <= divergence * first_largest);
+        if (sweeps_ == settings_.max_sweeps || diverging)
+          throw NumericalError("multi-contact: the coupled contact forces " +
+                               std::string(diverging ? "diverge" : "did not converge") + " in " +
+                               std::to_string(sweeps_) + " sweeps (last change " +
                                short_string(change) + " N, largest force " + short_string(largest) +
                                " N)" + definiteness());
         if (settings_.newton)

@@ -268,5 +268,7 @@ TEST(MultiContact, ANonConvexCouplingIsReportedWithItsHessiansEigenvalues)
     {
       EXPECT_NE(std::string(error.what()).find("eigenvalues"), std::string::npos) << error.what();
       EXPECT_NE(std::string(error.what()).find("not convex"), std::string::npos) << error.what();
+      EXPECT_NE(std::string(error.what()).find("diverge in"), std::string::npos)
+          << "stopped as soon as the forces run away: " << error.what();
     }
 }
