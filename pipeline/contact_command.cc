@@ -1,6 +1,6 @@
 // `softcrystal contact --body MATERIAL:RADIUS (--wall | --body MATERIAL:RADIUS | --body rigid:RADIUS)`:
 // one FE force-overlap curve (fem/contact_cell.h) and its fit.
-// `softcrystal contact --body MATERIAL:RADIUS --indenter (rigid:R | wall) --angles A,B,...
+// `softcrystal contact --body MATERIAL:RADIUS --indenter (rigid:R | wall)[,...] --angles A,B,...
 // [--held A,...]`: the multi-contact cell (fem/multi_contact_cell.h), one
 // disk pressed by indenters at those angles [degrees], a force per indenter.
 //
@@ -124,21 +124,48 @@ namespace softcrystal
                           const std::optional<double> delta_max, const std::string &plane,
                           const std::string &out)
     {
-      RigidObstacle shape;
-      std::string   indenter_name = "wall";
-      if (o.indenter != "wall")
+      // One indenter kind for all angles, or one per angle (a disk at a
+      // wall with neighbours: wall,rigid:2.7,rigid:2.7).
+      const std::vector<double> angles = parse_angles(o.angles, "--angles");
+      std::vector<std::string>  kinds;
+      for (std::size_t start = 0;;)
         {
-          const BodySpec rigid = parse_body(o.indenter);
-          if (rigid.material != "rigid")
-            throw InputError("--indenter " + o.indenter, "a deformable indenter",
-                             "rigid:RADIUS or wall (deformable indenters: the pair cell)");
-          shape.radius  = rigid.radius;
-          indenter_name = "rigid" + short_string(rigid.radius);
+          const std::size_t comma = o.indenter.find(',', start);
+          kinds.push_back(o.indenter.substr(start, comma - start));
+          if (comma == std::string::npos)
+            break;
+          start = comma + 1;
         }
+      if (kinds.size() != 1 && kinds.size() != angles.size())
+        throw InputError("--indenter " + o.indenter,
+                         std::to_string(kinds.size()) + " indenters for " +
+                             std::to_string(angles.size()) + " angles",
+                         "one kind for all angles, or one per angle of --angles " + o.angles);
+      std::vector<RigidObstacle> shapes;
+      std::vector<std::string>   names;
+      for (const std::string &kind : kinds)
+        {
+          RigidObstacle shape;
+          std::string   name = "wall";
+          if (kind != "wall")
+            {
+              const BodySpec rigid = parse_body(kind);
+              if (rigid.material != "rigid")
+                throw InputError("--indenter " + o.indenter, "a deformable indenter (" + kind + ")",
+                                 "rigid:RADIUS or wall (deformable indenters: the pair cell)");
+              shape.radius = rigid.radius;
+              name         = "rigid" + short_string(rigid.radius);
+            }
+          shapes.push_back(shape);
+          names.push_back(name);
+        }
+      std::string indenter_name = names.front();
+      for (std::size_t k = 1; k < names.size(); ++k)
+        indenter_name += "," + names[k];
       const std::vector<double> held =
           o.held.empty() ? std::vector<double>() : parse_angles(o.held, "--held");
-      for (const double angle : parse_angles(o.angles, "--angles"))
-        cell.indenters.push_back({angle, false, shape});
+      for (std::size_t k = 0; k < angles.size(); ++k)
+        cell.indenters.push_back({angles[k], false, shapes[kinds.size() == 1 ? 0 : k]});
       for (const double angle : held)
         {
           const auto it = std::find_if(
@@ -163,7 +190,8 @@ namespace softcrystal
       const std::filesystem::path folder =
           out.empty()
               ? std::filesystem::path("contact-" + body.material + short_string(body.radius) + "-" +
-                                      indenter_name + "-x" + std::to_string(cell.indenters.size()))
+                                      (names.size() == 1 ? indenter_name : std::string("mixed")) +
+                                      "-x" + std::to_string(cell.indenters.size()))
               : std::filesystem::path(out);
       cell.output_folder = folder;
 
@@ -218,7 +246,8 @@ namespace softcrystal
     cmd->add_flag("--wall", o->wall, "against the rigid frictionless wall");
     cmd->add_option(
         "--indenter", o->multi.indenter,
-        "rigid:RADIUS or wall: the indenters of the multi-contact cell (with --angles)");
+        "rigid:RADIUS or wall: the indenters of the multi-contact cell (with --angles), one for "
+        "all angles or one per angle (wall,rigid:2.7,...)");
     cmd->add_option(
         "--angles", o->multi.angles,
         "A,B,... [degrees]: one disk pressed by an indenter at each angle (multi-contact "

@@ -111,6 +111,33 @@ TEST(ContactCommand, MultiContactCellWritesAForcePerIndenterAndTwoRanksAgree)
   fs::remove_all(folder);
 }
 
+TEST(ContactCommand, MultiContactCellTakesOneIndenterKindPerAngle)
+{
+  // A wall at 0 and a rigid disk at 180 degrees, pressed equally: the flat
+  // wall carries more than the disk, and the pinned centre takes the
+  // difference (the disk's equilibrium).
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_mixed";
+  fs::remove_all(folder);
+  const int code = run(exe +
+                           " contact --body rubber:5.1 --indenter wall,rigid:2.7 --angles 0,180 "
+                           "--delta-max 0.4 --points 4 --no-vtu --out '" +
+                           folder.string() + "'",
+                       folder.string() + ".err");
+  ASSERT_EQ(code, 0) << read_file(folder.string() + ".err");
+  const auto wall = forces(folder / "curve.csv", "force_0_N"),
+             disk = forces(folder / "curve.csv", "force_180_N"),
+             pin  = forces(folder / "curve.csv", "pin_force_N");
+  ASSERT_EQ(wall.size(), 4u);
+  for (std::size_t k = 0; k < wall.size(); ++k)
+    {
+      EXPECT_GT(wall[k], 1.05 * disk[k]) << k;
+      EXPECT_NEAR(pin[k], wall[k] - disk[k], 1e-5 * wall[k]) << k; // Newton's tolerance
+    }
+  EXPECT_NE(read_file(folder / "summary.txt").find("indenter=wall,rigid2.7"), std::string::npos);
+  fs::remove_all(folder);
+  fs::remove(folder.string() + ".err");
+}
+
 TEST(ContactCommand, NumericalFailureExitsOneWithThePartialCurve)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_fail";
