@@ -230,6 +230,13 @@ namespace softcrystal
       side.load = saturated(force, side.saturation).load;
   }
 
+  void MultiContactSolver::set_pair_overlap(Contact &c, const double pair_overlap)
+  {
+    c.pair_overlap = pair_overlap;
+    c.pair         = c.law->response(pair_overlap);
+    set_force(c, c.pair.force);
+  }
+
   void MultiContactSolver::gather(const std::size_t k)
   {
     Contact &c = contacts_[k];
@@ -255,7 +262,7 @@ namespace softcrystal
         if (!c.law || !(c.force > 0))
           continue;
         gather(k);
-        energy += c.force * (c.pair_overlap - c.overlap) - c.law->energy(c.pair_overlap);
+        energy += c.force * (c.pair_overlap - c.overlap) - c.pair.energy;
         for (const CouplingSide &side : c.side)
           energy += 0.5 * side.load * (side.coupled + side.self * side.load);
       }
@@ -275,7 +282,7 @@ namespace softcrystal
     for (std::size_t k = 0; k < contacts_.size(); ++k)
       {
         const Contact &c = contacts_[k];
-        if (c.law && !c.beyond && c.pair_overlap > 0 && c.law->stiffness(c.pair_overlap) > 0)
+        if (c.law && !c.beyond && c.pair_overlap > 0 && c.pair.stiffness > 0)
           {
             index[k] = long(free.size());
             free.push_back(k);
@@ -289,7 +296,7 @@ namespace softcrystal
         const std::size_t k = free[a];
         Contact          &c = contacts_[k];
         gather(k);
-        double diagonal = 1 / c.law->stiffness(c.pair_overlap);
+        double diagonal = 1 / c.pair.stiffness;
         double residual = c.pair_overlap - c.overlap;
         for (const CouplingSide &side : c.side)
           {
@@ -377,7 +384,7 @@ namespace softcrystal
       {
         const Contact &c = contacts_[free[a]];
         start[a]         = c.pair_overlap;
-        slope[a]         = c.law->stiffness(c.pair_overlap);
+        slope[a]         = c.pair.stiffness;
       }
     const double before = complementary_energy();
     double       scale  = 0; // of Psi's terms, for a fall lost in rounding
@@ -400,18 +407,15 @@ namespace softcrystal
       {
         for (std::size_t a = 0; a < free.size(); ++a)
           {
-            Contact &c     = contacts_[free[a]];
-            c.pair_overlap = std::max(0.0, start[a] + fraction * step(long(a)) / slope[a]);
-            set_force(c, c.law->force(c.pair_overlap));
+            set_pair_overlap(contacts_[free[a]],
+                             std::max(0.0, start[a] + fraction * step(long(a)) / slope[a]));
           }
         if (complementary_energy() <= before + 1e-14 * scale)
           return true;
       }
     for (std::size_t a = 0; a < free.size(); ++a)
       {
-        Contact &c     = contacts_[free[a]];
-        c.pair_overlap = start[a];
-        set_force(c, c.law->force(c.pair_overlap));
+        set_pair_overlap(contacts_[free[a]], start[a]);
       }
     return false;
   }
@@ -529,20 +533,14 @@ namespace softcrystal
             if (settings_.extrapolate && last.previous_generation != 0 &&
                 last.previous_generation + 1 == last.generation)
               {
-                c.pair_overlap = std::max(0.0, 2 * last.pair_overlap - last.previous_pair_overlap);
-                set_force(c, c.law->force(c.pair_overlap));
+                set_pair_overlap(c,
+                                 std::max(0.0, 2 * last.pair_overlap - last.previous_pair_overlap));
               }
             else
-              {
-                set_force(c, last.force);
-                c.pair_overlap = last.pair_overlap;
-              }
+              set_pair_overlap(c, last.pair_overlap);
           }
         else
-          {
-            set_force(c, c.law->force(c.overlap));
-            c.pair_overlap = std::max(0.0, c.overlap);
-          }
+          set_pair_overlap(c, std::max(0.0, c.overlap));
       }
     constexpr double divergence    = 1e6;
     double           first_largest = 0;
@@ -565,12 +563,11 @@ namespace softcrystal
             c.solved_for = {c.side[0].coupled, c.side[1].coupled};
             // A contact past the top of its coupled law waits there for
             // the others: only a converged state with one there has none.
-            c.pair_overlap     = coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap,
-                                                         c.beyond, c.slope);
-            const double force = c.law->force(c.pair_overlap);
-            change             = std::max(change, std::abs(force - c.force));
-            largest            = std::max(largest, force);
-            set_force(c, force);
+            const double previous = c.force;
+            set_pair_overlap(c, coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap,
+                                                        c.beyond, c.slope));
+            change  = std::max(change, std::abs(c.force - previous));
+            largest = std::max(largest, c.force);
           }
         if (change <= settings_.tolerance * largest)
           {
@@ -625,8 +622,8 @@ namespace softcrystal
           }
         WarmStart &last = last_[key(c.i, c.j)];
         last = {c.force, c.pair_overlap, generation_, last.pair_overlap, last.generation};
-        const ContactResponse pair            = c.law->response(c.pair_overlap);
-        double                coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
+        const ContactResponse &pair            = c.pair;
+        double                 coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
         for (const CouplingSide &side : c.side)
           coupling_energy += 0.5 * side.load * (side.coupled + side.self * side.load);
         c.response.force  = c.force; // dE/d delta_c, the envelope theorem

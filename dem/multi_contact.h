@@ -161,9 +161,10 @@ namespace softcrystal
       const Law                  *law = nullptr;    ///< null: out of reach
       std::array<CouplingSide, 2> side;             ///< body i, body j
       double                      pair_overlap = 0; ///< s
-      double                      force        = 0;
-      double                      angular      = 0; ///< dE/dtheta [N mm]
-      double                      slope        = 1; ///< dr/ds of its scalar equation
+      ContactResponse             pair;             ///< the pair law at s
+      double                      force   = 0;
+      double                      angular = 0; ///< dE/dtheta [N mm]
+      double                      slope   = 1; ///< dr/ds of its scalar equation
       /// The others' loads its last scalar solve saw (A of each side; NaN:
       /// none yet): unchanged, the solve would return the same s.
       std::array<double, 2> solved_for{NAN, NAN};
@@ -189,6 +190,8 @@ namespace softcrystal
     std::string definiteness();
 
     static void set_force(Contact &c, double force);
+    /// s, the pair law's response there and the force f(s) (one power term).
+    static void set_pair_overlap(Contact &c, double pair_overlap);
     /// Contact k's A_p = sum_{j != c} G^p_cj u_p(F_j) from the others' loads.
     void gather(std::size_t k);
     /// Psi(F) = sum_c [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2 [N mm].
