@@ -115,8 +115,6 @@ namespace softcrystal
           p_.torque[i] += ti_;
       }
 
-      // Inlined into the walk: it is the hot loop, and gcc stops inlining it
-      // on its own once the walk has a second (periodic) instantiation.
       /// The stiffness a contact sets the time step with: with the
       /// multi-contact model, at least the stiffest coupled mode's.
       double time_step_stiffness(const ContactResponse &elastic) const
@@ -126,6 +124,8 @@ namespace softcrystal
         return elastic.stiffness;
       }
 
+      // Inlined into the walk: it is the hot loop, and gcc stops inlining it
+      // on its own once the walk has a second (periodic) instantiation.
       [[gnu::always_inline]] void pair(const PairCandidate &c)
       {
         ContactResponse elastic;

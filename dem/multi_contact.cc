@@ -83,6 +83,22 @@ namespace softcrystal
       return {force * sigma, cube, -3 * x * cube * sigma * sigma / saturation};
     }
 
+    /// Adds a contact's coupling terms at its force F: sum_p u_p'(F) (A_p +
+    /// G^p_cc u_p(F)) to `overlap` and their derivative in F, sum_p [u_p''
+    /// (A_p + G^p_cc u_p) + G^p_cc u_p'^2], to `curvature` (one formula for
+    /// the scalar solve and the Newton step's Hessian).
+    void add_coupling_terms(const std::array<CouplingSide, 2> &sides, const double force,
+                            double &overlap, double &curvature)
+    {
+      for (const CouplingSide &side : sides)
+        {
+          const SaturatedLoad u   = saturated(force, side.saturation);
+          const double        due = side.coupled + side.self * u.load; // (G u)_c
+          overlap += u.slope * due;
+          curvature += u.curvature * due + side.self * u.slope * u.slope;
+        }
+    }
+
     /// r(s) = s + sum_p u_p' (A_p + G_p u_p) - delta and dr/ds.
     std::pair<double, double> coupled_residual(const PowerLawContact             &law,
                                                const std::array<CouplingSide, 2> &sides,
@@ -90,13 +106,7 @@ namespace softcrystal
     {
       const ForceAndStiffness fs = law.force_and_stiffness(s);
       double                  r = s - delta, curvature = 0;
-      for (const CouplingSide &side : sides)
-        {
-          const SaturatedLoad u   = saturated(fs.force, side.saturation);
-          const double        due = side.coupled + side.self * u.load; // (G u)_c
-          r += u.slope * due;
-          curvature += u.curvature * due + side.self * u.slope * u.slope;
-        }
+      add_coupling_terms(sides, fs.force, r, curvature);
       return {r, 1 + fs.stiffness * curvature};
     }
   } // namespace
@@ -298,13 +308,7 @@ namespace softcrystal
         gather(k);
         double diagonal = 1 / c.pair.stiffness;
         double residual = c.pair_overlap - c.overlap;
-        for (const CouplingSide &side : c.side)
-          {
-            const SaturatedLoad u    = saturated(c.force, side.saturation);
-            const double        load = side.coupled + side.self * u.load; // (G^p u^p)_c
-            residual += u.slope * load;
-            diagonal += u.curvature * load + side.self * u.slope * u.slope;
-          }
+        add_coupling_terms(c.side, c.force, residual, diagonal);
         gradient(long(a)) = residual;
         entries.emplace_back(long(a), long(a), diagonal);
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
@@ -621,7 +625,7 @@ namespace softcrystal
                          contacts_[coupling.other].side[coupling.other_side].load;
           }
         WarmStart &last = last_[key(c.i, c.j)];
-        last = {c.force, c.pair_overlap, generation_, last.pair_overlap, last.generation};
+        last            = {c.pair_overlap, generation_, last.pair_overlap, last.generation};
         const ContactResponse &pair            = c.pair;
         double                 coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
         for (const CouplingSide &side : c.side)

@@ -207,12 +207,12 @@ namespace softcrystal
     std::vector<Contact>     contacts_;
     std::vector<std::size_t> coupling_start_;
     std::vector<Coupling>    couplings_;
-    /// Warm start: a contact's force and pair overlap in the configuration
-    /// solved `generation` (only the last one's are used).  Entries are
+    /// Warm start: a contact's pair overlap in the configuration solved
+    /// `generation` (only the last one's are used), and in the one before.  Entries are
     /// overwritten in place, not rebuilt each pass (the DEM's hot path).
     struct WarmStart
     {
-      double   force = 0, pair_overlap = 0;
+      double   pair_overlap          = 0;
       unsigned generation            = 0;
       double   previous_pair_overlap = 0; ///< s in the configuration before
       unsigned previous_generation   = 0;
