@@ -14,6 +14,12 @@
 // node enters or leaves contact (many bodies: some node always does).
 // The converged state penetrates by x0 / (2 epsilon) where pressed.
 //
+// Bilateral (a node of a frozen active set, contact_set.h): p = x of
+// either sign, stiffness epsilon, potential x^2 / (2 epsilon), no
+// smoothing: inside one Newton solve the node is held to the surface,
+// glued if it pulls, so the potential is smooth while the set is fixed;
+// the set is corrected between solves.
+//
 // The converged multipliers are the exact contact pressures of the
 // discrete problem; the penalty only sets how fast the updates converge,
 // which is why the user never chooses it (contact_cell.cc scales it with
@@ -28,6 +34,10 @@ namespace softcrystal
   {
     double epsilon   = 0; ///< penalty [MPa/mm]
     double smoothing = 0; ///< x0 [MPa]; 0: the exact max(0, x)
+    bool   bilateral = false;
+
+    /// The same penalty, bilateral (a node of a frozen active set).
+    AugmentedPenalty held_to_surface() const { return {epsilon, 0.0, true}; }
 
     double trial(const double gap, const double multiplier) const
     {
@@ -37,6 +47,8 @@ namespace softcrystal
     double pressure(const double gap, const double multiplier) const
     {
       const double x = trial(gap, multiplier);
+      if (bilateral)
+        return x;
       if (x <= 0)
         return 0;
       return x < smoothing ? x * x / (2 * smoothing) : x - smoothing / 2;
@@ -44,6 +56,8 @@ namespace softcrystal
     double stiffness(const double gap, const double multiplier) const
     {
       const double x = trial(gap, multiplier);
+      if (bilateral)
+        return epsilon;
       if (x <= 0)
         return 0;
       return x < smoothing ? epsilon * x / smoothing : epsilon;
@@ -57,6 +71,8 @@ namespace softcrystal
     template <typename Number>
     Number potential_of_trial(const Number &x, const double x_value) const
     {
+      if (bilateral)
+        return x * x / (2 * epsilon);
       if (x_value <= 0)
         return Number(0.0);
       if (x_value < smoothing)
@@ -68,7 +84,7 @@ namespace softcrystal
     template <typename Number>
     Number weighted_potential_of_trial(const double w, const Number &x, const double x_value) const
     {
-      if (smoothing == 0)
+      if (smoothing == 0 && !bilateral)
         return x_value <= 0 ? Number(0.0) : w * x * x / (2 * epsilon);
       return w * potential_of_trial(x, x_value);
     }

@@ -261,6 +261,17 @@ namespace softcrystal
     return held(slip_pressures_, {c.slave, k, c.master});
   }
 
+  std::optional<AugmentedPenalty> ContactSet::pressing_law(const ContactCandidate &c,
+                                                           const unsigned          k,
+                                                           const NodeContact      &contact) const
+  {
+    if (frozen_ && active_.count({c.slave, k, c.master}))
+      return c.penalty.held_to_surface();
+    if (c.penalty.pressure(contact.gap, multiplier(c, k)) <= 0)
+      return std::nullopt;
+    return c.penalty;
+  }
+
   // -------------------------------------------------------------- assembly
   void ContactSet::assemble(const Vector<double> &u, const Vector<double> &slip_start,
                             const bool with_matrix, FeBodies &system, ContactSums &sums,
@@ -274,23 +285,24 @@ namespace softcrystal
           const BoundaryNode     &node = boundaries_[c.slave].nodes[k];
           if (!node.owned)
             continue;
-          const NodeContact contact = node_contact(c, node, u);
-          const double      lambda  = multiplier(c, k);
-          const double      p       = c.penalty.pressure(contact.gap, lambda);
-          if (p <= 0)
+          const NodeContact                     contact = node_contact(c, node, u);
+          const std::optional<AugmentedPenalty> law     = pressing_law(c, k, contact);
+          if (!law)
             continue;
-          const double w     = node.weight;
-          sums.closed[index] = 1;
-          sums.energy += w * c.penalty.potential(contact.gap, lambda);
+          const double lambda = multiplier(c, k);
+          const double p      = law->pressure(contact.gap, lambda);
+          const double w      = node.weight;
+          sums.closed[index]  = 1;
+          sums.energy += w * law->potential(contact.gap, lambda);
           sums.penetration = std::max(sums.penetration, -contact.gap);
           ++sums.active;
           double tangential_traction = 0;
           if (c.against_obstacle())
-            assemble_obstacle_node(c, k, node, contact, lambda, p, slip_start, with_matrix, system,
-                                   sums, tangential_traction);
+            assemble_obstacle_node(c, k, node, contact, *law, lambda, p, slip_start, with_matrix,
+                                   system, sums, tangential_traction);
           else
-            assemble_segment_node(c, k, node, contact, lambda, u, slip_start, with_matrix, system,
-                                  sums);
+            assemble_segment_node(c, k, node, contact, *law, lambda, u, slip_start, with_matrix,
+                                  system, sums);
           if (pressed)
             pressed({c, index, contact, p, w, tangential_traction});
         }
@@ -298,16 +310,16 @@ namespace softcrystal
 
   void ContactSet::assemble_obstacle_node(const ContactCandidate &c, const unsigned k,
                                           const BoundaryNode &node, const NodeContact &contact,
-                                          const double lambda, const double p,
-                                          const Vector<double> &slip_start, const bool with_matrix,
-                                          FeBodies &system, ContactSums &sums,
-                                          double &tangential_traction) const
+                                          const AugmentedPenalty &law, const double lambda,
+                                          const double p, const Vector<double> &slip_start,
+                                          const bool with_matrix, FeBodies &system,
+                                          ContactSums &sums, double &tangential_traction) const
   {
     const double                               w    = node.weight;
     const std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof};
     Vector<double>                             local_rhs(2);
     FullMatrix<double>                         local_matrix(2, 2);
-    const double                               stiffness = c.penalty.stiffness(contact.gap, lambda);
+    const double                               stiffness = law.stiffness(contact.gap, lambda);
     for (unsigned i = 0; i < 2; ++i)
       {
         local_rhs(i) = p * contact.normal[i] * w;
@@ -341,9 +353,10 @@ namespace softcrystal
 
   void ContactSet::assemble_segment_node(const ContactCandidate &c, const unsigned k,
                                          const BoundaryNode &node, const NodeContact &contact,
-                                         const double lambda, const Vector<double> &u,
-                                         const Vector<double> &slip_start, const bool with_matrix,
-                                         FeBodies &system, ContactSums &sums) const
+                                         const AugmentedPenalty &law, const double lambda,
+                                         const Vector<double> &u, const Vector<double> &slip_start,
+                                         const bool with_matrix, FeBodies &system,
+                                         ContactSums &sums) const
   {
     // Independent variables: the slave node, then the segment's nodes.
     const BodyBoundary &master = boundaries_[c.master];
@@ -356,7 +369,7 @@ namespace softcrystal
     const double       w                 = node.weight;
     const double       friction_pressure = slip_pressure(c, k);
     const bool         with_friction     = c.friction.active() && friction_pressure > 0;
-    const double       trial_at_gap      = c.penalty.trial(contact.gap, lambda);
+    const double       trial_at_gap      = law.trial(contact.gap, lambda);
     Vector<double>     gradient;
     FullMatrix<double> hessian;
     with_shape(master, surface_, contact.segment, [&](const auto &shape) {
@@ -364,8 +377,8 @@ namespace softcrystal
           shape, contact.xi, contact.on_segment, positions,
           [&](const auto &ad) -> typename std::decay_t<decltype(ad)>::Number {
             using Number        = typename std::decay_t<decltype(ad)>::Number;
-            const Number trial  = lambda - c.penalty.epsilon * ad.gap;
-            Number       energy = c.penalty.weighted_potential_of_trial(w, trial, trial_at_gap);
+            const Number trial  = lambda - law.epsilon * ad.gap;
+            Number       energy = law.weighted_potential_of_trial(w, trial, trial_at_gap);
             if (with_friction)
               {
                 const Number slip = segment_slip(
@@ -430,11 +443,52 @@ namespace softcrystal
       for (const unsigned k : c.nodes)
         {
           const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-          if (node.owned)
-            result[{c.slave, k, c.master}] =
-                c.penalty.pressure(node_contact(c, node, u).gap, multiplier(c, k));
+          if (!node.owned)
+            continue;
+          const NodeContact                     contact = node_contact(c, node, u);
+          const std::optional<AugmentedPenalty> law     = pressing_law(c, k, contact);
+          // a node held to the surface that pulls carries no pressure
+          result[{c.slave, k, c.master}] =
+              law ? std::max(0.0, law->pressure(contact.gap, multiplier(c, k))) : 0.0;
         }
     return result;
+  }
+
+  void ContactSet::freeze_active_set(const Vector<double> &u)
+  {
+    frozen_ = false;
+    active_.clear();
+    for (const auto &c : candidates_)
+      for (const unsigned k : c.nodes)
+        {
+          const BoundaryNode &node = boundaries_[c.slave].nodes[k];
+          if (node.owned && c.penalty.pressure(node_contact(c, node, u).gap, multiplier(c, k)) > 0)
+            active_.insert({c.slave, k, c.master});
+        }
+    frozen_ = true;
+  }
+
+  bool ContactSet::update_active_set(const Vector<double> &u, const MPI_Comm comm)
+  {
+    std::set<Key> updated;
+    int           changed = 0;
+    for (const auto &c : candidates_)
+      for (const unsigned k : c.nodes)
+        {
+          const BoundaryNode &node = boundaries_[c.slave].nodes[k];
+          if (!node.owned)
+            continue;
+          const Key    key = {c.slave, k, c.master};
+          const double x   = c.penalty.trial(node_contact(c, node, u).gap, multiplier(c, k));
+          const bool   was = active_.count(key) > 0;
+          const bool   is  = was ? x >= -c.penalty.smoothing : x > c.penalty.smoothing;
+          changed |= int(was && !is); // a node that entered pressed by the unilateral law
+                                      // is already solved for
+          if (is)
+            updated.insert(key);
+        }
+    active_ = std::move(updated); // nodes that left the candidates leave the set
+    return Utilities::MPI::max(changed, comm) == 0;
   }
 
   void ContactSet::update_multipliers(const Pressures &pressures)

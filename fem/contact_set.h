@@ -16,6 +16,18 @@
 // quarter disks) or the C1 spline through its boundary loop (closed bodies:
 // the FE crystal).  The Uzawa update is lambda <- p(g); friction's pressure
 // follows the current one until it moves by less than a tolerance.
+//
+// Active set: by default each evaluation decides which nodes press
+// (p(x) > 0).  Frozen (freeze_active_set), the nodes of the set are held
+// bilaterally (augmented_penalty.h) for a whole Newton solve: they cannot
+// leave it from one iteration to the next (many bodies: some node always
+// does); the others still press by the unilateral law, so a node that
+// closes is caught at once (left free, the predicted motion pushed nodes
+// deep into their neighbours, and the next solve started 18 N/mm out of
+// balance).  Between solves update_active_set drops the nodes that pull
+// and adds those that press, each by more than the smoothing pressure x0
+// (the hysteresis that keeps a node at the edge of a contact from
+// flipping forever); the state is settled when none had to be dropped.
 // Lengths mm, pressures MPa, energies per unit thickness.
 #pragma once
 
@@ -34,6 +46,8 @@
 #include <array>
 #include <functional>
 #include <map>
+#include <optional>
+#include <set>
 #include <tuple>
 #include <vector>
 
@@ -117,7 +131,9 @@ namespace softcrystal
     /// What a failed solve must give back.
     struct State
     {
-      Pressures multipliers, slip_pressures;
+      Pressures     multipliers, slip_pressures;
+      bool          frozen = false;
+      std::set<Key> active;
     };
 
     ContactSet(const std::vector<BodyBoundary> &boundaries, const DofTable &dofs,
@@ -160,15 +176,26 @@ namespace softcrystal
     /// `tolerance` x the largest (all ranks agree).
     bool update_slip_pressures(const Pressures &pressures, double tolerance, MPI_Comm comm);
 
+    /// Freezes the active set: the owned candidate nodes with p > 0 at u.
+    void freeze_active_set(const dealii::Vector<double> &u);
+    /// Back to deciding per evaluation.
+    void release_active_set() { frozen_ = false; }
+    bool active_set_frozen() const { return frozen_; }
+    /// Adds the nodes that press, drops those that pull (each beyond the
+    /// smoothing pressure); whether none was dropped (all ranks agree).
+    bool update_active_set(const dealii::Vector<double> &u, MPI_Comm comm);
+
     /// A penetrating node of `now` the current candidates do not hold (all ranks agree)?
     bool misses_penetration(const std::vector<ContactCandidate> &now,
                             const dealii::Vector<double> &u, MPI_Comm comm) const;
 
-    State state() const { return {multipliers_, slip_pressures_}; }
+    State state() const { return {multipliers_, slip_pressures_, frozen_, active_}; }
     void  restore(const State &saved)
     {
       multipliers_    = saved.multipliers;
       slip_pressures_ = saved.slip_pressures;
+      frozen_         = saved.frozen;
+      active_         = saved.active;
     }
 
     /// Whether `wider` holds every node and face of `narrower`.
@@ -177,17 +204,20 @@ namespace softcrystal
 
   private:
     double multiplier(const ContactCandidate &c, unsigned k) const;
-    double slip_pressure(const ContactCandidate &c, unsigned k) const;
-    void   assemble_obstacle_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
-                                  const NodeContact &contact, double lambda, double p,
-                                  const dealii::Vector<double> &slip_start, bool with_matrix,
-                                  FeBodies &system, ContactSums &sums,
-                                  double &tangential_traction) const;
-    void   assemble_segment_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
-                                 const NodeContact &contact, double lambda,
-                                 const dealii::Vector<double> &u,
-                                 const dealii::Vector<double> &slip_start, bool with_matrix,
-                                 FeBodies &system, ContactSums &sums) const;
+    /// The law node k of c is pressed with, or none (not pressed) at `contact`.
+    std::optional<AugmentedPenalty> pressing_law(const ContactCandidate &c, unsigned k,
+                                                 const NodeContact &contact) const;
+    double                          slip_pressure(const ContactCandidate &c, unsigned k) const;
+    void assemble_obstacle_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
+                                const NodeContact &contact, const AugmentedPenalty &law,
+                                double lambda, double p, const dealii::Vector<double> &slip_start,
+                                bool with_matrix, FeBodies &system, ContactSums &sums,
+                                double &tangential_traction) const;
+    void assemble_segment_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
+                               const NodeContact &contact, const AugmentedPenalty &law,
+                               double lambda, const dealii::Vector<double> &u,
+                               const dealii::Vector<double> &slip_start, bool with_matrix,
+                               FeBodies &system, ContactSums &sums) const;
 
     const std::vector<BodyBoundary>     &boundaries_;
     const std::vector<dealii::Point<2>> &support_point_;
@@ -197,6 +227,8 @@ namespace softcrystal
     std::vector<ContactCandidate>        candidates_, pattern_candidates_;
     bool                                 pattern_ready_ = false;
     Pressures                            multipliers_; ///< this rank's slave nodes [MPa]; absent: 0
-    Pressures slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
+    Pressures     slip_pressures_; ///< friction's frozen pressure, this rank's nodes [MPa]
+    bool          frozen_ = false;
+    std::set<Key> active_; ///< the frozen active set, this rank's nodes
   };
 } // namespace softcrystal

@@ -516,12 +516,14 @@ namespace softcrystal
       }
 
       // ------------------------------------------------------ Newton, Uzawa
-      NewtonReport<Evaluation> newton()
+      /// `stall_iterations`: newton.h (0: a solve runs to max newton).
+      NewtonReport<Evaluation> newton(const unsigned stall_iterations)
       {
         newton_step_.reset();
         return newton_with_line_search<Evaluation>(
-            solution_, std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_),
-            s_.max_newton,
+            solution_,
+            NewtonControl{std::max(residual_tolerance_, s_.equilibrium_tolerance * last_top_force_),
+                          s_.max_newton, stall_iterations},
             [this](const Vector<double> &u, const bool with_matrix) {
               return assemble(u, with_matrix);
             },
@@ -532,22 +534,30 @@ namespace softcrystal
       /// measured with the multipliers of the last Newton solve.  Settled
       /// when no node penetrates more than the tolerance (the multipliers
       /// then only move the penetration, not the forces); with friction
-      /// also when its frozen pressure is the current one.
-      bool solve_load_state(FeCrystalState &state, Evaluation &settled, std::string &reason)
+      /// also when its frozen pressure is the current one, and with a
+      /// frozen active set when that set no longer changes (frozen at the
+      /// solve's start, from the prediction).
+      bool solve_load_state(FeCrystalState &state, Evaluation &settled, std::string &reason,
+                            const unsigned stall_iterations)
       {
         const bool frictionless = s_.friction <= 0;
-        const auto report       = softcrystal::solve_load_state<Evaluation>(
-            s_.max_uzawa, "the state (multipliers, stabilisation)", [this] { return newton(); },
+        if (s_.freeze_active_set)
+          contact_.freeze_active_set(solution_);
+        const auto report = softcrystal::solve_load_state<Evaluation>(
+            s_.max_uzawa, "the state (multipliers, stabilisation)",
+            [&] { return newton(stall_iterations); },
             [&](const Evaluation &e) {
               const bool penetration_settled =
                   e.penetration <= s_.penetration_tolerance * smallest_spacing_;
-              if (penetration_settled && frictionless)
+              const bool active_settled = !contact_.active_set_frozen() ||
+                                          contact_.update_active_set(solution_, bodies_.comm());
+              if (penetration_settled && frictionless && active_settled)
                 return true; // no pass over the nodes needed
               const ContactSet::Pressures pressures = contact_.pressures(solution_);
               const bool                  slip_settled =
                   frictionless || contact_.update_slip_pressures(
-                                            pressures, s_.friction_pressure_tolerance, bodies_.comm());
-              if (slip_settled && penetration_settled)
+                                      pressures, s_.friction_pressure_tolerance, bodies_.comm());
+              if (slip_settled && penetration_settled && active_settled)
                 return true;
               contact_.update_multipliers(pressures);
               return false;
@@ -571,11 +581,11 @@ namespace softcrystal
       bool solve_with_contact_search(FeCrystalState &attempt, Evaluation &settled,
                                      std::string &reason)
       {
-        bool ok = solve_load_state(attempt, settled, reason);
+        bool ok = solve_load_state(attempt, settled, reason, s_.stall_iterations);
         for (unsigned redo = 0; ok && redo < 3 && missed_contact(); ++redo)
           {
             update_candidates(solution_);
-            ok = solve_load_state(attempt, settled, reason);
+            ok = solve_load_state(attempt, settled, reason, s_.stall_iterations);
           }
         return ok;
       }
@@ -678,7 +688,11 @@ namespace softcrystal
       /// force per solve, so a smaller c releases more of it; c stays
       /// > 0, which keeps a rattler's tangent regular (a thousandth left
       /// Newton without convergence in 30 iterations at every state of
-      /// the 143-disk crystal).
+      /// the 143-disk crystal).  A relaxation solve that creeps (no lower
+      /// residual in relaxation_stall iterations) is given up at once,
+      /// like one that runs out of iterations: the state keeps the last
+      /// solve that converged.  On chi053 to 5 % the creeping solves were
+      /// two thirds of all Newton iterations.
       void relax()
       {
         const double stepping_viscosity = viscosity_;
@@ -692,8 +706,8 @@ namespace softcrystal
             FeCrystalState   relaxation;
             Evaluation       settled;
             std::string      reason;
-            const Checkpoint saved   = checkpoint();
-            const bool       relaxed = solve_load_state(relaxation, settled, reason);
+            const Checkpoint saved = checkpoint();
+            const bool relaxed = solve_load_state(relaxation, settled, reason, s_.relaxation_stall);
             state_.newton_iterations += relaxation.newton_iterations; // a failed solve's too
             state_.uzawa_iterations += relaxation.uzawa_iterations;
             if (!relaxed)
@@ -935,6 +949,8 @@ namespace softcrystal
       require(s.stabilisation >= 0 && s.stabilisation < 1,
               "stabilisation = " + short_string(s.stabilisation), "0 <= stabilisation < 1");
       require(s.penalty_factor > 0, "penalty factor = " + short_string(s.penalty_factor), "> 0");
+      require(s.contact_smoothing >= 0 && s.contact_smoothing <= 0.1,
+              "contact smoothing = " + short_string(s.contact_smoothing), "0 to 0.1");
       require(s.snap_stabilisation_factor > 1,
               "snap stabilisation factor = " + short_string(s.snap_stabilisation_factor), "> 1");
       require(s.friction >= 0 && s.friction <= 10, "friction = " + short_string(s.friction),

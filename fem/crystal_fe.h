@@ -88,12 +88,16 @@ namespace softcrystal
         5e-2;                        ///< outer iterations until friction's frozen pressure
                                      ///< is within this x the largest of the current
     double contact_smoothing = 1e-3; ///< pressure ramp x0 = this x E'_slave (augmented_penalty.h)
-    double penetration_tolerance = 0.01; ///< Uzawa updates until penetration <= tol x node spacing
+    double penetration_tolerance = 0.01;  ///< Uzawa updates until penetration <= tol x node spacing
+    bool   freeze_active_set     = false; ///< contact_set.h: pressed nodes fixed per Newton solve
     unsigned max_uzawa           = 10;
     double   newton_tolerance    = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
     double equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton          = 30;
-    unsigned max_relaxations     = 4;          ///< solves about the reported state (stabilisation x
+    unsigned stall_iterations    = 10;      ///< a sub-step's solve gives up after this many Newton
+                                            ///< iterations without a lower residual (0: never)
+    unsigned relaxation_stall          = 6; ///< the same for a solve relaxing a reported state
+    unsigned max_relaxations           = 4; ///< solves about the reported state (stabilisation x
     double   relaxation_stabilisation  = 0.1;  ///< this, then this^2), until ...
     double   balance_tolerance         = 2e-3; ///< ... |bottom - top wall force| <= this x top
     unsigned max_step_cuts             = 8;

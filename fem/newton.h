@@ -8,7 +8,12 @@
 // alpha is halved (at most 10 times) until the potential decreases by the
 // Armijo condition, or the residual norm decreases while the potential
 // stays within its rounding noise: near convergence the potential no
-// longer resolves the change.  SOFTCRYSTAL_TRACE_NEWTON=1 in
+// longer resolves the change.  A solve may be told to give up when its
+// residual has not reached a new low for `stall_iterations` iterations:
+// about a converged state (the FE crystal's relaxation solves) a solve
+// that creeps at a constant residual, the potential falling by the same
+// tiny amount each step, is a nearly free mode drifting, and its thirty
+// iterations buy nothing the caller keeps.  SOFTCRYSTAL_TRACE_NEWTON=1 in
 // the environment prints every iteration (residual, step length,
 // potential) to stderr: the first thing to read when a solve stalls.
 #pragma once
@@ -66,14 +71,27 @@ namespace softcrystal
     return e;
   }
 
-  template <typename Evaluation, typename Assemble, typename Solve>
-  NewtonReport<Evaluation>
-  newton_with_line_search(dealii::Vector<double> &solution, const double tolerance,
-                          const unsigned max_iterations, Assemble &&assemble, Solve &&solve)
+  /// When a Newton solve stops.
+  struct NewtonControl
   {
+    double   tolerance      = 0; ///< converged at |residual| <= this
+    unsigned max_iterations = 0;
+    unsigned stall_iterations =
+        0; ///< given up after this many iterations without a new lowest residual (0: never)
+  };
+
+  template <typename Evaluation, typename Assemble, typename Solve>
+  NewtonReport<Evaluation> newton_with_line_search(dealii::Vector<double> &solution,
+                                                   const NewtonControl    &control,
+                                                   Assemble &&assemble, Solve &&solve)
+  {
+    const double             tolerance      = control.tolerance;
+    const unsigned           max_iterations = control.max_iterations;
     NewtonReport<Evaluation> report;
     Evaluation               current        = assemble(solution, true);
     double                   previous_alpha = 1;
+    double                   lowest         = current.residual_norm;
+    unsigned                 lowest_at      = 0;
     for (;;)
       {
         if (!current.valid)
@@ -92,6 +110,20 @@ namespace softcrystal
             report.reason = "Newton did not converge in " + std::to_string(max_iterations) +
                             " iterations (residual " + short_string(current.residual_norm) +
                             " N/mm, tolerance " + short_string(tolerance) + ")";
+            return report;
+          }
+        if (current.residual_norm < lowest)
+          {
+            lowest    = current.residual_norm;
+            lowest_at = report.iterations;
+          }
+        if (control.stall_iterations > 0 &&
+            report.iterations - lowest_at >= control.stall_iterations)
+          {
+            report.reason = "Newton stalled: no lower residual in " +
+                            std::to_string(control.stall_iterations) + " iterations (residual " +
+                            short_string(current.residual_norm) + " N/mm, tolerance " +
+                            short_string(tolerance) + ")";
             return report;
           }
         ++report.iterations;
@@ -139,5 +171,15 @@ namespace softcrystal
         current        = trial;
         previous_alpha = alpha;
       }
+  }
+
+  template <typename Evaluation, typename Assemble, typename Solve>
+  NewtonReport<Evaluation>
+  newton_with_line_search(dealii::Vector<double> &solution, const double tolerance,
+                          const unsigned max_iterations, Assemble &&assemble, Solve &&solve)
+  {
+    return newton_with_line_search<Evaluation>(solution, NewtonControl{tolerance, max_iterations},
+                                               std::forward<Assemble>(assemble),
+                                               std::forward<Solve>(solve));
   }
 } // namespace softcrystal

@@ -324,12 +324,29 @@ namespace softcrystal::parameters
                       "reported as a fraction of the strain energy)");
     prm.declare_entry("penalty factor", exact_string(crystal.penalty_factor), Patterns::Double(0),
                       "contact penalty = factor E' / node spacing (augmented Lagrangian)");
+    prm.declare_entry("contact smoothing", exact_string(crystal.contact_smoothing),
+                      Patterns::Double(0, 0.1),
+                      "the contact pressure's C1 ramp spans 0 to this x E'_slave (0: the "
+                      "exact max(0, x)); the converged contacts penetrate by half the ramp "
+                      "over the penalty");
+    prm.declare_entry("contact active set", crystal.freeze_active_set ? "frozen" : "per evaluation",
+                      Patterns::Selection("per evaluation|frozen"),
+                      "which contact nodes press: decided at every evaluation, or frozen for "
+                      "each Newton solve and corrected between solves");
     prm.declare_entry("penetration tolerance", exact_string(crystal.penetration_tolerance),
                       Patterns::Double(0, 1),
                       "Uzawa updates until no node penetrates more than this x node spacing");
     prm.declare_entry("max newton iterations", std::to_string(crystal.max_newton),
                       Patterns::Integer(1, 1000),
                       "Newton iterations of one solve before its sub-step is cut");
+    prm.declare_entry("stall iterations", std::to_string(crystal.stall_iterations),
+                      Patterns::Integer(0, 1000),
+                      "a sub-step's Newton solve gives up after this many iterations without a "
+                      "lower residual, as if it had run out of iterations (0: never)");
+    prm.declare_entry("relaxation stall iterations", std::to_string(crystal.relaxation_stall),
+                      Patterns::Integer(0, 1000),
+                      "a solve relaxing a reported state gives up after this many Newton "
+                      "iterations without a lower residual (0: it runs to max newton iterations)");
     prm.declare_entry("max stabilisation raises", std::to_string(crystal.max_snap_levels),
                       Patterns::Integer(0, 10),
                       "a sub-step that fails is retried with the stabilisation x " +
@@ -352,9 +369,13 @@ namespace softcrystal::parameters
     crystal.stabilisation         = prm.get_double("stabilisation");
     crystal.penalty_factor        = prm.get_double("penalty factor");
     crystal.penetration_tolerance = prm.get_double("penetration tolerance");
+    crystal.contact_smoothing     = prm.get_double("contact smoothing");
+    crystal.freeze_active_set     = prm.get("contact active set") == "frozen";
     crystal.max_step_cuts         = prm.get_integer("max step cuts");
     crystal.max_newton            = prm.get_integer("max newton iterations");
     crystal.max_snap_levels       = prm.get_integer("max stabilisation raises");
+    crystal.relaxation_stall      = prm.get_integer("relaxation stall iterations");
+    crystal.stall_iterations      = prm.get_integer("stall iterations");
   }
 
   void Subsection<OutputSettings>::declare(ParameterHandler &prm)

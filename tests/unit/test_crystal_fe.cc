@@ -122,6 +122,37 @@ TEST(FeCrystal, SideWallFrictionCarriesMuTimesTheSideWallForce)
     }
 }
 
+TEST(FeCrystal, AFrozenActiveSetReachesTheStatesOfOneDecidedPerEvaluation)
+{
+  // The frozen active set (contact_set.h) changes how Newton gets to a
+  // state, not the state: the disk pressed into the side walls (four
+  // contacts, the side ones opening and closing along their arcs) gives
+  // the same wall forces as the set decided at every evaluation, within
+  // the hysteresis (a node may pull up to the smoothing pressure x0 =
+  // 1e-3 E' at the edge of its contact).
+  const double R       = 5;
+  const auto   pressed = [&](const bool frozen) {
+    FeCrystalSettings s  = one_disk(R, 0.12, 4);
+    s.crystal.box        = {2 * R, 2 * R};
+    s.crystal.disks[0].x = R;
+    s.boundary_size      = 0.1;
+    s.friction           = 0.2;
+    s.freeze_active_set  = frozen;
+    return run_fe_crystal(s);
+  };
+  const FeCrystalResult per_evaluation = pressed(false), frozen = pressed(true);
+  ASSERT_TRUE(per_evaluation.failure.empty()) << per_evaluation.failure;
+  ASSERT_TRUE(frozen.failure.empty()) << frozen.failure;
+  ASSERT_EQ(frozen.states.size(), per_evaluation.states.size());
+  for (std::size_t k = 1; k < frozen.states.size(); ++k)
+    {
+      const FeCrystalState &a = per_evaluation.states[k], &b = frozen.states[k];
+      EXPECT_NEAR(b.top_force_N / a.top_force_N, 1, 2e-3) << "strain " << a.strain;
+      EXPECT_NEAR(b.side_force_N / a.side_force_N, 1, 2e-3) << "strain " << a.strain;
+      EXPECT_NEAR(b.bottom_force_N / b.top_force_N, a.bottom_force_N / a.top_force_N, 2e-3);
+    }
+}
+
 TEST(FeCrystal, RefusesBadSettings)
 {
   FeCrystalSettings s = one_disk(5, 0.1, 2);

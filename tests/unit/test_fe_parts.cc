@@ -14,6 +14,7 @@
 #include "fem/augmented_penalty.h"
 #include "fem/contact_set.h"
 #include "fem/load_stepper.h"
+#include "fem/newton.h"
 #include "fem/rotation_gauge.h"
 
 #include <gtest/gtest.h>
@@ -154,6 +155,95 @@ TEST(AugmentedPenalty, WeightedEnergyIsWTimesThePotentialAndItsGapDerivativeIsMi
               << "smoothing " << smoothing << " gap " << gap;
         }
     }
+}
+
+TEST(AugmentedPenalty, HeldToTheSurfaceANodePullsAndPushesWithOneSmoothQuadratic)
+{
+  // A node of a frozen active set: p = lambda - epsilon g of either sign,
+  // -dp/dg = epsilon, the potential's gap derivative -w p, no smoothing.
+  const double           w = 0.37, lambda = 0.2, h = 1e-7;
+  const AugmentedPenalty held = AugmentedPenalty{40, 0.05}.held_to_surface();
+  EXPECT_TRUE(held.bilateral);
+  EXPECT_EQ(held.smoothing, 0.0);
+  for (const double gap : {-0.02, -1e-3, 0.002, 0.01, 0.05})
+    {
+      EXPECT_DOUBLE_EQ(held.pressure(gap, lambda), lambda - 40 * gap) << "gap " << gap;
+      const auto energy = [&](const double g) {
+        const double x = held.trial(g, lambda);
+        return held.weighted_potential_of_trial(w, x, x);
+      };
+      EXPECT_NEAR(energy(gap), w * held.potential(gap, lambda), 1e-15);
+      EXPECT_NEAR((energy(gap + h) - energy(gap - h)) / (2 * h), -w * held.pressure(gap, lambda),
+                  1e-6)
+          << "gap " << gap;
+      EXPECT_NEAR((held.pressure(gap - h, lambda) - held.pressure(gap + h, lambda)) / (2 * h),
+                  held.stiffness(gap, lambda), 1e-6)
+          << "gap " << gap;
+    }
+  EXPECT_LT(held.pressure(0.05, lambda), 0) << "it pulls where the unilateral law lets go";
+}
+
+namespace
+{
+  /// A Newton evaluation of the toy problems below.
+  struct ToyEvaluation
+  {
+    bool        valid = true;
+    std::string error;
+    double      energy = 0, residual_norm = 0;
+    double      potential() const { return energy; }
+  };
+} // namespace
+
+TEST(Newton, AStallingSolveIsGivenUpAfterItsStallIterationsAndARealOneStillConverges)
+{
+  // Pi(u) = -u: a mode with no restoring force, stepped by a tangent that
+  // claims a stiffness of 1e3 (an LM-shifted step along a free mode): each
+  // step lowers Pi by the same 1e-3 and leaves the residual at 1, as the
+  // FE crystal's creeping relaxation solves did.
+  dealii::Vector<double> u(1);
+  const auto             free_mode = [](const dealii::Vector<double> &x, bool) {
+    ToyEvaluation e;
+    e.energy        = -x[0];
+    e.residual_norm = 1;
+    return e;
+  };
+  const auto stiff_step = [](double) {
+    dealii::Vector<double> du(1);
+    du[0] = 1e-3;
+    return std::make_pair(du, -1e-3);
+  };
+  const NewtonReport<ToyEvaluation> stalled =
+      newton_with_line_search<ToyEvaluation>(u, NewtonControl{1e-9, 30, 6}, free_mode, stiff_step);
+  EXPECT_FALSE(stalled.converged);
+  EXPECT_EQ(stalled.iterations, 6u);
+  EXPECT_NE(stalled.reason.find("stalled"), std::string::npos) << stalled.reason;
+  u = 0;
+  const NewtonReport<ToyEvaluation> unlimited =
+      newton_with_line_search<ToyEvaluation>(u, 1e-9, 30, free_mode, stiff_step);
+  EXPECT_EQ(unlimited.iterations, 30u) << "without a stall limit it runs to max iterations";
+  EXPECT_NE(unlimited.reason.find("did not converge in 30"), std::string::npos);
+
+  // Pi(u) = (u - 1)^4 / 4, whose Newton iterates close in linearly (each
+  // step 1/3 of the way): every residual is a new low, so it converges
+  // within the same stall limit.
+  u                  = 0;
+  const auto quartic = [](const dealii::Vector<double> &x, bool) {
+    ToyEvaluation e;
+    e.energy        = std::pow(x[0] - 1, 4) / 4;
+    e.residual_norm = std::abs(std::pow(x[0] - 1, 3));
+    return e;
+  };
+  const auto newton_step = [&](double) {
+    const double           x = u[0];
+    dealii::Vector<double> du(1);
+    du[0] = -(x - 1) / 3; // -Pi' / Pi''
+    return std::make_pair(du, std::pow(x - 1, 3) * du[0]);
+  };
+  const NewtonReport<ToyEvaluation> converged =
+      newton_with_line_search<ToyEvaluation>(u, NewtonControl{1e-9, 100, 2}, quartic, newton_step);
+  EXPECT_TRUE(converged.converged) << converged.reason;
+  EXPECT_NEAR(u[0], 1, 1e-3);
 }
 
 TEST(ContactSet, CoversHoldsWhenEveryNodeAndFaceOfTheNarrowerSetIsHeld)
