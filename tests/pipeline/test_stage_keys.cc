@@ -157,6 +157,7 @@ namespace
         {"Contact/table", {"table-copy.csv"}},
         {"Contact/plane", {"strain"}},
         {"Contact/model", {"multi-contact"}},
+        {"FE crystal/contact active set", {"frozen"}},
         {"Materials/library", {"materials-copy.prm"}},
         {"Minimiser/method", {"lbfgs"}},
         {"Output/folder", {"elsewhere"}},
