@@ -25,7 +25,10 @@
 // Newton cycle), consistent tangent by AD, or against the wall plane.
 // Newton's step comes from the tangent shifted by mu diag(K)
 // (Levenberg-Marquardt, mu > 0 only after cut steps): past the
-// instability the tangent is indefinite.  Uzawa updates
+// instability the tangent is indefinite.  A solve that reaches no new
+// lowest residual in `stall_iterations` is given up like one out of
+// iterations (newton.h): along the lattice's mechanism the shifted step
+// only creeps.  Uzawa updates
 // lambda until no node penetrates more than a fraction of the node spacing.
 //
 // The pseudo-viscous terms let Newton pass the pattern transformation (a
