@@ -688,8 +688,8 @@ namespace softcrystal
       /// force per solve, so a smaller c releases more of it; c stays
       /// > 0, which keeps a rattler's tangent regular (a thousandth left
       /// Newton without convergence in 30 iterations at every state of
-      /// the 143-disk crystal).  A relaxation solve that creeps (no lower
-      /// residual in relaxation_stall iterations) is given up at once,
+      /// the 143-disk crystal).  With relaxation_stall > 0 a relaxation
+      /// solve that creeps (no lower residual in that many iterations) is given up at once,
       /// like one that runs out of iterations: the state keeps the last
       /// solve that converged.  On chi053 to 5 % the creeping solves were
       /// two thirds of all Newton iterations.

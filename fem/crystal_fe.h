@@ -25,10 +25,10 @@
 // Newton cycle), consistent tangent by AD, or against the wall plane.
 // Newton's step comes from the tangent shifted by mu diag(K)
 // (Levenberg-Marquardt, mu > 0 only after cut steps): past the
-// instability the tangent is indefinite.  A solve that reaches no new
-// lowest residual in `stall_iterations` is given up like one out of
-// iterations (newton.h): along the lattice's mechanism the shifted step
-// only creeps.  Uzawa updates
+// instability the tangent is indefinite.  Optionally a solve that
+// reaches no new lowest residual in `stall_iterations` is given up like
+// one out of iterations (newton.h): along the lattice's mechanism the
+// shifted step only creeps.  Uzawa updates
 // lambda until no node penetrates more than a fraction of the node spacing.
 //
 // The pseudo-viscous terms let Newton pass the pattern transformation (a
@@ -97,9 +97,9 @@ namespace softcrystal
     double   newton_tolerance    = 1e-7; ///< |residual| <= tol E'_soft r sqrt(disks), or
     double equilibrium_tolerance = 1e-4; ///< ... <= this x the top-wall force (per unit thickness)
     unsigned max_newton          = 30;
-    unsigned stall_iterations    = 10;      ///< a sub-step's solve gives up after this many Newton
+    unsigned stall_iterations    = 0;       ///< a sub-step's solve gives up after this many Newton
                                             ///< iterations without a lower residual (0: never)
-    unsigned relaxation_stall          = 6; ///< the same for a solve relaxing a reported state
+    unsigned relaxation_stall          = 0; ///< the same for a solve relaxing a reported state
     unsigned max_relaxations           = 4; ///< solves about the reported state (stabilisation x
     double   relaxation_stabilisation  = 0.1;  ///< this, then this^2), until ...
     double   balance_tolerance         = 2e-3; ///< ... |bottom - top wall force| <= this x top
