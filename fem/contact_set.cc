@@ -439,32 +439,23 @@ namespace softcrystal
   ContactSet::Pressures ContactSet::pressures(const Vector<double> &u) const
   {
     Pressures result;
-    for (const auto &c : candidates_)
-      for (const unsigned k : c.nodes)
-        {
-          const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-          if (!node.owned)
-            continue;
-          const NodeContact                     contact = node_contact(c, node, u);
-          const std::optional<AugmentedPenalty> law     = pressing_law(c, k, contact);
-          // a node held to the surface that pulls carries no pressure
-          result[{c.slave, k, c.master}] =
-              law ? std::max(0.0, law->pressure(contact.gap, multiplier(c, k))) : 0.0;
-        }
+    for_each_owned_node([&](const ContactCandidate &c, const unsigned k, const BoundaryNode &node) {
+      const NodeContact                     contact = node_contact(c, node, u);
+      const std::optional<AugmentedPenalty> law     = pressing_law(c, k, contact);
+      // a node held to the surface that pulls carries no pressure
+      result[{c.slave, k, c.master}] =
+          law ? std::max(0.0, law->pressure(contact.gap, multiplier(c, k))) : 0.0;
+    });
     return result;
   }
 
   void ContactSet::freeze_active_set(const Vector<double> &u)
   {
-    frozen_ = false;
     active_.clear();
-    for (const auto &c : candidates_)
-      for (const unsigned k : c.nodes)
-        {
-          const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-          if (node.owned && c.penalty.pressure(node_contact(c, node, u).gap, multiplier(c, k)) > 0)
-            active_.insert({c.slave, k, c.master});
-        }
+    for_each_owned_node([&](const ContactCandidate &c, const unsigned k, const BoundaryNode &node) {
+      if (c.penalty.pressure(node_contact(c, node, u).gap, multiplier(c, k)) > 0)
+        active_.insert({c.slave, k, c.master});
+    });
     frozen_ = true;
   }
 
@@ -472,21 +463,16 @@ namespace softcrystal
   {
     std::set<Key> updated;
     int           changed = 0;
-    for (const auto &c : candidates_)
-      for (const unsigned k : c.nodes)
-        {
-          const BoundaryNode &node = boundaries_[c.slave].nodes[k];
-          if (!node.owned)
-            continue;
-          const Key    key = {c.slave, k, c.master};
-          const double x   = c.penalty.trial(node_contact(c, node, u).gap, multiplier(c, k));
-          const bool   was = active_.count(key) > 0;
-          const bool   is  = was ? x >= -c.penalty.smoothing : x > c.penalty.smoothing;
-          changed |= int(was && !is); // a node that entered pressed by the unilateral law
-                                      // is already solved for
-          if (is)
-            updated.insert(key);
-        }
+    for_each_owned_node([&](const ContactCandidate &c, const unsigned k, const BoundaryNode &node) {
+      const Key    key = {c.slave, k, c.master};
+      const double x   = c.penalty.trial(node_contact(c, node, u).gap, multiplier(c, k));
+      const bool   was = active_.count(key) > 0;
+      const bool   is  = was ? x >= -c.penalty.smoothing : x > c.penalty.smoothing;
+      changed |= int(was && !is); // a node that entered pressed by the unilateral law
+                                  // is already solved for
+      if (is)
+        updated.insert(key);
+    });
     active_ = std::move(updated); // nodes that left the candidates leave the set
     return Utilities::MPI::max(changed, comm) == 0;
   }

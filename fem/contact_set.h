@@ -204,6 +204,15 @@ namespace softcrystal
 
   private:
     double multiplier(const ContactCandidate &c, unsigned k) const;
+    /// f(candidate, node index, node) for every candidate slave node this rank owns.
+    template <typename F>
+    void for_each_owned_node(F &&f) const
+    {
+      for (const auto &c : candidates_)
+        for (const unsigned k : c.nodes)
+          if (const BoundaryNode &node = boundaries_[c.slave].nodes[k]; node.owned)
+            f(c, k, node);
+    }
     /// The law node k of c is pressed with, or none (not pressed) at `contact`.
     std::optional<AugmentedPenalty> pressing_law(const ContactCandidate &c, unsigned k,
                                                  const NodeContact &contact) const;

@@ -105,11 +105,14 @@ namespace softcrystal
             report.state     = current;
             return report;
           }
+        const auto where = [&] {
+          return " iterations (residual " + short_string(current.residual_norm) +
+                 " N/mm, tolerance " + short_string(tolerance) + ")";
+        };
         if (report.iterations == max_iterations)
           {
-            report.reason = "Newton did not converge in " + std::to_string(max_iterations) +
-                            " iterations (residual " + short_string(current.residual_norm) +
-                            " N/mm, tolerance " + short_string(tolerance) + ")";
+            report.reason =
+                "Newton did not converge in " + std::to_string(max_iterations) + where();
             return report;
           }
         if (current.residual_norm < lowest)
@@ -121,9 +124,7 @@ namespace softcrystal
             report.iterations - lowest_at >= control.stall_iterations)
           {
             report.reason = "Newton stalled: no lower residual in " +
-                            std::to_string(control.stall_iterations) + " iterations (residual " +
-                            short_string(current.residual_norm) + " N/mm, tolerance " +
-                            short_string(tolerance) + ")";
+                            std::to_string(control.stall_iterations) + where();
             return report;
           }
         ++report.iterations;
