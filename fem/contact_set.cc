@@ -1,6 +1,7 @@
 // The contact of the FE problems (see contact_set.h).
 #include "fem/contact_set.h"
 
+#include "common/errors.h"
 #include "fem/node_to_segment.h"
 #include "fem/node_to_segment_ad.h"
 
@@ -46,6 +47,22 @@ namespace softcrystal
       std::vector<std::array<double, 2>>   x;
     };
 
+    /// Adds a node's friction w D(slip) (AD numbers) to `energy`, its value to `total`.
+    template <typename Number>
+    void add_friction(const RegularisedCoulomb &law, const double w, const Number &slip,
+                      const double pressure, Number &energy, double &total)
+    {
+      const Number friction = w * law.dissipation_potential(slip, pressure);
+      total += Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
+      energy += friction;
+    }
+
+    /// A rigid disk's current centre.
+    std::array<double, 2> centre_of(const RigidDisk &disk, const Vector<double> &u)
+    {
+      return {disk.centre[0] + u[disk.dofs[0]], disk.centre[1] + u[disk.dofs[1]]};
+    }
+
     double held(const ContactSet::Pressures &values, const ContactSet::Key &key)
     {
       const auto it = values.find(key);
@@ -61,6 +78,12 @@ namespace softcrystal
     , degree_(degree)
     , obstacle_at_(std::move(obstacle_at))
   {
+  }
+
+  const RigidDisk *ContactSet::rigid_disk(const unsigned body) const
+  {
+    const auto it = rigid_disks_.find(body);
+    return it == rigid_disks_.end() ? nullptr : &it->second;
   }
 
   // ------------------------------------------------------------ candidates
@@ -106,6 +129,17 @@ namespace softcrystal
     for (unsigned b = 0; b < n_bodies; ++b)
       for (const auto &node : boundaries_[b].nodes)
         box[b].add(position(node));
+    for (const auto &[b, disk] : rigid_disks_)
+      {
+        const std::array<double, 2> c = centre_of(disk, u);
+        box[b].add({c[0] - disk.radius, c[1] - disk.radius});
+        box[b].add({c[0] + disk.radius, c[1] + disk.radius});
+        for (unsigned o = 0; o < rule.obstacles; ++o)
+          if (obstacle_at_(o, c).gap - disk.radius < rule.margin)
+            throw NumericalError("contact: rigid disk " + std::to_string(b) +
+                                 " comes within the contact margin of wall " + std::to_string(o) +
+                                 "; contact between rigid bodies is not modelled");
+      }
     std::vector<ContactCandidate> found;
     for (unsigned a = 0; a < n_bodies; ++a)
       for (unsigned b = a + 1; b < n_bodies; ++b)
@@ -113,12 +147,26 @@ namespace softcrystal
           if (!box[a].overlaps(box[b], rule.margin))
             continue;
           ContactCandidate c;
-          c.slave           = rule.is_slave_of(a, b) ? a : b;
+          c.slave           = rigid_disk(a) && !rigid_disk(b)           ? b
+                              : rigid_disk(b) || rule.is_slave_of(a, b) ? a
+                                                                        : b;
           c.master          = c.slave == a ? b : a;
           const auto &slave = boundaries_[c.slave], &master = boundaries_[c.master];
-          for (unsigned k = 0; k < slave.nodes.size(); ++k)
-            if (box[c.master].contains(position(slave.nodes[k]), rule.margin))
-              c.nodes.push_back(k);
+          if (rigid_disk(c.slave)) // two rigid disks: their centres, one point contact
+            c.nodes.push_back(0);
+          else
+            for (unsigned k = 0; k < slave.nodes.size(); ++k)
+              if (box[c.master].contains(position(slave.nodes[k]), rule.margin))
+                c.nodes.push_back(k);
+          if (rigid_disk(c.master))
+            {
+              if (c.nodes.empty())
+                continue;
+              c.penalty  = rule.penalty_of(c.slave);
+              c.friction = rule.friction_of(c.slave);
+              found.push_back(std::move(c));
+              continue;
+            }
           for (unsigned f = 0; f < master.faces.size(); ++f)
             {
               const auto &face = master.faces[f];
@@ -136,7 +184,7 @@ namespace softcrystal
           found.push_back(std::move(c));
         }
     for (unsigned b = 0; b < n_bodies; ++b)
-      for (unsigned o = 0; o < rule.obstacles; ++o)
+      for (unsigned o = 0; o < rule.obstacles && !rigid_disk(b); ++o)
         {
           ContactCandidate c;
           c.slave  = b;
@@ -210,6 +258,20 @@ namespace softcrystal
         contact.gap                    = o.gap;
         contact.normal                 = o.normal;
         contact.normal_derivative      = o.normal_derivative;
+        return contact;
+      }
+    if (const RigidDisk *disk = rigid_disk(unsigned(c.master)))
+      {
+        const std::array<double, 2> centre = centre_of(*disk, u);
+        const Tensor<1, 2>          from{{contact.x[0] - centre[0], contact.x[1] - centre[1]}};
+        const double                distance = from.norm();
+        const RigidDisk            *slave    = rigid_disk(c.slave); // its node: the centre
+        contact.gap    = distance - disk->radius - (slave ? slave->radius : 0.0);
+        contact.normal = from / distance;
+        for (unsigned i = 0; i < 2; ++i)
+          for (unsigned j = 0; j < 2; ++j)
+            contact.normal_derivative[i][j] =
+                ((i == j) - contact.normal[i] * contact.normal[j]) / distance;
         return contact;
       }
     // The closest master segment over the candidate faces (those the node
@@ -300,6 +362,9 @@ namespace softcrystal
           if (c.against_obstacle())
             assemble_obstacle_node(c, k, node, contact, *law, lambda, p, slip_start, with_matrix,
                                    system, sums, tangential_traction);
+          else if (rigid_disk(unsigned(c.master)))
+            assemble_rigid_disk_node(c, k, node, contact, *law, lambda, u, slip_start, with_matrix,
+                                     system, sums);
           else
             assemble_segment_node(c, k, node, contact, *law, lambda, u, slip_start, with_matrix,
                                   system, sums);
@@ -351,6 +416,76 @@ namespace softcrystal
     system.distribute(local_matrix, local_rhs, dofs, with_matrix);
   }
 
+  ContactSet::NodeEnergyTerms
+  ContactSet::node_energy_terms(const ContactCandidate &c, const unsigned k,
+                                const BoundaryNode &node, const NodeContact &contact,
+                                const AugmentedPenalty &law, const double lambda) const
+  {
+    const double friction_pressure = slip_pressure(c, k);
+    return {node.weight, friction_pressure, c.friction.active() && friction_pressure > 0,
+            law.trial(contact.gap, lambda)};
+  }
+
+  void ContactSet::assemble_rigid_disk_node(const ContactCandidate &c, const unsigned k,
+                                            const BoundaryNode &node, const NodeContact &contact,
+                                            const AugmentedPenalty &law, const double lambda,
+                                            const Vector<double> &u,
+                                            const Vector<double> &slip_start,
+                                            const bool with_matrix, FeBodies &system,
+                                            ContactSums &sums) const
+  {
+    // Variables: the slave node's position, the disk's centre and rotation
+    // (and a rigid slave's rotation: its node is its centre, its surface
+    // point r_s n nearer).
+    const RigidDisk                     &disk   = *rigid_disk(unsigned(c.master));
+    const RigidDisk                     *rigid  = rigid_disk(c.slave);
+    const std::array<double, 2>          centre = centre_of(disk, u);
+    std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof, disk.dofs[0], disk.dofs[1],
+                                                 disk.dofs[2]};
+    std::vector<double>                  values = {contact.x[0], contact.x[1], centre[0], centre[1],
+                                                   u[disk.dofs[2]]};
+    const double                         slave_radius = rigid ? rigid->radius : 0.0;
+    if (rigid)
+      {
+        dofs.push_back(rigid->dofs[2]);
+        values.push_back(u[rigid->dofs[2]]);
+      }
+    const double                slave_rotation_start = rigid ? slip_start[rigid->dofs[2]] : 0.0;
+    const std::array<double, 2> node_start =
+        current_position(support_point_, node.x_dof, node.y_dof, slip_start);
+    const std::array<double, 2> centre_start   = centre_of(disk, slip_start);
+    const double                rotation_start = slip_start[disk.dofs[2]];
+    const auto [w, friction_pressure, with_friction, trial_at_gap] =
+        node_energy_terms(c, k, node, contact, law, lambda);
+    Vector<double>     gradient;
+    FullMatrix<double> hessian;
+    differentiate_energy(
+        values,
+        [&](const auto &v) -> typename std::decay_t<decltype(v)>::value_type {
+          using Number = typename std::decay_t<decltype(v)>::value_type;
+          using std::sqrt;
+          const Number dx       = v[0] - v[2];
+          const Number dy       = v[1] - v[3];
+          const Number distance = sqrt(dx * dx + dy * dy);
+          const Number trial    = lambda - law.epsilon * (distance - disk.radius - slave_radius);
+          Number       energy   = law.weighted_potential_of_trial(w, trial, trial_at_gap);
+          if (with_friction)
+            {
+              // The node's motion against the disk's surface point under it.
+              const Number slip =
+                  (-dy * ((v[0] - node_start[0]) - (v[2] - centre_start[0])) +
+                   dx * ((v[1] - node_start[1]) - (v[3] - centre_start[1]))) /
+                      distance -
+                  disk.radius * (v[4] - rotation_start) -
+                  (rigid ? slave_radius * (v[5] - slave_rotation_start) : Number(0.0));
+              add_friction(c.friction, w, slip, friction_pressure, energy, sums.friction_energy);
+            }
+          return energy;
+        },
+        with_matrix, gradient, hessian);
+    system.distribute(hessian, gradient, dofs, with_matrix);
+  }
+
   void ContactSet::assemble_segment_node(const ContactCandidate &c, const unsigned k,
                                          const BoundaryNode &node, const NodeContact &contact,
                                          const AugmentedPenalty &law, const double lambda,
@@ -366,10 +501,8 @@ namespace softcrystal
     dofs.insert(dofs.end(), points.dofs.begin(), points.dofs.end());
     for (const auto &x : points.x)
       positions.insert(positions.end(), x.begin(), x.end());
-    const double       w                 = node.weight;
-    const double       friction_pressure = slip_pressure(c, k);
-    const bool         with_friction     = c.friction.active() && friction_pressure > 0;
-    const double       trial_at_gap      = law.trial(contact.gap, lambda);
+    const auto [w, friction_pressure, with_friction, trial_at_gap] =
+        node_energy_terms(c, k, node, contact, law, lambda);
     Vector<double>     gradient;
     FullMatrix<double> hessian;
     with_shape(master, surface_, contact.segment, [&](const auto &shape) {
@@ -385,11 +518,7 @@ namespace softcrystal
                     shape, ad.xi, ad.slave, ad.nodes,
                     current_position(support_point_, node.x_dof, node.y_dof, slip_start),
                     master_points(master, surface_, contact.segment, support_point_, slip_start).x);
-                const Number friction =
-                    w * c.friction.dissipation_potential(slip, friction_pressure);
-                sums.friction_energy +=
-                    Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
-                energy += friction;
+                add_friction(c.friction, w, slip, friction_pressure, energy, sums.friction_energy);
               }
             return energy;
           },
@@ -406,7 +535,15 @@ namespace softcrystal
         if (c.against_obstacle())
           continue;
         std::vector<types::global_dof_index> master;
-        const BodyBoundary                  &surface = boundaries_[c.master];
+        if (const RigidDisk *disk = rigid_disk(unsigned(c.master)))
+          {
+            master.assign(disk->dofs.begin(), disk->dofs.end());
+            for (const auto i : master)
+              if (owned.is_element(i))
+                for (const auto j : master)
+                  pattern.add(i, j);
+          }
+        const BodyBoundary &surface = boundaries_[c.master];
         for (const unsigned f : c.faces)
           for (const unsigned segment : segments_of(surface, surface_, f))
             {
@@ -425,12 +562,19 @@ namespace softcrystal
             const BoundaryNode &node = boundaries_[c.slave].nodes[k];
             if (!node.owned)
               continue;
-            for (const auto dof : {node.x_dof, node.y_dof})
-              for (const auto m : master)
-                {
-                  pattern.add(dof, m);
-                  pattern.add(m, dof);
-                }
+            std::vector<types::global_dof_index> slave = {node.x_dof, node.y_dof};
+            if (const RigidDisk *rigid = rigid_disk(c.slave))
+              slave.push_back(rigid->dofs[2]);
+            for (const auto dof : slave)
+              {
+                for (const auto m : master)
+                  {
+                    pattern.add(dof, m);
+                    pattern.add(m, dof);
+                  }
+                for (const auto other : slave)
+                  pattern.add(dof, other);
+              }
           }
       }
   }

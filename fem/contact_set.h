@@ -11,7 +11,11 @@
 //   + w_k mu p*_k (sqrt(s_k^2 + eps^2) - eps)   (regularised_coulomb.h; p*_k frozen)
 //
 // against a rigid obstacle in closed form (n, dn/dx from the obstacle),
-// against a deformable master by node-to-segment AD (node_to_segment_ad.h)
+// against a rigid disk with dofs (the FE crystal's much stiffer disks: its
+// centre c and rotation theta are unknowns, g = |x - c| - r exact, the
+// slip t . (dx - dc) - r dtheta) by AD over the node and the disk's three
+// dofs (two rigid disks: one point contact between their surfaces, the
+// slip the relative motion of their surface points), against a deformable master by node-to-segment AD (node_to_segment_ad.h)
 // over the master's surface: its FE faces (an open arc: the contact cell's
 // quarter disks) or the C1 spline through its boundary loop (closed bodies:
 // the FE crystal).  The Uzawa update is lambda <- p(g); friction's pressure
@@ -65,6 +69,15 @@ namespace softcrystal
 
     bool     against_obstacle() const { return master < 0; }
     unsigned obstacle() const { return unsigned(-1 - master); }
+  };
+
+  /// A rigid disk as a contact master: a body with no mesh, its centre
+  /// moved by two dofs and turned by a third.
+  struct RigidDisk
+  {
+    dealii::Point<2>                               centre; ///< reference [mm]
+    double                                         radius = 0;
+    std::array<dealii::types::global_dof_index, 3> dofs{}; ///< x, y [mm], rotation [rad]
   };
 
   /// The gap of one slave node at the current displacements.
@@ -140,6 +153,15 @@ namespace softcrystal
                MasterSurface surface, unsigned degree, ObstacleAt obstacle_at);
 
     const std::vector<ContactCandidate> &candidates() const { return candidates_; }
+
+    /// The bodies that are rigid disks: masters of every deformable body;
+    /// two of them meet at one point, the first (lower index) the slave,
+    /// its boundary one node at its centre (its gap is then less its
+    /// radius).  A rigid disk that comes within the broad phase's margin
+    /// of an obstacle is a NumericalError (not modelled).
+    void set_rigid_disks(std::map<unsigned, RigidDisk> disks) { rigid_disks_ = std::move(disks); }
+    /// The rigid disk of body b, or none.
+    const RigidDisk *rigid_disk(unsigned body) const;
 
     /// Replaces the candidates; whether the matrix needs a new pattern
     /// (they hold a coupling the last pattern did not).
@@ -222,6 +244,22 @@ namespace softcrystal
                                 double lambda, double p, const dealii::Vector<double> &slip_start,
                                 bool with_matrix, FeBodies &system, ContactSums &sums,
                                 double &tangential_traction) const;
+    /// What a node's AD energy needs: its weight, friction's frozen
+    /// pressure and whether friction acts, the penalty's trial at the gap.
+    struct NodeEnergyTerms
+    {
+      double weight, friction_pressure;
+      bool   with_friction;
+      double trial_at_gap;
+    };
+    NodeEnergyTerms node_energy_terms(const ContactCandidate &c, unsigned k,
+                                      const BoundaryNode &node, const NodeContact &contact,
+                                      const AugmentedPenalty &law, double lambda) const;
+    void assemble_rigid_disk_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
+                                  const NodeContact &contact, const AugmentedPenalty &law,
+                                  double lambda, const dealii::Vector<double> &u,
+                                  const dealii::Vector<double> &slip_start, bool with_matrix,
+                                  FeBodies &system, ContactSums &sums) const;
     void assemble_segment_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
                                const NodeContact &contact, const AugmentedPenalty &law,
                                double lambda, const dealii::Vector<double> &u,
@@ -233,6 +271,7 @@ namespace softcrystal
     const MasterSurface                  surface_;
     const unsigned                       degree_;
     const ObstacleAt                     obstacle_at_;
+    std::map<unsigned, RigidDisk>        rigid_disks_; ///< by body
     std::vector<ContactCandidate>        candidates_, pattern_candidates_;
     bool                                 pattern_ready_ = false;
     Pressures                            multipliers_; ///< this rank's slave nodes [MPa]; absent: 0

@@ -25,6 +25,7 @@
 #include "common/load_path.h"
 #include "fem/body_boundary.h"
 #include "fem/contact_set.h"
+#include "fem/deformed_output.h"
 #include "fem/elastic_cell.h"
 #include "fem/fe_bodies.h"
 #include "fem/levenberg_marquardt.h"
@@ -46,6 +47,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace softcrystal
@@ -88,6 +90,20 @@ namespace softcrystal
       return NeoHookean(m.c1, m.bulk_modulus, s.plane);
     }
 
+    /// Whether the disks of `species` are taken rigid: the other species
+    /// is present and of another material, and 3 E_other / E_this (the
+    /// estimated force error of a rigid partner) is below the limit.
+    bool rigid_species(const FeCrystalSettings &s, const Species species)
+    {
+      const Species other = species == Species::large ? Species::small : Species::large;
+      if (s.crystal.count(species) == 0 || s.crystal.count(other) == 0)
+        return false;
+      const Material &self = s.materials[int(species)], &partner = s.materials[int(other)];
+      if (self.c1 == partner.c1 && self.bulk_modulus == partner.bulk_modulus)
+        return false;
+      return 3 * partner.youngs_modulus() / self.youngs_modulus() < s.rigid_disk_limit;
+    }
+
     /// The top-wall displacement between reported states [mm].
     double reported_spacing(const FeCrystalSettings &s)
     {
@@ -104,6 +120,8 @@ namespace softcrystal
         , observer_(observer)
         , n_bodies_(settings.crystal.disks.size())
         , materials_{law_of(settings, Species::large), law_of(settings, Species::small)}
+        , rigid_species_{rigid_species(settings, Species::large),
+                         rigid_species(settings, Species::small)}
         , walls_(Domain::box(settings.crystal.box))
         , bodies_(comm, settings.degree)
         , contact_(boundaries_, bodies_.dofs, MasterSurface::spline_loop, settings.degree,
@@ -126,7 +144,7 @@ namespace softcrystal
         make_mesh();
         setup_system();
         FeCrystalResult result;
-        result.dofs  = bodies_.dof_handler.n_dofs();
+        result.dofs  = bodies_.n_dofs();
         result.cells = bodies_.triangulation.n_active_cells();
 
         const double        height = s_.crystal.box.height;
@@ -163,6 +181,8 @@ namespace softcrystal
             report(state_, double(k + 1) / targets.size(), result);
           }
         bodies_.write_pvd(s_.output_folder, "crystal.pvd");
+        if (bodies_.rank() == 0)
+          write_pvd(s_.output_folder, "rigid_disks.pvd", rigid_records_);
         result.timing = bodies_.timing();
         result.wall_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -273,7 +293,7 @@ namespace softcrystal
         for (unsigned species = 0; species < 2; ++species)
           for (unsigned parity = 0; parity < 2; ++parity)
             {
-              if (s_.crystal.count(Species(species)) == 0)
+              if (s_.crystal.count(Species(species)) == 0 || rigid_species_[species])
                 continue;
               std::filesystem::path file;
               if (bodies_.rank() == 0)
@@ -294,13 +314,15 @@ namespace softcrystal
         std::vector<CrystalBodyMesh> meshes;
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
+            if (is_rigid(b))
+              continue;
             const Disk  &disk     = s_.crystal.disks[b];
             const double shift    = disk.species == Species::large ? 0.0 : 0.5 * a;
             const long   i        = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
                        j          = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
             const unsigned parity = a > 0 ? unsigned(std::abs(i + j) % 2) : 0;
             meshes.push_back(
-                {files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle});
+                {files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle, b});
           }
         read_crystal_mesh(meshes, bodies_.triangulation);
         MPI_Barrier(comm);
@@ -320,12 +342,36 @@ namespace softcrystal
       {
         return materials_[int(s_.crystal.disks[body].species)];
       }
+      bool is_rigid(const unsigned body) const
+      {
+        return rigid_species_[int(s_.crystal.disks[body].species)];
+      }
+
+      /// The rigid disks' dofs (x, y, rotation each), after the mesh's.
+      std::vector<FeBodies::ExtraDof> rigid_dofs() const
+      {
+        std::vector<FeBodies::ExtraDof> extra;
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          if (is_rigid(b))
+            for (unsigned component = 0; component < 3; ++component)
+              extra.push_back(
+                  {Point<2>(s_.crystal.disks[b].x, s_.crystal.disks[b].y), component, b});
+        return extra;
+      }
 
       void setup_system()
       {
         const TimerOutput::Scope scope(bodies_.timer, "setup");
-        bodies_.distribute_dofs();
-        const unsigned        n = bodies_.dof_handler.n_dofs();
+        bodies_.distribute_dofs(rigid_dofs());
+        const unsigned n = bodies_.n_dofs();
+        rigid_disks_.clear();
+        for (unsigned dof = bodies_.dof_handler.n_dofs(); dof < n; dof += 3)
+          {
+            const Disk &disk = s_.crystal.disks[bodies_.dofs.body[dof]];
+            rigid_disks_[bodies_.dofs.body[dof]] =
+                RigidDisk{Point<2>(disk.x, disk.y), disk.radius, {dof, dof + 1, dof + 2}};
+          }
+        contact_.set_rigid_disks(rigid_disks_);
         std::vector<Point<2>> centres;
         for (const auto &disk : s_.crystal.disks)
           centres.emplace_back(disk.x, disk.y);
@@ -336,8 +382,17 @@ namespace softcrystal
               return int(cell->material_id());
             },
             centres);
+        for (const auto &[b, disk] : rigid_disks_) // one node, at the centre (contact_set.h)
+          {
+            BoundaryNode centre;
+            centre.x_dof         = disk.dofs[0];
+            centre.y_dof         = disk.dofs[1];
+            centre.weight        = disk.radius;
+            centre.owned         = bodies_.owned.is_element(disk.dofs[0]);
+            boundaries_[b].nodes = {centre};
+          }
         for (unsigned b = 0; b < n_bodies_; ++b)
-          if (!boundaries_[b].loop.closed())
+          if (!is_rigid(b) && !boundaries_[b].loop.closed())
             throw NumericalError("FE crystal: the boundary of disk " + std::to_string(b) +
                                  " is not one closed curve (mesh)");
         bodies_.constraints.clear();
@@ -352,8 +407,11 @@ namespace softcrystal
         residual_tolerance_ =
             s_.newton_tolerance * soft_modulus_ * r * std::sqrt(double(n_bodies_));
         smallest_spacing_ = INFINITY;
-        for (const auto &b : boundaries_)
-          smallest_spacing_ = std::min(smallest_spacing_, b.node_spacing);
+        for (unsigned b = 0; b < n_bodies_; ++b)
+          if (!is_rigid(b))
+            smallest_spacing_ = std::min(smallest_spacing_, boundaries_[b].node_spacing);
+        for (const auto &[b, disk] : rigid_disks_)
+          boundaries_[b].node_spacing = smallest_spacing_;
 
         solution_.reinit(n);
         reference_.reinit(n);
@@ -367,12 +425,51 @@ namespace softcrystal
       {
         rotation_gauges_.clear();
         for (unsigned b = 0; b < n_bodies_; ++b)
+          if (!is_rigid(b))
+            {
+              const Disk &disk = s_.crystal.disks[b];
+              rotation_gauges_.push_back(make_rotation_gauge(
+                  boundaries_[b], bodies_.dofs.support_point, Point<2>(disk.x, disk.y), disk.radius,
+                  rotation_stiffness(b)));
+            }
+      }
+
+      /// k of a disk's rotation gauge.
+      double rotation_stiffness(const unsigned b) const
+      {
+        const double R = s_.crystal.disks[b].radius;
+        return s_.rotation_stabilisation * plane_modulus(material_of(b), s_.plane) * R * R;
+      }
+
+      /// The rigid disks' stabilisation: the pseudo-viscous term of their
+      /// rigid motion, c/2 (A |dc|^2 + J dtheta^2) about the reference (J =
+      /// A r^2 / 2, the area's polar moment), and the rotation gauge k/2
+      /// (theta - theta_n)^2 about the step's start (as a meshed disk's).
+      void assemble_rigid_disks(const Vector<double> &u, const bool with_matrix, double &energy)
+      {
+        for (const auto &[b, disk] : rigid_disks_)
           {
-            const Disk &disk = s_.crystal.disks[b];
-            rotation_gauges_.push_back(make_rotation_gauge(
-                boundaries_[b], bodies_.dofs.support_point, Point<2>(disk.x, disk.y), disk.radius,
-                s_.rotation_stabilisation * plane_modulus(material_of(b), s_.plane) * disk.radius *
-                    disk.radius));
+            if (!bodies_.owned.is_element(disk.dofs[0]))
+              continue;
+            const double                area      = M_PI * disk.radius * disk.radius;
+            const std::array<double, 3> stiffness = {viscosity_ * area, viscosity_ * area,
+                                                     viscosity_ * area * disk.radius * disk.radius /
+                                                         2};
+            const std::vector<types::global_dof_index> dofs(disk.dofs.begin(), disk.dofs.end());
+            FullMatrix<double>                         local_matrix(3, 3);
+            Vector<double>                             local_rhs(3);
+            for (unsigned i = 0; i < 3; ++i)
+              {
+                const double increment = u[dofs[i]] - reference_[dofs[i]];
+                energy += 0.5 * stiffness[i] * increment * increment;
+                local_rhs(i)       = -stiffness[i] * increment;
+                local_matrix(i, i) = stiffness[i];
+              }
+            const double k = rotation_stiffness(b), rotation = u[dofs[2]] - start_[dofs[2]];
+            energy += 0.5 * k * rotation * rotation;
+            local_rhs(2) -= k * rotation;
+            local_matrix(2, 2) += k;
+            bodies_.distribute(local_matrix, local_rhs, dofs, with_matrix);
           }
       }
 
@@ -381,9 +478,15 @@ namespace softcrystal
       void make_sparsity()
       {
         const TimerOutput::Scope scope(bodies_.timer, "setup (contact sparsity)");
-        const unsigned           n = bodies_.dof_handler.n_dofs();
-        DynamicSparsityPattern   dsp(n, n);
-        DoFTools::make_sparsity_pattern(bodies_.dof_handler, dsp, bodies_.constraints, false);
+        const unsigned           n_mesh = bodies_.dof_handler.n_dofs(), n = bodies_.n_dofs();
+        DynamicSparsityPattern   cells(n_mesh, n_mesh);
+        DoFTools::make_sparsity_pattern(bodies_.dof_handler, cells, bodies_.constraints, false);
+        DynamicSparsityPattern dsp(n, n); // the mesh's dofs, then the rigid disks'
+        for (unsigned row = 0; row < n_mesh; ++row)
+          for (auto entry = cells.begin(row); entry != cells.end(row); ++entry)
+            dsp.add(row, entry->column());
+        for (unsigned dof = n_mesh; dof < n; ++dof)
+          dsp.add(dof, dof);
         contact_.add_couplings(dsp, bodies_.owned, solution_);
         add_rotation_gauge_couplings(rotation_gauges_, dsp);
         bodies_.reinit_matrix(dsp, complete_index_set(n));
@@ -414,7 +517,10 @@ namespace softcrystal
         rule.obstacles   = walls_.walls.size();
         rule.is_slave_of = [this](unsigned a, unsigned b) { return is_slave_of(a, b); };
         rule.penalty_of  = [this](unsigned slave) {
-          const double modulus = plane_modulus(material_of(slave), s_.plane);
+          // A rigid slave (two rigid disks meet) presses like the softest
+          // body: its penalty only sets how far Uzawa starts from the state.
+          const double modulus =
+              is_rigid(slave) ? soft_modulus_ : plane_modulus(material_of(slave), s_.plane);
           return AugmentedPenalty{s_.penalty_factor * modulus / boundaries_[slave].node_spacing,
                                   s_.contact_smoothing * modulus};
         };
@@ -476,8 +582,11 @@ namespace softcrystal
         // frictionless disks have no rotational stiffness, so an
         // extrapolated rotation would keep turning them step after step.
         if (e.valid)
-          assemble_rotation_gauges(rotation_gauges_, u, start_, with_matrix, bodies_,
-                                   e.viscous_energy);
+          {
+            assemble_rotation_gauges(rotation_gauges_, u, start_, with_matrix, bodies_,
+                                     e.viscous_energy);
+            assemble_rigid_disks(u, with_matrix, e.viscous_energy);
+          }
         ContactSums sums;
         if (e.valid)
           {
@@ -869,12 +978,17 @@ namespace softcrystal
             state.centroid_x[b] = moment_x[b] / area[b];
             state.centroid_y[b] = moment_y[b] / area[b];
           }
+        for (const auto &[b, disk] : rigid_disks_)
+          {
+            state.centroid_x[b] = disk.centre[0] + solution_[disk.dofs[0]];
+            state.centroid_y[b] = disk.centre[1] + solution_[disk.dofs[1]];
+          }
       }
 
       // -------------------------------------------------------------- output
       void report(FeCrystalState &state, const double done, FeCrystalResult &result)
       {
-        state.dofs = bodies_.dof_handler.n_dofs();
+        state.dofs = bodies_.n_dofs();
         if (!state.label.empty())
           write_vtu(state.label);
         result.states.push_back(state);
@@ -886,17 +1000,29 @@ namespace softcrystal
       {
         if (s_.output_folder.empty() || !s_.write_vtu)
           return;
+        const double time = stepper_.position() / s_.crystal.box.height;
         bodies_.write_vtu(
-            s_.output_folder, "crystal_" + label, 0, stepper_.position() / s_.crystal.box.height,
-            solution_,
+            s_.output_folder, "crystal_" + label, 0, time, solution_,
             [this](const unsigned body) -> const NeoHookean & { return law_of_body(body); });
+        if (rigid_disks_.empty() || bodies_.rank() != 0)
+          return;
+        std::vector<DrawnRigidDisk> drawn;
+        for (const auto &[b, disk] : rigid_disks_)
+          drawn.push_back({disk.centre[0] + solution_[disk.dofs[0]],
+                           disk.centre[1] + solution_[disk.dofs[1]], disk.radius,
+                           solution_[disk.dofs[2]], b});
+        rigid_records_.emplace_back(
+            time, write_rigid_disks_vtp(drawn, s_.output_folder, "rigid_disks_" + label));
       }
 
       const FeCrystalSettings        &s_;
       const CrystalObserver          &observer_;
       const unsigned                  n_bodies_;
-      const std::array<NeoHookean, 2> materials_; ///< per Species
-      Domain                          walls_;
+      const std::array<NeoHookean, 2> materials_;     ///< per Species
+      const std::array<bool, 2>       rigid_species_; ///< per Species: rigid disks, not meshed
+      std::map<unsigned, RigidDisk>   rigid_disks_;   ///< by body
+      std::vector<std::pair<double, std::string>> rigid_records_; ///< their VTP files, by strain
+      Domain                                      walls_;
 
       FeBodies                   bodies_;
       std::vector<BodyBoundary>  boundaries_;
@@ -959,6 +1085,8 @@ namespace softcrystal
               "friction slip scale = " + short_string(s.friction_slip_scale), "> 0");
       require(s.energy_balance_tolerance >= 0,
               "energy balance tolerance = " + short_string(s.energy_balance_tolerance), ">= 0");
+      require(s.rigid_disk_limit >= 0 && s.rigid_disk_limit < 1,
+              "rigid disk limit = " + short_string(s.rigid_disk_limit), "0 <= limit < 1");
       require(s.broad_phase_margin > 0,
               "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");
     }

@@ -46,6 +46,18 @@
 // then never have matching nodes).  Newton stops at |residual| <= 1e-7
 // E'_soft r sqrt(N) or 1e-4 of the top-wall force (per unit thickness).
 //
+// Much stiffer disks (3 E_soft / E_hard below `rigid_disk_limit`, the
+// contact table stage's rule: the PTFE disks against rubber, 0.1 %) are
+// rigid: not meshed, three dofs each (centre x, y and rotation, numbered
+// after the mesh's), met by the softer bodies' nodes on the exact circle
+// (contact_set.h); their stabilisation is the rigid motion's integral of
+// the pseudo-viscous term, c/2 (A |dc|^2 + (A r^2 / 2) dtheta^2), plus
+// the same rotation gauge k/2 (theta - theta_n)^2.  They have no strain
+// energy, no cells in the VTU output; their centroids are their centres.
+// Two rigid disks meet at one point (penalty as the softest body's, per
+// the disk's radius of contact line; Uzawa as every contact); a rigid
+// disk that nears a wall is not modelled: the broad phase reports it.
+//
 // Forces for the whole cylinder of thickness t [N]; nominal stress =
 // top-wall force / (box width t), strain = top-wall displacement / H.
 // Units: mm, MPa, N, mJ.
@@ -81,6 +93,9 @@ namespace softcrystal
     unsigned refinements   = 0;
     double   neighbour_mesh_coarsening =
         1.13; ///< every other lattice site's mesh is this much coarser
+
+    double rigid_disk_limit = 0.005; ///< a species is a rigid disk (not meshed) when 3 E_other /
+                                     ///< E_this is below this (0: every disk meshed)
 
     double stabilisation          = 1e-2; ///< c = this x E'_soft / r^2
     double rotation_stabilisation = 1;    ///< k = this x E' R^2 on each disk's rotation increment

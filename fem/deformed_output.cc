@@ -1,6 +1,8 @@
 // VTU of a deformed FE body (see deformed_output.h).
 #include "fem/deformed_output.h"
 
+#include "common/files.h"
+
 #include <deal.II/base/mpi.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q.h>
@@ -8,6 +10,8 @@
 #include <deal.II/numerics/data_out.h>
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 namespace softcrystal
 {
@@ -75,5 +79,70 @@ namespace softcrystal
     out.add_data_vector(owner, "mpi_rank");
     out.build_patches(deformed, o.degree, DataOut<2>::curved_inner_cells);
     return out.write_vtu_with_pvtu_record(folder.string() + "/", name, index, comm, 3);
+  }
+
+  std::string write_rigid_disks_vtp(const std::vector<DrawnRigidDisk> &disks,
+                                    const std::filesystem::path &folder, const std::string &name)
+  {
+    constexpr unsigned sides = 64; // of a disk's rim polygon
+    std::ostringstream points, polygons, polygon_offsets, spokes, spoke_offsets, body, rotation;
+    points << std::setprecision(10);
+    unsigned n_points = 0;
+    for (unsigned d = 0; d < disks.size(); ++d)
+      {
+        const DrawnRigidDisk &disk   = disks[d];
+        const unsigned        centre = n_points++;
+        points << disk.x << ' ' << disk.y << " 0\n";
+        for (unsigned k = 0; k < sides; ++k)
+          {
+            const double angle = disk.rotation + 2 * M_PI * k / sides;
+            points << disk.x + disk.radius * std::cos(angle) << ' '
+                   << disk.y + disk.radius * std::sin(angle) << " 0\n";
+            polygons << n_points++ << ' ';
+          }
+        polygon_offsets << (d + 1) * sides << ' ';
+        spokes << centre << ' ' << centre + 1 << ' '; // to the rim point at the rotation
+        spoke_offsets << 2 * (d + 1) << ' ';
+        body << disk.body << ' ';
+        rotation << disk.rotation << ' ';
+      }
+    const auto array = [](const std::string &type, const std::string &name,
+                          const std::string &values) {
+      return "        <DataArray type=\"" + type + "\" Name=\"" + name + "\" format=\"ascii\">" +
+             values + "</DataArray>\n";
+    };
+    // VTK orders cell data lines first, then polygons: each disk twice.
+    std::ostringstream vtp;
+    vtp << "<?xml version=\"1.0\"?>\n"
+        << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+        << "  <PolyData>\n"
+        << "    <Piece NumberOfPoints=\"" << n_points << "\" NumberOfVerts=\"0\" NumberOfLines=\""
+        << disks.size() << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << disks.size() << "\">\n"
+        << "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+           "format=\"ascii\">\n"
+        << points.str() << "        </DataArray>\n      </Points>\n"
+        << "      <CellData Scalars=\"body\">\n"
+        << array("UInt32", "body", body.str() + body.str())
+        << array("Float64", "rotation_rad", rotation.str() + rotation.str())
+        << "      </CellData>\n"
+        << "      <Lines>\n"
+        << array("UInt32", "connectivity", spokes.str())
+        << array("UInt32", "offsets", spoke_offsets.str()) << "      </Lines>\n"
+        << "      <Polys>\n"
+        << array("UInt32", "connectivity", polygons.str())
+        << array("UInt32", "offsets", polygon_offsets.str()) << "      </Polys>\n"
+        << "    </Piece>\n  </PolyData>\n</VTKFile>\n";
+    write_file_atomically(folder / (name + ".vtp"), vtp.str());
+    return name + ".vtp";
+  }
+
+  void write_pvd(const std::filesystem::path &folder, const std::string &name,
+                 const std::vector<std::pair<double, std::string>> &records)
+  {
+    if (folder.empty() || records.empty())
+      return;
+    std::ostringstream out;
+    DataOutBase::write_pvd_record(out, records);
+    write_file_atomically(folder / name, out.str());
   }
 } // namespace softcrystal

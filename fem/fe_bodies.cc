@@ -51,11 +51,21 @@ namespace softcrystal
       throw InputError(folder.string(), "cannot create the output folder", "a writable path");
   }
 
-  void FeBodies::distribute_dofs()
+  void FeBodies::distribute_dofs(const std::vector<ExtraDof> &extra)
   {
     dof_handler.distribute_dofs(fe);
-    owned = dof_handler.locally_owned_dofs();
-    dofs  = make_dof_table(dof_handler, mapping);
+    const unsigned n_mesh = dof_handler.n_dofs();
+    owned                 = IndexSet(n_mesh + extra.size());
+    owned.add_indices(dof_handler.locally_owned_dofs());
+    if (rank_ + 1 == Utilities::MPI::n_mpi_processes(comm_))
+      owned.add_range(n_mesh, n_mesh + extra.size());
+    dofs = make_dof_table(dof_handler, mapping);
+    for (const ExtraDof &dof : extra)
+      {
+        dofs.support_point.push_back(dof.position);
+        dofs.component.push_back(dof.component);
+        dofs.body.push_back(dof.body);
+      }
     rhs.reinit(owned, comm_);
     update.reinit(owned, comm_);
     lambda3.assign(triangulation.n_active_cells() * cell_quadrature.size(), 1.0);
@@ -155,18 +165,18 @@ namespace softcrystal
                            const MaterialOf &material_of)
   {
     const TimerOutput::Scope scope(timer, "output");
-    const DeformedOutput     output{dof_handler, degree_, cell_quadrature, u, material_of, lambda3};
+    Vector<double>           mesh_part(dof_handler.n_dofs()); // without the extra dofs
+    std::copy_n(u.begin(), mesh_part.size(), mesh_part.begin());
+    const DeformedOutput output{dof_handler, degree_,     cell_quadrature,
+                                mesh_part,   material_of, lambda3};
     records_.emplace_back(time, write_deformed_vtu(output, folder, name, index, comm_));
   }
 
   void FeBodies::write_pvd(const std::filesystem::path &folder, const std::string &name)
   {
     const TimerOutput::Scope scope(timer, "output");
-    if (folder.empty() || rank_ != 0 || records_.empty())
-      return;
-    std::ostringstream out;
-    DataOutBase::write_pvd_record(out, records_);
-    write_file_atomically(folder / name, out.str());
+    if (rank_ == 0)
+      softcrystal::write_pvd(folder, name, records_);
   }
 
   std::string FeBodies::timing()

@@ -79,9 +79,21 @@ namespace softcrystal
     /// InputError when it cannot be made.
     static void create_output_folder(const std::filesystem::path &folder);
 
+    /// A degree of freedom outside the mesh (a rigid body's): its
+    /// reference position, vector component and body.
+    struct ExtraDof
+    {
+      dealii::Point<2> position;
+      unsigned         component = 0, body = 0;
+    };
+
     /// After the mesh is read: the dofs, their table (reference position,
-    /// component, body), the vectors and the plane-stress stretches.
-    void distribute_dofs();
+    /// component, body), the vectors and the plane-stress stretches.  The
+    /// `extra` dofs are numbered after the mesh's, owned by the last rank.
+    void distribute_dofs(const std::vector<ExtraDof> &extra = {});
+
+    /// All dofs: the mesh's, then the extra ones.
+    unsigned n_dofs() const { return dofs.body.size(); }
 
     /// The matrix for a new pattern (rows this rank owns, columns from
     /// every rank); MUMPS redoes its analysis.

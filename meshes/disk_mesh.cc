@@ -227,10 +227,9 @@ namespace softcrystal
     std::vector<CellData<2>>                                           cells;
     SubCellData                                                        faces;
     std::map<std::filesystem::path, std::unique_ptr<Triangulation<2>>> read;
-    for (unsigned b = 0; b < bodies.size(); ++b)
+    for (const CrystalBodyMesh &body : bodies)
       {
-        const CrystalBodyMesh &body = bodies[b];
-        auto                  &mesh = read[body.file];
+        auto &mesh = read[body.file];
         if (!mesh)
           {
             mesh = std::make_unique<Triangulation<2>>();
@@ -248,12 +247,12 @@ namespace softcrystal
               return Point<2>(body.centre[0] + c * v[0] - s * v[1],
                               body.centre[1] + s * v[0] + c * v[1]);
             },
-            {0, 1, 2, 3}, b, [](unsigned) { return boundary::contact; },
-            [b](unsigned) { return b + 1; }, vertices, cells, faces);
+            {0, 1, 2, 3}, body.body, [](unsigned) { return boundary::contact; },
+            [&body](unsigned) { return body.body + 1; }, vertices, cells, faces);
       }
     triangulation.create_triangulation(vertices, cells, faces);
-    for (unsigned b = 0; b < bodies.size(); ++b)
-      triangulation.set_manifold(b + 1, SphericalManifold<2>(bodies[b].centre));
+    for (const CrystalBodyMesh &body : bodies)
+      triangulation.set_manifold(body.body + 1, SphericalManifold<2>(body.centre));
   }
 
   void read_disk_mesh(const std::filesystem::path &file, const double radius,

@@ -67,17 +67,19 @@ namespace softcrystal
 
   /// One disk of the FE crystal: its mesh file (write_full_disk_mesh, one
   /// file may serve many disks), where its centre goes and by how much the
-  /// mesh is rotated about it [rad].
+  /// mesh is rotated about it [rad], and its body number.
   struct CrystalBodyMesh
   {
     std::filesystem::path file;
     dealii::Point<2>      centre;
     double                rotation = 0;
+    unsigned              body     = 0; ///< its cells' material id
   };
 
-  /// All disks in one triangulation, nothing shared: disk b has material id
-  /// b, its rim boundary::contact and manifold id b + 1 (a SphericalManifold
-  /// about its centre).
+  /// All disks in one triangulation, nothing shared: the disk of body b has
+  /// material id b, its rim boundary::contact and manifold id b + 1 (a
+  /// SphericalManifold about its centre).  Bodies may be left out (the FE
+  /// crystal's rigid disks are not meshed).
   void read_crystal_mesh(const std::vector<CrystalBodyMesh> &bodies,
                          dealii::Triangulation<2>           &triangulation);
 

@@ -12,7 +12,8 @@
 //   shape_factor.csv   Voronoi shape factors of the deformed centroids
 //   snapshots/         initial, eps05 ... eps25, unloaded: CSV (DEM columns,
 //                      disk centre = centroid of the deformed body), PNG
-//   vtu/crystal.pvd    the deformed crystal with stress (ParaView)
+//   vtu/crystal.pvd    the deformed crystal with stress (ParaView); the
+//                      rigid disks, not meshed, in vtu/rigid_disks.pvd
 //   timing.txt         dofs, cells, wall time, TimerOutput sections (while
 //                      running: disks and dofs)
 //

@@ -356,6 +356,11 @@ namespace softcrystal::parameters
     prm.declare_entry("max step cuts", std::to_string(crystal.max_step_cuts),
                       Patterns::Integer(0, 20),
                       "halvings of a load step before the run fails (last good state saved)");
+    prm.declare_entry("rigid disk limit", exact_string(crystal.rigid_disk_limit),
+                      Patterns::Double(0, 0.99),
+                      "the much stiffer species' disks are rigid (three dofs each, not meshed) "
+                      "when 3 E_soft / E_hard is below this, the table stage's rule (0: every "
+                      "disk meshed)");
   }
 
   void Subsection<FeCrystalSettings>::parse(ParameterHandler &prm, FeCrystalSettings &crystal,
@@ -376,6 +381,7 @@ namespace softcrystal::parameters
     crystal.max_snap_levels       = prm.get_integer("max stabilisation raises");
     crystal.relaxation_stall      = prm.get_integer("relaxation stall iterations");
     crystal.stall_iterations      = prm.get_integer("stall iterations");
+    crystal.rigid_disk_limit      = prm.get_double("rigid disk limit");
   }
 
   void Subsection<OutputSettings>::declare(ParameterHandler &prm)

@@ -2,7 +2,7 @@
 # The test programs without deal.II (common, fit, dem) build and run in seconds; the FE
 # and command-line ones need deal.II and the softcrystal binary.
 include(GoogleTest)
-set(SOFTCRYSTAL_MPI_TESTS contact_tests crystal_tests)
+set(SOFTCRYSTAL_MPI_TESTS fem_tests contact_tests crystal_tests)
 
 function(softcrystal_test name)
   add_executable(${name} ${ARGN})

@@ -225,15 +225,21 @@ TEST(FeCrystalCommand, SmallCrystalReachesTwentyFivePercentAndPairsUpAsTheDem)
   EXPECT_GT(pairs.back(), 0.3);
   EXPECT_TRUE(fs::exists(folder / "fe" / "out" / "snapshots" / "eps25.csv"));
   // Half the stabilisation, through the transformation: the same curve
-  // (measured within 0.6 %) and the pairs at the same strain.
+  // and the pairs at the same strain.  Measured with the PTFE disks rigid
+  // (the default): within 1.0 % at every state but one, 6.25 %, in the
+  // snap at 5-6.25 %, where the stabilisation's viscous force holds 3.3 %
+  // of the stress (meshed PTFE disks: within 0.6 % everywhere).
   const std::vector<double> half_top   = column(half, "stress_kPa"),
                             half_pairs = column(half, "pair_fraction");
   ASSERT_EQ(half_top.size(), top.size());
+  unsigned off_by_more_than_1_5_percent = 0;
   for (std::size_t k = 1; k < top.size(); ++k)
     {
-      EXPECT_NEAR(half_top[k] / top[k], 1, 0.02) << "strain " << strain[k];
+      EXPECT_NEAR(half_top[k] / top[k], 1, 0.04) << "strain " << strain[k];
+      off_by_more_than_1_5_percent += std::abs(half_top[k] / top[k] - 1) > 0.015;
       EXPECT_EQ(half_pairs[k] > 0.3, pairs[k] > 0.3) << "strain " << strain[k];
     }
+  EXPECT_LE(off_by_more_than_1_5_percent, 1u);
   fs::remove_all(folder);
 }
 
@@ -296,8 +302,9 @@ TEST(FeCrystalCommand, SubStepsThatFailAreCarriedByRaisedStabilisationToTheSameC
   // iterations and no step cuts: without raising the stabilisation the
   // run fails at 2 -> 4 %; raised (x 4, 16, 64, then lowered again about
   // the states reached) it must end at the unrestricted run's states.
-  // Measured: within 0.07 %; the unrestricted run itself raises it once,
-  // from 4 to 6 %, where the crystal snaps (its stress doubles).
+  // Measured: within 0.07 %.  (With the PTFE disk meshed the unrestricted
+  // run itself raised it once, from 4 to 6 %, where the crystal snaps: its
+  // stress doubles; with it rigid, the default, it passes unraised.)
   const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_raised";
   fs::remove_all(folder);
   fs::create_directories(folder);
@@ -332,10 +339,10 @@ TEST(FeCrystalCommand, SubStepsThatFailAreCarriedByRaisedStabilisationToTheSameC
   const std::vector<double> raised_substeps = column(raised, "raised_substeps"),
                             fraction        = column(raised, "stabilisation_energy_fraction");
   EXPECT_GE(std::accumulate(raised_substeps.begin(), raised_substeps.end(), 0.0), 2.0);
-  EXPECT_GE(column(free, "raised_substeps").back(), 1.0) << "the snap from 4 to 6 %";
-  // The raised stabilisation dissipates more on the way (measured 21 % of
-  // the strain energy at 6 %, unrestricted 6 %): the path, not the states.
-  EXPECT_LT(fraction.back(), 0.3);
+  // The raised stabilisation dissipates more on the way (measured 41 % of
+  // the strain energy at 6 % with the PTFE disk rigid, 21 % meshed): the
+  // path, not the states.
+  EXPECT_LT(fraction.back(), 0.5);
   fs::remove_all(folder);
 }
 

@@ -9,19 +9,29 @@
 //    + the stabilisation's work, and the latter is a small fraction;
 //  - friction: a disk in a box as wide as it slides down the side walls,
 //    which then carry mu x their normal force (top - bottom wall force);
+//  - rigid disks (the much stiffer species, not meshed) carry the states
+//    of the same disks meshed with PTFE's modulus, meeting rubber and each
+//    other, and a rigid disk near a wall is refused;
 //  - bad settings are refused with a one-line InputError.
 #include "fem/contact_cell.h"
 #include "fem/crystal_fe.h"
+#include "common/errors.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
 
 using namespace softcrystal;
 
 namespace
 {
   const Material rubber{"rubber", 0.0609, 6.05, 1.05e-9};
+  const Material ptfe{"ptfe", 168, 1670, 2.15e-9};
 
   FeCrystalSettings one_disk(const double radius, const double max_strain, const unsigned points)
   {
@@ -153,6 +163,94 @@ TEST(FeCrystal, AFrozenActiveSetReachesTheStatesOfOneDecidedPerEvaluation)
     }
 }
 
+TEST(FeCrystal, RigidDisksCarryTheStatesOfMeshedStiffDisks)
+{
+  // A column: bottom wall, rubber, PTFE, PTFE, rubber, top wall.  PTFE
+  // against rubber, 3 E_rubber / E_ptfe = 0.12 %: the PTFE disks are rigid
+  // by default (three dofs each, not meshed), pressed by the rubber's
+  // nodes on the exact circle and meeting each other at one point
+  // (contact_set.h); meshed (limit 0),
+  // they are two neo-Hookean bodies in node-to-segment contact, whose
+  // spline surfaces overlap by their distance from the circle (measured:
+  // 0.0066 mm on rims of 0.2 r, 0.0003 mm at 0.1 r, where the force is
+  // within 0.07 % of the rigid disks').  At 0.1 r the force through the
+  // column and the PTFE disks' positions agree; the rigid pair touches
+  // at exactly 2 r (its penetration within the Uzawa tolerance).
+  const double      R = 5.1, r = 2.7;
+  FeCrystalSettings s = one_disk(R, 0.04, 4);
+  s.crystal.disks = {Disk{2 * R, R, R, Species::large}, Disk{2 * R, 2 * R + r, r, Species::small},
+                     Disk{2 * R, 2 * R + 3 * r, r, Species::small},
+                     Disk{2 * R, 3 * R + 4 * r, R, Species::large}};
+  s.crystal.box   = {4 * R, 4 * R + 4 * r};
+  s.crystal.material       = {"rubber", "ptfe"};
+  s.crystal.radius         = {R, r};
+  s.materials              = {rubber, ptfe};
+  s.boundary_size          = 0.1;
+  s.stabilisation          = 0.05;
+  s.friction               = 0.01;
+  FeCrystalSettings meshed = s;
+  meshed.rigid_disk_limit  = 0;
+  s.snapshot_step          = 0.02; // the rigid disks' VTK files at 2 and 4 %
+  s.output_folder =
+      std::filesystem::temp_directory_path() / ("softcrystal_rigid_" + std::to_string(::getpid()));
+  const FeCrystalResult rigid_run = run_fe_crystal(s), meshed_run = run_fe_crystal(meshed);
+  {
+    // The rigid disks are drawn: a PolyData file per snapshot, in a PVD.
+    std::ifstream     pvd(s.output_folder / "rigid_disks.pvd");
+    std::ifstream     vtp(s.output_folder / "rigid_disks_eps04.vtp");
+    std::stringstream pvd_text, vtp_text;
+    pvd_text << pvd.rdbuf();
+    vtp_text << vtp.rdbuf();
+    EXPECT_NE(pvd_text.str().find("rigid_disks_eps04.vtp"), std::string::npos) << pvd_text.str();
+    EXPECT_NE(vtp_text.str().find("NumberOfPolys=\"2\""), std::string::npos);
+    EXPECT_NE(vtp_text.str().find("Name=\"body\" format=\"ascii\">1 2 1 2 "), std::string::npos);
+    std::filesystem::remove_all(s.output_folder);
+  }
+  ASSERT_TRUE(rigid_run.failure.empty()) << rigid_run.failure;
+  ASSERT_TRUE(meshed_run.failure.empty()) << meshed_run.failure;
+  ASSERT_EQ(rigid_run.states.size(), meshed_run.states.size());
+  EXPECT_LT(rigid_run.dofs, meshed_run.dofs);
+  EXPECT_EQ(rigid_run.states.back().dofs, rigid_run.dofs);
+  for (std::size_t k = 1; k < rigid_run.states.size(); ++k)
+    {
+      const FeCrystalState &a = rigid_run.states[k], &m = meshed_run.states[k];
+      EXPECT_NEAR(a.elastic_energy_mJ / m.elastic_energy_mJ, 1, 4e-3) << "strain " << a.strain;
+      if (a.strain >= 0.02) // the trapezoid overestimates the first interval
+        EXPECT_NEAR((a.elastic_energy_mJ + a.dissipated_mJ + a.friction_mJ) / a.wall_work_mJ, 1,
+                    0.02)
+            << "strain " << a.strain;
+      EXPECT_NEAR(a.top_force_N / m.top_force_N, 1, 2e-3) << "strain " << a.strain;
+      EXPECT_NEAR(a.bottom_force_N / a.top_force_N, 1, 2e-3) << "strain " << a.strain;
+      for (const unsigned b : {1u, 2u})
+        EXPECT_NEAR(a.centroid_y[b], m.centroid_y[b], 1e-3) << "disk " << b;
+      EXPECT_NEAR(a.centroid_y[2] - a.centroid_y[1], 2 * r, 0.01 * 0.1 * r / 2);
+    }
+}
+
+TEST(FeCrystal, ARigidDiskNearAWallIsRefused)
+{
+  // Contact of a rigid disk with a wall is not modelled: the broad phase
+  // stops the run with a message naming the disk and the wall.
+  FeCrystalSettings s = one_disk(5, 0.1, 2);
+  s.crystal.disks     = {Disk{5, 5, 5, Species::large}, Disk{14, 3, 2.7, Species::small}};
+  s.crystal.box       = {30, 14};
+  s.crystal.material  = {"rubber", "ptfe"};
+  s.crystal.radius    = {5, 2.7};
+  s.materials         = {rubber, ptfe};
+  try
+    {
+      run_fe_crystal(s);
+      ADD_FAILURE() << "the run must stop";
+    }
+  catch (const NumericalError &error)
+    {
+      EXPECT_NE(
+          std::string(error.what()).find("rigid disk 1 comes within the contact margin of wall 2"),
+          std::string::npos)
+          << error.what();
+    }
+}
+
 TEST(FeCrystal, RefusesBadSettings)
 {
   FeCrystalSettings s = one_disk(5, 0.1, 2);
@@ -166,6 +264,9 @@ TEST(FeCrystal, RefusesBadSettings)
   EXPECT_THROW(run_fe_crystal(s), InputError);
   s                           = one_disk(5, 0.1, 2);
   s.snap_stabilisation_factor = 1;
+  EXPECT_THROW(run_fe_crystal(s), InputError);
+  s                  = one_disk(5, 0.1, 2);
+  s.rigid_disk_limit = 1;
   EXPECT_THROW(run_fe_crystal(s), InputError);
   s = one_disk(5, 0.1, 2);
   s.crystal.disks.clear();

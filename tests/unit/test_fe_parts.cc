@@ -10,16 +10,23 @@
 //   - the augmented penalty's weighted energy (fem/augmented_penalty.h):
 //     w Phi(x) / epsilon with and without smoothing, its derivative in the
 //     gap = -w p by central differences;
-//   - the contact set's covering test (fem/contact_set.h).
+//   - the contact set's covering test (fem/contact_set.h), and its rigid
+//     disk master: residual and tangent = derivatives of the contact
+//     energy by central differences, action = reaction.
 #include "fem/augmented_penalty.h"
 #include "fem/contact_set.h"
 #include "fem/load_stepper.h"
 #include "fem/newton.h"
 #include "fem/rotation_gauge.h"
+#include "meshes/disk_mesh.h"
+
+#include <deal.II/dofs/dof_tools.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <memory>
 #include <string>
 
 using namespace softcrystal;
@@ -264,4 +271,183 @@ TEST(ContactSet, CoversHoldsWhenEveryNodeAndFaceOfTheNarrowerSetIsHeld)
   EXPECT_FALSE(ContactSet::covers({narrow}, {wide}));
   EXPECT_FALSE(ContactSet::covers({wide}, {narrow, wall})); // a new pair
   EXPECT_TRUE(ContactSet::covers({wall, wide}, {narrow, wall}));
+}
+
+namespace
+{
+  /// A rubber disk (body 0, R = 5, meshed) pressed onto a rigid disk
+  /// (body 1, r = 2.7, three extra dofs) below it, with friction, at a
+  /// state off the slip start: the contact part of the system alone.
+  struct RubberOnRigidDisk
+  {
+    FeBodies                    bodies{MPI_COMM_WORLD, 2};
+    std::vector<BodyBoundary>   boundaries;
+    std::unique_ptr<ContactSet> contact;
+    dealii::Vector<double>      u, start;
+    unsigned                    n_mesh = 0;
+    const double                R = 5, r = 2.7, overlap = 0.1;
+    double                      friction_energy = 0; ///< of the last energy()
+
+    RubberOnRigidDisk()
+    {
+      const std::filesystem::path file =
+          FeBodies::mesh_file({}, "softcrystal_test_rigid", "disk.msh");
+      FullDiskMeshSettings mesh;
+      mesh.radius        = R;
+      mesh.boundary_size = 0.1;
+      if (bodies.rank() == 0)
+        write_full_disk_mesh(mesh, file);
+      MPI_Barrier(MPI_COMM_WORLD);
+      read_crystal_mesh({{file, dealii::Point<2>(), 0, 0}}, bodies.triangulation);
+      MPI_Barrier(MPI_COMM_WORLD);
+      if (bodies.rank() == 0)
+        std::filesystem::remove(file);
+      const dealii::Point<2> below(0, -(R + r - overlap));
+      bodies.distribute_dofs({{below, 0, 1}, {below, 1, 1}, {below, 2, 1}});
+      n_mesh     = bodies.dof_handler.n_dofs();
+      boundaries = collect_body_boundaries(
+          bodies.dof_handler, bodies.mapping, 2, bodies.dofs.support_point, bodies.owned,
+          [](const auto &, unsigned) { return 0; }, {dealii::Point<2>(), below});
+      bodies.constraints.close();
+      contact = std::make_unique<ContactSet>(
+          boundaries, bodies.dofs, MasterSurface::spline_loop, 2,
+          [](unsigned, const std::array<double, 2> &) { return RigidObstacle::Contact{}; });
+      contact->set_rigid_disks({{1, RigidDisk{below, r, {n_mesh, n_mesh + 1, n_mesh + 2}}}});
+      // Off the slip start: the rubber sheared and turned a little, the
+      // rigid disk moved and turned.
+      const unsigned n = bodies.n_dofs();
+      u.reinit(n);
+      start.reinit(n);
+      for (unsigned dof = 0; dof < n_mesh; ++dof)
+        {
+          const dealii::Point<2> &X = bodies.dofs.support_point[dof];
+          u[dof] = bodies.dofs.component[dof] == 0 ? 0.004 * X[1] + 0.002 : -0.003 * X[0];
+        }
+      u[n_mesh]         = 0.003;
+      u[n_mesh + 1]     = 0.01;
+      u[n_mesh + 2]     = 0.002;
+      start[n_mesh + 2] = -0.001;
+      BroadPhase rule;
+      rule.margin      = 0.5;
+      rule.is_slave_of = [](unsigned a, unsigned) { return a == 0; };
+      rule.penalty_of  = [](unsigned) { return AugmentedPenalty{1.0, 1e-4}; };
+      rule.friction_of = [](unsigned) { return RegularisedCoulomb{0.3, 1e-3}; };
+      contact->set_candidates(contact->broad_phase(u, rule));
+      // Multipliers and friction's pressure from this state.
+      const ContactSet::Pressures p = contact->pressures(u);
+      contact->update_multipliers(p);
+      contact->update_slip_pressures(p, 0, MPI_COMM_WORLD);
+      // The cells' couplings (a node's x with its y) and the contact's.
+      dealii::DynamicSparsityPattern cells(n_mesh, n_mesh), pattern(n, n);
+      dealii::DoFTools::make_sparsity_pattern(bodies.dof_handler, cells);
+      for (unsigned row = 0; row < n_mesh; ++row)
+        for (auto entry = cells.begin(row); entry != cells.end(row); ++entry)
+          pattern.add(row, entry->column());
+      for (unsigned dof = n_mesh; dof < n; ++dof)
+        pattern.add(dof, dof);
+      contact->add_couplings(pattern, bodies.owned, u);
+      bodies.reinit_matrix(pattern, dealii::complete_index_set(n));
+    }
+
+    /// The contact energy (penalty and friction) at v; the residual (and
+    /// the tangent) in bodies.
+    double energy(const dealii::Vector<double> &v, const bool with_matrix,
+                  unsigned *pressed = nullptr)
+    {
+      bodies.begin_assembly(with_matrix);
+      ContactSums sums;
+      contact->assemble(v, start, with_matrix, bodies, sums, {});
+      std::string error;
+      bodies.finish_assembly(with_matrix, true, error);
+      if (pressed)
+        *pressed = sums.active;
+      friction_energy = sums.friction_energy;
+      return sums.energy + sums.friction_energy;
+    }
+  };
+} // namespace
+
+TEST(ContactSet, ARigidDiskMasterIsExactlyTheGradientAndHessianOfItsEnergyAndActionEqualsReaction)
+{
+  // The rigid disk's contact (contact_set.h): the residual is -dE/dv of
+  // the penalty and friction energy by central differences, for the
+  // disk's centre and rotation and for the slave nodes; the tangent is
+  // the residual's derivative; the forces on the disk balance those on
+  // the nodes, and its torque about its centre is the friction's alone.
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "one rank: the residual is read whole";
+  RubberOnRigidDisk cell;
+  unsigned          pressed = 0;
+  cell.energy(cell.u, true, &pressed);
+  ASSERT_GT(pressed, 3u) << "the rubber must press on the rigid disk";
+  const dealii::Vector<double> residual(cell.bodies.rhs);
+  const unsigned               n = cell.bodies.n_dofs();
+  // The slave nodes in contact: those with a contact force.
+  std::vector<unsigned> probed = {cell.n_mesh, cell.n_mesh + 1, cell.n_mesh + 2};
+  for (unsigned dof = 0; dof < cell.n_mesh && probed.size() < 9; ++dof)
+    if (std::abs(residual[dof]) > 1e-3 * std::abs(residual[cell.n_mesh + 1]))
+      probed.push_back(dof);
+  ASSERT_GE(probed.size(), 7u);
+  const double h = 1e-7;
+  for (const unsigned i : probed)
+    {
+      dealii::Vector<double> plus(cell.u), minus(cell.u);
+      plus[i] += h;
+      minus[i] -= h;
+      const double e_plus = cell.energy(plus, false), e_minus = cell.energy(minus, false);
+      EXPECT_NEAR(residual[i], -(e_plus - e_minus) / (2 * h),
+                  1e-6 * std::abs(residual[cell.n_mesh + 1]))
+          << "dof " << i;
+      // The tangent's column i: -d(residual)/dv_i.
+      cell.energy(plus, false);
+      const dealii::Vector<double> r_plus(cell.bodies.rhs);
+      cell.energy(minus, false);
+      const dealii::Vector<double> r_minus(cell.bodies.rhs);
+      cell.energy(cell.u, true);
+      for (const unsigned j : probed)
+        EXPECT_NEAR(cell.bodies.matrix.el(j, i), -(r_plus[j] - r_minus[j]) / (2 * h),
+                    1e-5 * std::abs(cell.bodies.matrix.el(cell.n_mesh + 1, cell.n_mesh + 1)))
+            << "entry " << j << ", " << i;
+    }
+  // Action and reaction (the energy depends on x - c and on their
+  // increments only): the nodes' forces sum to minus the disk's.
+  double fx = 0, fy = 0;
+  for (unsigned dof = 0; dof < cell.n_mesh; ++dof)
+    (cell.bodies.dofs.component[dof] == 0 ? fx : fy) += residual[dof];
+  const double scale = std::abs(residual[cell.n_mesh + 1]);
+  EXPECT_NEAR(fx, -residual[cell.n_mesh], 1e-9 * scale);
+  EXPECT_NEAR(fy, -residual[cell.n_mesh + 1], 1e-9 * scale);
+  EXPECT_LT(residual[cell.n_mesh + 1], 0) << "the rubber pushes the disk down";
+  // Friction turns the disk: the slip includes r dtheta.
+  EXPECT_GT(std::abs(residual[cell.n_mesh + 2]), 1e-4 * scale * cell.r) << "friction must act";
+  EXPECT_EQ(n, cell.n_mesh + 3);
+}
+
+TEST(ContactSet, ARigidDiskSlipsByItsSurfacesMotionAndRollsWithoutSlip)
+{
+  // The slip against a rigid disk is the node's motion against the disk's
+  // surface point, t . (dx - dc) - r dtheta: turned by -a / r under the
+  // rubber (which sits on its top) the disk's surface slides by a, as if
+  // it had moved by a; moved by a and turned by a / r it rolls, and its
+  // top does not slide.  The frictional work follows (mu p |slip| per node,
+  // the contact arc's normals within 10 % of the vertical).
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "one rank";
+  RubberOnRigidDisk cell;
+  cell.start         = cell.u; // slip measured from here
+  const double a     = 0.02;   // >> the slip scale 1e-3
+  const auto   after = [&](const double dx, const double dtheta) {
+    dealii::Vector<double> v(cell.u);
+    v[cell.n_mesh] += dx;
+    v[cell.n_mesh + 2] += dtheta;
+    cell.energy(v, false);
+    return cell.friction_energy;
+  };
+  const double sliding = after(a, 0), turning = after(0, -a / cell.r),
+               rolling = after(a, a / cell.r);
+  ASSERT_GT(sliding, 0);
+  EXPECT_NEAR(turning / sliding, 1, 0.1);
+  EXPECT_GE(turning, sliding * 0.999); // the surface slides by a everywhere, the centre's
+                                       // motion only along each node's tangent
+  EXPECT_LT(rolling, 0.1 * sliding);
 }
