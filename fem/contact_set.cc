@@ -47,16 +47,6 @@ namespace softcrystal
       std::vector<std::array<double, 2>>   x;
     };
 
-    /// Adds a node's friction w D(slip) (AD numbers) to `energy`, its value to `total`.
-    template <typename Number>
-    void add_friction(const RegularisedCoulomb &law, const double w, const Number &slip,
-                      const double pressure, Number &energy, double &total)
-    {
-      const Number friction = w * law.dissipation_potential(slip, pressure);
-      total += Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
-      energy += friction;
-    }
-
     /// A rigid disk's current centre.
     std::array<double, 2> centre_of(const RigidDisk &disk, const Vector<double> &u)
     {
@@ -416,16 +406,6 @@ namespace softcrystal
     system.distribute(local_matrix, local_rhs, dofs, with_matrix);
   }
 
-  ContactSet::NodeEnergyTerms
-  ContactSet::node_energy_terms(const ContactCandidate &c, const unsigned k,
-                                const BoundaryNode &node, const NodeContact &contact,
-                                const AugmentedPenalty &law, const double lambda) const
-  {
-    const double friction_pressure = slip_pressure(c, k);
-    return {node.weight, friction_pressure, c.friction.active() && friction_pressure > 0,
-            law.trial(contact.gap, lambda)};
-  }
-
   void ContactSet::assemble_rigid_disk_node(const ContactCandidate &c, const unsigned k,
                                             const BoundaryNode &node, const NodeContact &contact,
                                             const AugmentedPenalty &law, const double lambda,
@@ -434,56 +414,92 @@ namespace softcrystal
                                             const bool with_matrix, FeBodies &system,
                                             ContactSums &sums) const
   {
-    // Variables: the slave node's position, the disk's centre and rotation
-    // (and a rigid slave's rotation: its node is its centre, its surface
-    // point r_s n nearer).
+    // Variables v: the slave node's position x, the disk's centre c and
+    // rotation theta (and a rigid slave's rotation: its node is its centre,
+    // its surface point r_s n nearer).  In closed form, with d = x - c,
+    // rho = |d|, n = d / rho, t = (-n_y, n_x), P = t t^T:
+    //   g = rho - r - r_s,          dg/dv = (n, -n, 0, 0),
+    //   d2g/dx2 = P / rho (x and c blocks with signs);
+    //   s = t . (d - d0) - r dtheta - r_s dtheta_s (d0 at the slip start),
+    //   ds/dv = (q, -q, -r, -r_s),  q = t (n . d0) / rho,
+    //   d2s/dd2 = [(t . d0) P - (n . d0)(n t^T + t n^T)] / rho^2;
+    // residual w p dg/dv + w tau ds/dv, tangent w k_n dg dg^T - w p d2g
+    // + w k_t ds ds^T - w tau d2s (tau = -dD/ds, k_t = d2D/ds2).
     const RigidDisk                     &disk   = *rigid_disk(unsigned(c.master));
     const RigidDisk                     *rigid  = rigid_disk(c.slave);
     const std::array<double, 2>          centre = centre_of(disk, u);
     std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof, disk.dofs[0], disk.dofs[1],
                                                  disk.dofs[2]};
-    std::vector<double>                  values = {contact.x[0], contact.x[1], centre[0], centre[1],
-                                                   u[disk.dofs[2]]};
-    const double                         slave_radius = rigid ? rigid->radius : 0.0;
     if (rigid)
+      dofs.push_back(rigid->dofs[2]);
+    const unsigned     n_v = dofs.size();
+    const double       w   = node.weight;
+    const Tensor<1, 2> d{{contact.x[0] - centre[0], contact.x[1] - centre[1]}};
+    const double       rho = d.norm();
+    const Tensor<1, 2> n   = d / rho;
+    const Tensor<1, 2> t{{-n[1], n[0]}};
+    const double p = law.pressure(contact.gap, lambda), k_n = law.stiffness(contact.gap, lambda);
+    std::vector<double> dg(n_v, 0.0), ds(n_v, 0.0);
+    for (unsigned i = 0; i < 2; ++i)
       {
-        dofs.push_back(rigid->dofs[2]);
-        values.push_back(u[rigid->dofs[2]]);
+        dg[i]     = n[i];
+        dg[2 + i] = -n[i];
       }
-    const double                slave_rotation_start = rigid ? slip_start[rigid->dofs[2]] : 0.0;
-    const std::array<double, 2> node_start =
-        current_position(support_point_, node.x_dof, node.y_dof, slip_start);
-    const std::array<double, 2> centre_start   = centre_of(disk, slip_start);
-    const double                rotation_start = slip_start[disk.dofs[2]];
-    const auto [w, friction_pressure, with_friction, trial_at_gap] =
-        node_energy_terms(c, k, node, contact, law, lambda);
-    Vector<double>     gradient;
-    FullMatrix<double> hessian;
-    differentiate_energy(
-        values,
-        [&](const auto &v) -> typename std::decay_t<decltype(v)>::value_type {
-          using Number = typename std::decay_t<decltype(v)>::value_type;
-          using std::sqrt;
-          const Number dx       = v[0] - v[2];
-          const Number dy       = v[1] - v[3];
-          const Number distance = sqrt(dx * dx + dy * dy);
-          const Number trial    = lambda - law.epsilon * (distance - disk.radius - slave_radius);
-          Number       energy   = law.weighted_potential_of_trial(w, trial, trial_at_gap);
-          if (with_friction)
-            {
-              // The node's motion against the disk's surface point under it.
-              const Number slip =
-                  (-dy * ((v[0] - node_start[0]) - (v[2] - centre_start[0])) +
-                   dx * ((v[1] - node_start[1]) - (v[3] - centre_start[1]))) /
-                      distance -
-                  disk.radius * (v[4] - rotation_start) -
-                  (rigid ? slave_radius * (v[5] - slave_rotation_start) : Number(0.0));
-              add_friction(c.friction, w, slip, friction_pressure, energy, sums.friction_energy);
-            }
-          return energy;
-        },
-        with_matrix, gradient, hessian);
-    system.distribute(hessian, gradient, dofs, with_matrix);
+    // The (x, c) blocks of a 2 x 2 second derivative: +H, -H, -H, +H.
+    const auto add_blocks = [](FullMatrix<double> &m, const Tensor<2, 2> &h, const double f) {
+      for (unsigned i = 0; i < 2; ++i)
+        for (unsigned j = 0; j < 2; ++j)
+          {
+            m(i, j) += f * h[i][j];
+            m(2 + i, 2 + j) += f * h[i][j];
+            m(i, 2 + j) -= f * h[i][j];
+            m(2 + i, j) -= f * h[i][j];
+          }
+    };
+    const Tensor<2, 2> projector = outer_product(t, t);
+    Vector<double>     rhs(n_v);
+    FullMatrix<double> matrix(n_v, n_v);
+    for (unsigned i = 0; i < n_v; ++i)
+      {
+        rhs(i) = w * p * dg[i];
+        for (unsigned j = 0; j < n_v; ++j)
+          matrix(i, j) = w * k_n * dg[i] * dg[j];
+      }
+    add_blocks(matrix, projector / rho, -w * p);
+    const double friction_pressure = slip_pressure(c, k);
+    if (c.friction.active() && friction_pressure > 0)
+      {
+        const std::array<double, 2> node_start =
+            current_position(support_point_, node.x_dof, node.y_dof, slip_start);
+        const std::array<double, 2> centre_start = centre_of(disk, slip_start);
+        const Tensor<1, 2> d0{{node_start[0] - centre_start[0], node_start[1] - centre_start[1]}};
+        const double       slip =
+            t * (d - d0) - disk.radius * (u[disk.dofs[2]] - slip_start[disk.dofs[2]]) -
+            (rigid ? rigid->radius * (u[rigid->dofs[2]] - slip_start[rigid->dofs[2]]) : 0.0);
+        const Tensor<1, 2> q = t * (n * d0) / rho;
+        for (unsigned i = 0; i < 2; ++i)
+          {
+            ds[i]     = q[i];
+            ds[2 + i] = -q[i];
+          }
+        ds[4] = -disk.radius;
+        if (rigid)
+          ds[5] = -rigid->radius;
+        const double tau = c.friction.traction(slip, friction_pressure),
+                     k_t = c.friction.stiffness(slip, friction_pressure);
+        sums.friction_energy += w * c.friction.dissipation_potential(slip, friction_pressure);
+        for (unsigned i = 0; i < n_v; ++i)
+          {
+            rhs(i) += w * tau * ds[i];
+            for (unsigned j = 0; j < n_v; ++j)
+              matrix(i, j) += w * k_t * ds[i] * ds[j];
+          }
+        const Tensor<2, 2> slip_curvature =
+            ((t * d0) * projector - (n * d0) * (outer_product(n, t) + outer_product(t, n))) /
+            (rho * rho);
+        add_blocks(matrix, slip_curvature, -w * tau);
+      }
+    system.distribute(matrix, rhs, dofs, with_matrix);
   }
 
   void ContactSet::assemble_segment_node(const ContactCandidate &c, const unsigned k,
@@ -501,8 +517,10 @@ namespace softcrystal
     dofs.insert(dofs.end(), points.dofs.begin(), points.dofs.end());
     for (const auto &x : points.x)
       positions.insert(positions.end(), x.begin(), x.end());
-    const auto [w, friction_pressure, with_friction, trial_at_gap] =
-        node_energy_terms(c, k, node, contact, law, lambda);
+    const double       w                 = node.weight;
+    const double       friction_pressure = slip_pressure(c, k);
+    const bool         with_friction     = c.friction.active() && friction_pressure > 0;
+    const double       trial_at_gap      = law.trial(contact.gap, lambda);
     Vector<double>     gradient;
     FullMatrix<double> hessian;
     with_shape(master, surface_, contact.segment, [&](const auto &shape) {
@@ -518,7 +536,11 @@ namespace softcrystal
                     shape, ad.xi, ad.slave, ad.nodes,
                     current_position(support_point_, node.x_dof, node.y_dof, slip_start),
                     master_points(master, surface_, contact.segment, support_point_, slip_start).x);
-                add_friction(c.friction, w, slip, friction_pressure, energy, sums.friction_energy);
+                const Number friction =
+                    w * c.friction.dissipation_potential(slip, friction_pressure);
+                sums.friction_energy +=
+                    Differentiation::AD::ADNumberTraits<Number>::get_scalar_value(friction);
+                energy += friction;
               }
             return energy;
           },

@@ -244,17 +244,6 @@ namespace softcrystal
                                 double lambda, double p, const dealii::Vector<double> &slip_start,
                                 bool with_matrix, FeBodies &system, ContactSums &sums,
                                 double &tangential_traction) const;
-    /// What a node's AD energy needs: its weight, friction's frozen
-    /// pressure and whether friction acts, the penalty's trial at the gap.
-    struct NodeEnergyTerms
-    {
-      double weight, friction_pressure;
-      bool   with_friction;
-      double trial_at_gap;
-    };
-    NodeEnergyTerms node_energy_terms(const ContactCandidate &c, unsigned k,
-                                      const BoundaryNode &node, const NodeContact &contact,
-                                      const AugmentedPenalty &law, double lambda) const;
     void assemble_rigid_disk_node(const ContactCandidate &c, unsigned k, const BoundaryNode &node,
                                   const NodeContact &contact, const AugmentedPenalty &law,
                                   double lambda, const dealii::Vector<double> &u,

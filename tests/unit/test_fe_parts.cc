@@ -11,8 +11,9 @@
 //     w Phi(x) / epsilon with and without smoothing, its derivative in the
 //     gap = -w p by central differences;
 //   - the contact set's covering test (fem/contact_set.h), and its rigid
-//     disk master: residual and tangent = derivatives of the contact
-//     energy by central differences, action = reaction.
+//     disk master (and two rigid disks' point contact): residual and
+//     tangent = derivatives of the contact energy by central differences,
+//     action = reaction, rolling without slip.
 #include "fem/augmented_penalty.h"
 #include "fem/contact_set.h"
 #include "fem/load_stepper.h"
@@ -26,6 +27,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -288,7 +290,9 @@ namespace
     const double                R = 5, r = 2.7, overlap = 0.1;
     double                      friction_energy = 0; ///< of the last energy()
 
-    RubberOnRigidDisk()
+    /// `neighbour`: a second rigid disk (body 2) beside the first, in
+    /// contact with it (the rigid-rigid point contact).
+    explicit RubberOnRigidDisk(const bool neighbour = false)
     {
       const std::filesystem::path file =
           FeBodies::mesh_file({}, "softcrystal_test_rigid", "disk.msh");
@@ -302,17 +306,37 @@ namespace
       MPI_Barrier(MPI_COMM_WORLD);
       if (bodies.rank() == 0)
         std::filesystem::remove(file);
-      const dealii::Point<2> below(0, -(R + r - overlap));
-      bodies.distribute_dofs({{below, 0, 1}, {below, 1, 1}, {below, 2, 1}});
+      const dealii::Point<2>          below(0, -(R + r - overlap)), beside(2 * r - 0.05, below[1]);
+      std::vector<FeBodies::ExtraDof> extra;
+      std::vector<dealii::Point<2>>   centres = {dealii::Point<2>(), below};
+      if (neighbour)
+        centres.push_back(beside);
+      for (unsigned b = 1; b < centres.size(); ++b)
+        for (unsigned component = 0; component < 3; ++component)
+          extra.push_back({centres[b], component, b});
+      bodies.distribute_dofs(extra);
       n_mesh     = bodies.dof_handler.n_dofs();
       boundaries = collect_body_boundaries(
           bodies.dof_handler, bodies.mapping, 2, bodies.dofs.support_point, bodies.owned,
-          [](const auto &, unsigned) { return 0; }, {dealii::Point<2>(), below});
+          [](const auto &, unsigned) { return 0; }, centres);
       bodies.constraints.close();
       contact = std::make_unique<ContactSet>(
           boundaries, bodies.dofs, MasterSurface::spline_loop, 2,
           [](unsigned, const std::array<double, 2> &) { return RigidObstacle::Contact{}; });
-      contact->set_rigid_disks({{1, RigidDisk{below, r, {n_mesh, n_mesh + 1, n_mesh + 2}}}});
+      std::map<unsigned, RigidDisk> disks;
+      for (unsigned b = 1; b < centres.size(); ++b)
+        {
+          const unsigned first = n_mesh + 3 * (b - 1);
+          disks[b]             = RigidDisk{centres[b], r, {first, first + 1, first + 2}};
+          BoundaryNode centre; // a rigid slave's node (contact_set.h)
+          centre.x_dof               = first;
+          centre.y_dof               = first + 1;
+          centre.weight              = r;
+          centre.owned               = true;
+          boundaries[b].nodes        = {centre};
+          boundaries[b].node_spacing = 0.1;
+        }
+      contact->set_rigid_disks(disks);
       // Off the slip start: the rubber sheared and turned a little, the
       // rigid disk moved and turned.
       const unsigned n = bodies.n_dofs();
@@ -327,6 +351,13 @@ namespace
       u[n_mesh + 1]     = 0.01;
       u[n_mesh + 2]     = 0.002;
       start[n_mesh + 2] = -0.001;
+      if (neighbour)
+        {
+          u[n_mesh + 3]     = -0.002;
+          u[n_mesh + 4]     = 0.004;
+          u[n_mesh + 5]     = 0.003;
+          start[n_mesh + 5] = 0.001;
+        }
       BroadPhase rule;
       rule.margin      = 0.5;
       rule.is_slave_of = [](unsigned a, unsigned) { return a == 0; };
@@ -376,18 +407,19 @@ TEST(ContactSet, ARigidDiskMasterIsExactlyTheGradientAndHessianOfItsEnergyAndAct
   // the nodes, and its torque about its centre is the friction's alone.
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
     GTEST_SKIP() << "one rank: the residual is read whole";
-  RubberOnRigidDisk cell;
+  RubberOnRigidDisk cell(true);
   unsigned          pressed = 0;
   cell.energy(cell.u, true, &pressed);
-  ASSERT_GT(pressed, 3u) << "the rubber must press on the rigid disk";
+  ASSERT_GT(pressed, 4u) << "the rubber must press on the rigid disk, it on its neighbour";
   const dealii::Vector<double> residual(cell.bodies.rhs);
   const unsigned               n = cell.bodies.n_dofs();
   // The slave nodes in contact: those with a contact force.
-  std::vector<unsigned> probed = {cell.n_mesh, cell.n_mesh + 1, cell.n_mesh + 2};
-  for (unsigned dof = 0; dof < cell.n_mesh && probed.size() < 9; ++dof)
+  std::vector<unsigned> probed = {cell.n_mesh,     cell.n_mesh + 1, cell.n_mesh + 2,
+                                  cell.n_mesh + 3, cell.n_mesh + 4, cell.n_mesh + 5};
+  for (unsigned dof = 0; dof < cell.n_mesh && probed.size() < 12; ++dof)
     if (std::abs(residual[dof]) > 1e-3 * std::abs(residual[cell.n_mesh + 1]))
       probed.push_back(dof);
-  ASSERT_GE(probed.size(), 7u);
+  ASSERT_GE(probed.size(), 10u);
   const double h = 1e-7;
   for (const unsigned i : probed)
     {
@@ -409,18 +441,21 @@ TEST(ContactSet, ARigidDiskMasterIsExactlyTheGradientAndHessianOfItsEnergyAndAct
                     1e-5 * std::abs(cell.bodies.matrix.el(cell.n_mesh + 1, cell.n_mesh + 1)))
             << "entry " << j << ", " << i;
     }
-  // Action and reaction (the energy depends on x - c and on their
-  // increments only): the nodes' forces sum to minus the disk's.
+  // Action and reaction (the energy depends on differences of positions
+  // and their increments only): all forces sum to zero, and the
+  // neighbour is pushed away from the first disk.
   double fx = 0, fy = 0;
   for (unsigned dof = 0; dof < cell.n_mesh; ++dof)
     (cell.bodies.dofs.component[dof] == 0 ? fx : fy) += residual[dof];
   const double scale = std::abs(residual[cell.n_mesh + 1]);
-  EXPECT_NEAR(fx, -residual[cell.n_mesh], 1e-9 * scale);
-  EXPECT_NEAR(fy, -residual[cell.n_mesh + 1], 1e-9 * scale);
+  EXPECT_NEAR(fx + residual[cell.n_mesh] + residual[cell.n_mesh + 3], 0, 1e-9 * scale);
+  EXPECT_NEAR(fy + residual[cell.n_mesh + 1] + residual[cell.n_mesh + 4], 0, 1e-9 * scale);
+  EXPECT_GT(residual[cell.n_mesh + 3], 0.01 * scale) << "the rigid pair must press";
+  EXPECT_GT(std::abs(residual[cell.n_mesh + 5]), 1e-4 * scale * cell.r) << "its friction turns it";
   EXPECT_LT(residual[cell.n_mesh + 1], 0) << "the rubber pushes the disk down";
   // Friction turns the disk: the slip includes r dtheta.
   EXPECT_GT(std::abs(residual[cell.n_mesh + 2]), 1e-4 * scale * cell.r) << "friction must act";
-  EXPECT_EQ(n, cell.n_mesh + 3);
+  EXPECT_EQ(n, cell.n_mesh + 6);
 }
 
 TEST(ContactSet, ARigidDiskSlipsByItsSurfacesMotionAndRollsWithoutSlip)
