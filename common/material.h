@@ -34,6 +34,11 @@ namespace softcrystal
       return (3 * bulk_modulus - 2 * G) / (2 * (3 * bulk_modulus + G));
     }
 
+    bool same_law_as(const Material &other) const
+    {
+      return c1 == other.c1 && bulk_modulus == other.bulk_modulus;
+    }
+
     /// Throws InputError naming `where`/<parameter> if a value is unusable.
     void validate(const std::string &where) const
     {
@@ -52,4 +57,19 @@ namespace softcrystal
       within(density, "density", 1e-13, 1e-7, "t/mm^3");
     }
   };
+
+  /// The estimated force error of taking `hard` rigid against `soft`, 3
+  /// E_soft / E_hard (the stiffer body's share of a contact's compliance).
+  inline double rigid_partner_error(const Material &soft, const Material &hard)
+  {
+    return 3 * soft.youngs_modulus() / hard.youngs_modulus();
+  }
+
+  /// Whether `hard` is taken rigid against `soft` (the contact table
+  /// stage's rule, and the FE crystal's): another law, whose error is
+  /// below `limit`.
+  inline bool taken_rigid(const Material &soft, const Material &hard, const double limit)
+  {
+    return !soft.same_law_as(hard) && rigid_partner_error(soft, hard) < limit;
+  }
 } // namespace softcrystal

@@ -47,12 +47,6 @@ namespace softcrystal
       std::vector<std::array<double, 2>>   x;
     };
 
-    /// A rigid disk's current centre.
-    std::array<double, 2> centre_of(const RigidDisk &disk, const Vector<double> &u)
-    {
-      return {disk.centre[0] + u[disk.dofs[0]], disk.centre[1] + u[disk.dofs[1]]};
-    }
-
     double held(const ContactSet::Pressures &values, const ContactSet::Key &key)
     {
       const auto it = values.find(key);
@@ -121,7 +115,7 @@ namespace softcrystal
         box[b].add(position(node));
     for (const auto &[b, disk] : rigid_disks_)
       {
-        const std::array<double, 2> c = centre_of(disk, u);
+        const std::array<double, 2> c = disk.centre_at(u);
         box[b].add({c[0] - disk.radius, c[1] - disk.radius});
         box[b].add({c[0] + disk.radius, c[1] + disk.radius});
         for (unsigned o = 0; o < rule.obstacles; ++o)
@@ -174,7 +168,7 @@ namespace softcrystal
           found.push_back(std::move(c));
         }
     for (unsigned b = 0; b < n_bodies; ++b)
-      for (unsigned o = 0; o < rule.obstacles && !rigid_disk(b); ++o)
+      for (unsigned o = 0; o < rule.obstacles && !rigid_disk(b); ++o) // rigid ones: refused above
         {
           ContactCandidate c;
           c.slave  = b;
@@ -252,16 +246,12 @@ namespace softcrystal
       }
     if (const RigidDisk *disk = rigid_disk(unsigned(c.master)))
       {
-        const std::array<double, 2> centre = centre_of(*disk, u);
+        const std::array<double, 2> centre = disk->centre_at(u);
         const Tensor<1, 2>          from{{contact.x[0] - centre[0], contact.x[1] - centre[1]}};
         const double                distance = from.norm();
         const RigidDisk            *slave    = rigid_disk(c.slave); // its node: the centre
         contact.gap    = distance - disk->radius - (slave ? slave->radius : 0.0);
-        contact.normal = from / distance;
-        for (unsigned i = 0; i < 2; ++i)
-          for (unsigned j = 0; j < 2; ++j)
-            contact.normal_derivative[i][j] =
-                ((i == j) - contact.normal[i] * contact.normal[j]) / distance;
+        contact.normal = from / distance; // its derivative: assemble_rigid_disk_node
         return contact;
       }
     // The closest master segment over the candidate faces (those the node
@@ -427,7 +417,7 @@ namespace softcrystal
     // + w k_t ds ds^T - w tau d2s (tau = -dD/ds, k_t = d2D/ds2).
     const RigidDisk                     &disk   = *rigid_disk(unsigned(c.master));
     const RigidDisk                     *rigid  = rigid_disk(c.slave);
-    const std::array<double, 2>          centre = centre_of(disk, u);
+    const std::array<double, 2>          centre = disk.centre_at(u);
     std::vector<types::global_dof_index> dofs = {node.x_dof, node.y_dof, disk.dofs[0], disk.dofs[1],
                                                  disk.dofs[2]};
     if (rigid)
@@ -471,7 +461,7 @@ namespace softcrystal
       {
         const std::array<double, 2> node_start =
             current_position(support_point_, node.x_dof, node.y_dof, slip_start);
-        const std::array<double, 2> centre_start = centre_of(disk, slip_start);
+        const std::array<double, 2> centre_start = disk.centre_at(slip_start);
         const Tensor<1, 2> d0{{node_start[0] - centre_start[0], node_start[1] - centre_start[1]}};
         const double       slip =
             t * (d - d0) - disk.radius * (u[disk.dofs[2]] - slip_start[disk.dofs[2]]) -

@@ -78,6 +78,12 @@ namespace softcrystal
     dealii::Point<2>                               centre; ///< reference [mm]
     double                                         radius = 0;
     std::array<dealii::types::global_dof_index, 3> dofs{}; ///< x, y [mm], rotation [rad]
+
+    /// The current centre at displacements u.
+    std::array<double, 2> centre_at(const dealii::Vector<double> &u) const
+    {
+      return {centre[0] + u[dofs[0]], centre[1] + u[dofs[1]]};
+    }
   };
 
   /// The gap of one slave node at the current displacements.

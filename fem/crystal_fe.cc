@@ -98,10 +98,7 @@ namespace softcrystal
       const Species other = species == Species::large ? Species::small : Species::large;
       if (s.crystal.count(species) == 0 || s.crystal.count(other) == 0)
         return false;
-      const Material &self = s.materials[int(species)], &partner = s.materials[int(other)];
-      if (self.c1 == partner.c1 && self.bulk_modulus == partner.bulk_modulus)
-        return false;
-      return 3 * partner.youngs_modulus() / self.youngs_modulus() < s.rigid_disk_limit;
+      return taken_rigid(s.materials[int(other)], s.materials[int(species)], s.rigid_disk_limit);
     }
 
     /// The top-wall displacement between reported states [mm].
@@ -980,8 +977,9 @@ namespace softcrystal
           }
         for (const auto &[b, disk] : rigid_disks_)
           {
-            state.centroid_x[b] = disk.centre[0] + solution_[disk.dofs[0]];
-            state.centroid_y[b] = disk.centre[1] + solution_[disk.dofs[1]];
+            const std::array<double, 2> centre = disk.centre_at(solution_);
+            state.centroid_x[b]                = centre[0];
+            state.centroid_y[b]                = centre[1];
           }
       }
 
@@ -1008,9 +1006,10 @@ namespace softcrystal
           return;
         std::vector<DrawnRigidDisk> drawn;
         for (const auto &[b, disk] : rigid_disks_)
-          drawn.push_back({disk.centre[0] + solution_[disk.dofs[0]],
-                           disk.centre[1] + solution_[disk.dofs[1]], disk.radius,
-                           solution_[disk.dofs[2]], b});
+          {
+            const std::array<double, 2> centre = disk.centre_at(solution_);
+            drawn.push_back({centre[0], centre[1], disk.radius, solution_[disk.dofs[2]], b});
+          }
         rigid_records_.emplace_back(
             time, write_rigid_disks_vtp(drawn, s_.output_folder, "rigid_disks_" + label));
       }

@@ -42,22 +42,6 @@ namespace softcrystal
 
   namespace internal
   {
-    /// -dE/dv (and d2E/dv2 if `stiffness`) of `energy(v)` at `values`,
-    /// v in AD numbers of the given kind.
-    template <dealii::Differentiation::AD::NumberTypes kind, typename Energy>
-    void differentiate_energy(const std::vector<double> &values, const Energy &energy,
-                              dealii::Vector<double> &force, dealii::FullMatrix<double> *stiffness)
-    {
-      typename dealii::Differentiation::AD::EnergyFunctional<kind, double> helper(values.size());
-      helper.register_dof_values(values);
-      helper.register_energy_functional(energy(helper.get_sensitive_dof_values()));
-      force.reinit(values.size());
-      helper.compute_residual(force);
-      force *= -1.0;
-      if (stiffness)
-        helper.compute_linearization(*stiffness);
-    }
-
     template <dealii::Differentiation::AD::NumberTypes kind, typename Segment, typename Energy>
     void differentiate_node_to_segment(const Segment &segment, const double xi,
                                        const bool on_segment, const std::vector<double> &positions,
@@ -66,40 +50,25 @@ namespace softcrystal
     {
       using Contact = NodeToSegmentAD<kind>;
       using Number  = typename Contact::Number;
-      differentiate_energy<kind>(
-          positions,
-          [&](const std::vector<Number> &ad) -> Number {
-            Contact contact;
-            contact.slave = {ad[0], ad[1]};
-            for (unsigned m = 1; 2 * m + 1 < ad.size(); ++m)
-              contact.nodes.push_back({ad[2 * m], ad[2 * m + 1]});
-            contact.xi =
-                on_segment ? closest_parameter(segment, Number(xi), contact.slave, contact.nodes, 2)
-                           : Number(xi);
-            contact.gap = segment_gap(segment, contact.xi, contact.slave, contact.nodes);
-            return energy(contact);
-          },
-          force, stiffness);
+      typename Contact::Helper helper(positions.size());
+      helper.register_dof_values(positions);
+      const std::vector<Number> &ad = helper.get_sensitive_dof_values();
+      Contact                    contact;
+      contact.slave = {ad[0], ad[1]};
+      for (unsigned m = 1; 2 * m + 1 < ad.size(); ++m)
+        contact.nodes.push_back({ad[2 * m], ad[2 * m + 1]});
+      contact.xi  = on_segment
+                        ? closest_parameter(segment, Number(xi), contact.slave, contact.nodes, 2)
+                        : Number(xi);
+      contact.gap = segment_gap(segment, contact.xi, contact.slave, contact.nodes);
+      helper.register_energy_functional(energy(contact));
+      force.reinit(positions.size());
+      helper.compute_residual(force);
+      force *= -1.0;
+      if (stiffness)
+        helper.compute_linearization(*stiffness);
     }
   } // namespace internal
-
-  /// The residual -dE/dv and tangent d2E/dv2 of a caller's energy of a few
-  /// variables, `energy(v)` a generic callable of a `std::vector` of AD
-  /// numbers returning one (first-order numbers without the matrix: the
-  /// stiffness is then zero).
-  template <typename Energy>
-  void differentiate_energy(const std::vector<double> &values, const Energy &energy,
-                            const bool with_matrix, dealii::Vector<double> &force,
-                            dealii::FullMatrix<double> &stiffness)
-  {
-    using dealii::Differentiation::AD::NumberTypes;
-    stiffness.reinit(values.size(), values.size());
-    if (with_matrix)
-      internal::differentiate_energy<NumberTypes::sacado_dfad_dfad>(values, energy, force,
-                                                                    &stiffness);
-    else
-      internal::differentiate_energy<NumberTypes::sacado_dfad>(values, energy, force, nullptr);
-  }
 
   /// `energy(contact)` returns the energy as a `NodeToSegmentAD<kind>::Number`
   /// (typed: a Sacado expression must not outlive its operands).  Without

@@ -106,15 +106,14 @@ namespace softcrystal
           const double    hard_r = a_softer ? kind.radius_b : kind.radius_a;
           c.body                 = soft;
           c.radius               = soft_r;
-          const double share     = 3 * soft.youngs_modulus() / hard.youngs_modulus();
-          const bool   same      = soft.c1 == hard.c1 && soft.bulk_modulus == hard.bulk_modulus;
-          if (!same && share < scene.fe.rigid_limit)
+          if (taken_rigid(soft, hard, scene.fe.rigid_limit))
             {
               c.obstacle.radius = hard_r;
               plan.label        = body_label(soft.name, soft_r) + "-rigid" + short_string(hard_r);
               std::ostringstream note;
               note << hard.name << " taken rigid (est. force error 3 E_" << soft.name << "/E_"
-                   << hard.name << " = " << std::setprecision(2) << 100 * share << " %)";
+                   << hard.name << " = " << std::setprecision(2)
+                   << 100 * rigid_partner_error(soft, hard) << " %)";
               plan.note = note.str();
             }
           else
