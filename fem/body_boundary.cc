@@ -130,6 +130,7 @@ namespace softcrystal
     std::vector<BodyBoundary>                                bodies(centres.size());
     std::vector<std::map<types::global_dof_index, unsigned>> node_of_x_dof(centres.size());
     std::vector<double>                                      smallest(centres.size(), INFINITY);
+    std::vector<double>                                      longest(centres.size(), 0.0);
     std::vector<types::global_dof_index>                     face_dofs(fe.n_dofs_per_face());
     for (const auto &cell : dof_handler.active_cell_iterators())
       for (const unsigned f : cell->face_indices())
@@ -164,6 +165,7 @@ namespace softcrystal
           face.owned = cell->is_locally_owned();
           bodies[b].faces.push_back(face);
           smallest[b] = std::min(smallest[b], length);
+          longest[b]  = std::max(longest[b], length);
 
           face_values.reinit(cell, f);
           for (unsigned q = 0; q < lobatto.size(); ++q)
@@ -189,6 +191,7 @@ namespace softcrystal
     for (unsigned b = 0; b < bodies.size(); ++b)
       {
         bodies[b].node_spacing = smallest[b] / degree;
+        bodies[b].longest_face = longest[b];
         bodies[b].loop         = surface_loop(bodies[b], node_of_x_dof[b], support_point);
       }
     return bodies;

@@ -62,6 +62,7 @@ namespace softcrystal
     std::vector<BoundaryFace> faces;
     std::vector<BoundaryNode> nodes;
     double                    node_spacing = 0; ///< smallest face length / degree
+    double                    longest_face = 0; ///< on a graded rim, far above node_spacing
     SurfaceLoop               loop;             ///< empty if the boundary is not one closed curve
   };
 

@@ -256,9 +256,10 @@ namespace softcrystal
       }
     // The closest master segment over the candidate faces (those the node
     // projects onto inside first); on a loop, segments whose start node is
-    // far are skipped cheaply.
+    // far (several of its longest faces: a graded rim's faces differ) are
+    // skipped cheaply.
     const BodyBoundary &master = boundaries_[c.master];
-    const double        reach  = 4 * master.node_spacing * degree_;
+    const double        reach  = 4 * master.longest_face;
     Projection          best;
     for (const unsigned f : c.faces)
       for (const unsigned segment : segments_of(master, surface_, f))

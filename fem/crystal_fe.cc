@@ -1,7 +1,8 @@
 // The FE crystal (see crystal_fe.h).
 //
 // The algorithm (run()):
-//   mesh every disk (one Gmsh mesh per species, placed and rotated);
+//   mesh every disk (one Gmsh mesh per species and parity, or per disk
+//   with graded rims; placed and rotated);
 //   for each reported strain: sub-step the top wall towards it
 //   (load_stepper.h);
 //     per sub-step: broad phase (bounding boxes + margin) -> candidate
@@ -280,55 +281,102 @@ namespace softcrystal
       void make_mesh()
       {
         const TimerOutput::Scope scope(bodies_.timer, "mesh (Gmsh, read)");
-        const MPI_Comm           comm     = bodies_.comm();
-        const double             smallest = s_.crystal.smallest_radius();
-        // Per species two meshes: lattice neighbours of one species (the
-        // identical disks that meet in the pattern) alternate between them,
-        // the second a little coarser, so that slave nodes do not march over
-        // master nodes in step (the contact cell's identical-disk rule).
-        std::array<std::array<std::string, 2>, 2> files; // [species][parity]
-        for (unsigned species = 0; species < 2; ++species)
-          for (unsigned parity = 0; parity < 2; ++parity)
-            {
-              if (s_.crystal.count(Species(species)) == 0 || rigid_species_[species])
-                continue;
-              std::filesystem::path file;
-              if (bodies_.rank() == 0)
-                {
-                  const double coarsening = parity == 0 ? 1.0 : s_.neighbour_mesh_coarsening;
-                  FullDiskMeshSettings mesh;
-                  mesh.radius            = s_.crystal.radius[species];
-                  mesh.boundary_size     = coarsening * s_.boundary_size * smallest / mesh.radius;
-                  mesh.centre_size       = std::max(s_.centre_size, mesh.boundary_size);
-                  const std::string name = std::string(species == 0 ? "large" : "small") +
-                                           (parity == 0 ? "" : "_coarser") + ".msh";
-                  file = FeBodies::mesh_file(s_.output_folder, "softcrystal_crystal", name);
-                  write_full_disk_mesh(mesh, file);
-                }
-              files[species][parity] = Utilities::MPI::broadcast(comm, file.string(), 0);
-            }
-        const double                 a = s_.crystal.lattice_constant;
-        std::vector<CrystalBodyMesh> meshes;
+        const MPI_Comm           comm = bodies_.comm();
+        const double             a    = s_.crystal.lattice_constant;
+        // Lattice neighbours of one species (the identical disks that meet in
+        // the pattern) alternate between two meshes, the second a little
+        // coarser, so that slave nodes do not march over master nodes in step
+        // (the contact cell's identical-disk rule).  Uniform rims: one mesh
+        // per species and parity.  Graded rims: one mesh per disk, with
+        // nodes at its contact points in its rotated frame.
+        const auto parity_of = [&](const Disk &disk) {
+          const double shift = disk.species == Species::large ? 0.0 : 0.5 * a;
+          const long   i     = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
+                     j       = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
+          return a > 0 ? unsigned(std::abs(i + j) % 2) : 0u;
+        };
+        const bool                                  graded = s_.contact_size > 0;
+        std::map<std::string, FullDiskMeshSettings> to_write; // by file name
+        std::vector<CrystalBodyMesh>                meshes;
         for (unsigned b = 0; b < n_bodies_; ++b)
           {
             if (is_rigid(b))
               continue;
-            const Disk  &disk     = s_.crystal.disks[b];
-            const double shift    = disk.species == Species::large ? 0.0 : 0.5 * a;
-            const long   i        = std::lround((disk.x - s_.crystal.radius[0] - shift) / a),
-                       j          = std::lround((disk.y - s_.crystal.radius[0] - shift) / a);
-            const unsigned parity = a > 0 ? unsigned(std::abs(i + j) % 2) : 0;
-            meshes.push_back(
-                {files[int(disk.species)][parity], Point<2>(disk.x, disk.y), b * golden_angle, b});
+            const Disk          &disk     = s_.crystal.disks[b];
+            const unsigned       parity   = parity_of(disk);
+            const double         rotation = b * golden_angle;
+            FullDiskMeshSettings mesh     = rim_mesh(disk.species, parity);
+            std::string name = std::string(disk.species == Species::large ? "large" : "small") +
+                               (parity == 0 ? "" : "_coarser");
+            if (graded)
+              {
+                for (const double angle : contact_angles(b))
+                  mesh.contact_angles.push_back(angle - rotation);
+                name = "graded_body" + std::to_string(b);
+              }
+            to_write.emplace(name + ".msh", mesh);
+            meshes.push_back({name + ".msh", Point<2>(disk.x, disk.y), rotation, b});
           }
+        std::map<std::string, std::string> path_of; // file name -> where it is
+        for (const auto &[name, mesh] : to_write)
+          {
+            std::filesystem::path file;
+            if (bodies_.rank() == 0)
+              {
+                file = FeBodies::mesh_file(s_.output_folder.empty() ? s_.output_folder
+                                                                    : s_.output_folder / "meshes",
+                                           "softcrystal_crystal", name);
+                std::filesystem::create_directories(file.parent_path());
+                write_full_disk_mesh(mesh, file);
+              }
+            path_of[name] = Utilities::MPI::broadcast(comm, file.string(), 0);
+          }
+        for (CrystalBodyMesh &mesh : meshes)
+          mesh.file = path_of.at(mesh.file.string());
         read_crystal_mesh(meshes, bodies_.triangulation);
         MPI_Barrier(comm);
         if (bodies_.rank() == 0 && s_.output_folder.empty())
-          for (const auto &species : files)
-            for (const auto &file : species)
-              if (!file.empty())
-                std::filesystem::remove(file);
+          for (const auto &[name, file] : path_of)
+            std::filesystem::remove(file);
         bodies_.triangulation.refine_global(s_.refinements);
+      }
+
+      /// The rim mesh of a species' disks: rims of `boundary size` (graded
+      /// rims: `contact size` at the contact points) times the smallest
+      /// radius, the coarser parity 13 % coarser.
+      FullDiskMeshSettings rim_mesh(const Species species, const unsigned parity) const
+      {
+        const double         smallest   = s_.crystal.smallest_radius();
+        const double         coarsening = parity == 0 ? 1.0 : s_.neighbour_mesh_coarsening;
+        FullDiskMeshSettings mesh;
+        mesh.radius        = s_.crystal.radius[int(species)];
+        mesh.boundary_size = coarsening * s_.boundary_size * smallest / mesh.radius;
+        mesh.centre_size   = std::max(s_.centre_size, mesh.boundary_size);
+        mesh.contact_size  = coarsening * s_.contact_size * smallest / mesh.radius;
+        mesh.grading       = s_.contact_grading;
+        return mesh;
+      }
+
+      /// Where body b's rim meets the disks and walls within `contact
+      /// neighbour gap` in the crystal as built [rad, the crystal's frame]:
+      /// the contact points of the lattice, where the graded rims are fine.
+      std::vector<double> contact_angles(const unsigned b) const
+      {
+        const Disk         &disk  = s_.crystal.disks[b];
+        const double        reach = s_.contact_neighbour_gap * s_.crystal.smallest_radius();
+        std::vector<double> angles;
+        for (unsigned other = 0; other < n_bodies_; ++other)
+          {
+            const double dx = s_.crystal.disks[other].x - disk.x,
+                         dy = s_.crystal.disks[other].y - disk.y;
+            if (other != b &&
+                std::hypot(dx, dy) - disk.radius - s_.crystal.disks[other].radius < reach)
+              angles.push_back(std::atan2(dy, dx));
+          }
+        for (const Wall &wall : walls_.walls) // n points into the box
+          if ((disk.x - wall.px) * wall.nx + (disk.y - wall.py) * wall.ny - disk.radius < reach)
+            angles.push_back(std::atan2(-wall.ny, -wall.nx));
+        return angles;
       }
 
       const Material &material_of(const unsigned body) const
@@ -1067,6 +1115,14 @@ namespace softcrystal
       require(s.boundary_size > 0.01 && s.boundary_size <= 1,
               "boundary size = " + short_string(s.boundary_size),
               "0.01 to 1 (of the smallest radius)");
+      require(s.contact_size == 0 || (s.contact_size > 0.005 && s.contact_size <= s.boundary_size),
+              "contact size = " + short_string(s.contact_size),
+              "0 (uniform rims) or 0.005 to the boundary size " + short_string(s.boundary_size));
+      require(s.contact_grading > 0 && s.contact_grading <= 1,
+              "contact grading = " + short_string(s.contact_grading), "0 < grading <= 1");
+      require(s.contact_neighbour_gap > 0 && s.contact_neighbour_gap <= 2,
+              "contact neighbour gap = " + short_string(s.contact_neighbour_gap),
+              "0 < gap <= 2 (of the smallest radius)");
       require(s.centre_size > 0 && s.centre_size <= 1,
               "centre size = " + short_string(s.centre_size),
               "0 < centre size <= 1 (of the radius)");

@@ -43,7 +43,12 @@
 // fraction of the strain energy.  Seeded imperfection: the lattice
 // builder's position jitter, each disk's mesh rotated by k x golden angle,
 // and every other lattice site's mesh 13 % coarser (identical neighbours
-// then never have matching nodes).  Newton stops at |residual| <= 1e-7
+// then never have matching nodes).  Graded rims (contact_size > 0): each
+// disk its own mesh, with a node and elements of contact_size at every
+// point where it meets a disk or wall within contact_neighbour_gap in
+// the crystal as built (the small contact arcs of the first states need
+// them; the arcs grow as the crystal is compressed), boundary_size
+// elsewhere.  Newton stops at |residual| <= 1e-7
 // E'_soft r sqrt(N) or 1e-4 of the top-wall force (per unit thickness).
 //
 // Much stiffer disks (3 E_soft / E_hard below `rigid_disk_limit`, the
@@ -87,10 +92,15 @@ namespace softcrystal
     double strain_step   = 0.005; ///< strain between reported states
     double snapshot_step = 0.05;  ///< strain between labelled snapshots (eps05, eps10, ...)
 
-    unsigned degree        = 2;    ///< displacement Q(degree)
-    double   boundary_size = 0.2;  ///< element size on the rims / smallest radius
-    double   centre_size   = 0.45; ///< element size inside a disk / its radius
-    unsigned refinements   = 0;
+    unsigned degree        = 2;         ///< displacement Q(degree)
+    double   boundary_size = 0.2;       ///< element size on the rims / smallest radius
+    double   centre_size   = 0.45;      ///< element size inside a disk / its radius
+    double   contact_size  = 0;         ///< graded rims: element size at the contact points of the
+                                        ///< crystal as built / smallest radius (0: uniform rims)
+    double contact_grading       = 0.3; ///< ... growing to boundary size over this x the radius
+    double contact_neighbour_gap = 0.5; ///< contact points: towards the disks and walls within
+                                        ///< this gap / smallest radius
+    unsigned refinements = 0;
     double   neighbour_mesh_coarsening =
         1.13; ///< every other lattice site's mesh is this much coarser
 

@@ -171,15 +171,26 @@ namespace softcrystal
     gmsh::model::add("full disk");
     namespace geo    = gmsh::model::geo;
     const int centre = geo::addPoint(0, 0, 0);
-    // The rim through the quadrant points (every arc below pi) and the
-    // contact points, in order of angle.
-    std::vector<double> angles = {0, M_PI / 2, M_PI, 3 * M_PI / 2};
+    // The rim through the contact points and the quadrant points (every arc
+    // below pi), in order of angle.  Points closer than half a contact
+    // element are one (a contact point takes a quadrant point's place), so
+    // that no sliver arc makes a tiny element.
+    const auto wrapped = [](double a) {
+      return std::fmod(std::fmod(a, 2 * M_PI) + 2 * M_PI, 2 * M_PI);
+    };
+    const double        merge = s.contact_angles.empty() ? 1e-9 : 0.5 * s.contact_size;
+    std::vector<double> angles;
+    const auto          add_point = [&](const double a) {
+      for (const double b : angles)
+        if (std::abs(std::remainder(a - b, 2 * M_PI)) < merge)
+          return;
+      angles.push_back(wrapped(a));
+    };
     for (const double a : s.contact_angles)
-      angles.push_back(std::fmod(std::fmod(a, 2 * M_PI) + 2 * M_PI, 2 * M_PI));
+      add_point(a);
+    for (const double a : {0.0, M_PI / 2, M_PI, 3 * M_PI / 2})
+      add_point(a);
     std::sort(angles.begin(), angles.end());
-    angles.erase(std::unique(angles.begin(), angles.end(),
-                             [](double a, double b) { return std::abs(a - b) < 1e-9; }),
-                 angles.end());
     std::vector<int> rim, arcs;
     for (const double a : angles)
       rim.push_back(geo::addPoint(R * std::cos(a), R * std::sin(a), 0));
@@ -206,8 +217,11 @@ namespace softcrystal
         std::vector<double> points;
         for (const double a : s.contact_angles)
           for (std::size_t k = 0; k < angles.size(); ++k)
-            if (std::abs(std::remainder(a - angles[k], 2 * M_PI)) < 1e-9)
-              points.push_back(rim[k]);
+            if (std::abs(std::remainder(a - angles[k], 2 * M_PI)) < merge)
+              {
+                points.push_back(rim[k]);
+                break;
+              }
         const int contacts = field::add("Distance");
         field::setNumbers(contacts, "PointsList", points);
         const int contact_size = size_from(contacts, 2 * s.contact_size * R, 2 * s.centre_size * R,

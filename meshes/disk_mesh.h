@@ -52,8 +52,9 @@ namespace softcrystal
     double boundary_size = 0.1; ///< element size on the rim / R
     double centre_size   = 0.3; ///< element size inside / R
     /// Rim points where contacts act (the multi-contact cell's indenters)
-    /// [rad]: each is a mesh node, the size there is contact_size R,
-    /// growing to boundary_size R over `grading` R.
+    /// [rad]: each is a mesh node (points within half a contact element of
+    /// one another or of a quadrant point are one), the size there is
+    /// contact_size R, growing to boundary_size R over `grading` R.
     std::vector<double> contact_angles;
     double              contact_size = 0.02;
     double              grading      = 0.3;

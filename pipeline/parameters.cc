@@ -314,6 +314,18 @@ namespace softcrystal::parameters
                       "element size on the disk rims / the smallest radius");
     prm.declare_entry("centre size", exact_string(crystal.centre_size), Patterns::Double(0.01, 1),
                       "element size inside a disk / its radius");
+    prm.declare_entry("contact size", exact_string(crystal.contact_size), Patterns::Double(0, 1),
+                      "graded rims: element size at the contact points of the crystal as built / "
+                      "the smallest radius, growing to the boundary size away from them (0: "
+                      "uniform rims of the boundary size)");
+    prm.declare_entry("contact grading", exact_string(crystal.contact_grading),
+                      Patterns::Double(0.01, 1),
+                      "graded rims: the distance / the disk's radius over which the element size "
+                      "grows from the contact size to the boundary size");
+    prm.declare_entry("contact neighbour gap", exact_string(crystal.contact_neighbour_gap),
+                      Patterns::Double(0.01, 2),
+                      "graded rims: a disk's contact points face the disks and walls within this "
+                      "gap / the smallest radius in the crystal as built");
     prm.declare_entry("refinements", std::to_string(crystal.refinements), Patterns::Integer(0, 3),
                       "global refinements of the crystal mesh");
     prm.declare_entry("strain step", exact_string(crystal.strain_step), Patterns::Double(1e-5, 0.1),
@@ -369,6 +381,9 @@ namespace softcrystal::parameters
     crystal.degree                = prm.get_integer("degree");
     crystal.boundary_size         = prm.get_double("boundary size");
     crystal.centre_size           = prm.get_double("centre size");
+    crystal.contact_size          = prm.get_double("contact size");
+    crystal.contact_grading       = prm.get_double("contact grading");
+    crystal.contact_neighbour_gap = prm.get_double("contact neighbour gap");
     crystal.refinements           = prm.get_integer("refinements");
     crystal.strain_step           = prm.get_double("strain step");
     crystal.stabilisation         = prm.get_double("stabilisation");

@@ -7,6 +7,8 @@
 //  - equilibrium: top-wall force = bottom-wall force;
 //  - energy: the work of the top wall (trapezoid) = stored elastic energy
 //    + the stabilisation's work, and the latter is a small fraction;
+//  - graded rims (fine only at the contact points of the crystal as
+//    built) reach that cell with a coarse rim elsewhere;
 //  - friction: a disk in a box as wide as it slides down the side walls,
 //    which then carry mu x their normal force (top - bottom wall force);
 //  - rigid disks (the much stiffer species, not meshed) carry the states
@@ -51,6 +53,17 @@ namespace
     s.centre_size       = 0.3;
     return s;
   }
+
+  /// The wall contact cell of that disk at overlaps up to max_strain R.
+  ContactCurve wall_cell(const double radius, const double max_strain, const unsigned points)
+  {
+    ContactCellSettings cell;
+    cell.body      = rubber;
+    cell.radius    = radius;
+    cell.delta_max = max_strain * radius;
+    cell.points    = points;
+    return run_contact_cell(cell);
+  }
 } // namespace
 
 TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
@@ -61,12 +74,7 @@ TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
   ASSERT_TRUE(crystal.failure.empty()) << crystal.failure;
   ASSERT_EQ(crystal.states.size(), points + 1);
 
-  ContactCellSettings cell;
-  cell.body                = rubber;
-  cell.radius              = R;
-  cell.delta_max           = max_strain * R;
-  cell.points              = points;
-  const ContactCurve curve = run_contact_cell(cell);
+  const ContactCurve curve = wall_cell(R, max_strain, points);
   ASSERT_TRUE(curve.failure.empty()) << curve.failure;
 
   for (unsigned k = 1; k <= points; ++k)
@@ -88,6 +96,41 @@ TEST(FeCrystal, OneDiskBetweenTwoWallsIsTheWallContactCell)
       // The disk's centroid sits half-way between the walls.
       EXPECT_NEAR(state.centroid_y[0], R * (1 - state.strain), 1e-3 * R);
       EXPECT_NEAR(state.centroid_x[0], 2 * R, 1e-3 * R);
+    }
+}
+
+TEST(FeCrystal, GradedRimsReachTheWallContactCellWithACoarseRimElsewhere)
+{
+  // The same disk with rims of 0.3 R, fine (the cell's 0.04 R) only at the
+  // two contact points the walls make in the crystal as built: within
+  // 0.5 % of the cell, with under a third of the dofs of fine rims all
+  // round, and under a third of the uniform coarse rim's error at every
+  // state (measured: graded 0.02-0.16 %, coarse 0.4-1.1 %, 1378 against
+  // 5138 dofs).
+  const double   R = 5, max_strain = 0.1;
+  const unsigned points = 4;
+
+  const ContactCurve curve = wall_cell(R, max_strain, points);
+  ASSERT_TRUE(curve.failure.empty()) << curve.failure;
+
+  FeCrystalSettings fine   = one_disk(R, max_strain, points);
+  FeCrystalSettings graded = fine, coarse = fine;
+  coarse.boundary_size = graded.boundary_size = 0.3;
+  graded.contact_size                         = fine.boundary_size;
+  const FeCrystalResult graded_run = run_fe_crystal(graded), coarse_run = run_fe_crystal(coarse),
+                        fine_run = run_fe_crystal(fine);
+  for (const FeCrystalResult *run : {&graded_run, &coarse_run, &fine_run})
+    ASSERT_TRUE(run->failure.empty()) << run->failure;
+  EXPECT_LT(graded_run.dofs, fine_run.dofs / 3);
+  for (unsigned k = 1; k <= points; ++k)
+    {
+      const double exact        = curve.points[k - 1].force_N;
+      const double graded_error = std::abs(graded_run.states[k].top_force_N / exact - 1),
+                   coarse_error = std::abs(coarse_run.states[k].top_force_N / exact - 1);
+      const double strain       = graded_run.states[k].strain;
+      EXPECT_LT(graded_error, 0.005) << "strain " << strain;
+      EXPECT_LT(3 * graded_error, coarse_error) << "strain " << strain;
+      EXPECT_NEAR(graded_run.states[k].bottom_force_N / graded_run.states[k].top_force_N, 1, 1e-3);
     }
 }
 
@@ -267,6 +310,9 @@ TEST(FeCrystal, RefusesBadSettings)
   EXPECT_THROW(run_fe_crystal(s), InputError);
   s                  = one_disk(5, 0.1, 2);
   s.rigid_disk_limit = 1;
+  EXPECT_THROW(run_fe_crystal(s), InputError);
+  s              = one_disk(5, 0.1, 2);
+  s.contact_size = 2 * s.boundary_size; // graded rims finer at the contacts, not coarser
   EXPECT_THROW(run_fe_crystal(s), InputError);
   s = one_disk(5, 0.1, 2);
   s.crystal.disks.clear();

@@ -142,3 +142,38 @@ TEST(FullDiskMesh, ContactAnglesAreNodesWithFineFacesAndThePinsAreVertices)
   EXPECT_GT(far_from_contacts, 0.5 * settings.boundary_size * R);
   EXPECT_GT(area(tria).second, 0);
 }
+
+TEST(FullDiskMesh, ContactAnglesBesideAQuadrantPointOrEachOtherMakeNoSliverFace)
+{
+  // The FE crystal's graded rims: contact angles come from the lattice, in
+  // each disk's rotated frame, so one may fall a hair from a quadrant point
+  // or from another contact angle.  Points closer than half a contact
+  // element are one node; no rim face is shorter than a fraction of the
+  // contact size (a sliver face would set the whole body's node spacing,
+  // hence its penalty and penetration tolerance).
+  FullDiskMeshSettings settings;
+  settings.radius         = 5;
+  settings.boundary_size  = 0.2;
+  settings.centre_size    = 0.4;
+  settings.contact_size   = 0.05;
+  settings.contact_angles = {1e-4, 2.0, 2.0 + 1e-3, M_PI / 2 - 2e-3};
+  const auto file = std::filesystem::temp_directory_path() / "softcrystal_full_disk_merged.msh";
+  write_full_disk_mesh(settings, file);
+  dealii::Triangulation<2> tria;
+  read_crystal_mesh({{file, dealii::Point<2>(), 0}}, tria);
+  std::filesystem::remove(file);
+  const double R        = settings.radius;
+  double       shortest = INFINITY;
+  for (const auto &face : tria.active_face_iterators())
+    if (face->at_boundary())
+      shortest = std::min(shortest, face->measure());
+  EXPECT_GT(shortest, 0.2 * settings.contact_size * R);
+  for (const double a : settings.contact_angles)
+    {
+      double nearest = INFINITY;
+      for (const auto &v : tria.get_vertices())
+        nearest = std::min(nearest, v.distance(dealii::Point<2>(R * std::cos(a), R * std::sin(a))));
+      EXPECT_LT(nearest, 0.5 * settings.contact_size * R) << a;
+    }
+  EXPECT_GT(area(tria).second, 0);
+}
