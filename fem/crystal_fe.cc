@@ -842,7 +842,12 @@ namespace softcrystal
       /// force per solve, so a smaller c releases more of it; c stays
       /// > 0, which keeps a rattler's tangent regular (a thousandth left
       /// Newton without convergence in 30 iterations at every state of
-      /// the 143-disk crystal).  With relaxation_stall > 0 a relaxation
+      /// the 143-disk crystal).  A solve that fails ends the relaxation
+      /// (chi053's first state: a hundredth lets a free mode's Newton step
+      /// invert an element, and 3 % of its stress stays held; retrying
+      /// half-way back released it but cost 4x the Newton iterations to
+      /// 5 % and moved the 5 % state by 1.3 %: issue 23's note).
+      /// With relaxation_stall > 0 a relaxation
       /// solve that creeps (no lower residual in that many iterations) is given up at once,
       /// like one that runs out of iterations: the state keeps the last
       /// solve that converged.  On chi053 to 5 % the creeping solves were
@@ -850,11 +855,12 @@ namespace softcrystal
       void relax()
       {
         const double stepping_viscosity = viscosity_;
+        const double first = s_.relaxation_stabilisation, lowest = first * first;
+        double       factor = first; // of the stepping stabilisation
         for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations;
              ++relaxation_solve)
           {
-            viscosity_ = stepping_viscosity *
-                         std::pow(s_.relaxation_stabilisation, std::min(relaxation_solve + 1, 2u));
+            viscosity_ = stepping_viscosity * factor;
             reference_ = solution_;
             start_     = solution_;
             FeCrystalState   relaxation;
@@ -864,6 +870,10 @@ namespace softcrystal
             const bool relaxed = solve_load_state(relaxation, settled, reason, s_.relaxation_stall);
             state_.newton_iterations += relaxation.newton_iterations; // a failed solve's too
             state_.uzawa_iterations += relaxation.uzawa_iterations;
+            if (trace_newton())
+              std::fprintf(stderr, "relaxation solve %u (stabilisation x %g): %s%s\n",
+                           relaxation_solve + 1, factor,
+                           relaxed ? "converged" : "given up: ", relaxed ? "" : reason.c_str());
             if (!relaxed)
               {
                 restore(saved);
@@ -874,9 +884,14 @@ namespace softcrystal
             last_settled_    = settled;
             last_top_force_  = settled.wall_force[3]; // the next sub-step's trapezoid starts here
             const double top = settled.wall_force[3], bottom = settled.wall_force[2];
+            if (trace_newton())
+              std::fprintf(stderr, "relaxation solve %u: walls out of balance by %.3g %%\n",
+                           relaxation_solve + 1,
+                           100 * (bottom + settled.side_friction - top) / top);
             if (std::abs(bottom + settled.side_friction - top) <=
                 s_.balance_tolerance * std::abs(top))
               break;
+            factor = std::max(factor * first, lowest);
           }
         viscosity_ = stepping_viscosity;
         reference_ = solution_;
@@ -1142,6 +1157,9 @@ namespace softcrystal
               "energy balance tolerance = " + short_string(s.energy_balance_tolerance), ">= 0");
       require(s.rigid_disk_limit >= 0 && s.rigid_disk_limit < 1,
               "rigid disk limit = " + short_string(s.rigid_disk_limit), "0 <= limit < 1");
+      require(s.relaxation_stabilisation > 0 && s.relaxation_stabilisation <= 1,
+              "relaxation stabilisation = " + short_string(s.relaxation_stabilisation),
+              "0 < factor <= 1");
       require(s.broad_phase_margin > 0,
               "broad phase margin = " + short_string(s.broad_phase_margin), "> 0");
     }

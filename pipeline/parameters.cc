@@ -359,6 +359,16 @@ namespace softcrystal::parameters
                       Patterns::Integer(0, 1000),
                       "a solve relaxing a reported state gives up after this many Newton "
                       "iterations without a lower residual (0: it runs to max newton iterations)");
+    prm.declare_entry("max relaxation solves", std::to_string(crystal.max_relaxations),
+                      Patterns::Integer(0, 100),
+                      "solves about each reported state, with the stabilisation x the relaxation "
+                      "stabilisation (then its square), until the wall forces balance (0: the "
+                      "state as the sub-steps left it)");
+    prm.declare_entry("relaxation stabilisation", exact_string(crystal.relaxation_stabilisation),
+                      Patterns::Double(1e-4, 1),
+                      "the first relaxation solve's stabilisation / the stepping one (the later "
+                      "solves: its square); a nearly free mode keeps c / (c + k) of its pull per "
+                      "solve");
     prm.declare_entry("max stabilisation raises", std::to_string(crystal.max_snap_levels),
                       Patterns::Integer(0, 10),
                       "a sub-step that fails is retried with the stabilisation x " +
@@ -378,25 +388,27 @@ namespace softcrystal::parameters
   void Subsection<FeCrystalSettings>::parse(ParameterHandler &prm, FeCrystalSettings &crystal,
                                             [[maybe_unused]] const ParseContext &where)
   {
-    crystal.degree                = prm.get_integer("degree");
-    crystal.boundary_size         = prm.get_double("boundary size");
-    crystal.centre_size           = prm.get_double("centre size");
-    crystal.contact_size          = prm.get_double("contact size");
-    crystal.contact_grading       = prm.get_double("contact grading");
-    crystal.contact_neighbour_gap = prm.get_double("contact neighbour gap");
-    crystal.refinements           = prm.get_integer("refinements");
-    crystal.strain_step           = prm.get_double("strain step");
-    crystal.stabilisation         = prm.get_double("stabilisation");
-    crystal.penalty_factor        = prm.get_double("penalty factor");
-    crystal.penetration_tolerance = prm.get_double("penetration tolerance");
-    crystal.contact_smoothing     = prm.get_double("contact smoothing");
-    crystal.freeze_active_set     = prm.get("contact active set") == "frozen";
-    crystal.max_step_cuts         = prm.get_integer("max step cuts");
-    crystal.max_newton            = prm.get_integer("max newton iterations");
-    crystal.max_snap_levels       = prm.get_integer("max stabilisation raises");
-    crystal.relaxation_stall      = prm.get_integer("relaxation stall iterations");
-    crystal.stall_iterations      = prm.get_integer("stall iterations");
-    crystal.rigid_disk_limit      = prm.get_double("rigid disk limit");
+    crystal.degree                   = prm.get_integer("degree");
+    crystal.boundary_size            = prm.get_double("boundary size");
+    crystal.centre_size              = prm.get_double("centre size");
+    crystal.contact_size             = prm.get_double("contact size");
+    crystal.contact_grading          = prm.get_double("contact grading");
+    crystal.contact_neighbour_gap    = prm.get_double("contact neighbour gap");
+    crystal.refinements              = prm.get_integer("refinements");
+    crystal.strain_step              = prm.get_double("strain step");
+    crystal.stabilisation            = prm.get_double("stabilisation");
+    crystal.penalty_factor           = prm.get_double("penalty factor");
+    crystal.penetration_tolerance    = prm.get_double("penetration tolerance");
+    crystal.contact_smoothing        = prm.get_double("contact smoothing");
+    crystal.freeze_active_set        = prm.get("contact active set") == "frozen";
+    crystal.max_step_cuts            = prm.get_integer("max step cuts");
+    crystal.max_newton               = prm.get_integer("max newton iterations");
+    crystal.max_snap_levels          = prm.get_integer("max stabilisation raises");
+    crystal.relaxation_stall         = prm.get_integer("relaxation stall iterations");
+    crystal.stall_iterations         = prm.get_integer("stall iterations");
+    crystal.max_relaxations          = prm.get_integer("max relaxation solves");
+    crystal.relaxation_stabilisation = prm.get_double("relaxation stabilisation");
+    crystal.rigid_disk_limit         = prm.get_double("rigid disk limit");
   }
 
   void Subsection<OutputSettings>::declare(ParameterHandler &prm)

@@ -314,6 +314,9 @@ TEST(FeCrystal, RefusesBadSettings)
   s              = one_disk(5, 0.1, 2);
   s.contact_size = 2 * s.boundary_size; // graded rims finer at the contacts, not coarser
   EXPECT_THROW(run_fe_crystal(s), InputError);
+  s                          = one_disk(5, 0.1, 2);
+  s.relaxation_stabilisation = 0;
+  EXPECT_THROW(run_fe_crystal(s), InputError);
   s = one_disk(5, 0.1, 2);
   s.crystal.disks.clear();
   EXPECT_THROW(run_fe_crystal(s), InputError);
