@@ -855,11 +855,11 @@ namespace softcrystal
       void relax()
       {
         const double stepping_viscosity = viscosity_;
-        const double first = s_.relaxation_stabilisation, lowest = first * first;
-        double       factor = first; // of the stepping stabilisation
         for (unsigned relaxation_solve = 0; relaxation_solve < s_.max_relaxations;
              ++relaxation_solve)
           {
+            const double factor = // of the stepping stabilisation
+                std::pow(s_.relaxation_stabilisation, std::min(relaxation_solve + 1, 2u));
             viscosity_ = stepping_viscosity * factor;
             reference_ = solution_;
             start_     = solution_;
@@ -891,7 +891,6 @@ namespace softcrystal
             if (std::abs(bottom + settled.side_friction - top) <=
                 s_.balance_tolerance * std::abs(top))
               break;
-            factor = std::max(factor * first, lowest);
           }
         viscosity_ = stepping_viscosity;
         reference_ = solution_;
