@@ -69,6 +69,17 @@ namespace softcrystal
           size_from(distance_field, near, far, near_distance, far_distance));
     }
 
+    /// Reads an MSH file into `mesh` (boundary ids from its physical groups).
+    void read_msh(const std::filesystem::path &file, dealii::Triangulation<2> &mesh)
+    {
+      dealii::GridIn<2> in;
+      in.attach_triangulation(mesh);
+      std::ifstream stream(file);
+      if (!stream)
+        throw InputError(file.string(), "cannot open mesh", "a readable .msh file");
+      in.read_msh(stream);
+    }
+
     /// Appends one body's mesh to the lists create_triangulation takes:
     /// vertices moved by `place`, cell vertices in `order`, material id
     /// `body`, each boundary line with boundary_of(id) and manifold_of(id)
@@ -247,12 +258,7 @@ namespace softcrystal
         if (!mesh)
           {
             mesh = std::make_unique<Triangulation<2>>();
-            GridIn<2> in;
-            in.attach_triangulation(*mesh);
-            std::ifstream stream(body.file);
-            if (!stream)
-              throw InputError(body.file.string(), "cannot open mesh", "a readable .msh file");
-            in.read_msh(stream);
+            read_msh(body.file, *mesh);
           }
         const double c = std::cos(body.rotation), s = std::sin(body.rotation);
         append_body(
@@ -269,15 +275,53 @@ namespace softcrystal
       triangulation.set_manifold(body.body + 1, SphericalManifold<2>(body.centre));
   }
 
+  void read_multi_contact_cell_mesh(const std::filesystem::path       &disk,
+                                    const std::vector<PlacedHalfDisk> &indenters,
+                                    dealii::Triangulation<2>          &triangulation)
+  {
+    using namespace dealii;
+    std::vector<Point<2>>    vertices;
+    std::vector<CellData<2>> cells;
+    SubCellData              faces;
+    Triangulation<2>         whole;
+    read_msh(disk, whole);
+    append_body(
+        whole, [](const Point<2> &v) { return v; }, {0, 1, 2, 3}, 0,
+        [](unsigned) { return boundary::contact; }, [](unsigned) { return 1u; }, vertices, cells,
+        faces);
+    std::vector<Point<2>> centres;
+    for (unsigned k = 0; k < indenters.size(); ++k)
+      {
+        const PlacedHalfDisk &indenter = indenters[k];
+        Triangulation<2>      half;
+        read_msh(indenter.file, half);
+        // The rotation by angle - pi/2 takes the mesh's +y (contact point to
+        // centre) to e; a rotation keeps the cells' vertex order.
+        const double c = std::sin(indenter.angle), s = -std::cos(indenter.angle);
+        const auto   place = [&](const Point<2> &v) {
+          return Point<2>(indenter.contact_point[0] + c * v[0] - s * v[1],
+                          indenter.contact_point[1] + s * v[0] + c * v[1]);
+        };
+        centres.push_back(place(Point<2>(0, indenter.radius)));
+        const unsigned body = k + 1;
+        append_body(
+            half, place, {0, 1, 2, 3}, body,
+            [body](unsigned id) { return body_boundary(body, id); },
+            [body](unsigned id) {
+              return id == boundary::contact ? body + 1 : numbers::flat_manifold_id;
+            },
+            vertices, cells, faces);
+      }
+    triangulation.create_triangulation(vertices, cells, faces);
+    triangulation.set_manifold(1, SphericalManifold<2>(Point<2>()));
+    for (unsigned k = 0; k < centres.size(); ++k)
+      triangulation.set_manifold(k + 2, SphericalManifold<2>(centres[k]));
+  }
+
   void read_disk_mesh(const std::filesystem::path &file, const double radius,
                       dealii::Triangulation<2> &triangulation)
   {
-    dealii::GridIn<2> in;
-    in.attach_triangulation(triangulation);
-    std::ifstream stream(file);
-    if (!stream)
-      throw InputError(file.string(), "cannot open mesh", "a readable .msh file");
-    in.read_msh(stream);
+    read_msh(file, triangulation);
     for (const auto &face : triangulation.active_face_iterators())
       if (face->at_boundary() && face->boundary_id() == boundary::contact)
         face->set_manifold_id(1);

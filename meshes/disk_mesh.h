@@ -84,6 +84,27 @@ namespace softcrystal
   void read_crystal_mesh(const std::vector<CrystalBodyMesh> &bodies,
                          dealii::Triangulation<2>           &triangulation);
 
+  /// A deformable indenter of the multi-contact cell: a half-disk mesh
+  /// (write_disk_mesh, quarter = false) of radius r, its contact point
+  /// placed at `contact_point` and its centre at contact_point + r e, e =
+  /// (cos angle, sin angle): it faces the cell's disk from direction e.
+  struct PlacedHalfDisk
+  {
+    std::filesystem::path file;
+    double                radius = 0;
+    dealii::Point<2>      contact_point;
+    double                angle = 0; ///< [rad]
+  };
+
+  /// The multi-contact cell's bodies in one triangulation: the whole disk
+  /// of `disk` (write_full_disk_mesh, centred at the origin) as body 0
+  /// (boundary::contact, manifold 1), and indenter k as body k + 1 with
+  /// boundary ids body_boundary(k + 1, ...) and manifold id k + 2 on its
+  /// arc (a SphericalManifold about its centre).
+  void read_multi_contact_cell_mesh(const std::filesystem::path       &disk,
+                                    const std::vector<PlacedHalfDisk> &indenters,
+                                    dealii::Triangulation<2>          &triangulation);
+
   /// One body of a contact cell: a quarter-disk mesh file (write_disk_mesh)
   /// and its radius.  Body 0 sits above the contact point (centre (0, R0)),
   /// body 1 is mirrored below it (centre (0, -R1)).

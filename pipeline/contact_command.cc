@@ -1,8 +1,10 @@
 // `softcrystal contact --body MATERIAL:RADIUS (--wall | --body MATERIAL:RADIUS | --body rigid:RADIUS)`:
 // one FE force-overlap curve (fem/contact_cell.h) and its fit.
-// `softcrystal contact --body MATERIAL:RADIUS --indenter (rigid:R | wall)[,...] --angles A,B,...
-// [--held A,...]`: the multi-contact cell (fem/multi_contact_cell.h), one
-// disk pressed by indenters at those angles [degrees], a force per indenter.
+// `softcrystal contact --body MATERIAL:RADIUS --indenter (rigid:R | wall | MATERIAL:R)[,...]
+// --angles A,B,... [--held A,...]`: the multi-contact cell
+// (fem/multi_contact_cell.h), one disk pressed by indenters at those
+// angles [degrees] (rigid disks, walls or deformable disks of a library
+// material), a force per indenter.
 //
 // Writes DIR/curve.csv (overlap_mm,force_N,... loading branch; the fit and
 // the table read it; the multi-contact cell: overlap_mm,force_<angle>_N per
@@ -81,10 +83,10 @@ namespace softcrystal
         , materials(read_material_library(file))
       {
       }
-      Material named(const std::string &name) const
+      Material named(const std::string &name, const std::string &option = "--body") const
       {
         return find_material(materials, name,
-                             "--body " + name + " (materials " + file.string() + ")");
+                             option + " " + name + " (materials " + file.string() + ")");
       }
     };
 
@@ -120,10 +122,11 @@ namespace softcrystal
     /// The multi-contact cell of `contact --angles`: the settings from the
     /// options, the run, and its files.
     int run_multi_contact(const MultiContactOptions &o, const BodySpec &body,
-                          const Material &material, MultiContactCellSettings cell,
+                          const MaterialLibrary &library, MultiContactCellSettings cell,
                           const std::optional<double> delta_max, const std::string &plane,
                           const std::string &out)
     {
+      const Material material = library.named(body.material);
       // One indenter kind for all angles, or one per angle (a disk at a
       // wall with neighbours: wall,rigid:2.7,rigid:2.7).
       const std::vector<double> angles = parse_angles(o.angles, "--angles");
@@ -141,20 +144,19 @@ namespace softcrystal
                          std::to_string(kinds.size()) + " indenters for " +
                              std::to_string(angles.size()) + " angles",
                          "one kind for all angles, or one per angle of --angles " + o.angles);
-      std::vector<RigidObstacle> shapes;
-      std::vector<std::string>   names;
+      std::vector<Indenter>    shapes;
+      std::vector<std::string> names;
       for (const std::string &kind : kinds)
         {
-          RigidObstacle shape;
-          std::string   name = "wall";
+          Indenter    shape;
+          std::string name = "wall";
           if (kind != "wall")
             {
-              const BodySpec rigid = parse_body(kind);
-              if (rigid.material != "rigid")
-                throw InputError("--indenter " + o.indenter, "a deformable indenter (" + kind + ")",
-                                 "rigid:RADIUS or wall (deformable indenters: the pair cell)");
-              shape.radius = rigid.radius;
-              name         = "rigid" + short_string(rigid.radius);
+              const BodySpec indenter = parse_body(kind);
+              shape.shape.radius      = indenter.radius;
+              if (indenter.material != "rigid")
+                shape.material = library.named(indenter.material, "--indenter");
+              name = indenter.material + short_string(indenter.radius);
             }
           shapes.push_back(shape);
           names.push_back(name);
@@ -165,7 +167,10 @@ namespace softcrystal
       const std::vector<double> held =
           o.held.empty() ? std::vector<double>() : parse_angles(o.held, "--held");
       for (std::size_t k = 0; k < angles.size(); ++k)
-        cell.indenters.push_back({angles[k], false, shapes[kinds.size() == 1 ? 0 : k]});
+        {
+          cell.indenters.push_back(shapes[kinds.size() == 1 ? 0 : k]);
+          cell.indenters.back().angle = angles[k];
+        }
       for (const double angle : held)
         {
           const auto it = std::find_if(
@@ -215,9 +220,14 @@ namespace softcrystal
       std::ostringstream summary;
       summary << "body=" << material.name << ":" << short_string(body.radius)
               << " indenter=" << indenter_name << " angles=" << o.angles
-              << " held=" << (o.held.empty() ? "none" : o.held) << " plane=" << plane
-              << " thickness_mm=" << short_string(cell.thickness) << " dofs=" << curve.dofs
-              << " cells=" << curve.cells
+              << " held=" << (o.held.empty() ? "none" : o.held);
+      // A much stiffer deformable indenter ran as a rigid disk (the table's rule).
+      std::string taken_rigid;
+      for (const unsigned k : curve.taken_rigid)
+        taken_rigid += (taken_rigid.empty() ? "" : ",") + indenter_label(cell.indenters[k]);
+      summary << " taken_rigid=" << (taken_rigid.empty() ? "none" : taken_rigid)
+              << " plane=" << plane << " thickness_mm=" << short_string(cell.thickness)
+              << " dofs=" << curve.dofs << " cells=" << curve.cells
               << " ranks=" << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)
               << " seconds=" << short_string(curve.wall_seconds) << '\n';
       write_file_atomically(folder / "summary.txt", summary.str());
@@ -246,8 +256,9 @@ namespace softcrystal
     cmd->add_flag("--wall", o->wall, "against the rigid frictionless wall");
     cmd->add_option(
         "--indenter", o->multi.indenter,
-        "rigid:RADIUS or wall: the indenters of the multi-contact cell (with --angles), one for "
-        "all angles or one per angle (wall,rigid:2.7,...)");
+        "rigid:RADIUS, wall or MATERIAL:RADIUS (a deformable disk): the indenters of the "
+        "multi-contact cell (with --angles), one for all angles or one per angle "
+        "(wall,rigid:2.7,...)");
     cmd->add_option(
         "--angles", o->multi.angles,
         "A,B,... [degrees]: one disk pressed by an indenter at each angle (multi-contact "
@@ -306,7 +317,8 @@ namespace softcrystal
           {
             if (o->multi.angles.empty() || o->multi.indenter.empty())
               throw InputError("contact", "--indenter, --angles or --held alone",
-                               "--indenter rigid:R|wall with --angles A,B,... (and --held)");
+                               "--indenter rigid:R|wall|MATERIAL:R with --angles A,B,... (and "
+                               "--held)");
             if (bodies.size() != 1 || o->wall || o->unload)
               throw InputError("contact --angles",
                                bodies.size() != 1 ? "a second --body"
@@ -314,7 +326,7 @@ namespace softcrystal
                                "one --body and the --indenter (loading only)");
             if (bodies[0].material == "rigid")
               throw InputError("--body rigid", "the body is rigid", "a deformable body");
-            const Material material = MaterialLibrary(o->materials).named(bodies[0].material);
+            const MaterialLibrary    library(o->materials);
             MultiContactCellSettings cell;
             cell.thickness         = o->thickness;
             cell.points            = o->cell.points;
@@ -328,7 +340,7 @@ namespace softcrystal
             cell.max_newton        = o->cell.max_newton;
             cell.max_step_cuts     = o->cell.max_step_cuts;
             cell.write_vtu         = !o->no_vtu;
-            return run_multi_contact(o->multi, bodies[0], material, cell, o->delta_max, o->plane,
+            return run_multi_contact(o->multi, bodies[0], library, cell, o->delta_max, o->plane,
                                      o->out);
           }
         if (bodies.size() > 2)

@@ -138,6 +138,47 @@ TEST(ContactCommand, MultiContactCellTakesOneIndenterKindPerAngle)
   fs::remove(folder.string() + ".err");
 }
 
+TEST(ContactCommand, MultiContactCellTakesDeformableIndentersFromTheLibrary)
+{
+  // A rubber disk pressed between two rubber disks of the library (half
+  // disks, the pair cell's bodies) with a held PTFE disk beside it, which
+  // the table's rule takes rigid (the summary names it): the rubber pair is
+  // balanced, and the PTFE disk meets the bulge.
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_deformable";
+  fs::remove_all(folder);
+  const int code = run(exe +
+                           " contact --body rubber:5.1 --indenter rubber:5.1,ptfe:2.7,rubber:5.1 "
+                           "--angles 0,90,180 --held 90 --delta-max 0.2 --points 4 "
+                           "--contact-size 0.02 --no-vtu --out '" +
+                           folder.string() + "'",
+                       folder.string() + ".err");
+  ASSERT_EQ(code, 0) << read_file(folder.string() + ".err");
+  // Two ranks: the indenters' meshes written by rank 0, read by both.
+  const fs::path ranks = folder.string() + "_ranks";
+  fs::remove_all(ranks);
+  fs::create_directories(ranks);
+  expect_two_ranks_agree_with_one("--body rubber:5.1 --indenter rubber:5.1 --angles 0,180 "
+                                  "--delta-max 0.2 --points 4 --contact-size 0.02 --no-vtu",
+                                  ranks, 4, "force_0_N");
+  fs::remove_all(ranks);
+  const auto right = forces(folder / "curve.csv", "force_0_N"),
+             top   = forces(folder / "curve.csv", "force_90_N"),
+             left  = forces(folder / "curve.csv", "force_180_N");
+  ASSERT_EQ(right.size(), 4u);
+  for (std::size_t k = 0; k < right.size(); ++k)
+    {
+      EXPECT_GT(right[k], 0) << k;
+      EXPECT_NEAR(left[k] / right[k], 1, 2e-3) << k;
+      EXPECT_GT(top[k], 0) << k; // the held PTFE disk meets the bulge
+      EXPECT_LT(top[k], right[k]) << k;
+    }
+  const std::string summary = read_file(folder / "summary.txt");
+  EXPECT_NE(summary.find("indenter=rubber5.1,ptfe2.7,rubber5.1"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("taken_rigid=90"), std::string::npos) << summary;
+  fs::remove_all(folder);
+  fs::remove(folder.string() + ".err");
+}
+
 TEST(ContactCommand, NumericalFailureExitsOneWithThePartialCurve)
 {
   const fs::path folder = fs::temp_directory_path() / "softcrystal_contact_fail";

@@ -4,14 +4,18 @@
 //  - two opposite moving indenters are the pair contact cell against the
 //    same rigid disk (a quarter disk with mirror symmetry there, a pinned
 //    whole disk here): the same forces, equal on both sides, no pin load;
+//    two opposite deformable indenters (half disks, their cuts moved) are
+//    the pair cell of the two deformable disks, and PTFE indenters (2600 x
+//    stiffer) carry the forces of rigid ones;
 //  - in the linear regime four indenters at 90 degrees differ from the
 //    pair by the rim's cross-compliance only, and that is Michell's
 //    kernel: (D(F4) - delta) E t / F4 = -2 g(90) within 1 %, D the FE
 //    pair law's inverse (least squares over 0.001-0.012 R);
 //  - the model itself (the pair law fitted to the 2-indenter cell,
 //    coupled by the kernel, kappa = 1) gives the 4-indenter FE forces
-//    within 1 % there; both for rigid disks and for walls (a disk in a
-//    square box: wide, flat contacts);
+//    within 1 % there; for rigid disks, for walls (a disk in a square box:
+//    wide, flat contacts) and for deformable disks (the pair law then holds
+//    both disks' deformation, the coupling the cell's disk's only);
 //  - at larger overlaps the FE carries the excess an independent FE found
 //    (32 % at 0.05 R, 42 % at 0.1 R);
 //  - to 0.2 R the linear coupling overshoots the FE by more than 5 %, the
@@ -39,11 +43,26 @@ namespace
   const Material   rubber{"rubber", 0.0609, 6.05, 1.05e-9};
   constexpr double disk_radius = 5.1, indenter_radius = 2.7;
 
-  /// The crystal's rubber disk and rigid indenters at these angles
-  /// [degrees], the mesh fine at the contacts.
+  Indenter rigid_disk(const double radius = indenter_radius)
+  {
+    Indenter indenter;
+    indenter.shape = RigidObstacle{radius};
+    return indenter;
+  }
+  Indenter wall() { return rigid_disk(INFINITY); }
+  Indenter deformable_disk(const Material &material, const double radius)
+  {
+    Indenter indenter = rigid_disk(radius);
+    indenter.material = material;
+    return indenter;
+  }
+
+  /// The crystal's rubber disk and indenters like `prototype` (default:
+  /// rigid r = 2.7 mm disks) at these angles [degrees], the mesh fine at
+  /// the contacts.
   MultiContactCellSettings cell(const std::vector<double> &degrees, const double delta_max,
                                 const unsigned points, const std::vector<bool> &held = {},
-                                const RigidObstacle &shape = RigidObstacle{indenter_radius})
+                                const Indenter &prototype = rigid_disk())
   {
     MultiContactCellSettings s;
     s.body      = rubber;
@@ -52,10 +71,9 @@ namespace
     s.points    = points;
     for (std::size_t k = 0; k < degrees.size(); ++k)
       {
-        Indenter indenter;
-        indenter.angle = degrees[k] * M_PI / 180;
-        indenter.held  = k < held.size() && held[k];
-        indenter.shape = shape;
+        Indenter indenter = prototype;
+        indenter.angle    = degrees[k] * M_PI / 180;
+        indenter.held     = k < held.size() && held[k];
         s.indenters.push_back(indenter);
       }
     s.mesh.contact_size  = 0.005;
@@ -127,12 +145,12 @@ namespace
   /// cross-compliance -2 g(90) F / (E t) (least squares, within 1 %), and
   /// the model with the pair law fitted to the pair cell, kappa = 1, gives
   /// the four-indenter FE forces within 1 %.
-  void check_linear_regime(const RigidObstacle &shape)
+  void check_linear_regime(const Indenter &prototype)
   {
     const double                   delta_max = 0.015 * disk_radius;
-    const MultiContactCellSettings two_cell  = cell({0, 180}, delta_max, 15, {}, shape);
+    const MultiContactCellSettings two_cell  = cell({0, 180}, delta_max, 15, {}, prototype);
     const MultiContactCurve        two       = run(two_cell);
-    const MultiContactCurve four = run(cell({0, 90, 180, 270}, 0.8 * delta_max, 12, {}, shape));
+    const MultiContactCurve four = run(cell({0, 90, 180, 270}, 0.8 * delta_max, 12, {}, prototype));
     // D(F4) - delta = c F4 / (E t): c by least squares through the origin.
     const double E = plane_stress_modulus(), t = two_cell.thickness;
     double       xy = 0, xx = 0;
@@ -168,7 +186,8 @@ namespace
     for (const MultiContactPoint &p : four.points)
       {
         solver.begin();
-        for (int w = 0; w < 4; ++w) // rigid indenters: the disk is the only body
+        for (int w = 0; w < 4; ++w) // the disk is the only coupled body (an indenter's
+                                    // other load is the pair cell's own)
           solver.add(0, -1 - w, p.overlap_mm, w * M_PI / 2, &law);
         solver.solve({0});
         for (std::size_t k = 0; k < 4; ++k)
@@ -183,13 +202,63 @@ namespace
 
 TEST(MultiContactCell, LinearRegimeCrossComplianceIsMichellsKernel)
 {
-  check_linear_regime(RigidObstacle{indenter_radius});
+  check_linear_regime(rigid_disk());
 }
 
 TEST(MultiContactCell, FourWallsCoupleAsLinearElasticityInTheLinearRegime)
 {
   // Walls (a disk in a square box): wide, flat contacts, the same kernel.
-  check_linear_regime(RigidObstacle{});
+  check_linear_regime(wall());
+}
+
+TEST(MultiContactCell, DeformableIndentersCoupleAsLinearElasticityInTheLinearRegime)
+{
+  // Four rubber disks of the disk's size, as in the crystal's rubber
+  // lattice: the pair law (two opposite indenters) holds both disks'
+  // deformation, so the excess of four is the cell disk's cross-compliance.
+  check_linear_regime(deformable_disk(rubber, disk_radius));
+}
+
+TEST(MultiContactCell, TwoOppositeDeformableIndentersAreThePairCellOfTheTwoDisks)
+{
+  // The same rubber disk twice: the pair cell (two quarter disks, mirror
+  // symmetric) against two half-disk indenters on a whole disk.
+  auto two = cell({0, 180}, 0.1 * disk_radius, 5, {}, deformable_disk(rubber, disk_radius));
+  two.mesh.contact_size         = 0.01;
+  const MultiContactCurve multi = run(two);
+
+  ContactCellSettings pair;
+  pair.body                    = rubber;
+  pair.radius                  = disk_radius;
+  pair.counter_body            = rubber;
+  pair.counter_radius          = disk_radius;
+  pair.delta_max               = 0.1 * disk_radius;
+  pair.points                  = 5;
+  const ContactCurve reference = run_contact_cell(pair);
+  ASSERT_EQ(reference.failure, "");
+  ASSERT_EQ(reference.points.size(), multi.points.size());
+  for (std::size_t k = 0; k < multi.points.size(); ++k)
+    {
+      const MultiContactPoint &p = multi.points[k];
+      EXPECT_NEAR(p.force_N[0] / reference.points[k].force_N, 1, 5e-3) << "at " << p.overlap_mm;
+      EXPECT_NEAR(p.force_N[1] / p.force_N[0], 1, 1e-3) << "at " << p.overlap_mm;
+      EXPECT_LT(p.pin_force_N, 2e-3 * p.force_N[0]) << "at " << p.overlap_mm;
+    }
+}
+
+TEST(MultiContactCell, DeformableIndentersTheTableTakesRigidAreRigidDisks)
+{
+  // PTFE against the rubber (3 E_rubber / E_ptfe = 0.12 % < 0.5 %): the
+  // table stage's rule, so the same forces as rigid disks, and said so.
+  const Material          ptfe{"ptfe", 168, 1670, 2.15e-9}; // scenes/materials.prm
+  const MultiContactCurve rigid = run(cell({0, 90, 180, 270}, 0.02 * disk_radius, 2));
+  const MultiContactCurve stiff =
+      run(cell({0, 90, 180, 270}, 0.02 * disk_radius, 2, {}, deformable_disk(ptfe, 2.7)));
+  EXPECT_EQ(stiff.taken_rigid, (std::vector<unsigned>{0, 1, 2, 3}));
+  EXPECT_TRUE(rigid.taken_rigid.empty());
+  EXPECT_EQ(stiff.dofs, rigid.dofs);
+  for (std::size_t k = 0; k < rigid.points.size(); ++k)
+    EXPECT_EQ(stiff.points[k].force_N, rigid.points[k].force_N);
 }
 
 TEST(MultiContactCell, FourIndentersCarryTheExcessOfAnIndependentFE)
@@ -308,8 +377,15 @@ TEST(MultiContactCell, BadSettingsAreRefusedWithTheValueNamed)
   refused(cell({0, 30}, 0.5, 2), "rigid disks that do not touch each other at delta-max");
   refused(cell({0, 180}, 0.5, 2, {true, true}), "at least one moving indenter");
   refused(cell({0, 180}, 3, 2), "delta-max = 3 mm");
-  auto walls = cell({0, 60}, 0.5, 2);
-  for (Indenter &k : walls.indenters)
-    k.shape.radius = INFINITY;
-  refused(walls, "walls at least 90 degrees apart");
+  refused(cell({0, 60}, 0.5, 2, {}, wall()), "walls at least 90 degrees apart");
+  refused(cell({0, 180}, 0.5, 2, {}, deformable_disk(rubber, INFINITY)),
+          "a deformable indenter of radius inf");
+  Material unphysical = rubber;
+  unphysical.c1       = -1;
+  refused(cell({0, 180}, 0.5, 2, {}, deformable_disk(unphysical, disk_radius)), "c1");
+  Material stiffer = rubber;
+  stiffer.c1 *= 10;
+  stiffer.bulk_modulus *= 10;
+  refused(cell({0, 180}, 0.5, 2, {}, deformable_disk(stiffer, disk_radius)),
+          "a deformable indenter 10 x stiffer than the disk");
 }
