@@ -239,11 +239,19 @@ namespace softcrystal
             {
               const double     r = s_.indenters[k].shape.radius, R = s_.radius;
               DiskMeshSettings half;
-              half.radius       = r;
-              half.quarter      = false;
-              half.contact_size = s_.mesh.contact_size * R / r * s_.indenter_mesh_coarsening;
-              half.far_size     = std::max(s_.mesh.centre_size * R / r, half.contact_size);
-              half.grading      = s_.mesh.grading * R / r;
+              half.radius  = r;
+              half.quarter = false;
+              // The full disk's mesh asks Gmsh for twice its sizes (subdivision
+              // halves the edges), the half disk's for its own: the same
+              // element sizes in mm are twice the disk's relative sizes.
+              const double to_half = 2 * R / r;
+              const double finer   = to_half / s_.indenter_mesh_refinement;
+              half.contact_size    = finer * s_.mesh.contact_size;
+              half.far_size        = std::max(to_half * s_.mesh.centre_size, half.contact_size);
+              // Its arc nodes are the slaves: finer than the disk's rim all
+              // along it, where the contact spreads.
+              half.arc_size = std::min(finer * s_.mesh.boundary_size, half.far_size);
+              half.grading  = s_.mesh.grading * R / r;
               std::filesystem::path file;
               if (bodies_.rank() == 0)
                 {

@@ -68,11 +68,13 @@ namespace softcrystal
 
     unsigned             degree = 2; ///< displacement Q(degree)
     FullDiskMeshSettings mesh;       ///< sizes / R (radius, angles and pins set here)
-    /// A deformable indenter's half disk: its contact size that of the
-    /// disk's mesh times this (identical meshes would put the master's
-    /// nodes under the slave's, on the kinks of the discrete surface), its
-    /// size inside and its grading the disk's, all in mm.
-    double indenter_mesh_coarsening = 1.13;
+    /// A deformable indenter's half disk: its arc nodes are the slaves, so
+    /// its arc is finer than the disk's rim (coarser slave nodes let the
+    /// rim bulge between them as the contact widens, and Newton stalls):
+    /// at the contact point and all along the arc the disk's sizes divided
+    /// by this (not 1: identical meshes would put the slave nodes on the
+    /// master's), inside the disk's centre size, all in mm.
+    double indenter_mesh_refinement = 1.5;
     /// A deformable indenter much stiffer than the disk is a rigid disk
     /// (the table stage's rule: 3 E_disk / E_indenter below this, the
     /// error of taking it rigid); one stiffer but not that stiff is not

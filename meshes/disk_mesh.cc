@@ -119,9 +119,10 @@ namespace softcrystal
   void write_disk_mesh(const DiskMeshSettings &s, const std::filesystem::path &file)
   {
     if (!(s.radius > 0) || !(s.contact_size > 0) || !(s.far_size >= s.contact_size) ||
-        !(s.grading > 0))
+        !(s.grading > 0) || !(s.arc_size >= 0 && s.arc_size <= s.far_size))
       throw InputError("disk mesh", "radius, sizes or grading",
-                       "R > 0, 0 < contact size <= far size, grading > 0");
+                       "R > 0, 0 < contact size <= far size, 0 <= arc size <= far size, "
+                       "grading > 0");
     const std::lock_guard<std::mutex> lock(gmsh_lock);
     const double                      R = s.radius;
     gmsh::initialize();
@@ -154,10 +155,25 @@ namespace softcrystal
       gmsh::model::addPhysicalGroup(1, symmetry, boundary::symmetry);
     gmsh::model::addPhysicalGroup(2, {surface}, 1);
     // Size grows from contact_size R at the contact point to far_size R.
-    const int distance = gmsh::model::mesh::field::add("Distance");
-    gmsh::model::mesh::field::setNumbers(distance, "PointsList", {double(contact)});
-    grow_size_from(distance, s.contact_size * R, s.far_size * R, 0.5 * s.contact_size * R,
-                   s.grading * R);
+    namespace field    = gmsh::model::mesh::field;
+    const int distance = field::add("Distance");
+    field::setNumbers(distance, "PointsList", {double(contact)});
+    if (!(s.arc_size > 0))
+      grow_size_from(distance, s.contact_size * R, s.far_size * R, 0.5 * s.contact_size * R,
+                     s.grading * R);
+    else
+      {
+        const int from_point = size_from(distance, s.contact_size * R, s.far_size * R,
+                                         0.5 * s.contact_size * R, s.grading * R);
+        const int from_arc   = field::add("Distance");
+        field::setNumbers(from_arc, "CurvesList", std::vector<double>(arcs.begin(), arcs.end()));
+        field::setNumber(from_arc, "NumPointsPerCurve", 200);
+        const int along_arc = size_from(from_arc, std::max(s.arc_size, s.contact_size) * R,
+                                        s.far_size * R, 0, s.grading * R);
+        const int smallest  = field::add("Min");
+        field::setNumbers(smallest, "FieldsList", {double(from_point), double(along_arc)});
+        field::setAsBackgroundMesh(smallest);
+      }
     generate_and_write(file);
   }
 

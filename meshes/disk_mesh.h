@@ -32,6 +32,10 @@ namespace softcrystal
     double contact_size = 0.05; ///< element size at the contact point / R
     double far_size     = 0.25; ///< element size away from it / R
     double grading      = 0.4;  ///< distance / R over which the size grows
+    /// > 0: the element size along the arc too / R, growing to far_size
+    /// over `grading` inwards (a multi-contact cell's deformable indenter,
+    /// whose contact spreads along its arc); 0: by the contact point alone.
+    double arc_size = 0;
   };
 
   /// Meshes with Gmsh (C++ API) and writes an MSH 2.2 file (atomically).

@@ -2,6 +2,7 @@
 // inverted cells (J x W > 0 at every quadrature point of a MappingQ2), and
 // the area converges to pi R^2 / 2 (half) or / 4 (quarter) under refinement;
 // the multi-contact cell's whole disk has nodes at its contact angles and pins.
+#include "common/errors.h"
 #include "meshes/disk_mesh.h"
 
 #include <deal.II/base/quadrature_lib.h>
@@ -97,6 +98,37 @@ TEST_P(DiskMesh, QuadrilateralsWithBoundaryIdsAndConvergingArea)
 
 INSTANTIATE_TEST_SUITE_P(Shapes, DiskMesh, ::testing::Values(true, false),
                          [](const auto &info) { return info.param ? "quarter" : "half"; });
+
+TEST(HalfDiskMesh, AnArcSizeMeshesTheWholeArcFineAndTheInsideCoarse)
+{
+  // The multi-contact cell's deformable indenter: its arc nodes are the
+  // slaves, fine all along the arc, not only at the contact point.
+  const auto arc_faces = [](const double arc_size) {
+    DiskMeshSettings settings;
+    settings.radius   = 5;
+    settings.quarter  = false;
+    settings.arc_size = arc_size;
+    const auto file   = std::filesystem::temp_directory_path() / "softcrystal_disk_arc.msh";
+    write_disk_mesh(settings, file);
+    dealii::Triangulation<2> tria;
+    read_disk_mesh(file, settings.radius, tria);
+    std::filesystem::remove(file);
+    double longest = 0;
+    for (const auto &face : tria.active_face_iterators())
+      if (face->at_boundary() && face->boundary_id() == boundary::contact)
+        longest = std::max(longest, face->measure());
+    return std::make_pair(longest, tria.n_active_cells());
+  };
+  const auto [plain, plain_cells] = arc_faces(0);
+  const auto [fine, fine_cells]   = arc_faces(0.1);
+  EXPECT_LE(fine, 0.1 * 5 * 1.3);         // Gmsh meets its size field within 30 %
+  EXPECT_GT(plain, 2 * fine);             // the contact point's grading alone leaves the arc coarse
+  EXPECT_LT(fine_cells, 4 * plain_cells); // the inside stays at the far size
+  DiskMeshSettings bad;
+  bad.arc_size = 2 * bad.far_size;
+  EXPECT_THROW(write_disk_mesh(bad, std::filesystem::temp_directory_path() / "never.msh"),
+               InputError);
+}
 
 TEST(FullDiskMesh, ContactAnglesAreNodesWithFineFacesAndThePinsAreVertices)
 {

@@ -21,6 +21,8 @@
 //  - to 0.2 R the linear coupling overshoots the FE by more than 5 %, the
 //    saturated one (Contact/coupling saturation = 1) stays within 2.5 %,
 //    four moving indenters and a moving pair with two held ones alike;
+//    four rubber indenters carry 15-32 % more than the rubber pair law at
+//    0.2 R, and the saturated model gives their forces within 2.5 %;
 //  - held indenters at 90 degrees from a moving pair are pressed by the
 //    disk's bulge, symmetrically;
 //  - bad settings are refused with the value named.
@@ -279,6 +281,47 @@ TEST(MultiContactCell, FourIndentersCarryTheExcessOfAnIndependentFE)
     }
 }
 
+namespace
+{
+  /// The pair law fitted to a two-indenter cell's curve.
+  PowerLawContact fitted_pair_law(const MultiContactCurve &two)
+  {
+    ForceOverlapCurve curve;
+    for (const MultiContactPoint &p : two.points)
+      {
+        curve.overlap_mm.push_back(p.overlap_mm);
+        curve.force_N.push_back(p.force_N[0]);
+      }
+    const ContactFit fit = fit_contact_law(curve);
+    EXPECT_LT(fit.max_rel_error, 0.01);
+    return fit.law;
+  }
+
+  /// The model's forces of four contacts at 90 degrees on the cell's disk
+  /// (the only coupled body), the held ones (odd) at overlap 0.
+  std::vector<double> model_forces(const PowerLawContact &law, const double saturation,
+                                   const double overlap, const bool with_held)
+  {
+    const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
+    MultiContactSettings settings;
+    settings.enabled    = true;
+    settings.disk       = {disk, disk};
+    settings.thickness  = MultiContactCellSettings().thickness;
+    settings.saturation = saturation;
+    settings.radius     = {disk_radius, disk_radius};
+    settings.reach      = 0.05 * disk_radius;
+    MultiContactSolver solver(settings);
+    solver.begin();
+    for (int w = 0; w < 4; ++w)
+      solver.add(0, -1 - w, with_held && w % 2 == 1 ? 0.0 : overlap, w * M_PI / 2, &law);
+    solver.solve({0});
+    std::vector<double> forces;
+    for (int w = 0; w < 4; ++w)
+      forces.push_back(solver.response(w).force);
+    return forces;
+  }
+} // namespace
+
 TEST(MultiContactCell, TheSaturatedCouplingHoldsToLargeOverlaps)
 {
   // Four rigid indenters to 0.2 R, and a moving pair with two held
@@ -297,41 +340,13 @@ TEST(MultiContactCell, TheSaturatedCouplingHoldsToLargeOverlaps)
       s->force_tolerance   = 1e-4; // wide contacts: the active set's edge chatters below
     }
   const MultiContactCurve two = run(two_cell), four = run(four_cell), held = run(held_cell);
-  ForceOverlapCurve       curve;
-  for (const MultiContactPoint &p : two.points)
-    {
-      curve.overlap_mm.push_back(p.overlap_mm);
-      curve.force_N.push_back(p.force_N[0]);
-    }
-  const ContactFit fit = fit_contact_law(curve);
-  ASSERT_LT(fit.max_rel_error, 0.01);
-  const DiskCompliance disk = DiskCompliance::of(rubber, Plane::stress);
-  // The model's forces of the four contacts, the held ones at overlap 0.
-  const auto model_forces = [&](const double saturation, const double overlap,
-                                const bool with_held) {
-    MultiContactSettings settings;
-    settings.enabled    = true;
-    settings.disk       = {disk, disk};
-    settings.thickness  = two_cell.thickness;
-    settings.saturation = saturation;
-    settings.radius     = {disk_radius, disk_radius};
-    settings.reach      = 0.05 * disk_radius;
-    MultiContactSolver solver(settings);
-    solver.begin();
-    for (int w = 0; w < 4; ++w)
-      solver.add(0, -1 - w, with_held && w % 2 == 1 ? 0.0 : overlap, w * M_PI / 2, &fit.law);
-    solver.solve({0});
-    std::vector<double> forces;
-    for (int w = 0; w < 4; ++w)
-      forces.push_back(solver.response(w).force);
-    return forces;
-  };
-  double worst = 0;
+  const PowerLawContact   law   = fitted_pair_law(two);
+  double                  worst = 0;
   for (std::size_t k = 0; k < four.points.size(); ++k)
     {
       const MultiContactPoint &all = four.points[k], &pair = held.points[k];
-      const double all_error  = model_forces(1, all.overlap_mm, false)[0] / all.force_N[0] - 1;
-      const auto   with_held  = model_forces(1, pair.overlap_mm, true);
+      const double all_error  = model_forces(law, 1, all.overlap_mm, false)[0] / all.force_N[0] - 1;
+      const auto   with_held  = model_forces(law, 1, pair.overlap_mm, true);
       const double held_error = with_held[1] / pair.force_N[1] - 1;
       EXPECT_LT(std::abs(all_error), 0.025) << "at " << all.overlap_mm / disk_radius << " R";
       EXPECT_LT(std::abs(with_held[0] / pair.force_N[0] - 1), 0.025)
@@ -341,10 +356,46 @@ TEST(MultiContactCell, TheSaturatedCouplingHoldsToLargeOverlaps)
       worst = std::max(worst, std::abs(all_error));
     }
   const MultiContactPoint &last = four.points.back();
-  EXPECT_GT(model_forces(0, last.overlap_mm, false)[0] / last.force_N[0] - 1, 0.05);
+  EXPECT_GT(model_forces(law, 0, last.overlap_mm, false)[0] / last.force_N[0] - 1, 0.05);
   RecordProperty("saturated_worst", std::to_string(worst));
-  RecordProperty("linear_at_0.2R",
-                 std::to_string(model_forces(0, last.overlap_mm, false)[0] / last.force_N[0] - 1));
+  RecordProperty(
+      "linear_at_0.2R",
+      std::to_string(model_forces(law, 0, last.overlap_mm, false)[0] / last.force_N[0] - 1));
+}
+
+TEST(MultiContactCell, DeformableIndentersCoupleAsTheModelSaysToLargeOverlaps)
+{
+  // Four rubber disks of the disk's size to 0.2 R: they carry 10-24 % more
+  // than the rubber pair law (the pair law holds both disks' deformation,
+  // so less than rigid indenters' 32-42 %), and the model, the rubber pair
+  // law coupled through the cell's disk with beta = 1, gives their forces
+  // within 2.5 % (bench/coupling_cells --indenter rubber:5.1, finer:
+  // +0.3 % to +1.4 %).
+  const Indenter rubber_disk = deformable_disk(rubber, disk_radius);
+  auto           two_cell    = cell({0, 180}, 0.3 * disk_radius, 9, {}, rubber_disk);
+  auto           four_cell   = cell({0, 90, 180, 270}, 0.2 * disk_radius, 5, {}, rubber_disk);
+  for (auto *s : {&two_cell, &four_cell})
+    {
+      s->mesh.contact_size  = 0.02;
+      s->mesh.boundary_size = 0.1;
+      s->force_tolerance    = 1e-4;
+    }
+  const MultiContactCurve two = run(two_cell), four = run(four_cell);
+  const PowerLawContact   law   = fitted_pair_law(two);
+  double                  worst = 0;
+  for (const MultiContactPoint &p : four.points)
+    {
+      const double error = model_forces(law, 1, p.overlap_mm, false)[0] / p.force_N[0] - 1;
+      EXPECT_LT(std::abs(error), 0.025) << "at " << p.overlap_mm / disk_radius << " R";
+      worst = std::max(worst, std::abs(error));
+    }
+  const MultiContactPoint &last   = four.points.back();
+  const double             excess = last.force_N[0] / two.points[5].force_N[0] - 1; // both at 0.2 R
+  EXPECT_NEAR(two.points[5].overlap_mm, last.overlap_mm, 1e-12);
+  EXPECT_GT(excess, 0.15);
+  EXPECT_LT(excess, 0.32);
+  RecordProperty("saturated_worst", std::to_string(worst));
+  RecordProperty("excess_at_0.2R", std::to_string(excess));
 }
 
 TEST(MultiContactCell, HeldIndentersArePressedByTheBulge)
