@@ -17,12 +17,16 @@
 // that two opposite deformable indenters are the pair cell of the two
 // materials and the FE pair law holds each indenter's own deformation.
 // Frictionless contact by the augmented-Lagrangian penalty (contact_set.h:
-// every rim node against a rigid indenter; against a deformable one the
-// softer body's nodes, within 80 degrees of theta_k, against the other's
-// arc faces, node to segment), Newton with an energy line search and Uzawa
-// updates (load_state_solve.h), adaptive sub-stepping (load_stepper.h), on
-// the discretisation of fe_bodies.h: the same parts as the contact cell
-// and the FE crystal.
+// every rim node against a rigid indenter; a deformable one's arc nodes,
+// finer than the rim, against the disk's rim within 80 degrees of
+// theta_k as the C1 spline, node to segment, the penalty from the softer
+// body), Levenberg-Marquardt-shifted Newton with an energy line search
+// and Uzawa updates (load_state_solve.h), adaptive sub-stepping
+// (load_stepper.h), on the discretisation of fe_bodies.h: the same parts
+// as the contact cell and the FE crystal.  A deformable indenter the
+// table stage takes rigid (3 E_disk / E_indenter below the limit) is run
+// as a rigid disk; a stiffer one not that stiff is refused (its nodes, the
+// slaves, do not settle on the soft rim).
 //
 // Reported per overlap: the radial force of each indenter on the disk
 // (inwards, whole cylinder of thickness t) and the pin's reaction, the
