@@ -224,9 +224,11 @@ TEST(MultiContactCell, DeformableIndentersCoupleAsLinearElasticityInTheLinearReg
 TEST(MultiContactCell, TwoOppositeDeformableIndentersAreThePairCellOfTheTwoDisks)
 {
   // The same rubber disk twice: the pair cell (two quarter disks, mirror
-  // symmetric) against two half-disk indenters on a whole disk.
-  auto two = cell({0, 180}, 0.1 * disk_radius, 5, {}, deformable_disk(rubber, disk_radius));
-  two.mesh.contact_size         = 0.01;
+  // symmetric) against two half-disk indenters on a whole disk, to 0.3 R
+  // (measured: within 0.23 %).
+  auto two = cell({0, 180}, 0.3 * disk_radius, 6, {}, deformable_disk(rubber, disk_radius));
+  two.mesh.contact_size         = 0.02;
+  two.force_tolerance           = 1e-4; // wide contacts: the active set's edge chatters below
   const MultiContactCurve multi = run(two);
 
   ContactCellSettings pair;
@@ -234,8 +236,8 @@ TEST(MultiContactCell, TwoOppositeDeformableIndentersAreThePairCellOfTheTwoDisks
   pair.radius                  = disk_radius;
   pair.counter_body            = rubber;
   pair.counter_radius          = disk_radius;
-  pair.delta_max               = 0.1 * disk_radius;
-  pair.points                  = 5;
+  pair.delta_max               = 0.3 * disk_radius;
+  pair.points                  = 6;
   const ContactCurve reference = run_contact_cell(pair);
   ASSERT_EQ(reference.failure, "");
   ASSERT_EQ(reference.points.size(), multi.points.size());
