@@ -108,6 +108,7 @@ namespace softcrystal
                               const MultiContactObserver     &observer)
         : s_(settings)
         , observer_(observer)
+        , body_of_indenter_(indenter_bodies(settings))
         , materials_(body_materials(settings))
         , bodies_(MPI_COMM_WORLD, settings.degree)
         , contact_(boundaries_, bodies_.dofs, master_surface(settings), settings.degree,
@@ -129,6 +130,17 @@ namespace softcrystal
                            [](const Indenter &k) { return k.deformable(); })
                    ? MasterSurface::spline_loop
                    : MasterSurface::faces;
+      }
+
+      /// Body 0 is the disk; the deformable indenters follow in their order
+      /// (the materials, the meshes, the boundaries), the rigid ones have -1.
+      static std::vector<int> indenter_bodies(const MultiContactCellSettings &s)
+      {
+        std::vector<int> bodies;
+        int              next = 1;
+        for (const Indenter &indenter : s.indenters)
+          bodies.push_back(indenter.deformable() ? next++ : -1);
+        return bodies;
       }
 
       static std::vector<NeoHookean> body_materials(const MultiContactCellSettings &s)
@@ -235,7 +247,7 @@ namespace softcrystal
             write_full_disk_mesh(mesh, files.back());
           }
         for (unsigned k = 0; k < s_.indenters.size(); ++k)
-          if (s_.indenters[k].deformable())
+          if (body_of_indenter_[k] >= 0) // in body order: body k is halves[k - 1]
             {
               const double     r = s_.indenters[k].shape.radius, R = s_.radius;
               DiskMeshSettings half;
@@ -298,14 +310,10 @@ namespace softcrystal
       {
         const TimerOutput::Scope scope(bodies_.timer, "setup");
         bodies_.distribute_dofs();
-        body_of_indenter_.clear();
         std::vector<Point<2>> centres = {Point<2>()};
         for (unsigned k = 0; k < s_.indenters.size(); ++k)
-          {
-            body_of_indenter_.push_back(s_.indenters[k].deformable() ? int(centres.size()) : -1);
-            if (s_.indenters[k].deformable())
-              centres.emplace_back((s_.radius + s_.indenters[k].shape.radius) * direction(k));
-          }
+          if (body_of_indenter_[k] >= 0)
+            centres.emplace_back((s_.radius + s_.indenters[k].shape.radius) * direction(k));
         // The pin: the centre fixed, (R/2, 0) held in y (the rigid rotation).
         const auto                 centre      = dofs_at(Point<2>());
         const auto                 pin         = dofs_at(Point<2>(s_.radius / 2, 0));
@@ -582,12 +590,11 @@ namespace softcrystal
 
       const MultiContactCellSettings &s_;
       const MultiContactObserver     &observer_;
+      const std::vector<int>          body_of_indenter_; ///< per indenter: its body, or -1 (rigid)
       const std::vector<NeoHookean>   materials_; ///< per body: the disk, the deformable indenters
 
       FeBodies                  bodies_;
       std::vector<BodyBoundary> boundaries_; ///< the rim, the deformable indenters' arcs
-      /// Per indenter: its body, or -1 (rigid).
-      std::vector<int> body_of_indenter_;
       /// A deformable indenter's cut: u[dependent] = slope u[independent]
       /// + per_overlap x its overlap.
       struct CutNode

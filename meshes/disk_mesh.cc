@@ -114,6 +114,28 @@ namespace softcrystal
               }
         }
     }
+
+    /// The rigid placement v -> origin + Q(rotation) v.
+    std::function<dealii::Point<2>(const dealii::Point<2> &)>
+    placed_at(const dealii::Point<2> &origin, const double rotation)
+    {
+      const double c = std::cos(rotation), s = std::sin(rotation);
+      return [origin, c, s](const dealii::Point<2> &v) {
+        return dealii::Point<2>(origin[0] + c * v[0] - s * v[1], origin[1] + s * v[0] + c * v[1]);
+      };
+    }
+
+    /// Appends a whole disk of the FE crystal (rim boundary::contact,
+    /// manifold id body + 1, placed at its centre and rotation).
+    void append_whole_disk(const dealii::Triangulation<2> &mesh, const CrystalBodyMesh &body,
+                           std::vector<dealii::Point<2>>    &vertices,
+                           std::vector<dealii::CellData<2>> &cells, dealii::SubCellData &faces)
+    {
+      append_body(
+          mesh, placed_at(body.centre, body.rotation), {0, 1, 2, 3}, body.body,
+          [](unsigned) { return boundary::contact; }, [&body](unsigned) { return body.body + 1; },
+          vertices, cells, faces);
+    }
   } // namespace
 
   void write_disk_mesh(const DiskMeshSettings &s, const std::filesystem::path &file)
@@ -276,15 +298,7 @@ namespace softcrystal
             mesh = std::make_unique<Triangulation<2>>();
             read_msh(body.file, *mesh);
           }
-        const double c = std::cos(body.rotation), s = std::sin(body.rotation);
-        append_body(
-            *mesh,
-            [&](const Point<2> &v) {
-              return Point<2>(body.centre[0] + c * v[0] - s * v[1],
-                              body.centre[1] + s * v[0] + c * v[1]);
-            },
-            {0, 1, 2, 3}, body.body, [](unsigned) { return boundary::contact; },
-            [&body](unsigned) { return body.body + 1; }, vertices, cells, faces);
+        append_whole_disk(*mesh, body, vertices, cells, faces);
       }
     triangulation.create_triangulation(vertices, cells, faces);
     for (const CrystalBodyMesh &body : bodies)
@@ -301,10 +315,7 @@ namespace softcrystal
     SubCellData              faces;
     Triangulation<2>         whole;
     read_msh(disk, whole);
-    append_body(
-        whole, [](const Point<2> &v) { return v; }, {0, 1, 2, 3}, 0,
-        [](unsigned) { return boundary::contact; }, [](unsigned) { return 1u; }, vertices, cells,
-        faces);
+    append_whole_disk(whole, {disk, Point<2>(), 0, 0}, vertices, cells, faces);
     std::vector<Point<2>> centres;
     for (unsigned k = 0; k < indenters.size(); ++k)
       {
@@ -313,11 +324,7 @@ namespace softcrystal
         read_msh(indenter.file, half);
         // The rotation by angle - pi/2 takes the mesh's +y (contact point to
         // centre) to e; a rotation keeps the cells' vertex order.
-        const double c = std::sin(indenter.angle), s = -std::cos(indenter.angle);
-        const auto   place = [&](const Point<2> &v) {
-          return Point<2>(indenter.contact_point[0] + c * v[0] - s * v[1],
-                          indenter.contact_point[1] + s * v[0] + c * v[1]);
-        };
+        const auto place = placed_at(indenter.contact_point, indenter.angle - M_PI / 2);
         centres.push_back(place(Point<2>(0, indenter.radius)));
         const unsigned body = k + 1;
         append_body(
