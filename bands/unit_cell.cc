@@ -94,8 +94,11 @@ namespace softcrystal
             for (std::size_t v = 0; v < touches[b].size(); ++v)
               {
                 const Touch &first = touches[b][u], &second = touches[b][v];
-                const double compliance = u == v ? -scale * disk.kernel(M_PI)
-                                                 : scale * disk.kernel(first.angle - second.angle);
+                const double compliance =
+                    u == v ? -scale * disk.opposite_share(model.frame)
+                           : scale *
+                                 disk.kernel_and_derivative(first.angle - second.angle, model.frame)
+                                     .value;
                 cell.couplings.push_back(
                     {first.contact, second.contact, second.cell - first.cell, compliance});
                 static_compliance(first.contact, second.contact) += compliance;

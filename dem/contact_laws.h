@@ -36,8 +36,13 @@ namespace softcrystal
              "(dem/multi_contact.h), kappa = " +
              short_string(multi_contact.kappa) +
              (multi_contact.saturation > 0
-                  ? ", coupling saturation " + short_string(multi_contact.saturation)
+                  ? ", coupling saturation " + short_string(multi_contact.saturation) +
+                        (multi_contact.saturation_source.empty()
+                             ? std::string()
+                             : " " + multi_contact.saturation_source)
                   : std::string()) +
+             ", kernel frame " +
+             (multi_contact.frame == KernelFrame::centre ? "centre" : "opposite support") +
              ", reach " + short_string(multi_contact.reach) + " mm";
     }
 

@@ -23,6 +23,14 @@
 // contact's own response is the FE pair law's, so the model uses g away
 // from theta = 0 only.  Plane stress: E' = E, nu; plane strain by the
 // usual substitutions E' = E / (1 - nu^2), nu' = nu / (1 - nu).
+// Frames: g above is seen from the disk's centre.  Adding g(pi) cos(theta),
+// a rigid translation along each load, gives the kernel seen from the point
+// opposite the load, g_o(theta) = g(theta) + g(pi) cos(theta), g_o(pi) = 0:
+// the frame of the FE pair cell (a disk pressed against an opposite support),
+// in which the pair law already holds a contact's whole response to its own
+// load.  Both give the same rim displacements for loads in equilibrium;
+// they differ for a disk whose loads do not balance (the multi-contact
+// model's KernelFrame).
 // Checks: for nu = 0.49, g(45) = -0.204, g(90) = -0.191, g(135) = 0.144,
 // g(180) = 0.323; the 90-degree cross-compliance -2 g(90) =
 // ((4 - pi)/pi + nu)/2 (the Brazilian disk's lateral expansion
@@ -38,6 +46,13 @@
 
 namespace softcrystal
 {
+  /// Where the multi-contact model sees the kernel from (see above).
+  enum class KernelFrame
+  {
+    opposite_support, ///< g_o: the pair cell's frame (no self term, g_o(pi) = 0)
+    centre            ///< g: the centre (each contact less its pair cell's opposite load, g(pi))
+  };
+
   struct DiskCompliance
   {
     double modulus       = 1;   ///< E' [MPa]
@@ -76,6 +91,32 @@ namespace softcrystal
               (2 * sine * log_chord - cosine * half_cosine / half_sine +
                (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
                   M_PI};
+    }
+    /// g(pi) = (2 ln 2 + (3 - nu)/4 - 1) / pi: the share of a load at the
+    /// point opposite it.
+    double opposite_kernel() const
+    {
+      return (2 * std::log(2.0) + (3 - poisson_ratio) / 4 - 1) / M_PI;
+    }
+    /// What the model takes off each contact for its pair cell's opposite
+    /// load, which the pair law holds: g(pi) seen from the centre, none
+    /// from the opposite support (g_o(pi) = 0).
+    double opposite_share(const KernelFrame frame) const
+    {
+      return frame == KernelFrame::centre ? opposite_kernel() : 0.0;
+    }
+    /// The kernel and its derivative in `frame`: g, or g_o = g + g(pi) cos.
+    KernelValue kernel_and_derivative(const double angle, const KernelFrame frame) const
+    {
+      KernelValue g = kernel_and_derivative(angle);
+      if (frame == KernelFrame::opposite_support)
+        {
+          double sine, cosine;
+          sincos(angle, &sine, &cosine);
+          g.value += opposite_kernel() * cosine;
+          g.derivative -= opposite_kernel() * sine;
+        }
+      return g;
     }
     double kernel(const double angle) const { return kernel_and_derivative(angle).value; }
     double kernel_derivative(const double angle) const

@@ -494,7 +494,8 @@ namespace softcrystal
           continue;
         const DiskCompliance &disk        = settings_.disk[species[b]];
         const double          scale       = settings_.kappa / (disk.modulus * settings_.thickness);
-        const double          self_kernel = disk.kernel(M_PI);
+        const KernelFrame     frame       = settings_.frame;
+        const double          self_kernel = disk.opposite_share(frame);
         const auto            side_of     = [&](const std::size_t k) {
           return contacts_[k].i == int(b) ? 0u : 1u;
         };
@@ -504,9 +505,9 @@ namespace softcrystal
             contacts_[ka].side[side_of(ka)].self = -scale * self_kernel;
             for (std::size_t z = a + 1; z < list.size(); ++z)
               {
-                const std::size_t                 kz         = list[z].first;
-                const double                      angle      = list[a].second - list[z].second;
-                const DiskCompliance::KernelValue g          = disk.kernel_and_derivative(angle);
+                const std::size_t                 kz    = list[z].first;
+                const double                      angle = list[a].second - list[z].second;
+                const DiskCompliance::KernelValue g     = disk.kernel_and_derivative(angle, frame);
                 const double                      compliance = scale * g.value,
                              derivative                      = scale * g.derivative; // dg odd
                 coupled[ka].push_back({kz, compliance, derivative, side_of(ka), side_of(kz)});

@@ -4,11 +4,26 @@
 // against an opposite support) its overlap is
 //
 //   delta_c = s_c + sum_j C_cj F_j,       F_c = f_c(s_c),  s_c >= 0 its pair overlap,
-//   C_cj    = kappa sum_{p in c and j} g_p(theta_c^p - theta_j^p) / (E'_p t)   (j != c),
-//   C_cc    = -kappa sum_{p in c} g_p(pi) / (E'_p t)   (the cell's own opposite load),
+//   C_cj    = kappa sum_{p in c and j} g_o,p(theta_c^p - theta_j^p) / (E'_p t)   (j != c),
+//   C_cc    = 0,
 //
 // p the deformable bodies (disks; walls are rigid), theta_c^p the angle of
-// contact c's point seen from p's centre, kappa = 1 linear elasticity.
+// contact c's point seen from p's centre, kappa = 1 linear elasticity, and
+// g_o = g + g(pi) cos the kernel in the frame of the pair cell, which holds
+// the point opposite its load (disk_compliance.h): the pair law holds all
+// of a contact's response to its own load there.  Michell's kernel fixes
+// the disk's rigid motion only up to such a translation, which cancels for
+// loads in equilibrium; seen from the centre instead (Contact/kernel frame
+// = centre), C_cj uses g and C_cc = -kappa sum_p g_p(pi) / (E'_p t) takes
+// off the pair cell's opposite load.  The two agree on every disk whose
+// loads balance, so a static crystal has the same equilibria with both;
+// they differ for loads that do not balance, and there the centre's frame
+// is not the pair cell's: on a straight chain of disks its coupling of
+// opposite contacts, 2 g(pi) / (E' t) per disk against each contact's
+// alternation, outgrows the FE pair laws' compliance as they stiffen (on
+// fe-small at 17 % strain, chi053 at 17 %), and the model loses convexity
+// along that mode of the chain; in the pair cell's frame opposite contacts
+// do not couple (g_o(pi) = 0) and the chains carry their pair laws.
 // Large loads: the FE multi-contact cell (fem/multi_contact_cell.h) shows
 // the coupling weakening as the contacts widen (four rigid indenters on a
 // rubber disk: the linear coupling overshoots by 6 % at 0.2 R and has no
@@ -75,12 +90,16 @@ namespace softcrystal
     std::array<DiskCompliance, 2> disk;          ///< per species
     double                        thickness = 9; ///< t [mm]
     double                        kappa     = 1; ///< coupling scale (1: linear elasticity)
+    /// Where the kernel is seen from: the pair cell's opposite support, or
+    /// the centre (the first model; the same for loads in equilibrium).
+    KernelFrame frame = KernelFrame::opposite_support;
     /// Saturation of the coupling at large loads: contact c enters body
     /// p's terms with its load u = F (1 + (F / F0_p)^2)^(-1/2), F0_p = this x
     /// E'_p t R_p (0: u = F, linear elasticity at every load); R per species.
-    double                saturation = 0;
-    std::array<double, 2> radius{1, 1};       ///< R per species [mm]
-    double                reach      = 0;     ///< largest gap of a contact taking part [mm]
+    double      saturation = 0;
+    std::string saturation_source;        ///< where beta came from (provenance), if not the scene
+    std::array<double, 2> radius{1, 1};   ///< R per species [mm]
+    double                reach      = 0; ///< largest gap of a contact taking part [mm]
     double                tolerance  = 1e-12; ///< relative force change ending the sweeps
     unsigned              max_sweeps = 1000;
     /// A Newton step on the whole coupled system after each sweep that does

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "common/load_path.h"
+#include "dem/disk_compliance.h"
 #include "geometry/crystal.h"
 #include "fit/contact_table.h"
 
@@ -44,6 +45,10 @@ namespace softcrystal
     ContactModel model                   = ContactModel::pair;
     double       kappa               = 1; ///< multi-contact coupling scale (1: linear elasticity)
     double       coupling_saturation = 0; ///< multi-contact: beta of F0 = beta E' t R (0: none)
+    /// Multi-contact: beta from the table stage's FE calibration instead.
+    bool coupling_saturation_from_fe = false;
+    /// Multi-contact: the kernel seen from the pair cell's opposite support or the centre.
+    KernelFrame kernel_frame = KernelFrame::opposite_support;
     /// Multi-contact: the largest gap a contact may close across under its
     /// disks' other loads (the bulge), as a fraction of the smallest radius.
     double reach = 0.25;

@@ -20,7 +20,8 @@ function(braced_strings result)
   set(${result} "{${text}}" PARENT_SCOPE)
 endfunction()
 
-set(pipeline_sources scene.cc parameters.cc stages.cc table_stage.cc figures.cc comparison.cc)
+set(pipeline_sources scene.cc parameters.cc stages.cc table_stage.cc coupling_calibration.cc
+  figures.cc comparison.cc)
 set(selectable "")
 set(declarations "")
 set(definitions "")

@@ -4,6 +4,8 @@
 #include "common/errors.h"
 #include "common/files.h"
 
+#include <cstdlib>
+
 namespace softcrystal::parameters
 {
   namespace Patterns = dealii::Patterns;
@@ -115,11 +117,20 @@ namespace softcrystal::parameters
     prm.declare_entry("kappa", exact_string(k.kappa), Patterns::Double(0, 10),
                       "multi-contact: scale of the coupling (1: linear elasticity)");
     prm.declare_entry("coupling saturation", exact_string(k.coupling_saturation),
-                      Patterns::Double(0, 100),
+                      Patterns::Anything(),
                       "multi-contact: beta, the coupling saturating at large loads, each "
                       "contact entering its disk's terms with F (1 + (F / F0)^2)^(-1/2), "
-                      "F0 = beta E' t R (0: linear elasticity at every load; the FE "
-                      "multi-contact cell of a rubber disk: about 1)");
+                      "F0 = beta E' t R: a number in [0, 100] (0: linear elasticity at every "
+                      "load; the FE multi-contact cell of a rubber disk: about 1), or fe: "
+                      "fitted by the table stage to FE multi-contact cells of the crystal's "
+                      "contact kinds (<table>-coupling.csv)");
+    prm.declare_entry("kernel frame",
+                      k.kernel_frame == KernelFrame::centre ? "centre" : "opposite support",
+                      Patterns::Selection("opposite support|centre"),
+                      "multi-contact: where a disk's Michell kernel is seen from: the FE pair "
+                      "cell's opposite support (opposite contacts do not couple; the pair law "
+                      "holds a contact's own load) or the centre (the first model, less each "
+                      "contact's pair-cell opposite load); the same for loads in equilibrium");
     prm.declare_entry("reach", exact_string(k.reach), Patterns::Double(0, 1),
                       "multi-contact: the largest gap a contact may close across under its "
                       "disks' other loads, / smallest radius (pairs so close are listed)");
@@ -135,9 +146,22 @@ namespace softcrystal::parameters
     s.max_approximation_error = prm.get_double("max approximation error");
     s.model =
         prm.get("model") == "multi-contact" ? ContactModel::multi_contact : ContactModel::pair;
-    s.kappa               = prm.get_double("kappa");
-    s.coupling_saturation = prm.get_double("coupling saturation");
-    s.reach               = prm.get_double("reach");
+    s.kappa                       = prm.get_double("kappa");
+    const std::string saturation  = trim(prm.get("coupling saturation"));
+    s.coupling_saturation_from_fe = saturation == "fe";
+    s.coupling_saturation         = 0;
+    if (!s.coupling_saturation_from_fe)
+      {
+        char        *end   = nullptr;
+        const double value = std::strtod(saturation.c_str(), &end);
+        if (saturation.empty() || *end != '\0' || !(value >= 0 && value <= 100))
+          throw InputError(where.file, "Contact/coupling saturation = " + saturation,
+                           "a number in [0, 100], or fe");
+        s.coupling_saturation = value;
+      }
+    s.reach = prm.get_double("reach");
+    s.kernel_frame =
+        prm.get("kernel frame") == "centre" ? KernelFrame::centre : KernelFrame::opposite_support;
   }
 
   void Subsection<DemSettings>::declare(ParameterHandler &prm)
@@ -288,6 +312,20 @@ namespace softcrystal::parameters
                       Patterns::Double(0, 1),
                       "a much stiffer counter-body is taken rigid when its estimated force "
                       "error 3 E_soft / E_hard is below this (0: never)");
+    prm.declare_entry("coupling contact size", exact_string(fe.coupling_contact_size),
+                      Patterns::Double(0, 1),
+                      "coupling calibration (Contact/coupling saturation = fe): element size at "
+                      "the indenters of its multi-contact cells / R (a whole disk, whose "
+                      "contacts need a finer mesh than the pair cell's quarter disk)");
+    prm.declare_entry("coupling rim size", exact_string(fe.coupling_rim_size),
+                      Patterns::Double(0, 1),
+                      "coupling calibration: element size on the rim of its cells away from the "
+                      "indenters / R (between coupling contact size and far size)");
+    prm.declare_entry("coupling delta max", exact_string(fe.coupling_delta_max),
+                      Patterns::Double(0.01, 0.25),
+                      "coupling calibration: largest overlap / R of its four-indenter cells");
+    prm.declare_entry("coupling points", std::to_string(fe.coupling_points),
+                      Patterns::Integer(3, 1000), "coupling calibration: overlaps per cell");
   }
 
   void Subsection<FeContactSettings>::parse(ParameterHandler &prm, FeContactSettings &fe,
@@ -302,6 +340,16 @@ namespace softcrystal::parameters
     fe.delta_max_fraction     = prm.get_double("delta max");
     fe.cell.penalty_factor    = prm.get_double("penalty factor");
     fe.rigid_limit            = prm.get_double("rigid counter-body limit");
+    fe.coupling_contact_size  = prm.get_double("coupling contact size");
+    fe.coupling_rim_size      = prm.get_double("coupling rim size");
+    fe.coupling_delta_max     = prm.get_double("coupling delta max");
+    fe.coupling_points        = prm.get_integer("coupling points");
+    if (!(fe.coupling_contact_size > 0 && fe.coupling_contact_size <= fe.coupling_rim_size &&
+          fe.coupling_rim_size <= fe.cell.mesh.far_size))
+      throw InputError(where.file,
+                       "FE contact/coupling rim size = " + short_string(fe.coupling_rim_size),
+                       "between coupling contact size (" + short_string(fe.coupling_contact_size) +
+                           ") and far size (" + short_string(fe.cell.mesh.far_size) + ")");
   }
 
   void Subsection<FeCrystalSettings>::declare(ParameterHandler &prm)

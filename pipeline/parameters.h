@@ -41,6 +41,15 @@ namespace softcrystal
     ContactCellSettings cell;
     double              delta_max_fraction = 0.3;   ///< of R of the deforming body
     double              rigid_limit        = 0.005; ///< rigid counter-body allowed below
+    /// The multi-contact cells that calibrate the coupling saturation
+    /// (Contact/coupling saturation = fe, coupling_calibration.h).
+    double   coupling_contact_size = 0.02; ///< element size at the indenters / R
+    double   coupling_rim_size     = 0.1;  ///< element size on the rim away from the indenters / R
+    double   coupling_delta_max    = 0.15; ///< largest overlap of the four-indenter cells / R
+    unsigned coupling_points       = 10;   ///< overlaps per cell
+    /// Force tolerance of the cells with deformable indenters: two soft
+    /// bodies' wide contacts, whose active set's edge chatters below it.
+    double coupling_soft_force_tolerance = 1e-4;
   };
 
   namespace parameters

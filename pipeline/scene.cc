@@ -5,6 +5,8 @@
 // every other entry, and the file is parsed strictly (unknown keys refused).
 #include "pipeline/scene.h"
 
+#include "pipeline/coupling_calibration.h"
+
 #include "common/prm_text.h"
 
 #include "common/files.h"
@@ -309,8 +311,19 @@ namespace softcrystal
     model.enabled               = true;
     model.kappa                 = contact.kappa;
     model.saturation            = contact.coupling_saturation;
-    model.radius                = built.radius;
-    model.thickness             = built.thickness;
+    if (contact.coupling_saturation_from_fe)
+      {
+        const CouplingCalibration calibration = read_coupling_calibration(*this, contact.table);
+        model.saturation                      = calibration.beta;
+        model.saturation_source               = "fitted to FE multi-contact cells (" +
+                                  coupling_calibration_file(contact.table).filename().string() +
+                                  ", rms " +
+                                  short_string(100 * calibration.errors.front().rms_rel_error) +
+                                  " %, fe:" + calibration.hash + ")";
+      }
+    model.frame     = contact.kernel_frame;
+    model.radius    = built.radius;
+    model.thickness = built.thickness;
     for (int s = 0; s < 2; ++s)
       model.disk[s] = DiskCompliance::of(species_material(s), contact.plane);
     model.reach = contact.reach * built.smallest_radius();

@@ -58,6 +58,11 @@ namespace softcrystal
       out << "law " << laws.labels[i] << ' ' << exact_string(laws.laws[i].k1()) << ' '
           << exact_string(laws.laws[i].k2()) << ' ' << exact_string(laws.laws[i].alpha()) << ' '
           << laws.sources[i] << '\n';
+    // A calibrated coupling is part of the laws the DEM and the minimiser
+    // use: a refit reruns them (the scene's entry still reads "fe").
+    if (laws.multi_contact.enabled && scene.contact.coupling_saturation_from_fe)
+      out << "coupling saturation " << exact_string(laws.multi_contact.saturation) << ' '
+          << laws.multi_contact.saturation_source << '\n';
     return out.str();
   }
 

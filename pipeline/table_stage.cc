@@ -4,6 +4,7 @@
 #include "common/files.h"
 #include "geometry/crystal.h"
 #include "fem/contact_cell.h"
+#include "pipeline/coupling_calibration.h"
 #include "pipeline/figures.h"
 #include "fit/contact_fit.h"
 
@@ -357,6 +358,27 @@ namespace softcrystal
       }
     save();
     MPI_Barrier(MPI_COMM_WORLD); // the next reader (any rank) sees this table
+    if (scene.contact.model == ContactModel::multi_contact &&
+        scene.contact.coupling_saturation_from_fe)
+      {
+        const auto                start = std::chrono::steady_clock::now();
+        unsigned                  runs  = 0;
+        const CouplingCalibration c     = update_coupling_calibration(scene, table_file, runs);
+        if (runs > 0)
+          report.fe_seconds +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        report.fe_runs += runs;
+        const bool at_bound = c.beta >= 0.999 * CouplingFitOptions().beta_max;
+        report.lines.push_back(
+            "coupling saturation: beta = " + short_string(c.beta) +
+            (at_bound ? " (its upper bound: the cells ask for no saturation)" : "") + " " +
+            (c.fitted_now ? "fitted to " + std::to_string(c.errors.size() - 1) + " FE cells (" +
+                                std::to_string(runs) + " run now)"
+                          : std::string("kept")) +
+            " (rms " + short_string(100 * c.errors.front().rms_rel_error) + " %, max " +
+            short_string(100 * c.errors.front().max_rel_error) + " %; " +
+            coupling_calibration_file(table_file).filename().string() + ")");
+      }
     report.table = table;
     return report;
   }

@@ -19,6 +19,9 @@
 //                        body's estimated force share 3 E_soft / E_hard is
 //                        below `rigid counter-body limit`, else both deformable.
 // Curves are kept next to the table: <table stem>-curves/<cell label>.csv.
+// With Contact/model = multi-contact and coupling saturation = fe, the
+// stage then calibrates the coupling on FE multi-contact cells
+// (coupling_calibration.h): <table stem>-coupling.csv.
 #pragma once
 
 #include "fit/contact_table.h"

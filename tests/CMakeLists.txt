@@ -50,6 +50,9 @@ if(SOFTCRYSTAL_WITH_FEM)
   # The stage registry and the keys derived from it (in-process).
   softcrystal_test(stage_keys_tests pipeline/test_stage_keys.cc)
   target_link_libraries(stage_keys_tests PRIVATE sc_commands)
+  # The coupling-saturation fit of the table stage (in-process).
+  softcrystal_test(coupling_fit_tests pipeline/test_coupling_fit.cc)
+  target_link_libraries(coupling_fit_tests PRIVATE sc_commands)
   # Command-line tests: they run the softcrystal binary (also under mpirun).
   foreach(command_test bad_input dem_scenes run contact_command table_command study_command
                        fe_crystal_command bands_command calibrate_command walkthroughs)

@@ -157,6 +157,7 @@ namespace
         {"Contact/table", {"table-copy.csv"}},
         {"Contact/plane", {"strain"}},
         {"Contact/model", {"multi-contact"}},
+        {"Contact/kernel frame", {"centre"}},
         {"FE crystal/contact active set", {"frozen"}},
         {"Materials/library", {"materials-copy.prm"}},
         {"Minimiser/method", {"lbfgs"}},

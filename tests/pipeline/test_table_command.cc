@@ -8,7 +8,10 @@
 //    agree with rows computed by FE within 1 %;
 //  - a pipeline killed during the FE stage loses nothing: the rerun
 //    resumes and the table (and the results) equal an uninterrupted run's;
-//  - two MPI ranks give the table of one.
+//  - two MPI ranks give the table of one;
+//  - Contact/coupling saturation = fe: the coupling calibration's FE cells
+//    and fit, kept while valid, refused by the DEM when stale, refitted
+//    from the same cells.
 #include "common/files.h"
 #include "common/prm_text.h"
 #include "fit/contact_table.h"
@@ -18,6 +21,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <set>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -240,5 +244,74 @@ TEST(TableCommand, AServedPublishedTableIsLeftUntouched)
   const std::string out    = run(exe + " table chi053.prm", folder);
   EXPECT_NE(out.find("(0 FE runs"), std::string::npos) << out;
   EXPECT_EQ(read_file(folder / "published-table.csv"), before); // comments and all
+  fs::remove_all(folder);
+}
+
+TEST(TableCommand, CouplingSaturationFittedToFeCellsThenKeptThenRefittedForANewKappa)
+{
+  // Contact/coupling saturation = fe on a small chi053: the table stage
+  // runs two multi-contact cells (two and four indenters) per contact kind
+  // of the rubber disks (a wall, a PTFE disk taken rigid, a rubber disk) on
+  // a coarse mesh, and fits beta; the saturated model holds these cells
+  // within 3.6 % to 0.2 R at their finer meshes (test_multi_contact_cell.cc),
+  // so the fit's error is small, and beta is near the 0.5-1 the cells'
+  // tests found.  The DEM takes beta from the file; a change of kappa makes
+  // it stale (refused) until the table stage refits it, from the same
+  // cells.
+  const std::string scene_extra =
+      "subsection Crystal\n  set nx = 3\n  set ny = 3\nend\n"
+      "subsection Contact\n  set model = multi-contact\n  set coupling saturation = fe\nend\n"
+      "subsection FE contact\n  set coupling points = 4\n  set coupling delta max = 0.1\n"
+      "  set coupling contact size = 0.05\n  set coupling rim size = 0.15\nend\n"
+      "subsection Loading\n  set max strain = 0.03\n  set unload = false\nend\n";
+  const fs::path    folder = workspace("coupling", scene_extra);
+  const std::string first  = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(first.find("fitted to 3 FE cells (6 run now)"), std::string::npos) << first;
+  const CsvRows fit = parse_csv(read_file(folder / "fe-table-coupling.csv"), "coupling");
+  ASSERT_EQ(fit.rows.size(), 4u);
+  const auto field = [&](const std::size_t row, const std::string &column) {
+    return fit.rows[row].fields[std::size_t(fit.column(column))];
+  };
+  EXPECT_EQ(field(0, "cell"), "all");
+  std::set<std::string> cells;
+  for (std::size_t r = 1; r < 4; ++r)
+    cells.insert(field(r, "cell"));
+  EXPECT_EQ(cells,
+            (std::set<std::string>{"rubber5.1-rigid2.7", "rubber5.1-rubber5.1", "rubber5.1-wall"}));
+  const double beta = std::stod(field(0, "beta"));
+  EXPECT_GT(beta, 0.3);
+  EXPECT_LT(beta, 1.5);
+  EXPECT_LT(std::stod(field(0, "rms_rel_error")), 0.02);
+  EXPECT_LT(std::stod(field(0, "max_rel_error")), 0.03);
+  for (const std::string &cell : cells)
+    for (const char *n : {"-x2.csv", "-x4.csv"})
+      EXPECT_TRUE(fs::exists(folder / "fe-table-curves" / (cell + n))) << cell << n;
+
+  const std::string second = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(second.find("beta = " + short_string(beta) + " kept"), std::string::npos) << second;
+  EXPECT_NE(second.find("(0 FE runs"), std::string::npos) << second;
+
+  run(exe + " dem chi053.prm --out dem --no-pictures", folder);
+  const std::string provenance = read_file(folder / "dem" / "provenance.txt");
+  EXPECT_NE(provenance.find("coupling saturation " + short_string(beta) +
+                            " fitted to FE multi-contact cells"),
+            std::string::npos)
+      << provenance;
+
+  // kappa enters the model the fit solves: the file is stale for kappa = 0.9.
+  write_file_atomically(folder / "chi053.prm", with_overrides(read_file(folder / "chi053.prm"),
+                                                              {{"Contact/kappa", "0.9"}}));
+  int refused = 0;
+  run(exe + " dem chi053.prm --out dem --no-pictures", folder, &refused);
+  EXPECT_EQ(refused, 2);
+  EXPECT_NE(read_file(folder / "stderr.txt").find("was computed for other inputs"),
+            std::string::npos)
+      << read_file(folder / "stderr.txt");
+  EXPECT_EQ(read_file(folder / "dem" / "provenance.txt"), provenance) << "the refused run wrote";
+  const std::string refit = run(exe + " table chi053.prm", folder);
+  EXPECT_NE(refit.find("fitted to 3 FE cells (0 run now)"), std::string::npos) << refit;
+  const CsvRows again = parse_csv(read_file(folder / "fe-table-coupling.csv"), "coupling");
+  EXPECT_NE(again.rows[0].fields[std::size_t(again.column("beta"))], field(0, "beta"));
+  run(exe + " dem chi053.prm --out dem --no-pictures", folder);
   fs::remove_all(folder);
 }

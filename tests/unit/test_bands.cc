@@ -93,6 +93,22 @@ namespace
           }
     return big;
   }
+
+  /// The undeformed crystal's modes at Gamma for normal and tangential
+  /// springs kn, kt of each large-small contact: three rigid translations
+  /// (zero), the rotations sqrt(8 kt / m*) and the optical pair
+  /// sqrt(2 (kn + kt) / m*), 1/m* = 1/m_R + 1/m_r.
+  void expect_gamma_modes(const UnitCell &cell, const double kn, const double kt)
+  {
+    const double          inverse = 1 / mass_r + 1 / mass_p;
+    const Eigen::VectorXd w       = angular_frequencies(cell, {0, 0}, false);
+    const double          top     = std::sqrt(2 * (kn + kt) * inverse);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LT(w[i], 1e-6 * top) << i;
+    EXPECT_NEAR(w[3], std::sqrt(8 * kt * inverse), 1e-9 * top);
+    EXPECT_NEAR(w[4], top, 1e-9 * top);
+    EXPECT_NEAR(w[5], top, 1e-9 * top);
+  }
 } // namespace
 
 TEST(Bands, MonatomicChainFollowsTheSineLaw)
@@ -138,14 +154,8 @@ TEST(Bands, UndeformedCrystalAtGammaHasTheAnalyticModes)
   const SpringSettings springs{0.1481, 1e-6, false};
   find_contacts(cell, ch6_laws, springs);
   ASSERT_EQ(cell.contacts.size(), 4u); // each large disk touches four small ones; 2R < a
-  const double          kn = 2.5197, kt = 0.1481 * kn, inverse = 1 / mass_r + 1 / mass_p;
-  const Eigen::VectorXd w   = angular_frequencies(cell, {0, 0}, false);
-  const double          top = std::sqrt(2 * (kn + kt) * inverse);
-  for (int i = 0; i < 3; ++i)
-    EXPECT_LT(w[i], 1e-6 * top) << i;
-  EXPECT_NEAR(w[3], std::sqrt(8 * kt * inverse), 1e-9 * top);
-  EXPECT_NEAR(w[4], top, 1e-9 * top);
-  EXPECT_NEAR(w[5], top, 1e-9 * top);
+  const double kn = 2.5197;
+  expect_gamma_modes(cell, kn, 0.1481 * kn);
 }
 
 TEST(Bands, StiffnessIsHermitianAndTranslationsAreFreeAtGamma)
@@ -415,10 +425,11 @@ TEST(Bands, PeriodicCrystalMatchesTheWalledCrystalsCentreAtSmallStrain)
 
 namespace
 {
-  LawSet coupled_laws(const double kappa)
+  LawSet coupled_laws(const double kappa, const KernelFrame frame = KernelFrame::opposite_support)
   {
     LawSet laws                  = ch6_laws;
     laws.multi_contact.enabled   = true;
+    laws.multi_contact.frame     = frame;
     laws.multi_contact.kappa     = kappa;
     laws.multi_contact.thickness = thickness;
     Material rubber{"rubber", 0.0609, 6.05, 1.05e-9}, ptfe{"ptfe", 168, 1670, 2.15e-9};
@@ -431,11 +442,13 @@ namespace
 TEST(BandsMultiContact, UndeformedCrystalAtGammaStiffensByTheRimCoupling)
 {
   // Relative translation loads the four contacts of each disk as
-  // (+, -, -, +) at 45, 135, 225, 315 degrees: an eigenvector of each disk's
-  // coupling with compliance -2 g(pi) / (E' t) (the 90-degree terms cancel),
-  // so k_eff = 1 / (1/k1 - 2 kappa sum_b g_b(pi) / (E'_b t)); the rotations
-  // see k_t = ratio k1 / (1 + C_cc k1), C_cc = -kappa sum_b g_b(pi) / (E'_b t).
-  const LawSet   laws = coupled_laws(1.0);
+  // (+, -, -, +) at 45, 135, 225, 315 degrees: loads that do not balance,
+  // where the kernel's frame matters.  Seen from the centre they are an
+  // eigenvector of each disk's coupling with compliance -2 g(pi) / (E' t)
+  // (the 90-degree terms cancel), so k_eff = 1 / (1/k1 - 2 kappa sum_b
+  // g_b(pi) / (E'_b t)); the rotations see k_t = ratio k1 / (1 + C_cc k1),
+  // C_cc = -kappa sum_b g_b(pi) / (E'_b t).
+  const LawSet   laws = coupled_laws(1.0, KernelFrame::centre);
   UnitCell       cell = undeformed_cell();
   SpringSettings springs{0.1481, 1e-6, false, true};
   find_contacts(cell, laws, springs);
@@ -446,15 +459,24 @@ TEST(BandsMultiContact, UndeformedCrystalAtGammaStiffensByTheRimCoupling)
     self -=
         laws.multi_contact.disk[b].kernel(M_PI) / (laws.multi_contact.disk[b].modulus * thickness);
   const double k1 = 2.5197, k_eff = 1 / (1 / k1 + 2 * self), kt = 0.1481 * k1 / (1 + self * k1);
-  const double inverse      = 1 / mass_r + 1 / mass_p;
-  const Eigen::VectorXd w   = angular_frequencies(cell, {0, 0}, false);
-  const double          top = std::sqrt(2 * (k_eff + kt) * inverse);
   EXPECT_GT(k_eff, 1.1 * k1); // the coupling stiffens: four loaded contacts carry more
-  for (int i = 0; i < 3; ++i)
-    EXPECT_LT(w[i], 1e-6 * top) << i;
-  EXPECT_NEAR(w[3], std::sqrt(8 * kt * inverse), 1e-9 * top);
-  EXPECT_NEAR(w[4], top, 1e-9 * top);
-  EXPECT_NEAR(w[5], top, 1e-9 * top);
+  expect_gamma_modes(cell, k_eff, kt);
+}
+
+TEST(BandsMultiContact, UndeformedCrystalAtGammaSeenFromTheOppositeSupportKeepsThePairSprings)
+{
+  // The same mode with the kernel seen from the pair cell's opposite support
+  // (the default): the opposite contact's term is g_o(pi) = 0 and the
+  // 90-degree terms cancel, so the optical branch at Gamma has the pair
+  // springs, k1 and k_t = ratio k1, as without the coupling.
+  const LawSet   laws = coupled_laws(1.0);
+  UnitCell       cell = undeformed_cell();
+  SpringSettings springs{0.1481, 1e-6, false, true};
+  find_contacts(cell, laws, springs);
+  ASSERT_EQ(cell.contacts.size(), 4u);
+  ASSERT_FALSE(cell.couplings.empty());
+  const double k1 = 2.5197;
+  expect_gamma_modes(cell, k1, 0.1481 * k1);
 }
 
 TEST(BandsMultiContact, KappaZeroIsTheSpringsAndTheCoupledMatrixIsHermitian)

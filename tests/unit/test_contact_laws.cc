@@ -100,8 +100,10 @@ namespace
   /// stiffness at 0.1 mm), so that the coupling changes the forces by
   /// several per cent; and that model with its coupling saturated (a small
   /// F0, so that the saturated loads differ from the forces: F = -dE/dx
-  /// must still hold).
-  const std::vector<std::string> models = {"pair", "multi-contact", "multi-contact saturated"};
+  /// must still hold); and the saturated model with its kernel seen from the
+  /// centre (the first model's frame, disk_compliance.h).
+  const std::vector<std::string> models = {"pair", "multi-contact", "multi-contact saturated",
+                                           "multi-contact saturated centre"};
 
   LawSet laws_of(const LawCase &c, const std::string &model)
   {
@@ -114,8 +116,10 @@ namespace
         laws.multi_contact.disk      = {disk, disk};
         laws.multi_contact.thickness = 1;
         laws.multi_contact.reach     = 0.05;
-        if (model == "multi-contact saturated")
+        if (model.rfind("multi-contact saturated", 0) == 0)
           laws.multi_contact.saturation = 0.05; // F0 = 0.05 E' t R: u' well below 1 here
+        if (model == "multi-contact saturated centre")
+          laws.multi_contact.frame = KernelFrame::centre;
       }
     return laws;
   }

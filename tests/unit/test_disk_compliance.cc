@@ -162,3 +162,32 @@ TEST(DiskCompliance, TheKernelsDerivativeIsItsSlopeAndOdd)
     }
   EXPECT_NEAR(disk.kernel_derivative(M_PI), 0, 1e-14);
 }
+
+TEST(DiskCompliance, SeenFromTheOppositeSupportTheKernelVanishesOppositeItsLoad)
+{
+  // g_o = g + g(pi) cos: zero at pi (the pair cell's support does not move),
+  // g(pi) in closed form, its derivative the slope of g_o, the centre's
+  // frame g itself.
+  const DiskCompliance disk{2, 0.49};
+  EXPECT_NEAR(disk.opposite_kernel(), disk.kernel(M_PI), 1e-15);
+  EXPECT_NEAR(disk.opposite_kernel(), 0.323, 5e-4);
+  EXPECT_NEAR(disk.kernel_and_derivative(M_PI, KernelFrame::opposite_support).value, 0, 1e-15);
+  EXPECT_EQ(disk.opposite_share(KernelFrame::opposite_support), 0);
+  EXPECT_EQ(disk.opposite_share(KernelFrame::centre), disk.opposite_kernel());
+  const double h = 1e-6;
+  for (const double theta : {0.3, M_PI / 2, 2.4, 4.0, 5.9})
+    {
+      const auto from_opposite = [&](const double t) {
+        return disk.kernel_and_derivative(t, KernelFrame::opposite_support);
+      };
+      EXPECT_NEAR(from_opposite(theta).value,
+                  disk.kernel(theta) + disk.kernel(M_PI) * std::cos(theta), 1e-14);
+      EXPECT_NEAR(from_opposite(theta).derivative,
+                  (from_opposite(theta + h).value - from_opposite(theta - h).value) / (2 * h),
+                  1e-7);
+      EXPECT_EQ(disk.kernel_and_derivative(theta, KernelFrame::centre).value, disk.kernel(theta));
+    }
+  // g_o(90) = g(90): the bulge of a pair of opposite loads is the same.
+  EXPECT_NEAR(disk.kernel_and_derivative(M_PI / 2, KernelFrame::opposite_support).value,
+              disk.kernel(M_PI / 2), 1e-15);
+}

@@ -12,7 +12,13 @@
 //     test_contact_laws.cc, checks F = -dE/dx and DEM = minimiser for every
 //     law with the model too);
 //   - a contact with a gap closes under the bulging of its disk's other
-//     loads (the model's force where the pair law has none).
+//     loads (the model's force where the pair law has none);
+//   - the kernel seen from the opposite support (the default) and from the
+//     centre give the same forces where each disk's loads balance; a
+//     straight chain carries its pair laws exactly in the first at any
+//     loads, while in the second it loses convexity once the pair law is
+//     stiffer than the far field it holds (and answers with the walls
+//     unloaded).
 #include "dem/dem_run.h"
 #include "dem/disk_compliance.h"
 #include "dem/multi_contact.h"
@@ -20,6 +26,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 using namespace softcrystal;
@@ -160,9 +167,11 @@ namespace
 {
   /// A disk of radius 1 pressed by four walls at 0, 90, 180 and 270 degrees
   /// with a linear pair law k, coupled through the solver.
-  MultiContactSettings four_walls_settings(const double modulus, const double kappa)
+  MultiContactSettings four_walls_settings(const double modulus, const double kappa,
+                                           const KernelFrame frame = KernelFrame::opposite_support)
   {
     MultiContactSettings settings;
+    settings.frame     = frame;
     settings.enabled   = true;
     settings.disk      = {DiskCompliance{modulus, 0.49}, DiskCompliance{modulus, 0.49}};
     settings.thickness = 1;
@@ -210,18 +219,18 @@ TEST(MultiContact, NewtonOnTheWholeSystemReachesTheSweepsForcesInFewerSweeps)
 
 TEST(MultiContact, TheStiffestCoupledModeIsFollowedAndSetsTheDemTimeStep)
 {
-  // Four walls at right angles and a linear pair law k: the complementary
-  // energy's Hessian is constant, its eigenvalues for the modes (1,1,1,1),
-  // (1,-1,1,-1) and (1,0,-1,0) are 1/k + 2 c g(90), 1/k - 2 c g(90) and
-  // 1/k - 2 c g(pi), c = kappa / (E' t).  With kappa = 0.9 E' t / (2 g(pi)
-  // k) the last is 0.1 / k: the stiffest coupled mode is 10 k, stiffer than
-  // the four contacts' own tangents together (each 1 / (1/k - c g(pi)) =
-  // k / 0.55).
+  // Four walls at right angles and a linear pair law k, the kernel seen
+  // from the centre: the complementary energy's Hessian is constant, its
+  // eigenvalues for the modes (1,1,1,1), (1,-1,1,-1) and (1,0,-1,0) are 1/k
+  // + 2 c g(90), 1/k - 2 c g(90) and 1/k - 2 c g(pi), c = kappa / (E' t).
+  // With kappa = 0.9 E' t / (2 g(pi) k) the last is 0.1 / k: the stiffest
+  // coupled mode is 10 k, stiffer than the four contacts' own tangents
+  // together (each 1 / (1/k - c g(pi)) = k / 0.55).
   const double          k = 2.0, modulus = 3.0, d = 0.02;
   const PowerLawContact law(k, 0.0, 2);
   const double          self  = DiskCompliance{modulus, 0.49}.kernel(M_PI);
   const double          kappa = 0.9 * modulus / (2 * self * k);
-  MultiContactSolver    solver(four_walls_settings(modulus, kappa));
+  MultiContactSolver    solver(four_walls_settings(modulus, kappa, KernelFrame::centre));
   for (int n = 0; n < 60; ++n) // a new configuration each time: a Newton step in each
     solve_four_walls(solver, law, d * (1 + 1e-3 * (n % 2)));
   EXPECT_NEAR(solver.stiffest_mode(), 10 * k, 1e-9 * k);
@@ -233,7 +242,7 @@ TEST(MultiContact, TheStiffestCoupledModeIsFollowedAndSetsTheDemTimeStep)
   // The DEM's time step resolves the mode: the disk in a box of the same
   // walls, moving a little so that each step is a new configuration.
   LawSet laws               = uniform_laws(law);
-  laws.multi_contact        = four_walls_settings(modulus, kappa);
+  laws.multi_contact        = four_walls_settings(modulus, kappa, KernelFrame::centre);
   laws.multi_contact.radius = {1, 1};
   DemSystem  system(disks({{1.0 - d, 1.0 - d, 1.0}}), Domain::box({2 - 2 * d, 2 - 2 * d}), laws,
                     frictionless(), 0.2);
@@ -271,4 +280,93 @@ TEST(MultiContact, ANonConvexCouplingIsReportedWithItsHessiansEigenvalues)
       EXPECT_NE(std::string(error.what()).find("diverge in"), std::string::npos)
           << "stopped as soon as the forces run away: " << error.what();
     }
+}
+
+TEST(MultiContact, BothKernelFramesGiveTheSameForcesWhereEachDisksLoadsBalance)
+{
+  // A disk between walls at 0 and 180 degrees (overlap d1) and at 90 and
+  // 270 (d2): each opposite pair carries one force, so the loads balance,
+  // and the two frames' kernels (g and g + g(pi) cos) move the rim alike:
+  // the same forces and energy, with the linear coupling and the saturated.
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  for (const double saturation : {0.0, 0.3})
+    {
+      std::array<std::vector<double>, 2> forces, energies;
+      for (const KernelFrame frame : {KernelFrame::opposite_support, KernelFrame::centre})
+        {
+          MultiContactSettings settings = four_walls_settings(4.0, 1.0, frame);
+          settings.saturation           = saturation;
+          settings.radius               = {1, 1};
+          MultiContactSolver solver(settings);
+          solver.begin();
+          for (int w = 0; w < 4; ++w)
+            solver.add(0, -1 - w, w % 2 ? 0.05 : 0.03, w * M_PI / 2, &law);
+          solver.solve({0});
+          const int f = frame == KernelFrame::centre;
+          for (std::size_t k = 0; k < solver.size(); ++k)
+            {
+              forces[f].push_back(solver.response(k).force);
+              energies[f].push_back(solver.response(k).energy);
+            }
+        }
+      for (std::size_t k = 0; k < 4; ++k)
+        {
+          EXPECT_NEAR(forces[0][k], forces[1][k], 1e-12 * forces[1][k]) << k;
+          EXPECT_NEAR(energies[0][k], energies[1][k], 1e-12 * energies[1][k]) << k;
+        }
+      EXPECT_GT(forces[0][1], law.force(0.05) * 1.01) << "coupled: more than the pair law";
+    }
+}
+
+namespace
+{
+  /// A straight chain along x: wall, disk 0, disk 1, wall (contacts wall-0
+  /// at 180 degrees from disk 0, 0-1 at 0, 1-wall at 0), the overlaps given.
+  void solve_chain(MultiContactSolver &solver, const PowerLawContact &law,
+                   const std::array<double, 3> &overlaps)
+  {
+    solver.begin();
+    solver.add(0, -1, overlaps[0], M_PI, &law);
+    solver.add(0, 1, overlaps[1], 0, &law);
+    solver.add(1, -2, overlaps[2], 0, &law);
+    solver.solve({0, 0});
+  }
+} // namespace
+
+TEST(MultiContact, SeenFromTheOppositeSupportAStraightChainCarriesItsPairLawsAtEveryLoad)
+{
+  // Each disk of the chain has two opposite contacts, whose coupling is
+  // g_o(pi) = 0: every contact carries its pair law at its own overlap, the
+  // loads balanced or not.  Seen from the centre the chain's Hessian is 1/k
+  // - c g(pi) L, L = [[1,-1,0],[-1,2,-1],[0,-1,1]] (eigenvalues 0, 1, 3):
+  // with 3 c g(pi) k > 1 (a pair law stiffer than the far field it holds
+  // allows, as the FE's become at large overlaps) it is not convex along the
+  // chain's alternating mode.
+  const double                modulus = 3.0, c = 1 / modulus;
+  const DiskCompliance        disk{modulus, 0.49};
+  const double                k = 1.3 / (3 * c * disk.opposite_kernel());
+  const PowerLawContact       law(k, 0.0, 2);
+  const std::array<double, 3> unbalanced{0.02, 0.03, 0.025};
+  MultiContactSolver          opposite(four_walls_settings(modulus, 1.0));
+  solve_chain(opposite, law, unbalanced);
+  for (std::size_t j = 0; j < 3; ++j)
+    EXPECT_NEAR(opposite.response(j).force, law.force(unbalanced[j]), 1e-12 * k) << j;
+
+  // Seen from the centre the model is not convex along the alternating
+  // mode and its answer is one of several: here both walls, pressed by
+  // 0.02 mm, carry nothing, and the middle contact, alone, carries its pair
+  // law stiffened by 1 / (1 - 2 c g(pi) k) = 7.5.
+  MultiContactSolver centre(four_walls_settings(modulus, 1.0, KernelFrame::centre));
+  solve_chain(centre, law, unbalanced);
+  EXPECT_EQ(centre.response(0).force, 0);
+  EXPECT_EQ(centre.response(2).force, 0);
+  EXPECT_NEAR(centre.response(1).force,
+              law.force(unbalanced[1]) / (1 - 2 * c * disk.opposite_kernel() * k),
+              1e-9 * law.force(unbalanced[1]));
+  // Below that stiffness the centre's frame solves it, with other forces
+  // than the pair laws (the loads do not balance at these overlaps).
+  const PowerLawContact soft(0.5 * k, 0.0, 2);
+  solve_chain(centre, soft, unbalanced);
+  EXPECT_GT(std::abs(centre.response(1).force - soft.force(unbalanced[1])),
+            1e-3 * soft.force(unbalanced[1]));
 }
