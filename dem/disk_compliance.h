@@ -70,29 +70,16 @@ namespace softcrystal
     /// g(theta) and dg/dtheta (the coupling's change as two contacts move
     /// round the rim: the model's energy depends on the contacts' angles
     /// through it), theta the angle from the load [rad], not a multiple of
-    /// 2 pi: one logarithm and two sine-cosine pairs for both (the DEM's
-    /// hot path evaluates them for every pair of contacts on a disk).
+    /// 2 pi (the DEM's hot path evaluates them for every pair of contacts
+    /// on a disk).
     struct KernelValue
     {
       double value, derivative;
     };
     KernelValue kernel_and_derivative(const double angle) const
     {
-      const double theta = reduced(angle), nu = poisson_ratio;
-      double       sine, cosine, half_sine, half_cosine;
-      sincos(theta, &sine, &cosine);
-      sincos(theta / 2, &half_sine, &half_cosine);
-      if (!(half_sine > 0))
-        singular(angle);
-      const double log_chord = std::log(2 * half_sine);
-      return {(-2 * cosine * log_chord + (1 - nu) / 2 * (M_PI - theta) * sine -
-               (3 - nu) / 4 * cosine - 1) /
-                  M_PI,
-              (2 * sine * log_chord - cosine * half_cosine / half_sine +
-               (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
-                  M_PI};
-    }
-    /// g(pi) = (2 ln 2 + (3 - nu)/4 - 1) / pi: the share of a load at the
+      return kernel_and_derivative(angle, KernelFrame::centre);
+    } /// g(pi) = (2 ln 2 + (3 - nu)/4 - 1) / pi: the share of a load at the
     /// point opposite it.
     double opposite_kernel() const
     {
@@ -105,18 +92,26 @@ namespace softcrystal
     {
       return frame == KernelFrame::centre ? opposite_kernel() : 0.0;
     }
-    /// The kernel and its derivative in `frame`: g, or g_o = g + g(pi) cos.
+    /// The kernel and its derivative in `frame`: g, or g_o = g + g(pi) cos
+    /// (one sine-cosine pair, of the half angle, and one logarithm for all).
     KernelValue kernel_and_derivative(const double angle, const KernelFrame frame) const
     {
-      KernelValue g = kernel_and_derivative(angle);
-      if (frame == KernelFrame::opposite_support)
-        {
-          double sine, cosine;
-          sincos(angle, &sine, &cosine);
-          g.value += opposite_kernel() * cosine;
-          g.derivative -= opposite_kernel() * sine;
-        }
-      return g;
+      const double theta = reduced(angle), nu = poisson_ratio;
+      double       half_sine, half_cosine;
+      sincos(theta / 2, &half_sine, &half_cosine);
+      if (!(half_sine > 0))
+        singular(angle);
+      const double sine = 2 * half_sine * half_cosine, cosine = 1 - 2 * half_sine * half_sine;
+      const double log_chord = std::log(2 * half_sine);
+      const double shift     = frame == KernelFrame::opposite_support ? opposite_kernel() : 0.0;
+      return {(-2 * cosine * log_chord + (1 - nu) / 2 * (M_PI - theta) * sine -
+               (3 - nu) / 4 * cosine - 1) /
+                      M_PI +
+                  shift * cosine,
+              (2 * sine * log_chord - cosine * half_cosine / half_sine +
+               (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
+                      M_PI -
+                  shift * sine};
     }
     double kernel(const double angle) const { return kernel_and_derivative(angle).value; }
     double kernel_derivative(const double angle) const

@@ -35,7 +35,7 @@ namespace softcrystal
     std::string cell_text(const MultiContactCellSettings &c)
     {
       std::ostringstream out;
-      const auto material = [&](const Material &m) {
+      const auto         material = [&](const Material &m) {
         out << m.name << " c1 " << exact_string(m.c1) << " K " << exact_string(m.bulk_modulus)
             << ' ';
       };
@@ -51,11 +51,11 @@ namespace softcrystal
           << exact_string(c.delta_max) << " points " << c.points << " degree " << c.degree
           << " mesh " << exact_string(c.mesh.boundary_size) << ' '
           << exact_string(c.mesh.centre_size) << ' ' << exact_string(c.mesh.contact_size) << ' '
-          << exact_string(c.mesh.grading) << " refinement " << exact_string(c.indenter_mesh_refinement)
-          << ' ' << c.refinements << " rigid limit " << exact_string(c.rigid_indenter_limit)
-          << " penalty " << exact_string(c.penalty_factor) << " tolerances "
-          << exact_string(c.force_tolerance) << ' ' << exact_string(c.penetration_tolerance) << ' '
-          << exact_string(c.newton_tolerance);
+          << exact_string(c.mesh.grading) << " refinement "
+          << exact_string(c.indenter_mesh_refinement) << ' ' << c.refinements << " rigid limit "
+          << exact_string(c.rigid_indenter_limit) << " penalty " << exact_string(c.penalty_factor)
+          << " tolerances " << exact_string(c.force_tolerance) << ' '
+          << exact_string(c.penetration_tolerance) << ' ' << exact_string(c.newton_tolerance);
       return out.str();
     }
 
@@ -196,7 +196,7 @@ namespace softcrystal
   }
 
   CouplingCalibration fit_coupling_saturation(const std::vector<CouplingFitCell> &cells,
-                                              const CouplingFitOptions          &options)
+                                              const CouplingFitOptions           &options)
   {
     if (cells.empty())
       throw InputError("coupling calibration", "no cell", "at least one FE multi-contact cell");
@@ -248,8 +248,8 @@ namespace softcrystal
       throw NumericalError("coupling calibration: the saturated coupling fits the FE cells "
                            "within " +
                            short_string(100 * all.rms_rel_error) + " % rms at best (beta " +
-                           short_string(result.beta) + "; allowed: " +
-                           short_string(100 * options.max_rms_rel_error) + " %)");
+                           short_string(result.beta) +
+                           "; allowed: " + short_string(100 * options.max_rms_rel_error) + " %)");
     return result;
   }
 
@@ -275,29 +275,29 @@ namespace softcrystal
         {
           if (kind.is_wall() && side == 1)
             continue;
-          const std::string &disk   = side == 0 ? kind.material_a : kind.material_b;
-          const double       radius = side == 0 ? kind.radius_a : kind.radius_b;
-          const std::string &other  = side == 0 ? kind.material_b : kind.material_a;
+          const std::string &disk         = side == 0 ? kind.material_a : kind.material_b;
+          const double       radius       = side == 0 ? kind.radius_a : kind.radius_b;
+          const std::string &other        = side == 0 ? kind.material_b : kind.material_a;
           const double       other_radius = side == 0 ? kind.radius_b : kind.radius_a;
           if (!calibrated(disk))
             continue;
           const Material          &body = scene.material(disk);
           MultiContactCellSettings cell;
-          cell.body                  = body;
-          cell.radius                = radius;
-          cell.plane                 = scene.contact.plane;
-          cell.thickness             = crystal.thickness;
-          cell.delta_max             = fe.coupling_delta_max * radius;
-          cell.points                = fe.coupling_points;
-          cell.degree                = fe.cell.degree;
-          cell.refinements           = fe.cell.refinements;
-          cell.mesh.contact_size     = fe.coupling_contact_size;
-          cell.mesh.boundary_size    = fe.coupling_rim_size;
-          cell.mesh.centre_size      = fe.cell.mesh.far_size;
-          cell.mesh.grading          = fe.cell.mesh.grading;
-          cell.penalty_factor        = fe.cell.penalty_factor;
-          cell.rigid_indenter_limit  = fe.rigid_limit;
-          cell.write_vtu             = false;
+          cell.body                 = body;
+          cell.radius               = radius;
+          cell.plane                = scene.contact.plane;
+          cell.thickness            = crystal.thickness;
+          cell.delta_max            = fe.coupling_delta_max * radius;
+          cell.points               = fe.coupling_points;
+          cell.degree               = fe.cell.degree;
+          cell.refinements          = fe.cell.refinements;
+          cell.mesh.contact_size    = fe.coupling_contact_size;
+          cell.mesh.boundary_size   = fe.coupling_rim_size;
+          cell.mesh.centre_size     = fe.cell.mesh.far_size;
+          cell.mesh.grading         = fe.cell.mesh.grading;
+          cell.penalty_factor       = fe.cell.penalty_factor;
+          cell.rigid_indenter_limit = fe.rigid_limit;
+          cell.write_vtu            = false;
           Indenter    indenter;
           std::string label = body_label(disk, radius) + "-wall";
           if (!kind.is_wall())
@@ -308,10 +308,11 @@ namespace softcrystal
               else
                 {
                   const Material &counter = scene.material(other);
-                  if (counter.youngs_modulus() > body.youngs_modulus() && !counter.same_law_as(body))
+                  if (counter.youngs_modulus() > body.youngs_modulus() &&
+                      !counter.same_law_as(body))
                     continue; // a stiffer deformable indenter: the cell does not run it
                   indenter.material = counter;
-                  label             = body_label(disk, radius) + "-" + body_label(other, other_radius);
+                  label = body_label(disk, radius) + "-" + body_label(other, other_radius);
                   // Two soft bodies' wide contacts: the active set's edge
                   // chatters below this force change (the cell's tests).
                   cell.force_tolerance = fe.coupling_soft_force_tolerance;
@@ -346,8 +347,8 @@ namespace softcrystal
     out << schema << " kappa " << exact_string(scene.contact.kappa) << " frame "
         << (scene.contact.kernel_frame == KernelFrame::centre ? "centre" : "opposite") << '\n';
     const CouplingFitOptions options;
-    out << "beta " << exact_string(options.beta_min) << ' ' << exact_string(options.beta_max)
-        << ' ' << exact_string(options.max_rms_rel_error) << '\n';
+    out << "beta " << exact_string(options.beta_min) << ' ' << exact_string(options.beta_max) << ' '
+        << exact_string(options.max_rms_rel_error) << '\n';
     for (const CouplingCellPlan &plan : coupling_cell_plans(scene))
       out << plan.label << ' ' << plan.hash << '\n';
     return content_hash(out.str());
@@ -367,9 +368,8 @@ namespace softcrystal
           << "cells (pipeline/coupling_calibration.h); rel errors of the four-indenter force\n"
           << "cell,beta,rms_rel_error,max_rel_error,points,source\n";
       for (const CouplingFitError &e : c.errors)
-        out << e.label << ',' << exact_string(c.beta) << ',' << exact_string(e.rms_rel_error)
-            << ',' << exact_string(e.max_rel_error) << ',' << e.points << ",fe:" << c.hash
-            << '\n';
+        out << e.label << ',' << exact_string(c.beta) << ',' << exact_string(e.rms_rel_error) << ','
+            << exact_string(e.max_rel_error) << ',' << e.points << ",fe:" << c.hash << '\n';
       return out.str();
     }
   } // namespace
@@ -394,10 +394,10 @@ namespace softcrystal
     std::vector<CouplingFitCell> cells;
     for (const CouplingCellPlan &plan : coupling_cell_plans(scene))
       {
-        const CsvRows pair = cell_curve(plan.pair, curves / (plan.label + "-x2.csv"), plan.hash,
-                                        fe_runs);
-        const CsvRows four = cell_curve(plan.four, curves / (plan.label + "-x4.csv"), plan.hash,
-                                        fe_runs);
+        const CsvRows pair =
+            cell_curve(plan.pair, curves / (plan.label + "-x2.csv"), plan.hash, fe_runs);
+        const CsvRows four =
+            cell_curve(plan.four, curves / (plan.label + "-x4.csv"), plan.hash, fe_runs);
         ForceOverlapCurve pair_curve;
         pair_curve.origin     = (curves / (plan.label + "-x2.csv")).string();
         pair_curve.overlap_mm = column_of(pair, "overlap_mm", pair_curve.origin);
@@ -456,7 +456,8 @@ namespace softcrystal
     c.beta = beta.front();
     c.hash = hash;
     const CouplingFitOptions options;
-    if (!(c.beta >= options.beta_min && c.beta <= options.beta_max) || c.errors.front().label != "all")
+    if (!(c.beta >= options.beta_min && c.beta <= options.beta_max) ||
+        c.errors.front().label != "all")
       throw InputError(what, file.string() + ": beta " + short_string(c.beta),
                        "in [" + short_string(options.beta_min) + ", " +
                            short_string(options.beta_max) + "], the fit's row first");

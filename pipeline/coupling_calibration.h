@@ -68,7 +68,7 @@ namespace softcrystal
   {
     std::string label; ///< "all" for the whole fit
     double      rms_rel_error = 0, max_rel_error = 0;
-    unsigned    points        = 0;
+    unsigned    points = 0;
   };
 
   struct CouplingCalibration
@@ -95,7 +95,7 @@ namespace softcrystal
   /// The least-squares beta over `cells`; NumericalError when the model
   /// cannot fit them within options.max_rms_rel_error.
   CouplingCalibration fit_coupling_saturation(const std::vector<CouplingFitCell> &cells,
-                                              const CouplingFitOptions          &options = {});
+                                              const CouplingFitOptions           &options = {});
 
   /// The cells the scene's crystal needs (no FE run) and the hash of all
   /// inputs of its calibration.

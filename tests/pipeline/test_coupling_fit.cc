@@ -73,7 +73,7 @@ TEST(CouplingFit, TheLinearCouplingsForcesDriveBetaToItsUpperBound)
 {
   CouplingFitCell cell = cell_with("rigid", PowerLawContact(1.09, 1.32, 1.62));
   cell.four_force      = coupled_four_forces(cell, 0); // 0: no saturation
-  const CouplingFitOptions options;
+  const CouplingFitOptions  options;
   const CouplingCalibration c = fit_coupling_saturation({cell}, options);
   EXPECT_GT(c.beta, 0.5 * options.beta_max);
   EXPECT_LT(c.errors[0].max_rel_error, 2e-3);
