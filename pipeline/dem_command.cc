@@ -23,23 +23,6 @@
 
 namespace softcrystal
 {
-  namespace
-  {
-    std::string provenance(const Scene &scene, const LawSet &laws)
-    {
-      std::ostringstream out;
-      out << "scene: " << scene.file.string() << " #" << content_hash(read_file(scene.file))
-          << "\ntable: " << scene.contact.table.string() << " #"
-          << content_hash(read_file(scene.contact.table)) << "\ncode: " << code_version()
-          << "\ncontact model: " << laws.model_description() << '\n';
-      for (std::size_t i = 0; i < laws.laws.size(); ++i)
-        out << "law " << laws.labels[i] << ": k1=" << laws.laws[i].k1()
-            << " k2=" << laws.laws[i].k2() << " alpha=" << laws.laws[i].alpha() << " ("
-            << laws.sources[i] << ")\n";
-      return out.str();
-    }
-  } // namespace
-
   int run_dem(const Scene &scene, const std::filesystem::path &out, const bool pictures,
               const bool quiet)
   {
@@ -82,7 +65,7 @@ namespace softcrystal
            << stats.steps * static_cast<double>(system.particles().size()) /
                   std::max(1e-9, stats.wall_seconds - stats.output_seconds)
            << '\n';
-    write_file_atomically(out / "provenance.txt", provenance(scene, laws));
+    write_file_atomically(out / "provenance.txt", scene.provenance(laws));
     write_file_atomically(out / "timing.txt", timing.str());
     write_file_atomically(out / "shape_factor.csv", structure.csv());
     write_file_atomically(out / "stress_strain.csv", rows);

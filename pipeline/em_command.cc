@@ -1,8 +1,9 @@
 // `softcrystal em SCENE.prm [--out DIR]`: quasi-static compression of the
 // scene's crystal by energy minimisation (dem/minimiser.h): stress_strain.csv
 // (strain,stress_kPa,iterations,residual,pair_fraction,zeta_small_mean,
-// zeta_large_mean,...), shape_factor.csv, snapshots (CSV, VTU, PNG) and
-// figures (stress-strain, shape-factor contour map, pair fraction).
+// zeta_large_mean,...), shape_factor.csv, provenance.txt (the scene, table,
+// code and contact model), snapshots (CSV, VTU, PNG) and figures
+// (stress-strain, shape-factor contour map, pair fraction).
 #include "pipeline/commands.h"
 #include "common/output_lock.h"
 #include "common/curve_rows.h"
@@ -87,6 +88,7 @@ namespace softcrystal
     if (scene.loading.unload)
       timing << "reversibility_rms_per_lattice_constant: "
              << rms_displacement(unloaded, initial, crystal.lattice_constant) << '\n';
+    write_file_atomically(out / "provenance.txt", scene.provenance(laws));
     write_file_atomically(out / "timing.txt", timing.str());
     write_file_atomically(out / "shape_factor.csv", structure.csv());
     write_file_atomically(out / "stress_strain.csv", rows);

@@ -6,6 +6,7 @@
 #include "pipeline/scene.h"
 
 #include "pipeline/coupling_calibration.h"
+#include "common/version.h"
 
 #include "common/prm_text.h"
 
@@ -328,6 +329,18 @@ namespace softcrystal
       model.disk[s] = DiskCompliance::of(species_material(s), contact.plane);
     model.reach = contact.reach * built.smallest_radius();
     return laws;
+  }
+
+  std::string Scene::provenance(const LawSet &laws) const
+  {
+    std::ostringstream out;
+    out << "scene: " << file.string() << " #" << content_hash(read_file(file))
+        << "\ntable: " << contact.table.string() << " #" << content_hash(read_file(contact.table))
+        << "\ncode: " << code_version() << "\ncontact model: " << laws.model_description() << '\n';
+    for (std::size_t i = 0; i < laws.laws.size(); ++i)
+      out << "law " << laws.labels[i] << ": k1=" << laws.laws[i].k1() << " k2=" << laws.laws[i].k2()
+          << " alpha=" << laws.laws[i].alpha() << " (" << laws.sources[i] << ")\n";
+    return out.str();
   }
 
   std::array<double, 2> Scene::densities() const

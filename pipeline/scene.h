@@ -68,6 +68,11 @@ namespace softcrystal
     /// `table`, with the scene's contact model (Contact/model, kappa; the
     /// disks' compliance from their materials and the plane).
     LawSet laws(const ContactTable &table, const Crystal &crystal) const;
+
+    /// What a DEM or minimiser result came from (its provenance.txt): the
+    /// scene and table files with their hashes, the code, the contact model
+    /// and each law with its source.
+    std::string provenance(const LawSet &laws) const;
   };
 
   /// materials.at(name), or an InputError at `where` naming the defined ones.

@@ -63,13 +63,17 @@ TEST(Run, SkipsUnchangedStagesAndRerunsOnlyWhatAChangeTouches)
   EXPECT_TRUE(stage_line(first, "dem", "ran")) << first;
   EXPECT_TRUE(stage_line(first, "em", "ran")) << first;
   EXPECT_TRUE(fs::exists(folder / "out/small/REPORT.md"));
-  // The report and the DEM's provenance name the contact model used.
+  // The report and the DEM's and the minimiser's provenance name the
+  // contact model used.
   EXPECT_NE(
       read_file(folder / "out/small/REPORT.md")
           .find("Contact model of the DEM and the minimiser: pair: each contact its pair law"),
       std::string::npos);
-  EXPECT_NE(read_file(folder / "out/small/dem/provenance.txt").find("contact model: pair"),
-            std::string::npos);
+  for (const char *stage : {"dem", "em"})
+    EXPECT_NE(
+        read_file(folder / "out/small" / stage / "provenance.txt").find("contact model: pair"),
+        std::string::npos)
+        << stage;
   const std::string dem_before = read_file(folder / "out/small/dem/stress_strain.csv");
 
   // Tests assert what ran, never how long it took (a loaded or sanitized
