@@ -8,6 +8,7 @@
 #include "fit/curve.h"
 #include "geometry/crystal.h"
 #include "pipeline/scene.h"
+#include "pipeline/table_stage.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -25,11 +26,6 @@ namespace softcrystal
     namespace fs = std::filesystem;
 
     constexpr const char *schema = "# softcrystal coupling calibration, schema 1";
-
-    std::string body_label(const std::string &material, const double radius)
-    {
-      return material + short_string(radius);
-    }
 
     /// Every input of a cell's curves, as text (hashed).
     std::string cell_text(const MultiContactCellSettings &c)
@@ -299,12 +295,12 @@ namespace softcrystal
           cell.rigid_indenter_limit = fe.rigid_limit;
           cell.write_vtu            = false;
           Indenter    indenter;
-          std::string label = body_label(disk, radius) + "-wall";
+          std::string label = cell_body_label(disk, radius) + "-wall";
           if (!kind.is_wall())
             {
               indenter.shape.radius = other_radius;
               if (other == "rigid" || rigid(other, disk))
-                label = body_label(disk, radius) + "-rigid" + short_string(other_radius);
+                label = cell_body_label(disk, radius) + "-rigid" + short_string(other_radius);
               else
                 {
                   const Material &counter = scene.material(other);
@@ -312,7 +308,8 @@ namespace softcrystal
                       !counter.same_law_as(body))
                     continue; // a stiffer deformable indenter: the cell does not run it
                   indenter.material = counter;
-                  label = body_label(disk, radius) + "-" + body_label(other, other_radius);
+                  label =
+                      cell_body_label(disk, radius) + "-" + cell_body_label(other, other_radius);
                   // Two soft bodies' wide contacts: the active set's edge
                   // chatters below this force change (the cell's tests).
                   cell.force_tolerance = fe.coupling_soft_force_tolerance;
@@ -341,17 +338,26 @@ namespace softcrystal
     return list;
   }
 
+  namespace
+  {
+    /// The hash of every input of the calibration with these cells.
+    std::string calibration_hash(const Scene &scene, const std::vector<CouplingCellPlan> &plans)
+    {
+      std::ostringstream out;
+      out << schema << " kappa " << exact_string(scene.contact.kappa) << " frame "
+          << (scene.contact.kernel_frame == KernelFrame::centre ? "centre" : "opposite") << '\n';
+      const CouplingFitOptions options;
+      out << "beta " << exact_string(options.beta_min) << ' ' << exact_string(options.beta_max)
+          << ' ' << exact_string(options.max_rms_rel_error) << '\n';
+      for (const CouplingCellPlan &plan : plans)
+        out << plan.label << ' ' << plan.hash << '\n';
+      return content_hash(out.str());
+    }
+  } // namespace
+
   std::string coupling_calibration_hash(const Scene &scene)
   {
-    std::ostringstream out;
-    out << schema << " kappa " << exact_string(scene.contact.kappa) << " frame "
-        << (scene.contact.kernel_frame == KernelFrame::centre ? "centre" : "opposite") << '\n';
-    const CouplingFitOptions options;
-    out << "beta " << exact_string(options.beta_min) << ' ' << exact_string(options.beta_max) << ' '
-        << exact_string(options.max_rms_rel_error) << '\n';
-    for (const CouplingCellPlan &plan : coupling_cell_plans(scene))
-      out << plan.label << ' ' << plan.hash << '\n';
-    return content_hash(out.str());
+    return calibration_hash(scene, coupling_cell_plans(scene));
   }
 
   fs::path coupling_calibration_file(const fs::path &table_file)
@@ -372,16 +378,56 @@ namespace softcrystal
             << exact_string(e.max_rel_error) << ',' << e.points << ",fe:" << c.hash << '\n';
       return out.str();
     }
+
+    /// The calibration in `file` if it was computed for inputs of `hash`;
+    /// InputError when it is missing, unreadable or stale (a shared file:
+    /// every column it needs is checked).
+    CouplingCalibration read_calibration(const fs::path &file, const std::string &hash)
+    {
+      const std::string what = "Contact/coupling saturation = fe";
+      const std::string how  = "the calibration of this scene's inputs (`softcrystal table` or "
+                               "`softcrystal run` computes it)";
+      if (!fs::exists(file))
+        throw InputError(what, file.string() + " is missing", how);
+      const CsvRows             csv = parse_csv(read_file(file), file.string());
+      CouplingCalibration       c;
+      const std::vector<double> beta = column_of(csv, "beta", file.string());
+      const std::vector<double> rms  = column_of(csv, "rms_rel_error", file.string());
+      const std::vector<double> max  = column_of(csv, "max_rel_error", file.string());
+      const long                cell = csv.column("cell"), source = csv.column("source");
+      if (beta.empty() || cell < 0 || source < 0)
+        throw InputError(what, file.string() + " has no calibration", how);
+      for (std::size_t r = 0; r < csv.rows.size(); ++r)
+        {
+          const std::vector<std::string> &fields = csv.rows[r].fields;
+          if (fields[std::size_t(source)] != "fe:" + hash)
+            throw InputError(what, file.string() + " was computed for other inputs", how);
+          CouplingFitError e{fields[std::size_t(cell)]};
+          e.rms_rel_error = rms[r];
+          e.max_rel_error = max[r];
+          c.errors.push_back(e);
+        }
+      c.beta = beta.front();
+      c.hash = hash;
+      const CouplingFitOptions options;
+      if (!(c.beta >= options.beta_min && c.beta <= options.beta_max) ||
+          c.errors.front().label != "all")
+        throw InputError(what, file.string() + ": beta " + short_string(c.beta),
+                         "in [" + short_string(options.beta_min) + ", " +
+                             short_string(options.beta_max) + "], the fit's row first");
+      return c;
+    }
   } // namespace
 
   CouplingCalibration update_coupling_calibration(const Scene &scene, const fs::path &table_file,
                                                   unsigned &fe_runs)
   {
-    const fs::path    file = coupling_calibration_file(table_file);
-    const std::string hash = coupling_calibration_hash(scene);
+    const fs::path                      file  = coupling_calibration_file(table_file);
+    const std::vector<CouplingCellPlan> plans = coupling_cell_plans(scene);
+    const std::string                   hash  = calibration_hash(scene, plans);
     try
       {
-        return read_coupling_calibration(scene, table_file);
+        return read_calibration(file, hash);
       }
     catch (const InputError &)
       {
@@ -392,7 +438,7 @@ namespace softcrystal
       fs::create_directories(curves);
     MPI_Barrier(MPI_COMM_WORLD);
     std::vector<CouplingFitCell> cells;
-    for (const CouplingCellPlan &plan : coupling_cell_plans(scene))
+    for (const CouplingCellPlan &plan : plans)
       {
         const CsvRows pair =
             cell_curve(plan.pair, curves / (plan.label + "-x2.csv"), plan.hash, fe_runs);
@@ -429,38 +475,7 @@ namespace softcrystal
 
   CouplingCalibration read_coupling_calibration(const Scene &scene, const fs::path &table_file)
   {
-    const fs::path    file = coupling_calibration_file(table_file);
-    const std::string what = "Contact/coupling saturation = fe";
-    const std::string how  = "the calibration of this scene's inputs (`softcrystal table` or "
-                             "`softcrystal run` computes it)";
-    if (!fs::exists(file))
-      throw InputError(what, file.string() + " is missing", how);
-    const CsvRows             csv  = parse_csv(read_file(file), file.string());
-    const std::string         hash = coupling_calibration_hash(scene);
-    CouplingCalibration       c;
-    const std::vector<double> beta = column_of(csv, "beta", file.string());
-    const long                cell = csv.column("cell"), source = csv.column("source");
-    if (beta.empty() || cell < 0 || source < 0)
-      throw InputError(what, file.string() + " has no calibration", how);
-    for (const CsvRows::Row &row : csv.rows)
-      {
-        if (row.fields[std::size_t(source)] != "fe:" + hash)
-          throw InputError(what, file.string() + " was computed for other inputs", how);
-        CouplingFitError e{row.fields[std::size_t(cell)]};
-        e.rms_rel_error =
-            parse_double(row.fields[std::size_t(csv.column("rms_rel_error"))], row.where, "rms");
-        e.max_rel_error =
-            parse_double(row.fields[std::size_t(csv.column("max_rel_error"))], row.where, "max");
-        c.errors.push_back(e);
-      }
-    c.beta = beta.front();
-    c.hash = hash;
-    const CouplingFitOptions options;
-    if (!(c.beta >= options.beta_min && c.beta <= options.beta_max) ||
-        c.errors.front().label != "all")
-      throw InputError(what, file.string() + ": beta " + short_string(c.beta),
-                       "in [" + short_string(options.beta_min) + ", " +
-                           short_string(options.beta_max) + "], the fit's row first");
-    return c;
+    return read_calibration(coupling_calibration_file(table_file),
+                            coupling_calibration_hash(scene));
   }
 } // namespace softcrystal

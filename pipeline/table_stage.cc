@@ -64,11 +64,6 @@ namespace softcrystal
       return out.str();
     }
 
-    std::string body_label(const std::string &material, const double radius)
-    {
-      return material + short_string(radius);
-    }
-
     CellPlan plan_kind(const Scene &scene, const ContactKind &kind)
     {
       CellPlan            plan;
@@ -86,17 +81,17 @@ namespace softcrystal
       c.radius                  = r0;
       if (kind.is_wall())
         {
-          plan.label = body_label(first, r0) + "-wall";
+          plan.label = cell_body_label(first, r0) + "-wall";
         }
       else if (a_rigid || kind.material_b == "rigid")
         {
           c.obstacle.radius = a_rigid ? kind.radius_a : kind.radius_b;
-          plan.label        = body_label(first, r0) + "-rigid" + short_string(c.obstacle.radius);
+          plan.label = cell_body_label(first, r0) + "-rigid" + short_string(c.obstacle.radius);
         }
       else if (kind.material_a == kind.material_b && kind.radius_a == kind.radius_b)
         {
           plan.pair_from_wall = true;
-          plan.label          = body_label(first, r0) + "-wall";
+          plan.label          = cell_body_label(first, r0) + "-wall";
         }
       else
         {
@@ -110,7 +105,7 @@ namespace softcrystal
           if (taken_rigid(soft, hard, scene.fe.rigid_limit))
             {
               c.obstacle.radius = hard_r;
-              plan.label        = body_label(soft.name, soft_r) + "-rigid" + short_string(hard_r);
+              plan.label = cell_body_label(soft.name, soft_r) + "-rigid" + short_string(hard_r);
               std::ostringstream note;
               note << hard.name << " taken rigid (est. force error 3 E_" << soft.name << "/E_"
                    << hard.name << " = " << std::setprecision(2)
@@ -121,7 +116,8 @@ namespace softcrystal
             {
               c.counter_body   = hard;
               c.counter_radius = hard_r;
-              plan.label = body_label(soft.name, soft_r) + "-" + body_label(hard.name, hard_r);
+              plan.label =
+                  cell_body_label(soft.name, soft_r) + "-" + cell_body_label(hard.name, hard_r);
             }
         }
       c.delta_max         = default_delta_max(c, fraction);
@@ -191,6 +187,11 @@ namespace softcrystal
       make_figures("table-convergence", file, pictures);
     }
   } // namespace
+
+  std::string cell_body_label(const std::string &material, const double radius)
+  {
+    return material + short_string(radius);
+  }
 
   TableStageReport update_contact_table(const Scene &scene, const fs::path &table_file,
                                         const TableStageOptions &options)

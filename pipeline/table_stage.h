@@ -48,6 +48,9 @@ namespace softcrystal
     double                   fe_seconds = 0;
   };
 
+  /// A body's part of an FE cell's label (its curve files): e.g. rubber5.1.
+  std::string cell_body_label(const std::string &material, double radius);
+
   /// Brings `table_file` up to date for the scene; collective over MPI
   /// (each FE cell runs on all ranks; rank 0 writes).  Throws NumericalError
   /// when an FE run fails (its partial curve saved next to the table).

@@ -298,6 +298,20 @@ TEST(TableCommand, CouplingSaturationFittedToFeCellsThenKeptThenRefittedForANewK
             std::string::npos)
       << provenance;
 
+  // A calibration file is shared like a scene: one without a column the
+  // DEM needs is refused with the column's name, not read past its end.
+  const fs::path    calibration = folder / "fe-table-coupling.csv";
+  const std::string fitted      = read_file(calibration);
+  std::string       renamed     = fitted;
+  renamed.replace(renamed.find("max_rel_error"), 13, "max_error");
+  write_file_atomically(calibration, renamed);
+  int broken = 0;
+  run(exe + " dem chi053.prm --out dem --no-pictures", folder, &broken);
+  EXPECT_EQ(broken, 2);
+  EXPECT_NE(read_file(folder / "stderr.txt").find("no column max_rel_error"), std::string::npos)
+      << read_file(folder / "stderr.txt");
+  write_file_atomically(calibration, fitted);
+
   // kappa enters the model the fit solves: the file is stale for kappa = 0.9.
   write_file_atomically(folder / "chi053.prm", with_overrides(read_file(folder / "chi053.prm"),
                                                               {{"Contact/kappa", "0.9"}}));

@@ -354,7 +354,9 @@ TEST(MultiContactCell, TheSaturatedCouplingHoldsToLargeOverlaps)
       EXPECT_LT(std::abs(with_held[0] / pair.force_N[0] - 1), 0.025)
           << "at " << pair.overlap_mm / disk_radius << " R";
       if (pair.overlap_mm >= 0.1 * disk_radius) // a held contact's load is small below
-        EXPECT_LT(std::abs(held_error), 0.025) << "at " << pair.overlap_mm / disk_radius << " R";
+        {
+          EXPECT_LT(std::abs(held_error), 0.025) << "at " << pair.overlap_mm / disk_radius << " R";
+        }
       worst = std::max(worst, std::abs(all_error));
     }
   const MultiContactPoint &last = four.points.back();
