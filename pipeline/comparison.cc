@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -60,58 +61,95 @@ namespace softcrystal
     }
   } // namespace
 
-  void write_comparison(const std::filesystem::path &out, const bool pictures)
+  void write_comparison(const std::filesystem::path &out, const std::set<std::string> &stages,
+                        const bool pictures)
   {
-    const Curve fe  = loading_curve(out / "fe-crystal" / "stress_strain.csv");
-    const Curve dem = loading_curve(out / "dem" / "stress_strain.csv");
-    const Curve em  = loading_curve(out / "em" / "stress_strain.csv");
+    const Curve fe = loading_curve(out / "fe-crystal" / "stress_strain.csv");
     if (fe.strain.empty())
       throw InputError((out / "fe-crystal").string(), "no FE crystal stress-strain curve",
                        "the fe-crystal stage run first");
-    std::ostringstream csv, summary;
-    csv << "strain,fe_kPa,dem_kPa,em_kPa,dem_vs_fe,em_vs_fe\n";
-    struct Parting
+    struct Run
     {
-      double first = NAN, largest = 0, at = NAN;
+      const char *stage = "", *name = "";
+      bool  pair_law_twin = false; ///< stages.registry `pair-law-beside`: absent under the pair law
+      Curve curve;
+      std::string model; ///< its provenance's contact model line
+      double      first_parting = NAN, largest = 0, largest_at = NAN;
     };
-    Parting parting[2];
+    const auto run_of = [](const char *stage, const char *name, const bool pair_law_twin) {
+      Run run;
+      run.stage         = stage;
+      run.name          = name;
+      run.pair_law_twin = pair_law_twin;
+      return run;
+    };
+    std::vector<Run> runs = {run_of("dem", "DEM", false), run_of("em", "minimiser", false),
+                             run_of("dem-pair", "DEM with the pair law", true),
+                             run_of("em-pair", "minimiser with the pair law", true)};
+    for (Run &run : runs)
+      {
+        if (stages.count(run.stage) == 0)
+          continue; // a folder left by an earlier run of another scene setting
+        run.curve                        = loading_curve(out / run.stage / "stress_strain.csv");
+        const std::filesystem::path file = out / run.stage / "provenance.txt";
+        if (std::filesystem::exists(file))
+          {
+            const std::string text = read_file(file), tag = "contact model: ";
+            const auto        at = text.find(tag);
+            if (at != std::string::npos)
+              run.model = text.substr(at + tag.size(), text.find('\n', at) - at - tag.size());
+          }
+      }
+    std::ostringstream csv, summary;
+    csv << "strain,fe_kPa,dem_kPa,em_kPa,dem_vs_fe,em_vs_fe,dem_pair_kPa,em_pair_kPa,"
+           "dem_pair_vs_fe,em_pair_vs_fe\n";
     for (std::size_t k = 0; k < fe.strain.size(); ++k)
       {
         const double x = fe.strain[k], f = fe.stress[k];
-        const double others[2] = {dem.at(x), em.at(x)};
-        double       relative[2];
-        for (int o = 0; o < 2; ++o)
+        double       stress[4], relative[4];
+        for (std::size_t o = 0; o < runs.size(); ++o)
           {
-            relative[o] = x >= 0.01 && f > 0 ? (others[o] - f) / f : NAN;
+            Run &run    = runs[o];
+            stress[o]   = run.curve.at(x);
+            relative[o] = x >= 0.01 && f > 0 ? (stress[o] - f) / f : NAN;
             if (!std::isfinite(relative[o]))
               continue;
-            if (std::isnan(parting[o].first) && std::abs(relative[o]) > 0.1)
-              parting[o].first = x;
-            if (std::abs(relative[o]) > std::abs(parting[o].largest))
+            if (std::isnan(run.first_parting) && std::abs(relative[o]) > 0.1)
+              run.first_parting = x;
+            if (std::abs(relative[o]) > std::abs(run.largest))
               {
-                parting[o].largest = relative[o];
-                parting[o].at      = x;
+                run.largest    = relative[o];
+                run.largest_at = x;
               }
           }
-        csv << number(x) << ',' << number(f) << ',' << number(others[0]) << ',' << number(others[1])
-            << ',' << number(relative[0]) << ',' << number(relative[1]) << '\n';
+        csv << number(x) << ',' << number(f);
+        for (const int o : {0, 1})
+          csv << ',' << number(stress[o]);
+        for (const int o : {0, 1})
+          csv << ',' << number(relative[o]);
+        for (const int o : {2, 3})
+          csv << ',' << number(stress[o]);
+        for (const int o : {2, 3})
+          csv << ',' << number(relative[o]);
+        csv << '\n';
       }
-    const char *names[2]   = {"DEM", "minimiser"};
-    const bool  present[2] = {!dem.strain.empty(), !em.strain.empty()};
-    for (int o = 0; o < 2; ++o)
+    for (const Run &run : runs)
       {
-        if (!present[o])
+        if (run.curve.strain.empty())
           {
-            summary << names[o] << ": not run\n";
+            if (!run.pair_law_twin)
+              summary << run.name << ": not run\n";
             continue;
           }
-        summary << names[o] << " vs FE: ";
-        if (std::isnan(parting[o].first))
+        summary << run.name << " vs FE: ";
+        if (std::isnan(run.first_parting))
           summary << "within 10 % at every strain >= 0.01";
         else
-          summary << "parts by more than 10 % from strain " << number(parting[o].first);
-        summary << "; largest difference " << number(100 * parting[o].largest) << " % at strain "
-                << number(parting[o].at) << '\n';
+          summary << "parts by more than 10 % from strain " << number(run.first_parting);
+        summary << "; largest difference " << number(100 * run.largest) << " % at strain "
+                << number(run.largest_at) << '\n';
+        if (!run.model.empty())
+          summary << "  contact model: " << run.model << '\n';
       }
     write_file_atomically(out / "comparison.csv", csv.str());
     write_file_atomically(out / "comparison.txt", summary.str());

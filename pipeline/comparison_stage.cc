@@ -7,7 +7,11 @@ namespace softcrystal
 {
   StageOutcome run_comparison_stage(const StageContext &context, const std::filesystem::path &)
   {
-    write_comparison(context.out, context.pictures);
+    std::set<std::string> wanted;
+    for (const StageDefinition &stage : stage_registry())
+      if (stage_wanted(stage, context.scene, context.options))
+        wanted.insert(stage.name);
+    write_comparison(context.out, wanted, context.pictures);
     return {};
   }
 } // namespace softcrystal

@@ -82,6 +82,13 @@ namespace softcrystal
     return {};
   }
 
+  /// Stage dem-pair: the same DEM with the pair law, beside a multi-contact run.
+  StageOutcome run_dem_pair_stage(const StageContext &context, const std::filesystem::path &folder)
+  {
+    run_dem(with_pair_law(context.scene), folder, context.pictures, true);
+    return {};
+  }
+
   void add_dem_command(CLI::App &app, Action &action)
   {
     struct Options

@@ -105,6 +105,13 @@ namespace softcrystal
     return {};
   }
 
+  /// Stage em-pair: the same minimisation with the pair law, beside a multi-contact run.
+  StageOutcome run_em_pair_stage(const StageContext &context, const std::filesystem::path &folder)
+  {
+    run_em(with_pair_law(context.scene), folder, context.pictures, true);
+    return {};
+  }
+
   void add_em_command(CLI::App &app, Action &action)
   {
     struct Options

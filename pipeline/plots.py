@@ -27,7 +27,7 @@ def run_name(path):
     the stage writes) is named after the run folder holding it."""
     path = path.resolve()
     name = path.name[:-len(".partial")] if path.name.endswith(".partial") else path.name
-    return path.parent.name if name in ("dem", "em", "fe-crystal", "bands") else name
+    return path.parent.name if name in ("dem", "em", "dem-pair", "em-pair", "fe-crystal", "bands") else name
 
 
 def comparison_rows(path):
@@ -37,10 +37,25 @@ def comparison_rows(path):
     return {name: [float(r[name]) if r[name] else float("nan") for r in rows] for name in rows[0]}
 
 
+def has(values, name):
+    """Whether a comparison column holds any value (the pair-law columns are
+    empty unless the stages dem-pair, em-pair ran beside a multi-contact model)."""
+    return name in values and any(v == v for v in values[name])
+
+
+# One colour per run in both panels of the comparison.
+COMPARISON_COLOURS = {"fe": "C0", "dem": "C1", "em": "C2", "dem_pair": "C3", "em_pair": "C4"}
+
+
 def plot_comparison_stresses(ax, values):
-    """The FE crystal's, the DEM's and the minimiser's stress against strain."""
-    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation")):
-        ax.plot(values["strain"], values[name], "-o" if name == "fe_kPa" else "-", ms=3, label=label)
+    """The FE crystal's, the DEM's and the minimiser's stress against strain
+    (the pair-law runs dashed, where they ran)."""
+    for name, label in (("fe_kPa", "FE crystal"), ("dem_kPa", "DEM"), ("em_kPa", "energy minimisation"),
+                        ("dem_pair_kPa", "DEM, pair law"), ("em_pair_kPa", "minimisation, pair law")):
+        if has(values, name):
+            style = "-o" if name == "fe_kPa" else "--" if "pair" in name else "-"
+            ax.plot(values["strain"], values[name], style, ms=3, label=label,
+                    color=COMPARISON_COLOURS[name.rsplit("_", 1)[0]])
     ax.set_ylabel("nominal stress [kPa]"); ax.grid(alpha=0.3); ax.legend(fontsize=8)
 
 
@@ -64,8 +79,11 @@ if kind == "comparison":
     fig, (ax, dx) = plt.subplots(2, 1, figsize=(6, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     plot_comparison_stresses(ax, values)
     ax.set_title(folder.parent.name + ": FE against DEM and minimiser (loading)")
-    for name, label in (("dem_vs_fe", "(DEM - FE) / FE"), ("em_vs_fe", "(minimiser - FE) / FE")):
-        dx.plot(values["strain"], [100 * v for v in values[name]], label=label)
+    for name, label in (("dem_vs_fe", "(DEM - FE) / FE"), ("em_vs_fe", "(minimiser - FE) / FE"),
+                        ("dem_pair_vs_fe", "DEM, pair law"), ("em_pair_vs_fe", "minimiser, pair law")):
+        if has(values, name):
+            dx.plot(values["strain"], [100 * v for v in values[name]], "--" if "pair" in name else "-",
+                    label=label, color=COMPARISON_COLOURS[name[:-len("_vs_fe")]])
     dx.axhline(0, color="k", lw=0.6); dx.set_xlabel("nominal strain"); dx.set_ylabel("difference [%]")
     dx.grid(alpha=0.3); dx.legend(fontsize=8)
     fig.tight_layout(); fig.savefig(folder.with_suffix(".png"), dpi=110)
@@ -274,7 +292,8 @@ if kind == "bands":
 if kind == "report":
     # DEM and minimiser stress-strain curves of a pipeline folder, on one plot.
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    for stage, label in (("dem", "DEM"), ("em", "energy minimisation"), ("fe-crystal", "FE crystal")):
+    for stage, label in (("dem", "DEM"), ("em", "energy minimisation"), ("dem-pair", "DEM, pair law"),
+                         ("em-pair", "minimisation, pair law"), ("fe-crystal", "FE crystal")):
         path = folder / stage / "stress_strain.csv"
         if not path.exists():
             continue

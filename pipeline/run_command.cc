@@ -94,15 +94,27 @@ namespace softcrystal
     }
 
     /// comparison.csv: the nominal stress of each at the FE crystal's
-    /// loading states, and the differences in percent.
+    /// loading states, and the differences in percent; the pair-law runs
+    /// beside a multi-contact model where they ran.
     std::string comparison_table(const std::filesystem::path &file)
     {
-      return markdown_table(file, {{"strain", "strain", as_written},
-                                   {"fe_kPa", "FE [kPa]", as_written},
-                                   {"dem_kPa", "DEM [kPa]", as_written},
-                                   {"em_kPa", "minimiser [kPa]", as_written},
-                                   {"dem_vs_fe", "(DEM - FE) / FE", percent},
-                                   {"em_vs_fe", "(minimiser - FE) / FE", percent}});
+      std::vector<TableColumn> columns = {{"strain", "strain", as_written},
+                                          {"fe_kPa", "FE [kPa]", as_written},
+                                          {"dem_kPa", "DEM [kPa]", as_written},
+                                          {"em_kPa", "minimiser [kPa]", as_written},
+                                          {"dem_vs_fe", "(DEM - FE) / FE", percent},
+                                          {"em_vs_fe", "(minimiser - FE) / FE", percent}};
+      const CsvRows            rows    = parse_csv(read_file(file), file.string());
+      for (const auto &[name, label] :
+           {std::pair<std::string, std::string>{"dem_pair", "DEM, pair law"},
+            {"em_pair", "minimiser, pair law"}})
+        {
+          const long at = rows.column(name + "_vs_fe");
+          if (at >= 0 && std::any_of(rows.rows.begin(), rows.rows.end(),
+                                     [at](const auto &row) { return !row.fields[at].empty(); }))
+            columns.push_back({name + "_vs_fe", "(" + label + " - FE) / FE", percent});
+        }
+      return markdown_table(file, columns);
     }
 
     /// The bands stage's part of the report: its summary, the complete gaps
@@ -195,13 +207,20 @@ namespace softcrystal
         md << "## FE crystal against DEM and minimiser\n\n![comparison](comparison.png)\n\n```\n"
            << read_file(out / "comparison.txt") << "```\n\n"
            << comparison_table(out / "comparison.csv")
-           << "\nThe values: `comparison.csv`. The DEM and the "
-              "minimiser use one force-overlap law per contact; the FE crystal resolves every "
-              "disk.\n\n";
+           << "\nThe values: `comparison.csv`. The FE crystal resolves every disk; the DEM and "
+              "the minimiser use the contact model "
+           << laws.model_description()
+           << (laws.multi_contact.enabled
+                   ? " (the pair-law columns: each contact its pair law at its own overlap, "
+                     "stages dem-pair and em-pair)"
+                   : "")
+           << ".\n\n";
       for (const std::string &stage : curve_stages())
         {
-          if (!fs::exists(out / stage / "stress_strain.csv"))
-            continue;
+          const bool this_run = std::any_of(stages.begin(), stages.end(),
+                                            [&](const StageReport &s) { return s.name == stage; });
+          if (!this_run || !fs::exists(out / stage / "stress_strain.csv"))
+            continue; // a folder another setting of the scene left
           md << "## " << find_stage(stage).title << "\n\n";
           md << "![" << stage << " stress-strain](" << stage << "/stress_strain.png) ![" << stage
              << " pair fraction](" << stage << "/pair_fraction.png)\n\n![" << stage

@@ -331,6 +331,13 @@ namespace softcrystal
     return laws;
   }
 
+  Scene with_pair_law(const Scene &scene)
+  {
+    Scene pair         = scene;
+    pair.contact.model = ContactModel::pair;
+    return pair;
+  }
+
   std::string Scene::provenance(const LawSet &laws) const
   {
     std::ostringstream out;

@@ -75,6 +75,11 @@ namespace softcrystal
     std::string provenance(const LawSet &laws) const;
   };
 
+  /// The scene with Contact/model = pair (the stages beside a multi-contact
+  /// run, stages.registry `pair-law-beside`): the same crystal, loading and
+  /// pair laws, each contact at its own overlap.
+  Scene with_pair_law(const Scene &scene);
+
   /// materials.at(name), or an InputError at `where` naming the defined ones.
   const Material &find_material(const std::map<std::string, Material> &materials,
                                 const std::string &name, const std::string &where);

@@ -49,6 +49,9 @@ namespace softcrystal
       return selected(stage.name);
     if (stage.when.rfind("with:", 0) == 0)
       return selected(stage.when.substr(5));
+    if (stage.when.rfind("pair-law-beside:", 0) == 0)
+      return scene.contact.model != ContactModel::pair && selected("fe-crystal") &&
+             stage_wanted(find_stage(stage.when.substr(16)), scene, options);
     if (stage.when.rfind("section:", 0) == 0)
       return scene.sections.count(stage.when.substr(8)) > 0;
     if (stage.when.rfind("option:", 0) == 0)

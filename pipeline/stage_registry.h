@@ -53,9 +53,11 @@ namespace softcrystal
 
   struct StageDefinition
   {
-    std::string              name, title;
-    StageKind                kind = StageKind::keyed;
-    std::string              when; ///< always | selected | with:<stage> | option:<name>
+    std::string name, title;
+    StageKind   kind = StageKind::keyed;
+    /// always | selected | with:<stage> | section:<name> | option:<name> |
+    /// pair-law-beside:<stage> (stages.registry)
+    std::string              when;
     std::vector<std::string> consumes;
     StageRanks               ranks  = StageRanks::root;
     bool                     curves = false; ///< writes stress_strain.csv and snapshots/

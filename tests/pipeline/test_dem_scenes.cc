@@ -135,8 +135,11 @@ TEST_P(DemScene, RunsAndMeetsItsTargets)
   fs::create_directories(folder);
   for (const std::string name : {"materials.prm", "published-table.csv"})
     fs::copy_file(source_path("scenes/" + name), folder / name);
-  // The FE-fitted table of the default scene's materials (fe-small's).
+  // The FE-fitted table of the default scene's materials (fe-small's), and
+  // its multi-contact calibration (fe-small's `coupling saturation = fe`).
   fs::copy_file(source_path("results/default/contact-table.csv"), folder / "fe-table.csv");
+  fs::copy_file(source_path("results/default/contact-table-coupling.csv"),
+                folder / "fe-table-coupling.csv");
   std::vector<std::pair<std::string, std::string>> overrides;
   std::stringstream                                in(c.overrides);
   for (std::string setting; std::getline(in, setting, ';');)

@@ -436,3 +436,86 @@ TEST(FeCrystalCommand, TheRunUnderMpirunRunsTheFeCrystalOnAllRanksAndTheRestOnce
   EXPECT_NE(read_file(two / "log").find("stage dem: skipped"), std::string::npos);
   fs::remove_all(folder);
 }
+
+TEST(FeCrystalCommand, BesideAMultiContactModelTheRunComparesThePairLawWithTheFeToo)
+{
+  // A multi-contact scene with the FE crystal: the stages dem-pair and
+  // em-pair run the same DEM and minimiser with the pair law, and the
+  // comparison and the report show both models against the FE.  Under the
+  // pair law they do not run, and their folders left from before are not
+  // read.
+  const fs::path folder = fs::temp_directory_path() / "softcrystal_fe_both_models";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const auto run_with = [&](const std::string &model) {
+    small_scene(folder, "  set nx = 2\n  set ny = 2\n",
+                "subsection Loading\n  set max strain = 0.04\n  set unload = false\nend\n"
+                "subsection Contact\n  set model = " +
+                    model +
+                    "\n  set coupling saturation = 1\nend\n"
+                    "subsection FE crystal\n  set strain step = 0.02\nend\n"
+                    "subsection Output\n  set stages = dem, em, fe-crystal\nend\n");
+    const std::string line = "cd '" + folder.string() + "' && CI=1 " + exe +
+                             " run scene.prm --no-pictures --out out > log 2> err";
+    EXPECT_EQ(WEXITSTATUS(std::system(line.c_str())), 0) << read_file(folder / "err");
+    return read_file(folder / "log");
+  };
+  const std::string multi = run_with("multi-contact");
+  for (const char *stage : {"dem", "em", "dem-pair", "em-pair", "fe-crystal"})
+    EXPECT_NE(multi.find("stage " + std::string(stage) + ": ran"), std::string::npos)
+        << stage << "\n"
+        << multi;
+  const fs::path out        = folder / "out";
+  const CsvRows  comparison = parse_csv(read_file(out / "comparison.csv"), "comparison.csv");
+  ASSERT_EQ(comparison.rows.size(), 3u); // 0, 2, 4 %
+  const auto value = [&](const CsvRows &rows, const std::size_t k, const char *name) {
+    const std::string &field = rows.rows[k].fields[rows.column(name)];
+    return field.empty() ? NAN : std::stod(field);
+  };
+  // The pair-law columns are the pair-law stages' curves at the FE states
+  // (the FE's strains are among the minimiser's increments: exactly), and
+  // the coupled disks are stiffer than independent contacts.
+  const CsvRows em_pair =
+      parse_csv(read_file(out / "em-pair" / "stress_strain.csv"), "em-pair stress_strain.csv");
+  const auto em_pair_at = [&](const double strain) -> double {
+    for (std::size_t k = 0; k < em_pair.rows.size(); ++k)
+      if (std::abs(value(em_pair, k, "strain") - strain) < 1e-9)
+        return value(em_pair, k, "stress_kPa");
+    ADD_FAILURE() << "no minimiser increment at strain " << strain;
+    return NAN;
+  };
+  for (std::size_t k = 1; k < 3; ++k)
+    {
+      EXPECT_GT(value(comparison, k, "em_kPa"), 1.05 * value(comparison, k, "em_pair_kPa"));
+      EXPECT_GT(value(comparison, k, "dem_kPa"), 1.05 * value(comparison, k, "dem_pair_kPa"));
+      EXPECT_NEAR(value(comparison, k, "em_pair_vs_fe"),
+                  value(comparison, k, "em_pair_kPa") / value(comparison, k, "fe_kPa") - 1, 1e-5);
+      const double minimised = em_pair_at(value(comparison, k, "strain"));
+      EXPECT_NEAR(value(comparison, k, "em_pair_kPa"), minimised, 1e-5 * minimised);
+    }
+  EXPECT_NE(read_file(out / "em-pair" / "provenance.txt").find("contact model: pair"),
+            std::string::npos);
+  const std::string summary = read_file(out / "comparison.txt");
+  EXPECT_NE(summary.find("minimiser with the pair law vs FE: "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("contact model: multi-contact"), std::string::npos) << summary;
+  const std::string report = read_file(out / "REPORT.md");
+  EXPECT_NE(report.find("| (DEM, pair law - FE) / FE | (minimiser, pair law - FE) / FE |"),
+            std::string::npos)
+      << report;
+  EXPECT_NE(report.find("## DEM with the pair law"), std::string::npos);
+
+  // The pair law alone: no twins, their old folders not read, the FE kept.
+  const std::string pair = run_with("pair");
+  EXPECT_EQ(pair.find("stage dem-pair"), std::string::npos) << pair;
+  EXPECT_NE(pair.find("stage fe-crystal: skipped"), std::string::npos) << pair;
+  const CsvRows alone = parse_csv(read_file(out / "comparison.csv"), "comparison.csv");
+  for (std::size_t k = 1; k < 3; ++k)
+    {
+      EXPECT_TRUE(std::isnan(value(alone, k, "dem_pair_kPa")));
+      EXPECT_NEAR(value(alone, k, "em_kPa"), value(comparison, k, "em_pair_kPa"),
+                  1e-9 * value(comparison, k, "em_pair_kPa"));
+    }
+  EXPECT_EQ(read_file(out / "comparison.txt").find("pair law vs FE"), std::string::npos);
+  EXPECT_EQ(read_file(out / "REPORT.md").find("pair law - FE"), std::string::npos);
+  fs::remove_all(folder);
+}

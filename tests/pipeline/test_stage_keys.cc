@@ -229,7 +229,8 @@ TEST(StageRegistry, ReadsNameDeclaredEntriesAndConsumedStagesComeFirst)
         }
     }
   EXPECT_EQ(selectable_stages(), (std::vector<std::string>{"dem", "em", "fe-crystal"}));
-  EXPECT_EQ(curve_stages(), (std::vector<std::string>{"dem", "em", "fe-crystal"}));
+  EXPECT_EQ(curve_stages(),
+            (std::vector<std::string>{"dem", "em", "dem-pair", "em-pair", "fe-crystal"}));
   EXPECT_THROW(find_stage("bands-not-yet"), std::logic_error);
   EXPECT_THROW(entries_read("DEM/no such entry", scene), std::logic_error);
   // A number is one value however it is written.
@@ -260,7 +261,7 @@ TEST(StageKeys, EachEntryRerunsExactlyTheStagesThatReadIt)
       std::set<std::string> expected     = expected_stages(expectations, path);
       const bool            rows_changed = table_stage_inputs(change->scene) != base_rows;
       if (rows_changed)
-        expected.insert({"table", "dem", "em"});
+        expected.insert({"table", "dem", "em", "dem-pair", "em-pair"});
       for (const auto &[stage, key] : base_keys)
         EXPECT_EQ(change->keys.at(stage) != key, expected.count(stage) > 0)
             << "stage " << stage << (expected.count(stage) ? " kept its key" : " got a new key");
@@ -283,7 +284,7 @@ TEST(StageKeys, AResultDoesNotDependOnAnEntryItsStageDoesNotRead)
     return read_file(dir / "stress_strain.csv") + read_file(dir / "shape_factor.csv");
   };
   int runs = 0;
-  for (const std::string stage : {"dem", "em"})
+  for (const std::string stage : {"dem", "em", "dem-pair", "em-pair"})
     {
       const std::string reference = result(base, stage, "base");
       const std::string keys_base = stage_keys(base).at(stage);
