@@ -279,7 +279,7 @@ namespace softcrystal
     return energy;
   }
 
-  std::vector<std::size_t> MultiContactSolver::hessian(Eigen::SparseMatrix<double> &matrix,
+  std::vector<std::size_t> MultiContactSolver::hessian(Eigen::SparseMatrix<double> *matrix,
                                                        Eigen::VectorXd             &gradient)
   {
     // Over the loaded contacts (s > 0, below the top of their coupled law):
@@ -310,6 +310,8 @@ namespace softcrystal
         double residual = c.pair_overlap - c.overlap;
         add_coupling_terms(c.side, c.force, residual, diagonal);
         gradient(long(a)) = residual;
+        if (!matrix)
+          continue;
         entries.emplace_back(long(a), long(a), diagonal);
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
           {
@@ -324,23 +326,19 @@ namespace softcrystal
                     saturated(other.force, other.side[coupling.other_side].saturation).slope);
           }
       }
-    matrix.resize(long(free.size()), long(free.size()));
-    matrix.setFromTriplets(entries.begin(), entries.end());
+    if (matrix)
+      {
+        matrix->resize(long(free.size()), long(free.size()));
+        matrix->setFromTriplets(entries.begin(), entries.end());
+      }
     return free;
   }
 
-  bool MultiContactSolver::newton_step()
+  bool MultiContactSolver::factorise(const std::vector<std::size_t> &free)
   {
-    // Newton on the loaded contacts, in s: J ds = -dPsi/dF with J = H
-    // diag(f'(s)), so H dF = -dPsi/dF and ds_c = dF_c / f_c'(s_c); H
-    // symmetric (sparse Cholesky, which also checks it positive definite),
-    // the step halved until Psi falls.  Contacts opening or closing are
-    // the sweeps' (the bound F >= 0).
-    Eigen::SparseMatrix<double>    matrix;
-    Eigen::VectorXd                gradient;
-    const std::vector<std::size_t> free = hessian(matrix, gradient);
-    if (free.empty())
-      return false;
+    Eigen::SparseMatrix<double> matrix;
+    Eigen::VectorXd             gradient;
+    hessian(&matrix, gradient);
     // The pattern (which contacts are loaded, and their couplings) mostly
     // stays from one configuration to the next: its ordering and symbolic
     // factorisation are kept while it does.
@@ -360,18 +358,29 @@ namespace softcrystal
                                       matrix.outerIndexPtr() + matrix.outerSize() + 1);
       }
     factor.factorize(matrix);
+    factor_contacts_.clear();
     if (factor.info() != Eigen::Success || !(factor.vectorD().minCoeff() > 0))
       return false; // not convex here: the sweeps go on (and report it if they fail)
-    // One step of inverse iteration per factorisation (from the last
-    // one's vector) follows H's lowest eigenvalue: 1 / lambda_min is the
+    for (const std::size_t k : free)
+      factor_contacts_.push_back(key(contacts_[k].i, contacts_[k].j));
+    factor_generation_ = generation_;
+    return true;
+  }
+
+  void MultiContactSolver::follow_lowest_mode()
+  {
+    // One step of inverse iteration per Newton step (from the last one's
+    // vector) follows H's lowest eigenvalue: 1 / lambda_min is the
     // stiffest coupled mode [N/mm], which the DEM's time step must resolve
     // (a contact's own tangent, at the others' loads, can be far softer).
-    if (lowest_mode_.size() != matrix.rows())
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> &factor = newton_factor_;
+    const long                                                rows = long(factor_contacts_.size());
+    if (lowest_mode_.size() != rows)
       {
         // A start with a part in every mode (a uniform one is an
         // eigenvector of a symmetric disk's couplings).
-        lowest_mode_.resize(matrix.rows());
-        for (long a = 0; a < matrix.rows(); ++a)
+        lowest_mode_.resize(rows);
+        for (long a = 0; a < rows; ++a)
           lowest_mode_(a) = 1 + 0.5 * std::sin(1.0 + 2.3 * double(a));
       }
     const Eigen::VectorXd image = factor.solve(lowest_mode_);
@@ -380,7 +389,45 @@ namespace softcrystal
         stiffest_mode_ = lowest_mode_.dot(image) / lowest_mode_.squaredNorm();
         lowest_mode_   = image / image.norm();
       }
-    const Eigen::VectorXd step = factor.solve(-gradient);
+  }
+
+  bool MultiContactSolver::newton_step()
+  {
+    // Newton on the loaded contacts, in s: J ds = -dPsi/dF with J = H
+    // diag(f'(s)), so H dF = -dPsi/dF and ds_c = dF_c / f_c'(s_c); H
+    // symmetric (sparse Cholesky, which also checks it positive definite),
+    // the step halved until Psi falls.  Contacts opening or closing are
+    // the sweeps' (the bound F >= 0).  H's factorisation is kept for the
+    // same loaded contacts over a few configurations (a DEM step moves
+    // them little): with a slightly older H the step still lowers Psi and
+    // the iteration contracts by |1 - H_old^-1 H|, and the solution is
+    // the same, to the sweeps' tolerance; where a kept one gives no
+    // descent, H is factorised afresh.
+    Eigen::VectorXd                gradient;
+    const std::vector<std::size_t> free = hessian(nullptr, gradient);
+    if (free.empty())
+      return false;
+    // Kept while young enough, and for one solve's later steps unless
+    // the sweeps slow down (then once afresh in this configuration).
+    const long now  = long(generation_);
+    bool       kept = !factor_contacts_.empty() && factor_contacts_.size() == free.size() &&
+                factor_generation_ + long(settings_.factor_reuse) >= now &&
+                (factor_generation_ == now || sweeps_ <= 3);
+    for (std::size_t a = 0; kept && a < free.size(); ++a)
+      kept = factor_contacts_[a] == key(contacts_[free[a]].i, contacts_[free[a]].j);
+    if (!kept && !factorise(free))
+      return false;
+    follow_lowest_mode();
+    if (descend(free, gradient))
+      return true;
+    return kept && factorise(free) && descend(free, gradient);
+  }
+
+  bool MultiContactSolver::descend(const std::vector<std::size_t> &free,
+                                   const Eigen::VectorXd          &gradient)
+  {
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> &factor = newton_factor_;
+    const Eigen::VectorXd                                     step   = factor.solve(-gradient);
     if (!step.allFinite())
       return false;
     std::vector<double> start(free.size()), slope(free.size());
@@ -428,7 +475,7 @@ namespace softcrystal
   {
     Eigen::SparseMatrix<double>    matrix;
     Eigen::VectorXd                gradient;
-    const std::vector<std::size_t> free = hessian(matrix, gradient);
+    const std::vector<std::size_t> free = hessian(&matrix, gradient);
     if (free.empty() || free.size() > 2000)
       return "";
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen{Eigen::MatrixXd(matrix)};

@@ -56,8 +56,9 @@
 // exact coordinate descent on the complementary energy Psi(F) = sum_c
 // [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2, and slow where its
 // Hessian H is ill-conditioned; after each sweep that does not converge, a
-// Newton step on the loaded contacts (H dF = -dPsi/dF, sparse Cholesky,
-// damped until Psi falls) makes the convergence quadratic, and where H is
+// Newton step on the loaded contacts (H dF = -dPsi/dF, sparse Cholesky
+// kept over a few configurations while the same contacts are loaded,
+// damped until Psi falls) makes the convergence (nearly) quadratic, and where H is
 // not positive definite (the model has lost convexity: no unique solution)
 // the error says so with its eigenvalues.  1 / lambda_min(H), followed by
 // inverse iteration, is the stiffest coupled mode, which the DEM's time
@@ -105,6 +106,10 @@ namespace softcrystal
     /// A Newton step on the whole coupled system after each sweep that does
     /// not converge (false: sweeps alone, the reference the tests compare).
     bool newton = true;
+    /// The Newton step's factorisation of H is kept for the same loaded
+    /// contacts over this many later configurations (0: afresh for each;
+    /// a kept one that gives no descent is refreshed at once).
+    unsigned factor_reuse = 8;
     /// Warm start extrapolated from the last two configurations (a time
     /// series: the DEM).  Not for the minimiser, whose line search jumps;
     /// where the coupling has several solutions the start picks one.
@@ -215,9 +220,18 @@ namespace softcrystal
     void gather(std::size_t k);
     /// Psi(F) = sum_c [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2 [N mm].
     double complementary_energy();
-    /// d2Psi/dF2 and dPsi/dF over the loaded contacts (returned, in order).
-    std::vector<std::size_t> hessian(Eigen::SparseMatrix<double> &matrix,
+    /// dPsi/dF and (`matrix` not null) d2Psi/dF2 over the loaded contacts
+    /// (returned, in order).
+    std::vector<std::size_t> hessian(Eigen::SparseMatrix<double> *matrix,
                                      Eigen::VectorXd             &gradient);
+    /// Factorises H over the loaded contacts `free`; false where it is not
+    /// positive definite.
+    bool factorise(const std::vector<std::size_t> &free);
+    /// One step of inverse iteration with the kept factorisation.
+    void follow_lowest_mode();
+    /// The step -H^-1 dPsi/dF from the kept factorisation, damped until
+    /// Psi falls; false (nothing changed) where it does not.
+    bool descend(const std::vector<std::size_t> &free, const Eigen::VectorXd &gradient);
     /// A damped Newton step on the loaded contacts; false where none is
     /// taken (not convex there, or Psi does not fall).
     bool newton_step();
@@ -247,8 +261,12 @@ namespace softcrystal
     std::vector<Eigen::Triplet<double>>                      newton_entries_;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>       newton_factor_;
     long                                                     newton_pattern_rows_ = -1;
-    Eigen::VectorXd                                          lowest_mode_;
-    double                                                   stiffest_mode_ = 0;
+    /// The loaded contacts (keys, in order) of the kept factorisation and
+    /// the configuration it was made in.
+    std::vector<std::uint64_t> factor_contacts_;
+    long                       factor_generation_ = -1;
+    Eigen::VectorXd            lowest_mode_;
+    double                     stiffest_mode_ = 0;
     std::vector<int> newton_pattern_, newton_pattern_starts_; ///< of the factorised matrix
   };
 } // namespace softcrystal

@@ -173,7 +173,7 @@ TEST(Bands, StiffnessIsHermitianAndTranslationsAreFreeAtGamma)
           EXPECT_LE((K - K.adjoint()).norm(), 1e-13 * K.norm());
         }
       const Eigen::MatrixXcd K0 = bloch_stiffness(cell, {0, 0}, prestress);
-      for (const Eigen::Vector2d direction : {Eigen::Vector2d(1, 0), Eigen::Vector2d(0, 1)})
+      for (const Eigen::Vector2d &direction : {Eigen::Vector2d(1, 0), Eigen::Vector2d(0, 1)})
         {
           Eigen::VectorXcd translation = Eigen::VectorXcd::Zero(cell.dofs());
           for (std::size_t p = 0; p < cell.particles.size(); ++p)
@@ -197,7 +197,7 @@ TEST(Bands, SupercellFoldsThePrimitiveBands)
   find_contacts(big, ch6_laws, springs);
   EXPECT_EQ(big.contacts.size(), 4 * cell.contacts.size());
   const Eigen::Matrix2d b = cell.reciprocal();
-  for (const Eigen::Vector2d k : {Eigen::Vector2d(0.05, -0.11), Eigen::Vector2d(0.2, 0.03)})
+  for (const Eigen::Vector2d &k : {Eigen::Vector2d(0.05, -0.11), Eigen::Vector2d(0.2, 0.03)})
     {
       std::vector<double> folded;
       for (int i = 0; i < 2; ++i)
