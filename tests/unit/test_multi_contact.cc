@@ -217,6 +217,50 @@ TEST(MultiContact, NewtonOnTheWholeSystemReachesTheSweepsForcesInFewerSweeps)
   EXPECT_LE(a.sweeps(), 6u) << "Newton converges quadratically from the pair law's start";
 }
 
+TEST(MultiContact, AKeptFactorisationGivesTheForcesOfAFreshOneAlongADemRun)
+{
+  // The Newton step keeps H's factorisation over a few configurations
+  // (factor_reuse): along a moving, saturated packing its forces, energy
+  // and stiffest mode are those of a factorisation made afresh in every
+  // configuration, to the sweeps' tolerance, step after step.
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  LawSet                kept             = coupled(law, 4.5, 0.49);
+  kept.multi_contact.saturation          = 1;
+  kept.multi_contact.radius              = {1.02, 0.45};
+  LawSet fresh                           = kept;
+  fresh.multi_contact.factor_reuse       = 0;
+  const std::vector<std::array<double, 3>> packing = {
+      {1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}};
+  DemSystem a(disks(packing), Domain::box({3.9, 3.9}), kept, frictionless(), 0.2);
+  DemSystem b(disks(packing), Domain::box({3.9, 3.9}), fresh, frictionless(), 0.2);
+  for (DemSystem *system : {&a, &b})
+    for (std::size_t i = 0; i < system->particles().size(); ++i)
+      {
+        system->particles().vx[i] = 3.0 * std::sin(1.0 + i);
+        system->particles().vy[i] = 3.0 * std::cos(2.0 + 3 * i);
+      }
+  const double dt = 0.01 * a.critical_step();
+  for (int step = 0; step < 400; ++step)
+    {
+      a.step(dt);
+      b.step(dt);
+    }
+  a.measure();
+  b.measure();
+  const MultiContactSolver &ka = *a.forces().multi_contact();
+  const MultiContactSolver &kb = *b.forces().multi_contact();
+  ASSERT_EQ(ka.size(), kb.size());
+  double largest = 0;
+  for (std::size_t k = 0; k < ka.size(); ++k)
+    largest = std::max(largest, kb.response(k).force);
+  ASSERT_GT(largest, 0);
+  for (std::size_t k = 0; k < ka.size(); ++k)
+    EXPECT_NEAR(ka.response(k).force, kb.response(k).force, 1e-8 * largest) << "contact " << k;
+  EXPECT_NEAR(a.elastic_energy(), b.elastic_energy(), 1e-8 * b.elastic_energy());
+  EXPECT_NEAR(ka.stiffest_mode(), kb.stiffest_mode(), 1e-3 * kb.stiffest_mode());
+  EXPECT_LE(ka.sweeps(), 4u);
+}
+
 TEST(MultiContact, TheStiffestCoupledModeIsFollowedAndSetsTheDemTimeStep)
 {
   // Four walls at right angles and a linear pair law k, the kernel seen
