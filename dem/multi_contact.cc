@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -165,12 +166,21 @@ namespace softcrystal
     // from the warm start, safeguarded by the bracket [low, high] found on
     // the way (r(low) < 0 < r(high)): bisection where a step leaves it,
     // doubling while no r > 0 is known.
+    // r's rounding floor: delta and the A_p are of the size of the
+    // overlaps, the root s can be far smaller (a contact at a gap that
+    // its disks' other loads just close), and there r cannot be resolved
+    // better than this.
+    const double noise =
+        8 * std::numeric_limits<double>::epsilon() *
+        (std::abs(delta) + std::abs(sides[0].coupled) + std::abs(sides[1].coupled));
     double low = 0, high = INFINITY;
-    double s = guess > 0 ? guess : delta;
+    double s = guess > 0 ? guess : -at_zero; // the pair law's overlap at the others' loads
     for (int iteration = 0; iteration < 300; ++iteration)
       {
         const auto [r, dr] = coupled_residual(law, sides, delta, s);
         slope              = dr;
+        if (std::abs(r) <= noise)
+          return s;
         if (r < 0)
           low = std::max(low, s);
         else

@@ -224,11 +224,11 @@ TEST(MultiContact, AKeptFactorisationGivesTheForcesOfAFreshOneAlongADemRun)
   // and stiffest mode are those of a factorisation made afresh in every
   // configuration, to the sweeps' tolerance, step after step.
   const PowerLawContact law(1.6, 1.8, 2.04);
-  LawSet                kept             = coupled(law, 4.5, 0.49);
-  kept.multi_contact.saturation          = 1;
-  kept.multi_contact.radius              = {1.02, 0.45};
-  LawSet fresh                           = kept;
-  fresh.multi_contact.factor_reuse       = 0;
+  LawSet                kept                       = coupled(law, 4.5, 0.49);
+  kept.multi_contact.saturation                    = 1;
+  kept.multi_contact.radius                        = {1.02, 0.45};
+  LawSet fresh                                     = kept;
+  fresh.multi_contact.factor_reuse                 = 0;
   const std::vector<std::array<double, 3>> packing = {
       {1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}};
   DemSystem a(disks(packing), Domain::box({3.9, 3.9}), kept, frictionless(), 0.2);
@@ -259,6 +259,43 @@ TEST(MultiContact, AKeptFactorisationGivesTheForcesOfAFreshOneAlongADemRun)
   EXPECT_NEAR(a.elastic_energy(), b.elastic_energy(), 1e-8 * b.elastic_energy());
   EXPECT_NEAR(ka.stiffest_mode(), kb.stiffest_mode(), 1e-3 * kb.stiffest_mode());
   EXPECT_LE(ka.sweeps(), 4u);
+}
+
+TEST(MultiContact, AContactAtAGapThatItsDisksOtherLoadsJustCloseFindsItsTinyPairOverlap)
+{
+  // chi053-fe's DEM at 21.7 % strain (the scene's laws and calibrated
+  // saturation): a rubber-PTFE contact 0.28 mm open, closed by 3.1e-5 mm by
+  // its disks' bulge.  The scalar equation s + sum_p u_p'(f(s)) A_p = delta
+  // has its root at s ~ 3e-5 mm, where r, a difference of numbers of
+  // 0.28 mm, is resolved to some 1e-17 mm only; there r stayed below 0 by
+  // its rounding, the iterates crept up by 1e-17, no bracket closed, and
+  // after 300 of them the solve reported no pair overlap and the DEM
+  // stopped.  The inputs as they were.
+  const PowerLawContact       law(1.0854791436509681, 1.3194086682366255, 1.6239670470809819);
+  const double                delta = -0.28013335980344234;
+  std::array<CouplingSide, 2> sides{};
+  sides[0].saturation    = 16.212360507616573;
+  sides[0].coupled       = -0.28004915073827585;
+  sides[1].saturation    = 22338.052356443448;
+  sides[1].coupled       = -0.0001152982109471901;
+  const double load_free = delta - sides[0].coupled - sides[1].coupled;
+  for (const double guess : {3.1089143942170778e-05, 0.0, 1e-3, 0.5})
+    {
+      bool         beyond = true;
+      double       slope  = 0;
+      const double s      = coupled_pair_overlap_of(law, sides, delta, guess, beyond, slope);
+      EXPECT_FALSE(beyond) << "guess " << guess;
+      EXPECT_NEAR(s, load_free, 1e-3 * load_free) << "guess " << guess;
+      EXPECT_GT(slope, 0);
+      // The residual at s, to the rounding of its terms.
+      double residual = s - delta;
+      for (const CouplingSide &side : sides)
+        {
+          const double x = law.force(s) / side.saturation;
+          residual += side.coupled / std::pow(1 + x * x, 1.5);
+        }
+      EXPECT_LT(std::abs(residual), 1e-15) << "guess " << guess;
+    }
 }
 
 TEST(MultiContact, TheStiffestCoupledModeIsFollowedAndSetsTheDemTimeStep)
