@@ -289,13 +289,9 @@ namespace softcrystal
     return energy;
   }
 
-  std::vector<std::size_t> MultiContactSolver::hessian(Eigen::SparseMatrix<double> *matrix,
-                                                       Eigen::VectorXd             &gradient)
+  std::vector<std::size_t> MultiContactSolver::loaded_contacts()
   {
-    // Over the loaded contacts (s > 0, below the top of their coupled law):
-    // dPsi/dF_c = s_c + sum_p u_p'(F_c) (G^p u^p)_c - delta_c and
-    //   d2Psi/dF_c2     = 1 / f_c'(s_c) + sum_p [u_p'' (G^p u^p)_c + G^p_cc u_p'^2],
-    //   d2Psi/dF_c dF_j = sum_p u_p'(F_c) G^p_cj u_p'(F_j).
+    // Loaded: s > 0, below the top of its coupled law.
     std::vector<std::size_t> free;
     std::vector<long>       &index = newton_index_;
     index.assign(contacts_.size(), -1);
@@ -308,6 +304,17 @@ namespace softcrystal
             free.push_back(k);
           }
       }
+    return free;
+  }
+
+  void MultiContactSolver::hessian(const std::vector<std::size_t> &free,
+                                   Eigen::SparseMatrix<double> *matrix, Eigen::VectorXd &gradient)
+  {
+    // Over the loaded contacts:
+    // dPsi/dF_c = s_c + sum_p u_p'(F_c) (G^p u^p)_c - delta_c and
+    //   d2Psi/dF_c2     = 1 / f_c'(s_c) + sum_p [u_p'' (G^p u^p)_c + G^p_cc u_p'^2],
+    //   d2Psi/dF_c dF_j = sum_p u_p'(F_c) G^p_cj u_p'(F_j).
+    const std::vector<long>             &index   = newton_index_;
     std::vector<Eigen::Triplet<double>> &entries = newton_entries_;
     entries.clear();
     gradient.resize(long(free.size()));
@@ -341,14 +348,11 @@ namespace softcrystal
         matrix->resize(long(free.size()), long(free.size()));
         matrix->setFromTriplets(entries.begin(), entries.end());
       }
-    return free;
   }
 
-  bool MultiContactSolver::factorise(const std::vector<std::size_t> &free)
+  bool MultiContactSolver::factorise(const Eigen::SparseMatrix<double> &matrix,
+                                     const std::vector<std::size_t>    &free)
   {
-    Eigen::SparseMatrix<double> matrix;
-    Eigen::VectorXd             gradient;
-    hessian(&matrix, gradient);
     // The pattern (which contacts are loaded, and their couplings) mostly
     // stays from one configuration to the next: its ordering and symbolic
     // factorisation are kept while it does.
@@ -413,8 +417,7 @@ namespace softcrystal
     // the iteration contracts by |1 - H_old^-1 H|, and the solution is
     // the same, to the sweeps' tolerance; where a kept one gives no
     // descent, H is factorised afresh.
-    Eigen::VectorXd                gradient;
-    const std::vector<std::size_t> free = hessian(nullptr, gradient);
+    const std::vector<std::size_t> free = loaded_contacts();
     if (free.empty())
       return false;
     // Kept while young enough, and for one solve's later steps unless
@@ -425,12 +428,18 @@ namespace softcrystal
                 (factor_generation_ == now || sweeps_ <= 3);
     for (std::size_t a = 0; kept && a < free.size(); ++a)
       kept = factor_contacts_[a] == key(contacts_[free[a]].i, contacts_[free[a]].j);
-    if (!kept && !factorise(free))
+    Eigen::SparseMatrix<double> matrix;
+    Eigen::VectorXd             gradient;
+    hessian(free, kept ? nullptr : &matrix, gradient);
+    if (!kept && !factorise(matrix, free))
       return false;
     follow_lowest_mode();
     if (descend(free, gradient))
       return true;
-    return kept && factorise(free) && descend(free, gradient);
+    if (!kept)
+      return false;
+    hessian(free, &matrix, gradient); // descend left the state as it was
+    return factorise(matrix, free) && descend(free, gradient);
   }
 
   bool MultiContactSolver::descend(const std::vector<std::size_t> &free,
@@ -485,7 +494,8 @@ namespace softcrystal
   {
     Eigen::SparseMatrix<double>    matrix;
     Eigen::VectorXd                gradient;
-    const std::vector<std::size_t> free = hessian(&matrix, gradient);
+    const std::vector<std::size_t> free = loaded_contacts();
+    hessian(free, &matrix, gradient);
     if (free.empty() || free.size() > 2000)
       return "";
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen{Eigen::MatrixXd(matrix)};

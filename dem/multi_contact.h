@@ -220,13 +220,15 @@ namespace softcrystal
     void gather(std::size_t k);
     /// Psi(F) = sum_c [Phi_c(F_c) - F_c delta_c] + sum_p u^p.G^p.u^p / 2 [N mm].
     double complementary_energy();
-    /// dPsi/dF and (`matrix` not null) d2Psi/dF2 over the loaded contacts
-    /// (returned, in order).
-    std::vector<std::size_t> hessian(Eigen::SparseMatrix<double> *matrix,
-                                     Eigen::VectorXd             &gradient);
-    /// Factorises H over the loaded contacts `free`; false where it is not
-    /// positive definite.
-    bool factorise(const std::vector<std::size_t> &free);
+    /// The loaded contacts in order (and each one's place among them).
+    std::vector<std::size_t> loaded_contacts();
+    /// dPsi/dF and (`matrix` not null) d2Psi/dF2 over `free`, the loaded
+    /// contacts of the last loaded_contacts().
+    void hessian(const std::vector<std::size_t> &free, Eigen::SparseMatrix<double> *matrix,
+                 Eigen::VectorXd &gradient);
+    /// Factorises H, `matrix` over the loaded contacts `free`; false where
+    /// it is not positive definite.
+    bool factorise(const Eigen::SparseMatrix<double> &matrix, const std::vector<std::size_t> &free);
     /// One step of inverse iteration with the kept factorisation.
     void follow_lowest_mode();
     /// The step -H^-1 dPsi/dF from the kept factorisation, damped until

@@ -32,6 +32,25 @@ namespace softcrystal::testing
     return Particles::from_crystal(c, {1e-9, 1e-9});
   }
 
+  /// The law-generic driver's 2 x 2 + 1 packing (four disks R = 1.02 mm on
+  /// a 2 mm square, one r = 0.45 mm in its hole).
+  inline Particles two_by_two_plus_one()
+  {
+    return disks(
+        {{1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}});
+  }
+
+  /// Velocities of a few mm/s, different for each particle, to set a
+  /// packing moving.
+  inline void set_moving(Particles &p)
+  {
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        p.vx[i] = 3.0 * std::sin(1.0 + i);
+        p.vy[i] = 3.0 * std::cos(2.0 + 3 * i);
+      }
+  }
+
   /// Walls far away from everything (free space).
   inline Domain far_walls()
   {

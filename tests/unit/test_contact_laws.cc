@@ -85,11 +85,7 @@ namespace
   }
 
   /// A 2 x 2 + 1 packing of the case's law, compressed between walls.
-  Particles packing()
-  {
-    return disks(
-        {{1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}});
-  }
+  Particles packing() { return two_by_two_plus_one(); }
 
   /// Walls that press on the outer disks (overlaps 0.02-0.04 mm).
   Domain tight_box() { return Domain::box({3.99, 3.98}); }

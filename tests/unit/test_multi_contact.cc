@@ -111,18 +111,9 @@ TEST(MultiContact, TheUndampedFrictionlessDemConservesEnergy)
   const PowerLawContact law(1.6, 1.8, 2.04);
   // The 2 x 2 + 1 packing of the law-generic driver, compressed in its box
   // and set moving.
-  DemSystem  system(disks({{1.0, 1.0, 1.02},
-                           {3.0, 1.0, 1.02},
-                           {1.0, 3.0, 1.02},
-                           {3.0, 3.0, 1.02},
-                           {2.0, 2.0, 0.45}}),
-                    Domain::box({3.99, 3.98}), coupled(law, 4.5, 0.49), frictionless(), 0.2);
-  Particles &p = system.particles();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    {
-      p.vx[i] = 3.0 * std::sin(1.0 + i);
-      p.vy[i] = 3.0 * std::cos(2.0 + 3 * i);
-    }
+  DemSystem system(two_by_two_plus_one(), Domain::box({3.99, 3.98}), coupled(law, 4.5, 0.49),
+                   frictionless(), 0.2);
+  set_moving(system.particles());
   system.measure();
   const double start = system.kinetic_energy() + system.elastic_energy();
   ASSERT_GT(system.summary().contacts, 6);
@@ -194,11 +185,10 @@ TEST(MultiContact, NewtonOnTheWholeSystemReachesTheSweepsForcesInFewerSweeps)
   // ones, each on two walls): the forces of the Newton-accelerated solve
   // and of Gauss-Seidel sweeps alone agree to the sweeps' tolerance.
   const PowerLawContact law(1.6, 1.8, 2.04);
-  const auto            packing = disks(
-                 {{1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}});
-  LawSet newton               = coupled(law, 4.5, 0.49);
-  LawSet sweeps               = newton;
-  sweeps.multi_contact.newton = false;
+  const Particles       packing = two_by_two_plus_one();
+  LawSet                newton  = coupled(law, 4.5, 0.49);
+  LawSet                sweeps  = newton;
+  sweeps.multi_contact.newton   = false;
   DemSystem with_newton(packing, Domain::box({3.9, 3.9}), newton, frictionless(), 0.2);
   DemSystem sweeps_alone(packing, Domain::box({3.9, 3.9}), sweeps, frictionless(), 0.2);
   const MultiContactSolver &a = *with_newton.forces().multi_contact();
@@ -224,21 +214,15 @@ TEST(MultiContact, AKeptFactorisationGivesTheForcesOfAFreshOneAlongADemRun)
   // and stiffest mode are those of a factorisation made afresh in every
   // configuration, to the sweeps' tolerance, step after step.
   const PowerLawContact law(1.6, 1.8, 2.04);
-  LawSet                kept                       = coupled(law, 4.5, 0.49);
-  kept.multi_contact.saturation                    = 1;
-  kept.multi_contact.radius                        = {1.02, 0.45};
-  LawSet fresh                                     = kept;
-  fresh.multi_contact.factor_reuse                 = 0;
-  const std::vector<std::array<double, 3>> packing = {
-      {1.0, 1.0, 1.02}, {3.0, 1.0, 1.02}, {1.0, 3.0, 1.02}, {3.0, 3.0, 1.02}, {2.0, 2.0, 0.45}};
-  DemSystem a(disks(packing), Domain::box({3.9, 3.9}), kept, frictionless(), 0.2);
-  DemSystem b(disks(packing), Domain::box({3.9, 3.9}), fresh, frictionless(), 0.2);
-  for (DemSystem *system : {&a, &b})
-    for (std::size_t i = 0; i < system->particles().size(); ++i)
-      {
-        system->particles().vx[i] = 3.0 * std::sin(1.0 + i);
-        system->particles().vy[i] = 3.0 * std::cos(2.0 + 3 * i);
-      }
+  LawSet                kept       = coupled(law, 4.5, 0.49);
+  kept.multi_contact.saturation    = 1;
+  kept.multi_contact.radius        = {1.02, 0.45};
+  LawSet fresh                     = kept;
+  fresh.multi_contact.factor_reuse = 0;
+  DemSystem a(two_by_two_plus_one(), Domain::box({3.9, 3.9}), kept, frictionless(), 0.2);
+  DemSystem b(two_by_two_plus_one(), Domain::box({3.9, 3.9}), fresh, frictionless(), 0.2);
+  set_moving(a.particles());
+  set_moving(b.particles());
   const double dt = 0.01 * a.critical_step();
   for (int step = 0; step < 400; ++step)
     {
