@@ -39,18 +39,27 @@ namespace softcrystal
                          "E' > 0, -1 < nu' < 1");
   }
 
-  void MultiContactSolver::begin() { contacts_.clear(); }
+  void MultiContactSolver::begin()
+  {
+    contacts_.clear();
+    slot_.clear();
+  }
 
   void MultiContactSolver::add(const int i, const int j, const double overlap, const double angle_i,
                                const Law *law)
   {
-    Contact c;
-    c.i       = i;
-    c.j       = j;
-    c.overlap = overlap;
-    c.angle_i = angle_i;
-    c.law     = law && overlap > -settings_.reach ? law : nullptr;
-    contacts_.push_back(c);
+    if (!law || !(overlap > -settings_.reach))
+      {
+        slot_.push_back(-1);
+        return;
+      }
+    slot_.push_back(long(contacts_.size()));
+    Contact &c = contacts_.emplace_back();
+    c.i        = i;
+    c.j        = j;
+    c.overlap  = overlap;
+    c.angle_i  = angle_i;
+    c.law      = law;
   }
 
   namespace
@@ -75,13 +84,19 @@ namespace softcrystal
     {
       double load, slope, curvature;
     };
+    /// The same from 1 / F0 (0: linear), one square root and one division
+    /// (the DEM's hot path: twice per contact in each Newton step).
+    SaturatedLoad saturated_by_inverse(const double force, const double inverse)
+    {
+      const double x = force * inverse, sigma = 1 / std::sqrt(1 + x * x);
+      const double cube = sigma * sigma * sigma;
+      return {force * sigma, cube, -3 * x * cube * sigma * sigma * inverse};
+    }
     SaturatedLoad saturated(const double force, const double saturation)
     {
       if (!std::isfinite(saturation))
         return {force, 1, 0};
-      const double x = force / saturation, sigma = 1 / std::sqrt(1 + x * x);
-      const double cube = sigma * sigma * sigma;
-      return {force * sigma, cube, -3 * x * cube * sigma * sigma / saturation};
+      return saturated_by_inverse(force, 1 / saturation);
     }
 
     /// Adds a contact's coupling terms at its force F: sum_p u_p'(F) (A_p +
@@ -97,6 +112,18 @@ namespace softcrystal
           const double        due = side.coupled + side.self * u.load; // (G u)_c
           overlap += u.slope * due;
           curvature += u.curvature * due + side.self * u.slope * u.slope;
+        }
+    }
+    /// The same at the contact's own force, from its sides' stored load
+    /// and derivatives (set_force).
+    void add_coupling_terms(const std::array<CouplingSide, 2> &sides, double &overlap,
+                            double &curvature)
+    {
+      for (const CouplingSide &side : sides)
+        {
+          const double due = side.coupled + side.self * side.load;
+          overlap += side.load_slope * due;
+          curvature += side.load_curvature * due + side.self * side.load_slope * side.load_slope;
         }
     }
 
@@ -247,7 +274,12 @@ namespace softcrystal
   {
     c.force = force;
     for (CouplingSide &side : c.side)
-      side.load = saturated(force, side.saturation).load;
+      {
+        const SaturatedLoad u = saturated_by_inverse(force, side.inverse_saturation);
+        side.load             = u.load;
+        side.load_slope       = u.slope;
+        side.load_curvature   = u.curvature;
+      }
   }
 
   void MultiContactSolver::set_pair_overlap(Contact &c, const double pair_overlap)
@@ -279,7 +311,7 @@ namespace softcrystal
     for (std::size_t k = 0; k < contacts_.size(); ++k)
       {
         Contact &c = contacts_[k];
-        if (!c.law || !(c.force > 0))
+        if (!(c.force > 0))
           continue;
         gather(k);
         energy += c.force * (c.pair_overlap - c.overlap) - c.pair.energy;
@@ -298,7 +330,7 @@ namespace softcrystal
     for (std::size_t k = 0; k < contacts_.size(); ++k)
       {
         const Contact &c = contacts_[k];
-        if (c.law && !c.beyond && c.pair_overlap > 0 && c.pair.stiffness > 0)
+        if (!c.beyond && c.pair_overlap > 0 && c.pair.stiffness > 0)
           {
             index[k] = long(free.size());
             free.push_back(k);
@@ -325,7 +357,7 @@ namespace softcrystal
         gather(k);
         double diagonal = 1 / c.pair.stiffness;
         double residual = c.pair_overlap - c.overlap;
-        add_coupling_terms(c.side, c.force, residual, diagonal);
+        add_coupling_terms(c.side, residual, diagonal);
         gradient(long(a)) = residual;
         if (!matrix)
           continue;
@@ -337,10 +369,9 @@ namespace softcrystal
             if (b < 0)
               continue;
             const Contact &other = contacts_[coupling.other];
-            entries.emplace_back(
-                long(a), b,
-                saturated(c.force, c.side[coupling.side].saturation).slope * coupling.compliance *
-                    saturated(other.force, other.side[coupling.other_side].saturation).slope);
+            entries.emplace_back(long(a), b,
+                                 c.side[coupling.side].load_slope * coupling.compliance *
+                                     other.side[coupling.other_side].load_slope);
           }
       }
     if (matrix)
@@ -405,6 +436,110 @@ namespace softcrystal
       }
   }
 
+  bool MultiContactSolver::factorisation_serves(const std::vector<std::size_t> &free) const
+  {
+    bool serves = !factor_contacts_.empty() && factor_contacts_.size() == free.size() &&
+                  factor_generation_ + long(settings_.factor_reuse) >= long(generation_);
+    for (std::size_t a = 0; serves && a < free.size(); ++a)
+      serves = factor_contacts_[a] == key(contacts_[free[a]].i, contacts_[free[a]].j);
+    return serves;
+  }
+
+  bool MultiContactSolver::track()
+  {
+    // The DEM's hot path.  A time step moves the contacts so little that,
+    // from the extrapolated warm start, Newton's step with the kept
+    // factorisation of H (for the same loaded contacts) converges in two
+    // or three steps: each costs one pass over the contacts and one pair
+    // of triangular solves, where a sweep solves every scalar equation
+    // anew.  It serves only while nothing else changes: no contact opens
+    // (s would fall to 0) or closes (an open one's others' loads would
+    // press it, A_0 + A_1 < delta), no step leaves the trust region of
+    // descend(), and the steps contract; else the state is put back as the
+    // warm start left it and the sweeps take over.  The solution is the
+    // sweeps' (the same equations, to the same tolerance on the forces'
+    // change).
+    if (!settings_.newton || settings_.factor_reuse == 0)
+      return false;
+    const std::vector<std::size_t> free = loaded_contacts();
+    if (free.empty())
+      return false;
+    if (!factorisation_serves(free))
+      {
+        // Too old, or other contacts loaded: H afresh at the warm start
+        // (its pattern's analysis is kept while the contacts are the same).
+        Eigen::SparseMatrix<double> matrix;
+        hessian(free, &matrix, track_gradient_);
+        if (!factorise(matrix, free))
+          return false;
+      }
+    std::vector<double> &start = track_start_; // only the loaded ones move
+    start.resize(free.size());
+    for (std::size_t a = 0; a < free.size(); ++a)
+      start[a] = contacts_[free[a]].pair_overlap;
+    const auto give_back = [&] {
+      for (std::size_t a = 0; a < free.size(); ++a)
+        set_pair_overlap(contacts_[free[a]], start[a]);
+      return false;
+    };
+    constexpr int    max_steps = 4;
+    Eigen::VectorXd &gradient = track_gradient_, &dforce = track_step_;
+    double           last_change = INFINITY;
+    // An open contact stays open (F = 0) while its disks' other loads do
+    // not press it, A_0 + A_1 >= delta.
+    const auto none_closes = [&] {
+      for (std::size_t k = 0; k < contacts_.size(); ++k)
+        if (newton_index_[k] < 0)
+          {
+            Contact &c = contacts_[k];
+            gather(k);
+            if (!(c.side[0].coupled + c.side[1].coupled - c.overlap >= 0))
+              return false;
+          }
+      return true;
+    };
+    for (int step = 0; step < max_steps; ++step)
+      {
+        hessian(free, nullptr, gradient);
+        gradient = -gradient;
+        dforce   = newton_factor_.solve(gradient);
+        if (!dforce.allFinite())
+          return give_back();
+        double largest = 0;
+        for (const std::size_t k : free)
+          largest = std::max(largest, contacts_[k].force);
+        double change = 0;
+        for (std::size_t a = 0; a < free.size(); ++a)
+          {
+            Contact     &c    = contacts_[free[a]];
+            const double room = 0.5 * std::max(c.force, 0.1 * largest);
+            const double next = c.pair_overlap + dforce(long(a)) / c.pair.stiffness;
+            if (!(std::abs(dforce(long(a))) <= room) || !(next > 0))
+              return give_back(); // a long step, or opening
+            const double before = c.force;
+            set_pair_overlap(c, next);
+            change  = std::max(change, std::abs(c.force - before));
+            largest = std::max(largest, c.force);
+          }
+        // The steps contract linearly, by |1 - H_old^-1 H| (the older the
+        // factorisation, the slower): what is left after this one is about
+        // the observed rate times its change.
+        // (The first step has no rate to go by.)
+        const double rate = step == 0 ? 1.0 : change / last_change;
+        if (rate * change <= settings_.tolerance * largest)
+          {
+            if (!none_closes())
+              return give_back();
+            follow_lowest_mode();
+            return true;
+          }
+        if (step > 0 && !(rate < 0.5))
+          return give_back(); // not contracting
+        last_change = change;
+      }
+    return give_back();
+  }
+
   bool MultiContactSolver::newton_step()
   {
     // Newton on the loaded contacts, in s: J ds = -dPsi/dF with J = H
@@ -422,12 +557,8 @@ namespace softcrystal
       return false;
     // Kept while young enough, and for one solve's later steps unless
     // the sweeps slow down (then once afresh in this configuration).
-    const long now  = long(generation_);
-    bool       kept = !factor_contacts_.empty() && factor_contacts_.size() == free.size() &&
-                factor_generation_ + long(settings_.factor_reuse) >= now &&
-                (factor_generation_ == now || sweeps_ <= 3);
-    for (std::size_t a = 0; kept && a < free.size(); ++a)
-      kept = factor_contacts_[a] == key(contacts_[free[a]].i, contacts_[free[a]].j);
+    const bool kept =
+        factorisation_serves(free) && (factor_generation_ == long(generation_) || sweeps_ <= 3);
     Eigen::SparseMatrix<double> matrix;
     Eigen::VectorXd             gradient;
     hessian(free, kept ? nullptr : &matrix, gradient);
@@ -459,8 +590,7 @@ namespace softcrystal
     const double before = complementary_energy();
     double       scale  = 0; // of Psi's terms, for a fall lost in rounding
     for (const Contact &c : contacts_)
-      if (c.law)
-        scale += c.force * std::abs(c.overlap);
+      scale += c.force * std::abs(c.overlap);
     // A trust region: no force changes by more than half the larger of its
     // own and a tenth of the largest (where the coupling has several
     // solutions, a long step may leave the one the sweeps follow).
@@ -519,6 +649,66 @@ namespace softcrystal
     return out.str();
   }
 
+  void MultiContactSolver::sweep_to_convergence()
+  {
+    const std::size_t n             = contacts_.size();
+    constexpr double  divergence    = 1e6;
+    double            first_largest = 0;
+    for (sweeps_ = 1;; ++sweeps_)
+      {
+        double change = 0, largest = 0;
+        for (std::size_t k = 0; k < n; ++k)
+          {
+            Contact &c = contacts_[k];
+            gather(k);
+            // The others' loads as at its last solve: the same s again
+            // (the sweeps' hot path once most contacts have settled).
+            if (c.side[0].coupled == c.solved_for[0] && c.side[1].coupled == c.solved_for[1])
+              {
+                largest = std::max(largest, c.force);
+                continue;
+              }
+            c.solved_for = {c.side[0].coupled, c.side[1].coupled};
+            // A contact past the top of its coupled law waits there for
+            // the others: only a converged state with one there has none.
+            const double previous = c.force;
+            double       slope    = 1;
+            set_pair_overlap(c, coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap,
+                                                        c.beyond, slope));
+            change  = std::max(change, std::abs(c.force - previous));
+            largest = std::max(largest, c.force);
+          }
+        if (change <= settings_.tolerance * largest)
+          {
+            const auto stuck = std::find_if(contacts_.begin(), contacts_.end(),
+                                            [](const Contact &c) { return c.beyond; });
+            if (stuck != contacts_.end())
+              {
+                const Contact &c = *stuck;
+                throw NumericalError(
+                    no_pair_overlap(c.i, c.j, c.overlap,
+                                    c.overlap - c.side[0].coupled - c.side[1].coupled,
+                                    c.pair_overlap) +
+                    "; " + neighbourhood(std::size_t(stuck - contacts_.begin())) + definiteness());
+              }
+            break;
+          }
+        // Diverging sweeps (a non-convex coupling) are stopped at once, not
+        // after max_sweeps: no solution is a million times the first sweep's.
+        if (sweeps_ == 1)
+          first_largest = largest;
+        const bool diverging = !(largest <= divergence * first_largest);
+        if (sweeps_ == settings_.max_sweeps || diverging)
+          throw NumericalError("multi-contact: the coupled contact forces " +
+                               std::string(diverging ? "diverge" : "did not converge") + " in " +
+                               std::to_string(sweeps_) + " sweeps (last change " +
+                               short_string(change) + " N, largest force " + short_string(largest) +
+                               " N)" + definiteness());
+        if (settings_.newton)
+          newton_step();
+      }
+  }
+
   void MultiContactSolver::solve(const std::vector<int> &species)
   {
     const std::size_t n = contacts_.size();
@@ -540,14 +730,14 @@ namespace softcrystal
         c.side       = {};
         c.solved_for = {NAN, NAN};
         c.beyond     = false;
-        if (!c.law)
-          continue;
         on_body[c.i].push_back({k, c.angle_i});
-        c.side[0].saturation = saturation_of(c.i);
+        c.side[0].saturation         = saturation_of(c.i);
+        c.side[0].inverse_saturation = 1 / c.side[0].saturation;
         if (c.j >= 0)
           {
             on_body[c.j].push_back({k, c.angle_i + M_PI});
-            c.side[1].saturation = saturation_of(c.j);
+            c.side[1].saturation         = saturation_of(c.j);
+            c.side[1].inverse_saturation = 1 / c.side[1].saturation;
           }
       }
     std::vector<std::vector<Coupling>> &coupled = coupled_;
@@ -595,81 +785,20 @@ namespace softcrystal
     // the pair law at the geometric overlap.
     for (Contact &c : contacts_)
       {
-        set_force(c, 0);
-        if (!c.law)
-          continue;
         const auto it = last_.find(key(c.i, c.j));
         if (it != last_.end() && it->second.generation == generation_)
           {
             const WarmStart &last = it->second;
-            if (settings_.extrapolate && last.previous_generation != 0 &&
-                last.previous_generation + 1 == last.generation)
-              {
-                set_pair_overlap(c,
-                                 std::max(0.0, 2 * last.pair_overlap - last.previous_pair_overlap));
-              }
-            else
-              set_pair_overlap(c, last.pair_overlap);
+            set_pair_overlap(
+                c, std::max(0.0, settings_.extrapolate ? last.predicted() : last.pair_overlap[0]));
           }
         else
           set_pair_overlap(c, std::max(0.0, c.overlap));
       }
-    constexpr double divergence    = 1e6;
-    double           first_largest = 0;
-    for (sweeps_ = 1;; ++sweeps_)
-      {
-        double change = 0, largest = 0;
-        for (std::size_t k = 0; k < n; ++k)
-          {
-            Contact &c = contacts_[k];
-            if (!c.law)
-              continue;
-            gather(k);
-            // The others' loads as at its last solve: the same s again
-            // (the sweeps' hot path once most contacts have settled).
-            if (c.side[0].coupled == c.solved_for[0] && c.side[1].coupled == c.solved_for[1])
-              {
-                largest = std::max(largest, c.force);
-                continue;
-              }
-            c.solved_for = {c.side[0].coupled, c.side[1].coupled};
-            // A contact past the top of its coupled law waits there for
-            // the others: only a converged state with one there has none.
-            const double previous = c.force;
-            set_pair_overlap(c, coupled_pair_overlap_of(*c.law, c.side, c.overlap, c.pair_overlap,
-                                                        c.beyond, c.slope));
-            change  = std::max(change, std::abs(c.force - previous));
-            largest = std::max(largest, c.force);
-          }
-        if (change <= settings_.tolerance * largest)
-          {
-            const auto stuck = std::find_if(contacts_.begin(), contacts_.end(),
-                                            [](const Contact &c) { return c.law && c.beyond; });
-            if (stuck != contacts_.end())
-              {
-                const Contact &c = *stuck;
-                throw NumericalError(
-                    no_pair_overlap(c.i, c.j, c.overlap,
-                                    c.overlap - c.side[0].coupled - c.side[1].coupled,
-                                    c.pair_overlap) +
-                    "; " + neighbourhood(std::size_t(stuck - contacts_.begin())) + definiteness());
-              }
-            break;
-          }
-        // Diverging sweeps (a non-convex coupling) are stopped at once, not
-        // after max_sweeps: no solution is a million times the first sweep's.
-        if (sweeps_ == 1)
-          first_largest = largest;
-        const bool diverging = !(largest <= divergence * first_largest);
-        if (sweeps_ == settings_.max_sweeps || diverging)
-          throw NumericalError("multi-contact: the coupled contact forces " +
-                               std::string(diverging ? "diverge" : "did not converge") + " in " +
-                               std::to_string(sweeps_) + " sweeps (last change " +
-                               short_string(change) + " N, largest force " + short_string(largest) +
-                               " N)" + definiteness());
-        if (settings_.newton)
-          newton_step();
-      }
+    if (track())
+      sweeps_ = 0;
+    else
+      sweep_to_convergence();
     ++generation_;
     // Contacts long gone are dropped once they outnumber the present ones.
     if (last_.size() > 4 * n + 64)
@@ -680,7 +809,7 @@ namespace softcrystal
         Contact &c = contacts_[k];
         c.response = {};
         c.angular  = 0;
-        if (!c.law || !(c.force > 0))
+        if (!(c.force > 0))
           continue;
         gather(k);
         // dE/dtheta_c = -sum_j u_c dG_cj/dtheta_c u_j (envelope theorem:
@@ -692,15 +821,18 @@ namespace softcrystal
             c.angular -= c.side[coupling.side].load * coupling.derivative *
                          contacts_[coupling.other].side[coupling.other_side].load;
           }
-        WarmStart &last = last_[key(c.i, c.j)];
-        last            = {c.pair_overlap, generation_, last.pair_overlap, last.generation};
+        last_[key(c.i, c.j)].add(c.pair_overlap, generation_);
         const ContactResponse &pair            = c.pair;
         double                 coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
         for (const CouplingSide &side : c.side)
           coupling_energy += 0.5 * side.load * (side.coupled + side.self * side.load);
         c.response.force  = c.force; // dE/d delta_c, the envelope theorem
         c.response.energy = pair.energy + c.force * (c.overlap - c.pair_overlap) - coupling_energy;
-        c.response.stiffness = pair.stiffness / c.slope;
+        // dF/d delta at the others' loads: 1 / (dr/ds) of the scalar
+        // equation, r' = 1 + f'(s) sum_p [u_p'' (G^p u^p)_c + G^p_cc u_p'^2].
+        double unused = 0, curvature = 0;
+        add_coupling_terms(c.side, unused, curvature);
+        c.response.stiffness = pair.stiffness / (1 + pair.stiffness * curvature);
         if (!std::isfinite(c.response.energy) || !std::isfinite(c.response.stiffness) ||
             !std::isfinite(c.angular))
           throw NumericalError("multi-contact: contact " + std::to_string(c.i) + "-" +

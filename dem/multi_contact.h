@@ -64,6 +64,12 @@
 // inverse iteration, is the stiffest coupled mode, which the DEM's time
 // step resolves.  Contacts with a gap up to `reach` take part: the others'
 // loads can close them (a disk bulges at 90 degrees from its loads).
+// The DEM's hot path skips the sweeps: from the warm start (extrapolated
+// quadratically from the last three steps) Newton steps with the kept
+// factorisation alone converge, linearly by |1 - H_old^-1 H| (some 1e-3
+// per step), in two to four steps, while no contact opens or closes; the
+// sweeps take over where they do not (1.8x the speed of sweeps and Newton
+// steps in every configuration on the LAMMPS peer's crystal).
 // Units: mm, N, MPa.
 #pragma once
 
@@ -119,10 +125,13 @@ namespace softcrystal
   /// A contact's part in one body's couplings.
   struct CouplingSide
   {
-    double self       = 0;        ///< G^p_cc [mm/N]
-    double saturation = INFINITY; ///< F0_p [N]
-    double load       = 0;        ///< u_p(F) [N]
-    double coupled    = 0;        ///< A_p = sum_{j != c} G^p_cj u_p(F_j) [mm]
+    double self               = 0;        ///< G^p_cc [mm/N]
+    double saturation         = INFINITY; ///< F0_p [N]
+    double inverse_saturation = 0;        ///< 1 / F0_p [1/N]
+    double load               = 0;        ///< u_p(F) [N]
+    double load_slope         = 1;        ///< u_p'(F)
+    double load_curvature     = 0;        ///< u_p''(F) [1/N]
+    double coupled            = 0;        ///< A_p = sum_{j != c} G^p_cj u_p(F_j) [mm]
   };
 
   /// s >= 0 with s + sum_p u_p'(f(s)) (A_p + G^p_cc u_p(f(s))) = delta (a
@@ -159,18 +168,29 @@ namespace softcrystal
     /// NumericalError when the sweeps do not converge.
     void solve(const std::vector<int> &species);
 
-    std::size_t size() const { return contacts_.size(); }
+    std::size_t size() const { return slot_.size(); } ///< candidates
     /// Candidate k's share of the energy (phi(s) + F (delta - s) - sum_p
     /// u_p (G^p u^p)_k / 2; linear: phi(s) + F (delta - s) / 2), its
     /// force, and its tangent dF/d delta at the others' loads [N mm, N, N/mm].
-    ContactResponse response(const std::size_t k) const { return contacts_[k].response; }
+    ContactResponse response(const std::size_t k) const
+    {
+      return slot_[k] < 0 ? ContactResponse{} : contacts_[std::size_t(slot_[k])].response;
+    }
     /// dE/dtheta of candidate k [N mm]: its angle theta (the direction
     /// between the two centres) enters the couplings, so a pair feels the
     /// tangential forces -dE/dtheta grad(theta) on its two particles.
-    double angular(const std::size_t k) const { return contacts_[k].angular; }
+    double angular(const std::size_t k) const
+    {
+      return slot_[k] < 0 ? 0.0 : contacts_[std::size_t(slot_[k])].angular;
+    }
     /// Its pair overlap s [mm].
-    double   pair_overlap(const std::size_t k) const { return contacts_[k].pair_overlap; }
-    unsigned sweeps() const { return sweeps_; } ///< of the last solve
+    double pair_overlap(const std::size_t k) const
+    {
+      return slot_[k] < 0 ? 0.0 : contacts_[std::size_t(slot_[k])].pair_overlap;
+    }
+    /// Of the last solve; 0 where Newton steps with the kept
+    /// factorisation alone converged from the warm start.
+    unsigned sweeps() const { return sweeps_; }
     /// The stiffest coupled mode of the loaded contacts [N/mm] (1 / the
     /// lowest eigenvalue of the complementary energy's Hessian, followed by
     /// inverse iteration; 0 before the first Newton step): the DEM's time
@@ -182,13 +202,12 @@ namespace softcrystal
     {
       int                         i = 0, j = 0;
       double                      overlap = 0, angle_i = 0;
-      const Law                  *law = nullptr;    ///< null: out of reach
+      const Law                  *law = nullptr;
       std::array<CouplingSide, 2> side;             ///< body i, body j
       double                      pair_overlap = 0; ///< s
       ContactResponse             pair;             ///< the pair law at s
       double                      force   = 0;
       double                      angular = 0; ///< dE/dtheta [N mm]
-      double                      slope   = 1; ///< dr/ds of its scalar equation
       /// The others' loads its last scalar solve saw (A of each side; NaN:
       /// none yet): unchanged, the solve would return the same s.
       std::array<double, 2> solved_for{NAN, NAN};
@@ -237,20 +256,49 @@ namespace softcrystal
     /// A damped Newton step on the loaded contacts; false where none is
     /// taken (not convex there, or Psi does not fall).
     bool newton_step();
+    /// Whether the kept factorisation is of these loaded contacts and
+    /// young enough to serve.
+    bool factorisation_serves(const std::vector<std::size_t> &free) const;
+    /// Newton steps alone with the kept factorisation from the warm start,
+    /// while no contact opens or closes; false (the warm start put back)
+    /// where they do not converge so.
+    bool track();
+    /// Sweeps, each followed by a Newton step, to the tolerance.
+    void sweep_to_convergence();
 
-    MultiContactSettings     settings_;
+    MultiContactSettings settings_;
+    /// The candidates taking part (a law, within reach), and each
+    /// candidate's place among them (-1: none; force 0).  Most of the
+    /// walk's candidates are out of reach: the solve does not see them.
     std::vector<Contact>     contacts_;
+    std::vector<long>        slot_;
     std::vector<std::size_t> coupling_start_;
     std::vector<Coupling>    couplings_;
     /// Warm start: a contact's pair overlap in the configuration solved
-    /// `generation` (only the last one's are used), and in the one before.  Entries are
-    /// overwritten in place, not rebuilt each pass (the DEM's hot path).
+    /// `generation` (only the last one's are used) and the ones before it,
+    /// while consecutive.  Entries are overwritten in place, not rebuilt
+    /// each pass (the DEM's hot path).
     struct WarmStart
     {
-      double   pair_overlap          = 0;
-      unsigned generation            = 0;
-      double   previous_pair_overlap = 0; ///< s in the configuration before
-      unsigned previous_generation   = 0;
+      std::array<double, 3> pair_overlap{}; ///< newest first
+      unsigned              generation = 0; ///< of the newest
+      unsigned              depth      = 0; ///< how many are of consecutive configurations
+      void                  add(const double s, const unsigned now)
+      {
+        depth        = depth > 0 && generation + 1 == now ? std::min(depth + 1, 3u) : 1;
+        pair_overlap = {s, pair_overlap[0], pair_overlap[1]};
+        generation   = now;
+      }
+      /// Extrapolated to the next configuration, quadratically where three
+      /// are known (the DEM's step is constant): the error of a smooth
+      /// motion falls from O(dt^2) to O(dt^3).
+      double predicted() const
+      {
+        const std::array<double, 3> &p = pair_overlap;
+        if (depth == 3)
+          return 3 * p[0] - 3 * p[1] + p[2];
+        return depth == 2 ? 2 * p[0] - p[1] : p[0];
+      }
     };
     std::unordered_map<std::uint64_t, WarmStart> last_;
     unsigned                                     generation_ = 0; ///< of the last solve
@@ -269,6 +317,8 @@ namespace softcrystal
     long                       factor_generation_ = -1;
     Eigen::VectorXd            lowest_mode_;
     double                     stiffest_mode_ = 0;
-    std::vector<int> newton_pattern_, newton_pattern_starts_; ///< of the factorised matrix
+    std::vector<int>    newton_pattern_, newton_pattern_starts_; ///< of the factorised matrix
+    std::vector<double> track_start_;                 ///< the warm start, for track() to put back
+    Eigen::VectorXd     track_gradient_, track_step_; ///< track()'s buffers
   };
 } // namespace softcrystal

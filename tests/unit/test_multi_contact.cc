@@ -207,12 +207,15 @@ TEST(MultiContact, NewtonOnTheWholeSystemReachesTheSweepsForcesInFewerSweeps)
   EXPECT_LE(a.sweeps(), 6u) << "Newton converges quadratically from the pair law's start";
 }
 
-TEST(MultiContact, AKeptFactorisationGivesTheForcesOfAFreshOneAlongADemRun)
+TEST(MultiContact, NewtonStepsWithAKeptFactorisationGiveTheForcesOfTheSweepsAlongADemRun)
 {
-  // The Newton step keeps H's factorisation over a few configurations
-  // (factor_reuse): along a moving, saturated packing its forces, energy
-  // and stiffest mode are those of a factorisation made afresh in every
-  // configuration, to the sweeps' tolerance, step after step.
+  // The DEM's hot path (track): from the extrapolated warm start, Newton
+  // steps with H's factorisation kept over a few configurations
+  // (factor_reuse), no sweeps.  Along a moving, saturated packing its
+  // forces, tangents, energy and stiffest mode are those of the sweeps
+  // with a factorisation made afresh in every configuration
+  // (factor_reuse = 0), to the sweeps' tolerance, step after step; and
+  // it is the path taken.
   const PowerLawContact law(1.6, 1.8, 2.04);
   LawSet                kept       = coupled(law, 4.5, 0.49);
   kept.multi_contact.saturation    = 1;
@@ -223,26 +226,36 @@ TEST(MultiContact, AKeptFactorisationGivesTheForcesOfAFreshOneAlongADemRun)
   DemSystem b(two_by_two_plus_one(), Domain::box({3.9, 3.9}), fresh, frictionless(), 0.2);
   set_moving(a.particles());
   set_moving(b.particles());
-  const double dt = 0.01 * a.critical_step();
+  const MultiContactSolver &ka      = *a.forces().multi_contact();
+  const MultiContactSolver &kb      = *b.forces().multi_contact();
+  const double              dt      = 0.01 * a.critical_step();
+  int                       tracked = 0;
   for (int step = 0; step < 400; ++step)
     {
       a.step(dt);
       b.step(dt);
+      tracked += ka.sweeps() == 0;
+      ASSERT_GT(kb.sweeps(), 0u);
     }
+  EXPECT_GT(tracked, 350) << "Newton steps alone serve nearly every step";
   a.measure();
   b.measure();
-  const MultiContactSolver &ka = *a.forces().multi_contact();
-  const MultiContactSolver &kb = *b.forces().multi_contact();
   ASSERT_EQ(ka.size(), kb.size());
-  double largest = 0;
+  double largest = 0, stiffest = 0;
   for (std::size_t k = 0; k < ka.size(); ++k)
-    largest = std::max(largest, kb.response(k).force);
+    {
+      largest  = std::max(largest, kb.response(k).force);
+      stiffest = std::max(stiffest, kb.response(k).stiffness);
+    }
   ASSERT_GT(largest, 0);
   for (std::size_t k = 0; k < ka.size(); ++k)
-    EXPECT_NEAR(ka.response(k).force, kb.response(k).force, 1e-8 * largest) << "contact " << k;
+    {
+      EXPECT_NEAR(ka.response(k).force, kb.response(k).force, 1e-8 * largest) << "contact " << k;
+      EXPECT_NEAR(ka.response(k).stiffness, kb.response(k).stiffness, 1e-6 * stiffest)
+          << "contact " << k;
+    }
   EXPECT_NEAR(a.elastic_energy(), b.elastic_energy(), 1e-8 * b.elastic_energy());
   EXPECT_NEAR(ka.stiffest_mode(), kb.stiffest_mode(), 1e-3 * kb.stiffest_mode());
-  EXPECT_LE(ka.sweeps(), 4u);
 }
 
 TEST(MultiContact, AContactAtAGapThatItsDisksOtherLoadsJustCloseFindsItsTinyPairOverlap)
