@@ -43,7 +43,17 @@ namespace softcrystal
                   : std::string()) +
              ", kernel frame " +
              (multi_contact.frame == KernelFrame::centre ? "centre" : "opposite support") +
-             ", reach " + short_string(multi_contact.reach) + " mm";
+             ", reach " + short_string(multi_contact.reach) + " mm" + rigid_description();
+    }
+    /// The species the coupling takes rigid, if any.
+    std::string rigid_description() const
+    {
+      std::string names;
+      for (int s = 0; s < 2; ++s)
+        if (multi_contact.rigid[s])
+          names += (names.empty() ? "" : " and ") + multi_contact.species_name[s];
+      return names.empty() ? std::string()
+                           : ", " + names + " disks rigid (the table's rule: no couplings)";
     }
 
     const Law &pair(int species_a, int species_b) const

@@ -730,10 +730,14 @@ namespace softcrystal
         c.side       = {};
         c.solved_for = {NAN, NAN};
         c.beyond     = false;
-        on_body[c.i].push_back({k, c.angle_i});
-        c.side[0].saturation         = saturation_of(c.i);
-        c.side[0].inverse_saturation = 1 / c.side[0].saturation;
-        if (c.j >= 0)
+        // A rigid disk's side keeps no compliance: u = F, no terms.
+        if (!settings_.rigid[species[c.i]])
+          {
+            on_body[c.i].push_back({k, c.angle_i});
+            c.side[0].saturation         = saturation_of(c.i);
+            c.side[0].inverse_saturation = 1 / c.side[0].saturation;
+          }
+        if (c.j >= 0 && !settings_.rigid[species[c.j]])
           {
             on_body[c.j].push_back({k, c.angle_i + M_PI});
             c.side[1].saturation         = saturation_of(c.j);

@@ -7,7 +7,10 @@
 //   C_cj    = kappa sum_{p in c and j} g_o,p(theta_c^p - theta_j^p) / (E'_p t)   (j != c),
 //   C_cc    = 0,
 //
-// p the deformable bodies (disks; walls are rigid), theta_c^p the angle of
+// p the deformable bodies (disks; walls are rigid, and so is a species the
+// table's rule takes rigid against the other, 3 E_soft / E_hard below FE
+// contact/rigid counter-body limit: PTFE against rubber, as in the FE
+// crystal and the calibration cells), theta_c^p the angle of
 // contact c's point seen from p's centre, kappa = 1 linear elasticity, and
 // g_o = g + g(pi) cos the kernel in the frame of the pair cell, which holds
 // the point opposite its load (disk_compliance.h): the pair law holds all
@@ -94,9 +97,14 @@ namespace softcrystal
   struct MultiContactSettings
   {
     bool                          enabled = false;
-    std::array<DiskCompliance, 2> disk;          ///< per species
-    double                        thickness = 9; ///< t [mm]
-    double                        kappa     = 1; ///< coupling scale (1: linear elasticity)
+    std::array<DiskCompliance, 2> disk; ///< per species
+    /// Per species: taken rigid (the table's rule, as in the FE crystal
+    /// and the calibration cells: PTFE against rubber, whose kernel terms
+    /// are 1/2800 of the rubber's): no rim compliance, no couplings.
+    std::array<bool, 2>        rigid{false, false};
+    std::array<std::string, 2> species_name;  ///< for the model's description
+    double                     thickness = 9; ///< t [mm]
+    double                     kappa     = 1; ///< coupling scale (1: linear elasticity)
     /// Where the kernel is seen from: the pair cell's opposite support, or
     /// the centre (the first model; the same for loads in equilibrium).
     KernelFrame frame = KernelFrame::opposite_support;

@@ -311,7 +311,8 @@ namespace softcrystal::parameters
     prm.declare_entry("rigid counter-body limit", exact_string(fe.rigid_limit),
                       Patterns::Double(0, 1),
                       "a much stiffer counter-body is taken rigid when its estimated force "
-                      "error 3 E_soft / E_hard is below this (0: never)");
+                      "error 3 E_soft / E_hard is below this (0: never); the multi-contact "
+                      "model's coupling takes such a species rigid too");
     prm.declare_entry("coupling contact size", exact_string(fe.coupling_contact_size),
                       Patterns::Double(0, 1),
                       "coupling calibration (Contact/coupling saturation = fe): element size at "

@@ -326,7 +326,13 @@ namespace softcrystal
     model.radius    = built.radius;
     model.thickness = built.thickness;
     for (int s = 0; s < 2; ++s)
-      model.disk[s] = DiskCompliance::of(species_material(s), contact.plane);
+      {
+        model.disk[s]         = DiskCompliance::of(species_material(s), contact.plane);
+        model.species_name[s] = species_material(s).name;
+        // The table's rule, which the calibration cells and the FE crystal
+        // follow too: a much stiffer species is rigid against the other.
+        model.rigid[s] = taken_rigid(species_material(1 - s), species_material(s), fe.rigid_limit);
+      }
     model.reach = contact.reach * built.smallest_radius();
     return laws;
   }

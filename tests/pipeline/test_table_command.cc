@@ -297,6 +297,9 @@ TEST(TableCommand, CouplingSaturationFittedToFeCellsThenKeptThenRefittedForANewK
                             " fitted to FE multi-contact cells"),
             std::string::npos)
       << provenance;
+  // The PTFE disks, which the cells took rigid, are rigid in the DEM's
+  // coupling too (the table's rule).
+  EXPECT_NE(provenance.find("ptfe disks rigid (the table's rule"), std::string::npos) << provenance;
 
   // A calibration file is shared like a scene: one without a column the
   // DEM needs is refused with the column's name, not read past its end.

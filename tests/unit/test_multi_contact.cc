@@ -48,6 +48,26 @@ namespace
     return laws;
   }
 
+  /// Expects two solves' forces and energies the same, candidate by
+  /// candidate, to `tolerance` x the largest force of `b`; returns that.
+  double expect_same_responses(const MultiContactSolver &a, const MultiContactSolver &b,
+                               const double tolerance)
+  {
+    EXPECT_EQ(a.size(), b.size());
+    double largest = 0;
+    for (std::size_t k = 0; k < b.size(); ++k)
+      largest = std::max(largest, b.response(k).force);
+    EXPECT_GT(largest, 0);
+    for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+      {
+        EXPECT_NEAR(a.response(k).force, b.response(k).force, tolerance * largest)
+            << "contact " << k;
+        EXPECT_NEAR(a.response(k).energy, b.response(k).energy, tolerance * largest)
+            << "contact " << k;
+      }
+    return largest;
+  }
+
   ForceSettings frictionless()
   {
     ForceSettings s;
@@ -193,16 +213,7 @@ TEST(MultiContact, NewtonOnTheWholeSystemReachesTheSweepsForcesInFewerSweeps)
   DemSystem sweeps_alone(packing, Domain::box({3.9, 3.9}), sweeps, frictionless(), 0.2);
   const MultiContactSolver &a = *with_newton.forces().multi_contact();
   const MultiContactSolver &b = *sweeps_alone.forces().multi_contact();
-  ASSERT_EQ(a.size(), b.size());
-  double largest = 0;
-  for (std::size_t k = 0; k < a.size(); ++k)
-    largest = std::max(largest, a.response(k).force);
-  ASSERT_GT(largest, 0);
-  for (std::size_t k = 0; k < a.size(); ++k)
-    {
-      EXPECT_NEAR(a.response(k).force, b.response(k).force, 1e-10 * largest) << "contact " << k;
-      EXPECT_NEAR(a.response(k).energy, b.response(k).energy, 1e-10 * largest) << "contact " << k;
-    }
+  expect_same_responses(a, b, 1e-10);
   EXPECT_LT(a.sweeps(), b.sweeps());
   EXPECT_LE(a.sweeps(), 6u) << "Newton converges quadratically from the pair law's start";
 }
@@ -256,6 +267,38 @@ TEST(MultiContact, NewtonStepsWithAKeptFactorisationGiveTheForcesOfTheSweepsAlon
     }
   EXPECT_NEAR(a.elastic_energy(), b.elastic_energy(), 1e-8 * b.elastic_energy());
   EXPECT_NEAR(ka.stiffest_mode(), kb.stiffest_mode(), 1e-3 * kb.stiffest_mode());
+}
+
+TEST(MultiContact, ADiskTakenRigidHasNoCouplingsTheLimitOfAStiffeningDisk)
+{
+  // The table's rule takes a much stiffer species rigid (PTFE against
+  // rubber); the coupling then gives its disks no rim compliance.  That is
+  // the limit of the same disk stiffened: the 2 x 2 + 1 packing with its
+  // small middle disk of the second species, rigid, against its modulus
+  // raised 1e9-fold; and not the coupled model with it as soft as the
+  // others (the middle disk carries four loads: its couplings matter).
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  LawSet                rigid = coupled(law, 4.5, 0.49);
+  rigid.multi_contact.rigid   = {false, true};
+  LawSet stiff                = coupled(law, 4.5, 0.49);
+  stiff.multi_contact.disk[1].modulus *= 1e9;
+  const LawSet soft    = coupled(law, 4.5, 0.49);
+  Particles    packing = two_by_two_plus_one();
+  packing.species[4]   = 1;
+  DemSystem                 a(packing, Domain::box({3.9, 3.9}), rigid, frictionless(), 0.2);
+  DemSystem                 b(packing, Domain::box({3.9, 3.9}), stiff, frictionless(), 0.2);
+  DemSystem                 c(packing, Domain::box({3.9, 3.9}), soft, frictionless(), 0.2);
+  const MultiContactSolver &ka      = *a.forces().multi_contact();
+  const MultiContactSolver &kb      = *b.forces().multi_contact();
+  const MultiContactSolver &kc      = *c.forces().multi_contact();
+  const double              largest = expect_same_responses(ka, kb, 1e-7);
+  double                    apart   = 0;
+  for (std::size_t k = 0; k < ka.size(); ++k)
+    apart = std::max(apart, std::abs(ka.response(k).force - kc.response(k).force));
+  EXPECT_GT(apart, 0.01 * largest);
+  LawSet described                     = rigid;
+  described.multi_contact.species_name = {"rubber", "ptfe"};
+  EXPECT_NE(described.model_description().find("ptfe disks rigid"), std::string::npos);
 }
 
 TEST(MultiContact, AContactAtAGapThatItsDisksOtherLoadsJustCloseFindsItsTinyPairOverlap)
