@@ -84,47 +84,48 @@ namespace softcrystal
     {
       double load, slope, curvature;
     };
-    /// The same from 1 / F0 (0: linear), one square root and one division
-    /// (the DEM's hot path: twice per contact in each Newton step).
-    SaturatedLoad saturated_by_inverse(const double force, const double inverse)
-    {
-      const double x = force * inverse, sigma = 1 / std::sqrt(1 + x * x);
-      const double cube = sigma * sigma * sigma;
-      return {force * sigma, cube, -3 * x * cube * sigma * sigma * inverse};
-    }
     SaturatedLoad saturated(const double force, const double saturation)
     {
       if (!std::isfinite(saturation))
         return {force, 1, 0};
-      return saturated_by_inverse(force, 1 / saturation);
+      const double inverse = 1 / saturation, x = force * inverse, sigma = 1 / std::sqrt(1 + x * x);
+      const double cube = sigma * sigma * sigma;
+      return {force * sigma, cube, -3 * x * cube * sigma * sigma * inverse};
     }
 
     /// Adds a contact's coupling terms at its force F: sum_p u_p'(F) (A_p +
     /// G^p_cc u_p(F)) to `overlap` and their derivative in F, sum_p [u_p''
     /// (A_p + G^p_cc u_p) + G^p_cc u_p'^2], to `curvature` (one formula for
     /// the scalar solve and the Newton step's Hessian).
+    void add_side_terms(const CouplingSide &side, const SaturatedLoad &u, double &overlap,
+                        double &curvature)
+    {
+      const double due = side.coupled + side.self * u.load; // (G u)_c
+      overlap += u.slope * due;
+      curvature += u.curvature * due + side.self * u.slope * u.slope;
+    }
+    /// At a trial force F (the scalar solve).
     void add_coupling_terms(const std::array<CouplingSide, 2> &sides, const double force,
                             double &overlap, double &curvature)
     {
       for (const CouplingSide &side : sides)
-        {
-          const SaturatedLoad u   = saturated(force, side.saturation);
-          const double        due = side.coupled + side.self * u.load; // (G u)_c
-          overlap += u.slope * due;
-          curvature += u.curvature * due + side.self * u.slope * u.slope;
-        }
+        add_side_terms(side, saturated(force, side.saturation), overlap, curvature);
     }
-    /// The same at the contact's own force, from its sides' stored load
-    /// and derivatives (set_force).
+    /// At the contact's own force, from its sides' stored load and
+    /// derivatives (set_force).
     void add_coupling_terms(const std::array<CouplingSide, 2> &sides, double &overlap,
                             double &curvature)
     {
       for (const CouplingSide &side : sides)
-        {
-          const double due = side.coupled + side.self * side.load;
-          overlap += side.load_slope * due;
-          curvature += side.load_curvature * due + side.self * side.load_slope * side.load_slope;
-        }
+        add_side_terms(side, {side.load, side.load_slope, side.load_curvature}, overlap, curvature);
+    }
+
+    /// A Newton step changes no force by more than this: half the larger of
+    /// its own and a tenth of the largest (where the coupling has several
+    /// solutions, a long step may leave the one the sweeps follow).
+    double trust_region(const double force, const double largest)
+    {
+      return 0.5 * std::max(force, 0.1 * largest);
     }
 
     /// r(s) = s + sum_p u_p' (A_p + G_p u_p) - delta and dr/ds.
@@ -275,7 +276,7 @@ namespace softcrystal
     c.force = force;
     for (CouplingSide &side : c.side)
       {
-        const SaturatedLoad u = saturated_by_inverse(force, side.inverse_saturation);
+        const SaturatedLoad u = saturated(force, side.saturation);
         side.load             = u.load;
         side.load_slope       = u.slope;
         side.load_curvature   = u.curvature;
@@ -464,10 +465,12 @@ namespace softcrystal
     const std::vector<std::size_t> free = loaded_contacts();
     if (free.empty())
       return false;
-    if (!factorisation_serves(free))
+    // Too old, or other contacts loaded: H afresh at the warm start (its
+    // pattern's analysis is kept while the contacts are the same), and
+    // with it the first step's gradient.
+    const bool fresh = !factorisation_serves(free);
+    if (fresh)
       {
-        // Too old, or other contacts loaded: H afresh at the warm start
-        // (its pattern's analysis is kept while the contacts are the same).
         Eigen::SparseMatrix<double> matrix;
         hessian(free, &matrix, track_gradient_);
         if (!factorise(matrix, free))
@@ -500,7 +503,8 @@ namespace softcrystal
     };
     for (int step = 0; step < max_steps; ++step)
       {
-        hessian(free, nullptr, gradient);
+        if (step > 0 || !fresh)
+          hessian(free, nullptr, gradient);
         gradient = -gradient;
         dforce   = newton_factor_.solve(gradient);
         if (!dforce.allFinite())
@@ -512,7 +516,7 @@ namespace softcrystal
         for (std::size_t a = 0; a < free.size(); ++a)
           {
             Contact     &c    = contacts_[free[a]];
-            const double room = 0.5 * std::max(c.force, 0.1 * largest);
+            const double room = trust_region(c.force, largest);
             const double next = c.pair_overlap + dforce(long(a)) / c.pair.stiffness;
             if (!(std::abs(dforce(long(a))) <= room) || !(next > 0))
               return give_back(); // a long step, or opening
@@ -591,15 +595,13 @@ namespace softcrystal
     double       scale  = 0; // of Psi's terms, for a fall lost in rounding
     for (const Contact &c : contacts_)
       scale += c.force * std::abs(c.overlap);
-    // A trust region: no force changes by more than half the larger of its
-    // own and a tenth of the largest (where the coupling has several
-    // solutions, a long step may leave the one the sweeps follow).
+    // The step scaled into the trust region.
     double largest = 0, first = 1;
     for (const std::size_t k : free)
       largest = std::max(largest, contacts_[k].force);
     for (std::size_t a = 0; a < free.size(); ++a)
       {
-        const double room = 0.5 * std::max(contacts_[free[a]].force, 0.1 * largest);
+        const double room = trust_region(contacts_[free[a]].force, largest);
         if (std::abs(step(long(a))) > room)
           first = std::min(first, room / std::abs(step(long(a))));
       }
@@ -734,14 +736,12 @@ namespace softcrystal
         if (!settings_.rigid[species[c.i]])
           {
             on_body[c.i].push_back({k, c.angle_i});
-            c.side[0].saturation         = saturation_of(c.i);
-            c.side[0].inverse_saturation = 1 / c.side[0].saturation;
+            c.side[0].saturation = saturation_of(c.i);
           }
         if (c.j >= 0 && !settings_.rigid[species[c.j]])
           {
             on_body[c.j].push_back({k, c.angle_i + M_PI});
-            c.side[1].saturation         = saturation_of(c.j);
-            c.side[1].inverse_saturation = 1 / c.side[1].saturation;
+            c.side[1].saturation = saturation_of(c.j);
           }
       }
     std::vector<std::vector<Coupling>> &coupled = coupled_;

@@ -133,13 +133,12 @@ namespace softcrystal
   /// A contact's part in one body's couplings.
   struct CouplingSide
   {
-    double self               = 0;        ///< G^p_cc [mm/N]
-    double saturation         = INFINITY; ///< F0_p [N]
-    double inverse_saturation = 0;        ///< 1 / F0_p [1/N]
-    double load               = 0;        ///< u_p(F) [N]
-    double load_slope         = 1;        ///< u_p'(F)
-    double load_curvature     = 0;        ///< u_p''(F) [1/N]
-    double coupled            = 0;        ///< A_p = sum_{j != c} G^p_cj u_p(F_j) [mm]
+    double self           = 0;        ///< G^p_cc [mm/N]
+    double saturation     = INFINITY; ///< F0_p [N]
+    double load           = 0;        ///< u_p(F) [N]
+    double load_slope     = 1;        ///< u_p'(F)
+    double load_curvature = 0;        ///< u_p''(F) [1/N]
+    double coupled        = 0;        ///< A_p = sum_{j != c} G^p_cj u_p(F_j) [mm]
   };
 
   /// s >= 0 with s + sum_p u_p'(f(s)) (A_p + G^p_cc u_p(f(s))) = delta (a
@@ -182,19 +181,22 @@ namespace softcrystal
     /// force, and its tangent dF/d delta at the others' loads [N mm, N, N/mm].
     ContactResponse response(const std::size_t k) const
     {
-      return slot_[k] < 0 ? ContactResponse{} : contacts_[std::size_t(slot_[k])].response;
+      const Contact *c = taking_part(k);
+      return c ? c->response : ContactResponse{};
     }
     /// dE/dtheta of candidate k [N mm]: its angle theta (the direction
     /// between the two centres) enters the couplings, so a pair feels the
     /// tangential forces -dE/dtheta grad(theta) on its two particles.
     double angular(const std::size_t k) const
     {
-      return slot_[k] < 0 ? 0.0 : contacts_[std::size_t(slot_[k])].angular;
+      const Contact *c = taking_part(k);
+      return c ? c->angular : 0.0;
     }
     /// Its pair overlap s [mm].
     double pair_overlap(const std::size_t k) const
     {
-      return slot_[k] < 0 ? 0.0 : contacts_[std::size_t(slot_[k])].pair_overlap;
+      const Contact *c = taking_part(k);
+      return c ? c->pair_overlap : 0.0;
     }
     /// Of the last solve; 0 where Newton steps with the kept
     /// factorisation alone converged from the warm start.
@@ -229,6 +231,12 @@ namespace softcrystal
       double      derivative;       ///< dG^p_cj / dtheta_c [mm/N/rad]
       unsigned    side, other_side; ///< the shared body p as side of c and of j
     };
+
+    /// Candidate k among the contacts taking part; null where it takes none.
+    const Contact *taking_part(const std::size_t k) const
+    {
+      return slot_[k] < 0 ? nullptr : &contacts_[std::size_t(slot_[k])];
+    }
 
     static std::uint64_t key(const int i, const int j)
     {
