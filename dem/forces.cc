@@ -115,12 +115,12 @@ namespace softcrystal
           p_.torque[i] += ti_;
       }
 
-      /// The stiffness a contact sets the time step with: with the
-      /// multi-contact model, at least the stiffest coupled mode's.
-      double time_step_stiffness(const ContactResponse &elastic) const
+      /// The stiffness candidate k sets the time step with: with the
+      /// multi-contact model, the solver's bound of its coupled stiffness.
+      double time_step_stiffness(const ContactResponse &elastic, const std::size_t k) const
       {
         if constexpr (coupled)
-          return std::max(elastic.stiffness, solver_->stiffest_mode());
+          return solver_->time_step_stiffness(k);
         return elastic.stiffness;
       }
 
@@ -128,14 +128,14 @@ namespace softcrystal
       // on its own once the walk has a second (periodic) instantiation.
       [[gnu::always_inline]] void pair(const PairCandidate &c)
       {
-        ContactResponse elastic;
+        ContactResponse   elastic;
+        const std::size_t k = coupled ? next_++ : 0; // the solver's candidate
         if constexpr (coupled)
           {
             // Pressed by the model (perhaps closed by the others' loads
             // across a gap), or apart (perhaps opened by them although
             // the disks overlap).
-            const std::size_t k = next_++;
-            elastic             = solver_->response(k);
+            elastic = solver_->response(k);
             if (!(elastic.force > 0))
               {
                 pair_apart(c);
@@ -174,7 +174,7 @@ namespace softcrystal
             p_.torque[j] += -aj * f.tangential;
           }
         const double cross    = p_.root_inv_mass[i] * p_.root_inv_mass[j];
-        const double for_step = time_step_stiffness(elastic);
+        const double for_step = time_step_stiffness(elastic, k);
         omega2_[i] += for_step * (p_.inv_mass[i] + cross);
         omega2_[j] += for_step * (p_.inv_mass[j] + cross);
         stiffness_[i] += elastic.stiffness;
@@ -209,11 +209,12 @@ namespace softcrystal
         motion.ny  = wall.ny;
         motion.dvx = p_.vx[i] - wall.vx;
         motion.dvy = p_.vy[i] - wall.vy;
-        ContactResponse elastic;
-        bool            pressed = c.touching();
+        ContactResponse   elastic;
+        bool              pressed = c.touching();
+        const std::size_t k       = coupled ? next_++ : 0; // the solver's candidate
         if constexpr (coupled)
           {
-            elastic = solver_->response(next_++);
+            elastic = solver_->response(k);
             pressed = elastic.force > 0;
           }
         if (!pressed)
@@ -240,7 +241,7 @@ namespace softcrystal
         wall_fy_ -= f.fy;
         if (friction)
           p_.torque[i] += -a * f.tangential;
-        omega2_[i] += time_step_stiffness(elastic) * p_.inv_mass[i];
+        omega2_[i] += time_step_stiffness(elastic, k) * p_.inv_mass[i];
         stiffness_[i] += elastic.stiffness;
         count(f.normal, c.overlap / p_.radius[i], i, -1 - c.wall);
         if (measure)

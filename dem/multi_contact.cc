@@ -711,6 +711,33 @@ namespace softcrystal
       }
   }
 
+  void MultiContactSolver::carry_warm_starts()
+  {
+    // Between neighbour-list rebuilds the candidates come in the same
+    // order each configuration: the warm starts stay in place.  Otherwise
+    // they are found by key.
+    const std::size_t n    = contacts_.size();
+    bool              same = warm_keys_.size() == n;
+    for (std::size_t k = 0; same && k < n; ++k)
+      same = warm_keys_[k] == key(contacts_[k].i, contacts_[k].j);
+    if (same)
+      return;
+    std::unordered_map<std::uint64_t, std::size_t> &place = warm_place_;
+    place.clear();
+    for (std::size_t k = 0; k < warm_keys_.size(); ++k)
+      place.emplace(warm_keys_[k], k);
+    std::vector<WarmStart> carried(n);
+    warm_keys_.resize(n);
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        warm_keys_[k] = key(contacts_[k].i, contacts_[k].j);
+        const auto it = place.find(warm_keys_[k]);
+        if (it != place.end())
+          carried[k] = warm_[it->second];
+      }
+    warm_ = std::move(carried);
+  }
+
   void MultiContactSolver::solve(const std::vector<int> &species)
   {
     const std::size_t n = contacts_.size();
@@ -787,15 +814,14 @@ namespace softcrystal
 
     // Warm start: the last configuration's force of the same contact, else
     // the pair law at the geometric overlap.
-    for (Contact &c : contacts_)
+    carry_warm_starts();
+    for (std::size_t k = 0; k < n; ++k)
       {
-        const auto it = last_.find(key(c.i, c.j));
-        if (it != last_.end() && it->second.generation == generation_)
-          {
-            const WarmStart &last = it->second;
-            set_pair_overlap(
-                c, std::max(0.0, settings_.extrapolate ? last.predicted() : last.pair_overlap[0]));
-          }
+        Contact         &c    = contacts_[k];
+        const WarmStart &last = warm_[k];
+        if (last.generation == generation_ && last.depth > 0)
+          set_pair_overlap(
+              c, std::max(0.0, settings_.extrapolate ? last.predicted() : last.pair_overlap[0]));
         else
           set_pair_overlap(c, std::max(0.0, c.overlap));
       }
@@ -804,10 +830,6 @@ namespace softcrystal
     else
       sweep_to_convergence();
     ++generation_;
-    // Contacts long gone are dropped once they outnumber the present ones.
-    if (last_.size() > 4 * n + 64)
-      for (auto it = last_.begin(); it != last_.end();)
-        it = it->second.generation + 1 < generation_ ? last_.erase(it) : std::next(it);
     for (std::size_t k = 0; k < n; ++k)
       {
         Contact &c = contacts_[k];
@@ -825,7 +847,7 @@ namespace softcrystal
             c.angular -= c.side[coupling.side].load * coupling.derivative *
                          contacts_[coupling.other].side[coupling.other_side].load;
           }
-        last_[key(c.i, c.j)].add(c.pair_overlap, generation_);
+        warm_[k].add(c.pair_overlap, generation_);
         const ContactResponse &pair            = c.pair;
         double                 coupling_energy = 0; // sum_p u_p (G^p u^p)_c / 2
         for (const CouplingSide &side : c.side)
@@ -844,6 +866,39 @@ namespace softcrystal
                                " mm has a non-finite energy, stiffness or angular force (force " +
                                short_string(c.force) + " N, pair overlap " +
                                short_string(c.pair_overlap) + " mm)");
+      }
+    bound_time_step_stiffness();
+  }
+
+  void MultiContactSolver::bound_time_step_stiffness()
+  {
+    // dF/d delta = H^-1 over the loaded contacts, and H >= diag(m) with
+    // the Gershgorin margins m_c = H_cc - sum_{j != c} |H_cj|: where every
+    // m_c > 0, dF/d delta <= diag(1 / m), and the network's critical step
+    // is bounded like the pair law's, contact by contact.  Each contact
+    // takes the smaller of that and the stiffest mode (a margin near 0
+    // bounds nothing useful), and a contact whose row is not dominant
+    // takes the stiffest mode.
+    for (std::size_t k = 0; k < contacts_.size(); ++k)
+      {
+        Contact &c = contacts_[k];
+        if (!(c.force > 0))
+          continue;
+        double off = 0;
+        for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
+          {
+            const Coupling &coupling = couplings_[m];
+            const Contact  &other    = contacts_[coupling.other];
+            if (other.force > 0)
+              off += std::abs(c.side[coupling.side].load_slope * coupling.compliance *
+                              other.side[coupling.other_side].load_slope);
+          }
+        // H_cc is 1 / (dF/d delta at the others' loads).
+        const double margin = 1 / c.response.stiffness - off;
+        double       bound  = margin > 0 ? 1 / margin : stiffest_mode_;
+        if (stiffest_mode_ > 0)
+          bound = std::min(bound, stiffest_mode_);
+        c.time_step_stiffness = std::max(c.response.stiffness, bound);
       }
   }
 } // namespace softcrystal

@@ -63,9 +63,13 @@
 // kept over a few configurations while the same contacts are loaded,
 // damped until Psi falls) makes the convergence (nearly) quadratic, and where H is
 // not positive definite (the model has lost convexity: no unique solution)
-// the error says so with its eigenvalues.  1 / lambda_min(H), followed by
-// inverse iteration, is the stiffest coupled mode, which the DEM's time
-// step resolves.  Contacts with a gap up to `reach` take part: the others'
+// the error says so with its eigenvalues.  The DEM's time step resolves
+// the coupled stiffness dF/d delta = H^-1 contact by contact: H >=
+// diag(H_cc - sum_j |H_cj|) bounds it by 1 / (H_cc - sum_j |H_cj|) where a
+// row is diagonally dominant, and the stiffest coupled mode, 1 /
+// lambda_min(H) followed by inverse iteration, caps that and serves where
+// a row is not (a stiff uncoupled contact, two PTFE disks, sets only its
+// own disks' step, not every contact's).  Contacts with a gap up to `reach` take part: the others'
 // loads can close them (a disk bulges at 90 degrees from its loads).
 // The DEM's hot path skips the sweeps: from the warm start (extrapolated
 // quadratically from the last three steps) Newton steps with the kept
@@ -203,9 +207,21 @@ namespace softcrystal
     unsigned sweeps() const { return sweeps_; }
     /// The stiffest coupled mode of the loaded contacts [N/mm] (1 / the
     /// lowest eigenvalue of the complementary energy's Hessian, followed by
-    /// inverse iteration; 0 before the first Newton step): the DEM's time
-    /// step resolves it.
+    /// inverse iteration; 0 before the first Newton step).
     double stiffest_mode() const { return stiffest_mode_; }
+    /// The stiffness candidate k sets the DEM's time step with [N/mm], a
+    /// bound of its coupled stiffness dF/d delta so that the pair law's
+    /// per-particle (Gershgorin) bound of the critical step serves the
+    /// coupled system: the complementary energy's Hessian H >= diag(H_kk -
+    /// sum_{j != k} |H_kj|) gives 1 / (H_kk - sum |H_kj|) where that is
+    /// positive, capped by the stiffest mode, which serves elsewhere; local,
+    /// so a stiff uncoupled contact (two PTFE disks) sets only its own
+    /// disks' step.
+    double time_step_stiffness(const std::size_t k) const
+    {
+      const Contact *c = taking_part(k);
+      return c ? c->time_step_stiffness : 0.0;
+    }
 
   private:
     struct Contact
@@ -223,6 +239,7 @@ namespace softcrystal
       std::array<double, 2> solved_for{NAN, NAN};
       bool                  beyond = false; ///< past the top of its coupled law at its last solve
       ContactResponse       response;
+      double                time_step_stiffness = 0; ///< N/mm
     };
     struct Coupling
     {
@@ -281,6 +298,11 @@ namespace softcrystal
     bool track();
     /// Sweeps, each followed by a Newton step, to the tolerance.
     void sweep_to_convergence();
+    /// The warm starts of the last configuration's candidates, put in the
+    /// order of this one's (found by key where the candidates changed).
+    void carry_warm_starts();
+    /// Each loaded contact's time_step_stiffness at the converged state.
+    void bound_time_step_stiffness();
 
     MultiContactSettings settings_;
     /// The candidates taking part (a law, within reach), and each
@@ -316,8 +338,12 @@ namespace softcrystal
         return depth == 2 ? 2 * p[0] - p[1] : p[0];
       }
     };
-    std::unordered_map<std::uint64_t, WarmStart> last_;
-    unsigned                                     generation_ = 0; ///< of the last solve
+    /// Of the last configuration's candidates taking part, in its order
+    /// (carry_warm_starts puts them in this one's).
+    std::vector<WarmStart>                         warm_;
+    std::vector<std::uint64_t>                     warm_keys_;
+    std::unordered_map<std::uint64_t, std::size_t> warm_place_;     ///< carry_warm_starts' buffer
+    unsigned                                       generation_ = 0; ///< of the last solve
     /// Per body its contacts and their angles; per contact its couplings
     /// (buffers kept between configurations).
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;

@@ -24,6 +24,7 @@
 #include "dem/multi_contact.h"
 #include "dem_helpers.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -376,6 +377,118 @@ TEST(MultiContact, TheStiffestCoupledModeIsFollowedAndSetsTheDemTimeStep)
   const double mode = system.forces().multi_contact()->stiffest_mode();
   EXPECT_NEAR(mode, 10 * k, 0.05 * k);
   EXPECT_LE(system.critical_step(), 2 / std::sqrt(mode * p.inv_mass[0]) * (1 + 1e-12));
+}
+
+namespace
+{
+  /// The highest angular frequency of a frictionless packing about its
+  /// present configuration [rad/s]: sqrt of the largest eigenvalue of
+  /// M^-1/2 K M^-1/2, K = -dF/dx by central differences of the forces.
+  double highest_frequency(DemSystem &system)
+  {
+    Particles      &p = system.particles();
+    const long      n = long(p.size());
+    Eigen::MatrixXd k(2 * n, 2 * n);
+    const double    h      = 1e-7; // mm
+    const auto      forces = [&]() {
+      system.relax_forces();
+      Eigen::VectorXd f(2 * n);
+      for (long i = 0; i < n; ++i)
+        f.segment<2>(2 * i) << p.fx[std::size_t(i)], p.fy[std::size_t(i)];
+      return f;
+    };
+    for (long a = 0; a < 2 * n; ++a)
+      {
+        double &x = a % 2 == 0 ? p.x[std::size_t(a / 2)] : p.y[std::size_t(a / 2)];
+        x += h;
+        const Eigen::VectorXd plus = forces();
+        x -= 2 * h;
+        const Eigen::VectorXd minus = forces();
+        x += h;
+        k.col(a) = -(plus - minus) / (2 * h);
+      }
+    forces();
+    Eigen::VectorXd scale(2 * n);
+    for (long a = 0; a < 2 * n; ++a)
+      scale(a) = std::sqrt(p.inv_mass[std::size_t(a / 2)]);
+    const Eigen::MatrixXd weighted =
+        scale.asDiagonal() * (0.5 * (k + k.transpose())) * scale.asDiagonal();
+    return std::sqrt(
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(weighted).eigenvalues().maxCoeff());
+  }
+} // namespace
+
+TEST(MultiContact, EachContactBoundsItsCoupledStiffnessForTheDemTimeStep)
+{
+  // Where the complementary energy's Hessian is diagonally dominant, each
+  // loaded contact sets the time step with its own bound of dF/d delta
+  // (multi_contact.h), not the stiffest mode of the whole network:
+  //   - on the saturated 2 x 2 + 1 packing in a box, pressed, the step is
+  //     below the critical step of the coupled system, 2 / omega_max from
+  //     its Hessian by finite differences (it resolves the coupled modes);
+  //   - beside it, apart from it, two disks of a species taken rigid and
+  //     a law 50 times stiffer pressed together set the step exactly as
+  //     the pair law does: their contact is uncoupled, and the packing's
+  //     contacts are not made to resolve its stiffness.
+  const PowerLawContact law(1.6, 1.8, 2.04);
+  LawSet                laws    = coupled(law, 4.5, 0.49);
+  laws.multi_contact.saturation = 1;
+  laws.multi_contact.radius     = {1.02, 0.45};
+  // Pressed a little and much (large overlaps: stiff pair laws, rows that
+  // are not dominant), at rest and after moving for a while.
+  int local = 0;
+  for (const double box : {3.9, 3.7})
+    {
+      DemSystem packing(two_by_two_plus_one(), Domain::box({box, box}), laws, frictionless(), 0.2);
+      set_moving(packing.particles());
+      const MultiContactSolver &solver = *packing.forces().multi_contact();
+      for (int state = 0; state < 3; ++state)
+        {
+          for (int step = 0; step < 100 * state; ++step)
+            packing.step(0.05 * packing.critical_step());
+          packing.relax_forces();
+          for (std::size_t k = 0; k < solver.size(); ++k)
+            if (solver.response(k).force > 0)
+              {
+                EXPECT_GE(solver.time_step_stiffness(k), solver.response(k).stiffness);
+                EXPECT_LE(solver.time_step_stiffness(k), solver.stiffest_mode());
+                local += solver.time_step_stiffness(k) < 0.99 * solver.stiffest_mode();
+              }
+          const double critical = 2 / highest_frequency(packing);
+          EXPECT_LE(packing.critical_step(), critical) << "box " << box << ", state " << state;
+          EXPECT_GT(packing.critical_step(), 0.3 * critical)
+              << "box " << box << ", state " << state;
+        }
+    }
+  EXPECT_GT(local, 0) << "the local bound serves somewhere";
+
+  // The packing and, 10 mm to its right, two r = 0.45 mm disks of the
+  // stiff rigid species overlapping by 0.02 mm.
+  Crystal side_by_side;
+  side_by_side.thickness = 1;
+  for (const std::array<double, 3> &d : std::vector<std::array<double, 3>>{{1.0, 1.0, 1.02},
+                                                                           {3.0, 1.0, 1.02},
+                                                                           {1.0, 3.0, 1.02},
+                                                                           {3.0, 3.0, 1.02},
+                                                                           {2.0, 2.0, 0.45}})
+    side_by_side.disks.push_back({d[0], d[1], d[2], Species(0)});
+  for (const double x : {12.0, 12.88})
+    side_by_side.disks.push_back({x, 2.0, 0.45, Species(1)});
+  const Particles both = Particles::from_crystal(side_by_side, {1e-9, 1e-9});
+  LawSet          two  = laws;
+  two.laws.push_back(PowerLawContact(50 * 1.6, 50 * 1.8, 2.04));
+  two.pair_law[1][1]      = 1;
+  two.wall_law[1]         = 1;
+  two.multi_contact.rigid = {false, true};
+  LawSet pair_only        = two;
+  pair_only.multi_contact = {};
+  const Domain box        = Domain::box({14.0, 3.9});
+  DemSystem    with_model(both, box, two, frictionless(), 0.2);
+  DemSystem    pair_law(both, box, pair_only, frictionless(), 0.2);
+  with_model.relax_forces();
+  pair_law.relax_forces();
+  EXPECT_NEAR(with_model.critical_step(), pair_law.critical_step(),
+              1e-12 * pair_law.critical_step());
 }
 
 TEST(MultiContact, ANonConvexCouplingIsReportedWithItsHessiansEigenvalues)
