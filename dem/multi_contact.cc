@@ -460,6 +460,7 @@ namespace softcrystal
     // warm start left it and the sweeps take over.  The solution is the
     // sweeps' (the same equations, to the same tolerance on the forces'
     // change).
+    track_steps_ = 0;
     if (!settings_.newton || settings_.factor_reuse == 0)
       return false;
     const std::vector<std::size_t> free = loaded_contacts();
@@ -527,13 +528,19 @@ namespace softcrystal
           }
         // The steps contract linearly, by |1 - H_old^-1 H| (the older the
         // factorisation, the slower): what is left after this one is about
-        // the observed rate times its change.
-        // (The first step has no rate to go by.)
-        const double rate = step == 0 ? 1.0 : change / last_change;
+        // the observed rate times its change.  The first step goes by the
+        // rate a last solve measured, scaled with the factorisation's age
+        // (|H - H_old| grows about linearly with it) and doubled.
+        const double age  = double(generation_) - double(factor_generation_) + 1;
+        const double rate = step == 0 ? std::min(1.0, 2 * track_rate_.value * age / track_rate_.age)
+                                      : change / last_change;
         if (rate * change <= settings_.tolerance * largest)
           {
             if (!none_closes())
               return give_back();
+            if (step > 0)
+              track_rate_ = {rate, age};
+            track_steps_ = unsigned(step + 1);
             follow_lowest_mode();
             return true;
           }

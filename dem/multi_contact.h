@@ -205,6 +205,9 @@ namespace softcrystal
     /// Of the last solve; 0 where Newton steps with the kept
     /// factorisation alone converged from the warm start.
     unsigned sweeps() const { return sweeps_; }
+    /// Of the last solve: the Newton steps with the kept factorisation
+    /// alone that converged it (0: the sweeps did).
+    unsigned track_steps() const { return track_steps_; }
     /// The stiffest coupled mode of the loaded contacts [N/mm] (1 / the
     /// lowest eigenvalue of the complementary energy's Hessian, followed by
     /// inverse iteration; 0 before the first Newton step).
@@ -348,7 +351,8 @@ namespace softcrystal
     /// (buffers kept between configurations).
     std::vector<std::vector<std::pair<std::size_t, double>>> on_body_;
     std::vector<std::vector<Coupling>>                       coupled_;
-    unsigned                                                 sweeps_ = 0;
+    unsigned                                                 sweeps_      = 0;
+    unsigned                                                 track_steps_ = 0;
     std::vector<long>                                        newton_index_;
     std::vector<Eigen::Triplet<double>>                      newton_entries_;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>       newton_factor_;
@@ -362,5 +366,11 @@ namespace softcrystal
     std::vector<int>    newton_pattern_, newton_pattern_starts_; ///< of the factorised matrix
     std::vector<double> track_start_;                 ///< the warm start, for track() to put back
     Eigen::VectorXd     track_gradient_, track_step_; ///< track()'s buffers
+    /// The steps' contraction in the last solve that measured it, and the
+    /// factorisation's age then (configurations since it was made, + 1).
+    struct TrackRate
+    {
+      double value = 1, age = 1;
+    } track_rate_;
   };
 } // namespace softcrystal

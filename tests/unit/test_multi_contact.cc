@@ -241,15 +241,18 @@ TEST(MultiContact, NewtonStepsWithAKeptFactorisationGiveTheForcesOfTheSweepsAlon
   const MultiContactSolver &ka      = *a.forces().multi_contact();
   const MultiContactSolver &kb      = *b.forces().multi_contact();
   const double              dt      = 0.01 * a.critical_step();
-  int                       tracked = 0;
+  int                       tracked = 0, in_one = 0;
   for (int step = 0; step < 400; ++step)
     {
       a.step(dt);
       b.step(dt);
       tracked += ka.sweeps() == 0;
+      in_one += ka.track_steps() == 1;
+      ASSERT_EQ(ka.sweeps() == 0, ka.track_steps() > 0);
       ASSERT_GT(kb.sweeps(), 0u);
     }
   EXPECT_GT(tracked, 350) << "Newton steps alone serve nearly every step";
+  EXPECT_GT(in_one, 0) << "a step whose first Newton step is small enough ends there";
   a.measure();
   b.measure();
   ASSERT_EQ(ka.size(), kb.size());
@@ -262,7 +265,7 @@ TEST(MultiContact, NewtonStepsWithAKeptFactorisationGiveTheForcesOfTheSweepsAlon
   ASSERT_GT(largest, 0);
   for (std::size_t k = 0; k < ka.size(); ++k)
     {
-      EXPECT_NEAR(ka.response(k).force, kb.response(k).force, 1e-8 * largest) << "contact " << k;
+      EXPECT_NEAR(ka.response(k).force, kb.response(k).force, 1e-10 * largest) << "contact " << k;
       EXPECT_NEAR(ka.response(k).stiffness, kb.response(k).stiffness, 1e-6 * stiffest)
           << "contact " << k;
     }
