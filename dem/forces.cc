@@ -361,7 +361,7 @@ namespace softcrystal
         GatherPass gather(particles, walls, laws_, *coupled_);
         coupled_->begin();
         visit_contacts(particles, list, walls, gather);
-        coupled_->solve(particles.species);
+        coupled_->solve(particles.species, dt > 0);
         if (friction)
           return measure ? compute_impl<true, true, true>(particles, list, walls, dt)
                          : compute_impl<true, false, true>(particles, list, walls, dt);

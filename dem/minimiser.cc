@@ -118,7 +118,10 @@ namespace softcrystal
           else
             {
               if (++negative > s.max_uphill)
-                break;
+                {
+                  result.stalled = true;
+                  break;
+                }
               uphill(it);
               // Half a step back along the uphill velocity, then stop.
               if (power != 0)
@@ -181,7 +184,10 @@ namespace softcrystal
               uphill(it);
               system.relax_forces(true);
               if (++negative > s.max_uphill)
-                break;
+                {
+                  result.stalled = true;
+                  break;
+                }
             }
           else
             {
@@ -291,6 +297,7 @@ namespace softcrystal
           result.iterations += polish.iterations;
           result.residual  = polish.residual;
           result.converged = polish.converged;
+          result.stalled   = polish.stalled;
         }
       return result;
     }
@@ -355,7 +362,11 @@ namespace softcrystal
               std::ostringstream out;
               out << "minimisation did not converge at strain " << row.strain << ": residual "
                   << r.residual << " after " << r.iterations << " iterations (tolerance "
-                  << settings.tolerance << "); raise Minimiser/max iterations or set "
+                  << settings.tolerance << "); "
+                  << (r.stalled ? "FIRE stopped after " + std::to_string(settings.max_uphill) +
+                                      " steps in a row without descent; try Minimiser/method = "
+                                      "lbfgs or a smaller Minimiser/increment, or set "
+                                : std::string("raise Minimiser/max iterations or set "))
                   << "continue unconverged = true";
               throw NumericalError(out.str());
             }

@@ -32,6 +32,9 @@ namespace softcrystal
     long   iterations = 0; ///< force evaluations
     double residual   = 0; ///< max |F| / mean contact force
     bool   converged  = false;
+    /// FIRE gave up: its last max_uphill steps found no descent (not the
+    /// iteration budget).
+    bool stalled = false;
   };
 
   /// Minimises U over the positions of `system` (walls fixed).  FIRE calls

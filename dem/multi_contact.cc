@@ -528,12 +528,16 @@ namespace softcrystal
           }
         // The steps contract linearly, by |1 - H_old^-1 H| (the older the
         // factorisation, the slower): what is left after this one is about
-        // the observed rate times its change.  The first step goes by the
+        // the observed rate times its change.  At a time step (the DEM:
+        // each configuration close to the last) the first step goes by the
         // rate a last solve measured, scaled with the factorisation's age
-        // (|H - H_old| grows about linearly with it) and doubled.
-        const double age  = double(generation_) - double(factor_generation_) + 1;
-        const double rate = step == 0 ? std::min(1.0, 2 * track_rate_.value * age / track_rate_.age)
-                                      : change / last_change;
+        // (|H - H_old| grows about linearly with it) and doubled; elsewhere
+        // (the minimiser's jumps, whose energies must match their forces
+        // to the tolerance) it has no rate to go by.
+        const double age = double(generation_) - double(factor_generation_) + 1;
+        const double first_rate =
+            time_step_ ? std::min(1.0, 2 * track_rate_.value * age / track_rate_.age) : 1.0;
+        const double rate = step == 0 ? first_rate : change / last_change;
         if (rate * change <= settings_.tolerance * largest)
           {
             if (!none_closes())
@@ -745,8 +749,9 @@ namespace softcrystal
     warm_ = std::move(carried);
   }
 
-  void MultiContactSolver::solve(const std::vector<int> &species)
+  void MultiContactSolver::solve(const std::vector<int> &species, const bool time_step)
   {
+    time_step_          = time_step;
     const std::size_t n = contacts_.size();
     // Each deformable body's contacts, with the angle of each seen from it.
     std::vector<std::vector<std::pair<std::size_t, double>>> &on_body = on_body_;

@@ -74,9 +74,11 @@
 // The DEM's hot path skips the sweeps: from the warm start (extrapolated
 // quadratically from the last three steps) Newton steps with the kept
 // factorisation alone converge, linearly by |1 - H_old^-1 H| (some 1e-3
-// per step), in two to four steps, while no contact opens or closes; the
-// sweeps take over where they do not (1.8x the speed of sweeps and Newton
-// steps in every configuration on the LAMMPS peer's crystal).
+// per step), in one to four steps (at a DEM step the first may end the
+// solve, judged by the rate a last solve measured), while no contact opens
+// or closes; the sweeps take over where they do not (1.8x the speed of
+// sweeps and Newton steps in every configuration on the LAMMPS peer's
+// crystal).
 // Units: mm, N, MPa.
 #pragma once
 
@@ -175,9 +177,10 @@ namespace softcrystal
     /// direction of the contact point seen from i's centre [rad]; `law` null
     /// or the gap beyond reach: it takes no part (force 0).
     void add(int i, int j, double overlap, double angle_i, const Law *law);
-    /// The forces of all candidates; `species` per particle.  Throws
+    /// The forces of all candidates; `species` per particle; `time_step`:
+    /// the configuration is a DEM step on from the last one.  Throws
     /// NumericalError when the sweeps do not converge.
-    void solve(const std::vector<int> &species);
+    void solve(const std::vector<int> &species, bool time_step = false);
 
     std::size_t size() const { return slot_.size(); } ///< candidates
     /// Candidate k's share of the energy (phi(s) + F (delta - s) - sum_p
@@ -353,10 +356,11 @@ namespace softcrystal
     std::vector<std::vector<Coupling>>                       coupled_;
     unsigned                                                 sweeps_      = 0;
     unsigned                                                 track_steps_ = 0;
-    std::vector<long>                                        newton_index_;
-    std::vector<Eigen::Triplet<double>>                      newton_entries_;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>       newton_factor_;
-    long                                                     newton_pattern_rows_ = -1;
+    bool                                time_step_ = false; ///< of the solve under way
+    std::vector<long>                   newton_index_;
+    std::vector<Eigen::Triplet<double>> newton_entries_;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> newton_factor_;
+    long                                               newton_pattern_rows_ = -1;
     /// The loaded contacts (keys, in order) of the kept factorisation and
     /// the configuration it was made in.
     std::vector<std::uint64_t> factor_contacts_;

@@ -216,6 +216,24 @@ TEST(MinimiserRun, UnconvergedStepStopsWithStrainAndResidual)
       const std::string m = e.what();
       EXPECT_NE(m.find("did not converge at strain"), std::string::npos) << m;
       EXPECT_NE(m.find("residual"), std::string::npos) << m;
+      EXPECT_NE(m.find("raise Minimiser/max iterations"), std::string::npos) << m;
+    }
+  // FIRE finding no descent says so, not that the budget ran out.
+  MinimiserSettings stalling = s;
+  stalling.max_iterations    = 1000;
+  stalling.max_uphill        = 0;
+  DemSystem stalled          = small_crystal_system(0.0);
+  try
+    {
+      run_quasi_static(stalled, loading, stalling, {});
+      FAIL() << "should stall at its first uphill step";
+    }
+  catch (const NumericalError &e)
+    {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("did not converge at strain"), std::string::npos) << m;
+      EXPECT_NE(m.find("without descent"), std::string::npos) << m;
+      EXPECT_EQ(m.find("raise Minimiser/max iterations"), std::string::npos) << m;
     }
   // With continue unconverged the run goes on and marks the steps.
   DemSystem again        = small_crystal_system(0.0);
