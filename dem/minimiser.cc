@@ -321,6 +321,24 @@ namespace softcrystal
     return system;
   }
 
+  namespace
+  {
+    /// What to try when an increment does not converge: the budget ran
+    /// out, or the method found no descent.
+    std::string advice(const MinimiserResult &r, const MinimiserSettings &settings)
+    {
+      if (!r.stalled)
+        return "raise Minimiser/max iterations or set ";
+      const std::string no_descent =
+          std::to_string(settings.max_uphill) + " steps in a row without descent; try ";
+      if (settings.method == MinimiserMethod::fire)
+        return "FIRE stopped after " + no_descent +
+               "Minimiser/method = lbfgs or a smaller Minimiser/increment, or set ";
+      return "L-BFGS stopped short and its FIRE polish after " + no_descent +
+             "a smaller Minimiser/increment, or set ";
+    }
+  } // namespace
+
   EmRunStats run_quasi_static(DemSystem &system, const LoadingSettings &loading,
                               const MinimiserSettings &settings, const EmObserver &observer)
   {
@@ -362,11 +380,7 @@ namespace softcrystal
               std::ostringstream out;
               out << "minimisation did not converge at strain " << row.strain << ": residual "
                   << r.residual << " after " << r.iterations << " iterations (tolerance "
-                  << settings.tolerance << "); "
-                  << (r.stalled ? "FIRE stopped after " + std::to_string(settings.max_uphill) +
-                                      " steps in a row without descent; try Minimiser/method = "
-                                      "lbfgs or a smaller Minimiser/increment, or set "
-                                : std::string("raise Minimiser/max iterations or set "))
+                  << settings.tolerance << "); " << advice(r, settings)
                   << "continue unconverged = true";
               throw NumericalError(out.str());
             }

@@ -200,41 +200,44 @@ TEST(MinimiserFire, PreconditioningCutsIterations)
 
 TEST(MinimiserRun, UnconvergedStepStopsWithStrainAndResidual)
 {
-  DemSystem       system = small_crystal_system(0.0);
   LoadingSettings loading;
   loading.max_strain = 0.02;
+  // The run's one-line error (empty: it converged).
+  const auto error_of = [&](const MinimiserSettings &settings) {
+    DemSystem system = small_crystal_system(0.0);
+    try
+      {
+        run_quasi_static(system, loading, settings, {});
+      }
+    catch (const NumericalError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string();
+  };
   MinimiserSettings s;
-  s.max_iterations = 3;
-  s.increment      = 0.01;
-  try
-    {
-      run_quasi_static(system, loading, s, {});
-      FAIL() << "should not converge in 3 iterations";
-    }
-  catch (const NumericalError &e)
-    {
-      const std::string m = e.what();
-      EXPECT_NE(m.find("did not converge at strain"), std::string::npos) << m;
-      EXPECT_NE(m.find("residual"), std::string::npos) << m;
-      EXPECT_NE(m.find("raise Minimiser/max iterations"), std::string::npos) << m;
-    }
+  s.max_iterations    = 3;
+  s.increment         = 0.01;
+  const std::string m = error_of(s);
+  EXPECT_NE(m.find("did not converge at strain"), std::string::npos) << m;
+  EXPECT_NE(m.find("residual"), std::string::npos) << m;
+  EXPECT_NE(m.find("raise Minimiser/max iterations"), std::string::npos) << m;
   // FIRE finding no descent says so, not that the budget ran out.
   MinimiserSettings stalling = s;
   stalling.max_iterations    = 1000;
   stalling.max_uphill        = 0;
-  DemSystem stalled          = small_crystal_system(0.0);
-  try
-    {
-      run_quasi_static(stalled, loading, stalling, {});
-      FAIL() << "should stall at its first uphill step";
-    }
-  catch (const NumericalError &e)
-    {
-      const std::string m = e.what();
-      EXPECT_NE(m.find("did not converge at strain"), std::string::npos) << m;
-      EXPECT_NE(m.find("without descent"), std::string::npos) << m;
-      EXPECT_EQ(m.find("raise Minimiser/max iterations"), std::string::npos) << m;
-    }
+  const std::string stalled  = error_of(stalling);
+  EXPECT_NE(stalled.find("did not converge at strain"), std::string::npos) << stalled;
+  EXPECT_NE(stalled.find("without descent"), std::string::npos) << stalled;
+  EXPECT_EQ(stalled.find("raise Minimiser/max iterations"), std::string::npos) << stalled;
+  EXPECT_NE(stalled.find("try Minimiser/method = lbfgs"), std::string::npos) << stalled;
+  // L-BFGS short of a tolerance it cannot reach, and its FIRE polish
+  // stalling: no advice to take L-BFGS.
+  stalling.method          = MinimiserMethod::lbfgs;
+  stalling.tolerance       = 1e-300;
+  const std::string polish = error_of(stalling);
+  EXPECT_NE(polish.find("its FIRE polish"), std::string::npos) << polish;
+  EXPECT_EQ(polish.find("method = lbfgs"), std::string::npos) << polish;
   // With continue unconverged the run goes on and marks the steps.
   DemSystem again        = small_crystal_system(0.0);
   s.continue_unconverged = true;
