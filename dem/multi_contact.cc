@@ -369,10 +369,7 @@ namespace softcrystal
             const long      b        = index[coupling.other];
             if (b < 0)
               continue;
-            const Contact &other = contacts_[coupling.other];
-            entries.emplace_back(long(a), b,
-                                 c.side[coupling.side].load_slope * coupling.compliance *
-                                     other.side[coupling.other_side].load_slope);
+            entries.emplace_back(long(a), b, hessian_entry(c, coupling));
           }
       }
     if (matrix)
@@ -853,11 +850,15 @@ namespace softcrystal
         // dE/dtheta_c = -sum_j u_c dG_cj/dtheta_c u_j (envelope theorem:
         // dE/dG_cj = -u_c u_j / 2 for each of G_cj and G_jc).  A pair's
         // angle seen from either disk moves with the line of centres.
+        double off_diagonal = 0; // sum_j |H_cj| over the loaded others
         for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
           {
             const Coupling &coupling = couplings_[m];
+            const Contact  &other    = contacts_[coupling.other];
             c.angular -= c.side[coupling.side].load * coupling.derivative *
-                         contacts_[coupling.other].side[coupling.other_side].load;
+                         other.side[coupling.other_side].load;
+            if (other.force > 0)
+              off_diagonal += std::abs(hessian_entry(c, coupling));
           }
         warm_[k].add(c.pair_overlap, generation_);
         const ContactResponse &pair            = c.pair;
@@ -870,7 +871,8 @@ namespace softcrystal
         // equation, r' = 1 + f'(s) sum_p [u_p'' (G^p u^p)_c + G^p_cc u_p'^2].
         double unused = 0, curvature = 0;
         add_coupling_terms(c.side, unused, curvature);
-        c.response.stiffness = pair.stiffness / (1 + pair.stiffness * curvature);
+        c.response.stiffness  = pair.stiffness / (1 + pair.stiffness * curvature);
+        c.time_step_stiffness = time_step_bound(c.response.stiffness, off_diagonal);
         if (!std::isfinite(c.response.energy) || !std::isfinite(c.response.stiffness) ||
             !std::isfinite(c.angular))
           throw NumericalError("multi-contact: contact " + std::to_string(c.i) + "-" +
@@ -879,10 +881,10 @@ namespace softcrystal
                                short_string(c.force) + " N, pair overlap " +
                                short_string(c.pair_overlap) + " mm)");
       }
-    bound_time_step_stiffness();
   }
 
-  void MultiContactSolver::bound_time_step_stiffness()
+  double MultiContactSolver::time_step_bound(const double stiffness,
+                                             const double off_diagonal) const
   {
     // dF/d delta = H^-1 over the loaded contacts, and H >= diag(m) with
     // the Gershgorin margins m_c = H_cc - sum_{j != c} |H_cj|: where every
@@ -890,27 +892,12 @@ namespace softcrystal
     // is bounded like the pair law's, contact by contact.  Each contact
     // takes the smaller of that and the stiffest mode (a margin near 0
     // bounds nothing useful), and a contact whose row is not dominant
-    // takes the stiffest mode.
-    for (std::size_t k = 0; k < contacts_.size(); ++k)
-      {
-        Contact &c = contacts_[k];
-        if (!(c.force > 0))
-          continue;
-        double off = 0;
-        for (std::size_t m = coupling_start_[k]; m < coupling_start_[k + 1]; ++m)
-          {
-            const Coupling &coupling = couplings_[m];
-            const Contact  &other    = contacts_[coupling.other];
-            if (other.force > 0)
-              off += std::abs(c.side[coupling.side].load_slope * coupling.compliance *
-                              other.side[coupling.other_side].load_slope);
-          }
-        // H_cc is 1 / (dF/d delta at the others' loads).
-        const double margin = 1 / c.response.stiffness - off;
-        double       bound  = margin > 0 ? 1 / margin : stiffest_mode_;
-        if (stiffest_mode_ > 0)
-          bound = std::min(bound, stiffest_mode_);
-        c.time_step_stiffness = std::max(c.response.stiffness, bound);
-      }
+    // takes the stiffest mode.  H_cc is 1 / (dF/d delta at the others'
+    // loads).
+    const double margin = 1 / stiffness - off_diagonal;
+    double       bound  = margin > 0 ? 1 / margin : stiffest_mode_;
+    if (stiffest_mode_ > 0)
+      bound = std::min(bound, stiffest_mode_);
+    return std::max(stiffness, bound);
   }
 } // namespace softcrystal

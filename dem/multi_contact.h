@@ -307,8 +307,15 @@ namespace softcrystal
     /// The warm starts of the last configuration's candidates, put in the
     /// order of this one's (found by key where the candidates changed).
     void carry_warm_starts();
-    /// Each loaded contact's time_step_stiffness at the converged state.
-    void bound_time_step_stiffness();
+    /// d2Psi/dF_c dF_j = sum_p u_p'(F_c) G^p_cj u_p'(F_j), of one shared body.
+    double hessian_entry(const Contact &c, const Coupling &coupling) const
+    {
+      return c.side[coupling.side].load_slope * coupling.compliance *
+             contacts_[coupling.other].side[coupling.other_side].load_slope;
+    }
+    /// A loaded contact's time_step_stiffness from its tangent dF/d delta
+    /// at the others' loads and its row's sum_{j != c} |H_cj|.
+    double time_step_bound(double stiffness, double off_diagonal) const;
 
     MultiContactSettings settings_;
     /// The candidates taking part (a law, within reach), and each
