@@ -31,7 +31,7 @@ namespace softcrystal
                        const double skin)
     : particles_(std::move(particles))
     , walls_(walls)
-    , list_(skin, laws.multi_contact.enabled ? laws.multi_contact.reach : 0.0)
+    , list_(skin, laws.multi_contact.enabled ? laws.multi_contact.sight() : 0.0)
     , forces_(along_a_trajectory(std::move(laws)), forces, particles_)
     , rotation_(forces.friction > 0 && forces.tangential_ratio > 0)
   {

@@ -41,6 +41,7 @@
 #include "common/material.h"
 #include "common/plane.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -112,6 +113,21 @@ namespace softcrystal
                (1 - nu) / 2 * ((M_PI - theta) * cosine - sine) + (3 - nu) / 4 * sine) /
                       M_PI -
                   shift * sine};
+    }
+    /// A lower bound of the kernel in `frame` over every angle (it is
+    /// bounded below: its singularity at the load is +infinity, the rim
+    /// moving in under it): the largest outward bulge of a rim is at most
+    /// -lowest_kernel sum_j F_j / (E' t).  A scan of 4096 angles, less 0.01
+    /// for what lies between them (|dg/dtheta| < 2 where g is lowest, the
+    /// scan's spacing 1.5e-3 rad).
+    double lowest_kernel(const KernelFrame frame) const
+    {
+      constexpr int points = 4096;
+      double        lowest = INFINITY;
+      for (int k = 0; k < points; ++k)
+        lowest =
+            std::min(lowest, kernel_and_derivative(2 * M_PI * (k + 0.5) / points, frame).value);
+      return lowest - 0.01;
     }
     double kernel(const double angle) const { return kernel_and_derivative(angle).value; }
     double kernel_derivative(const double angle) const

@@ -45,27 +45,29 @@ namespace softcrystal
         , walls_(walls)
         , laws_(laws)
         , solver_(solver)
-        , reach_(solver.settings().reach)
+        , sight_(solver.settings().sight())
       {
       }
       void begin_particle(int) {}
       void end_particle(int) {}
       void begin_wall(int) {}
       void end_wall(int) {}
+      // Every listed pair is a candidate (beyond reach, watched: its disks'
+      // bulge may close it), and so is every particle within sight of a
+      // wall.
       void pair(const PairCandidate &c)
       {
-        const double far = c.reach + reach_;
-        if (c.dist2 >= far * far)
-          {
-            solver_.add(c.i, c.j, -INFINITY, 0, nullptr);
-            return;
-          }
         // The contact point seen from i: towards j, along -n.
         solver_.add(c.i, c.j, c.reach - std::sqrt(c.dist2), std::atan2(-c.dy, -c.dx),
                     &laws_.pair(p_.species[c.i], p_.species[c.j]));
       }
       void wall(const WallCandidate &c)
       {
+        if (!(c.overlap > -sight_))
+          {
+            solver_.add(c.i, -1 - c.wall, -INFINITY, 0, nullptr);
+            return;
+          }
         const Wall &wall = walls_.walls[c.wall];
         solver_.add(c.i, -1 - c.wall, c.overlap, std::atan2(-wall.ny, -wall.nx),
                     &laws_.wall(p_.species[c.i]));
@@ -76,7 +78,7 @@ namespace softcrystal
       const Domain       &walls_;
       const LawSet       &laws_;
       MultiContactSolver &solver_;
-      const double        reach_;
+      const double        sight_;
     };
 
     /// One force pass: forces and torques, the frequency bound, the

@@ -37,19 +37,32 @@ namespace softcrystal
                          "disk modulus " + short_string(disk.modulus) + " MPa, Poisson ratio " +
                              short_string(disk.poisson_ratio),
                          "E' > 0, -1 < nu' < 1");
+    for (std::size_t kind = 0; kind < settings.disk.size(); ++kind)
+      kernel_floor_[kind] = settings.disk[kind].lowest_kernel(settings.frame);
   }
 
   void MultiContactSolver::begin()
   {
     contacts_.clear();
     slot_.clear();
+    watched_.clear();
+    std::swap(candidate_keys_, last_candidate_keys_);
+    candidate_keys_.clear();
   }
 
   void MultiContactSolver::add(const int i, const int j, const double overlap, const double angle_i,
                                const Law *law)
   {
-    if (!law || !(overlap > -settings_.reach))
+    if (!law || !std::isfinite(overlap))
       {
+        slot_.push_back(-1);
+        return;
+      }
+    candidate_keys_.push_back(key(i, j));
+    if (!(overlap > -settings_.reach) &&
+        !std::binary_search(closed_beyond_reach_.begin(), closed_beyond_reach_.end(), key(i, j)))
+      {
+        watched_.push_back({slot_.size(), i, j, overlap, angle_i, law});
         slot_.push_back(-1);
         return;
       }
@@ -746,9 +759,8 @@ namespace softcrystal
     warm_ = std::move(carried);
   }
 
-  void MultiContactSolver::solve(const std::vector<int> &species, const bool time_step)
+  void MultiContactSolver::set_up(const std::vector<int> &species)
   {
-    time_step_          = time_step;
     const std::size_t n = contacts_.size();
     // Each deformable body's contacts, with the angle of each seen from it.
     std::vector<std::vector<std::pair<std::size_t, double>>> &on_body = on_body_;
@@ -834,14 +846,109 @@ namespace softcrystal
         else
           set_pair_overlap(c, std::max(0.0, c.overlap));
       }
-    if (track())
-      sweeps_ = 0;
-    else
-      sweep_to_convergence();
+  }
+
+  bool MultiContactSolver::take_in_closed_candidates(const std::vector<int> &species)
+  {
+    if (watched_.empty())
+      return false;
+    // Each rim's bulge is at most -min(g) sum_j u_j / (E' t) anywhere: a
+    // watched candidate whose gap is wider than its two bodies' bounds stays
+    // open without a look at the kernel (most of them, before the pattern).
+    const auto scale_of = [&](const int body) {
+      const DiskCompliance &disk = settings_.disk[species[body]];
+      return settings_.kappa / (disk.modulus * settings_.thickness);
+    };
+    bulge_bound_.assign(species.size(), 0.0);
+    for (const Contact &c : contacts_)
+      if (c.force > 0)
+        {
+          bulge_bound_[c.i] += c.side[0].load;
+          if (c.j >= 0)
+            bulge_bound_[c.j] += c.side[1].load;
+        }
+    for (std::size_t body = 0; body < species.size(); ++body)
+      bulge_bound_[body] *= settings_.rigid[species[body]]
+                                ? 0.0
+                                : -kernel_floor_[species[body]] * scale_of(int(body));
+    bool taken = false;
+    for (const Watched &w : watched_)
+      {
+        const double gap = -w.overlap;
+        if (gap >= bulge_bound_[w.i] + (w.j >= 0 ? bulge_bound_[w.j] : 0.0))
+          continue;
+        // A = sum_p A_p at its point, A_p = sum_j G^p_wj u_p(F_j): closed
+        // where A < delta (u'(0) = 1), as an open contact in the solve.
+        double coupled = 0;
+        bool   behind  = false; // another contact at its very point
+        for (const int body : {w.i, w.j})
+          {
+            if (body < 0 || settings_.rigid[species[body]])
+              continue;
+            const DiskCompliance &disk  = settings_.disk[species[body]];
+            const double          own   = body == w.i ? w.angle_i : w.angle_i + M_PI;
+            const double          scale = scale_of(body);
+            for (const auto &[k, angle] : on_body_[body])
+              {
+                const Contact &c = contacts_[k];
+                if (!(c.force > 0))
+                  continue;
+                const double apart = std::remainder(own - angle, 2 * M_PI);
+                if (std::abs(apart) < 1e-9)
+                  behind = true;
+                else
+                  coupled += scale * disk.kernel_and_derivative(apart, settings_.frame).value *
+                             c.side[c.i == body ? 0 : 1].load;
+              }
+          }
+        if (behind || !(coupled < w.overlap))
+          continue;
+        const std::uint64_t id = key(w.i, w.j);
+        if (generation_ > 0 && std::find(last_candidate_keys_.begin(), last_candidate_keys_.end(),
+                                         id) == last_candidate_keys_.end())
+          throw NumericalError("multi-contact: contact " + std::to_string(w.i) + "-" +
+                               std::to_string(w.j) + " comes into sight at a gap of " +
+                               short_string(gap) + " mm already closed by its disks' bulge (" +
+                               short_string(-coupled) +
+                               " mm): its force would jump from 0; raise Contact/reach (now " +
+                               short_string(settings_.reach) + " mm, seen to twice it) above " +
+                               short_string(0.5 * gap) + " mm");
+        slot_[w.candidate] = long(contacts_.size());
+        Contact &c         = contacts_.emplace_back();
+        c.i                = w.i;
+        c.j                = w.j;
+        c.overlap          = w.overlap;
+        c.angle_i          = w.angle_i;
+        c.law              = w.law;
+        taken              = true;
+      }
+    if (taken)
+      watched_.erase(std::remove_if(watched_.begin(), watched_.end(),
+                                    [&](const Watched &w) { return slot_[w.candidate] >= 0; }),
+                     watched_.end());
+    return taken;
+  }
+
+  void MultiContactSolver::solve(const std::vector<int> &species, const bool time_step)
+  {
+    time_step_ = time_step;
+    do
+      {
+        set_up(species);
+        if (track())
+          sweeps_ = 0;
+        else
+          sweep_to_convergence();
+      }
+    while (take_in_closed_candidates(species));
     ++generation_;
+    closed_beyond_reach_.clear();
+    const std::size_t n = contacts_.size();
     for (std::size_t k = 0; k < n; ++k)
       {
         Contact &c = contacts_[k];
+        if (c.force > 0 && !(c.overlap > -settings_.reach))
+          closed_beyond_reach_.push_back(key(c.i, c.j));
         c.response = {};
         c.angular  = 0;
         if (!(c.force > 0))
@@ -881,6 +988,7 @@ namespace softcrystal
                                short_string(c.force) + " N, pair overlap " +
                                short_string(c.pair_overlap) + " mm)");
       }
+    std::sort(closed_beyond_reach_.begin(), closed_beyond_reach_.end());
   }
 
   double MultiContactSolver::time_step_bound(const double stiffness,

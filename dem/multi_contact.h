@@ -71,6 +71,17 @@
 // a row is not (a stiff uncoupled contact, two PTFE disks, sets only its
 // own disks' step, not every contact's).  Contacts with a gap up to `reach` take part: the others'
 // loads can close them (a disk bulges at 90 degrees from its loads).
+// Farther candidates, within sight (twice the reach: the neighbour list's
+// range, and the walls'), are watched: after the solve, one that its disks' loads
+// close (A_0 + A_1 < delta, its bulge at its point; checked exactly only
+// where the bound -min(g) sum_j u_j / (E' t) of each rim's bulge could
+// reach across its gap) takes part and the configuration is solved again,
+// and it keeps taking part while it stays closed.  Without that the energy
+// jumps where such a contact crosses `reach` (its force springs from 0 to
+// what the bulge gives), and the minimiser stalls at that cliff (chi053 at
+// 23.4 %: two rubber disks at a gap of 0.675 mm that their bulge closes by
+// 0.22 mm).  A watched candidate that comes into sight already closed (a
+// neighbour-list rebuild adds it) would make that jump: the solve says so.
 // The DEM's hot path skips the sweeps: from the warm start (extrapolated
 // quadratically from the last three steps) Newton steps with the kept
 // factorisation alone converge, linearly by |1 - H_old^-1 H| (some 1e-3
@@ -118,11 +129,14 @@ namespace softcrystal
     /// p's terms with its load u = F (1 + (F / F0_p)^2)^(-1/2), F0_p = this x
     /// E'_p t R_p (0: u = F, linear elasticity at every load); R per species.
     double      saturation = 0;
-    std::string saturation_source;        ///< where beta came from (provenance), if not the scene
-    std::array<double, 2> radius{1, 1};   ///< R per species [mm]
-    double                reach      = 0; ///< largest gap of a contact taking part [mm]
-    double                tolerance  = 1e-12; ///< relative force change ending the sweeps
-    unsigned              max_sweeps = 1000;
+    std::string saturation_source;      ///< where beta came from (provenance), if not the scene
+    std::array<double, 2> radius{1, 1}; ///< R per species [mm]
+    double                reach = 0; ///< largest gap of a contact taking part from the start [mm]
+    /// How far the neighbour list (and the walls' watch) sees: candidates
+    /// beyond reach and within sight are watched [mm].
+    double   sight() const { return 2 * reach; }
+    double   tolerance  = 1e-12; ///< relative force change ending the sweeps
+    unsigned max_sweeps = 1000;
     /// A Newton step on the whole coupled system after each sweep that does
     /// not converge (false: sweeps alone, the reference the tests compare).
     bool newton = true;
@@ -175,7 +189,9 @@ namespace softcrystal
     /// Candidate k (in call order): particle i against particle j (j >= 0)
     /// or wall w (j = -1 - w), geometric overlap [mm] (negative: a gap), the
     /// direction of the contact point seen from i's centre [rad]; `law` null
-    /// or the gap beyond reach: it takes no part (force 0).
+    /// or the overlap not finite: it takes no part (force 0); the gap
+    /// beyond reach: watched, taking part only where its disks' other loads
+    /// close it.
     void add(int i, int j, double overlap, double angle_i, const Law *law);
     /// The forces of all candidates; `species` per particle; `time_step`:
     /// the configuration is a DEM step on from the last one.  Throws
@@ -307,6 +323,13 @@ namespace softcrystal
     /// The warm starts of the last configuration's candidates, put in the
     /// order of this one's (found by key where the candidates changed).
     void carry_warm_starts();
+    /// Each body's contacts and couplings, the contacts' sides, and the
+    /// warm start: what a solve of the contacts taking part starts from.
+    void set_up(const std::vector<int> &species);
+    /// The watched candidates that the solved loads close join the
+    /// contacts taking part; whether any did.  NumericalError where one
+    /// was not a candidate in the last configuration (its force would jump).
+    bool take_in_closed_candidates(const std::vector<int> &species);
     /// d2Psi/dF_c dF_j = sum_p u_p'(F_c) G^p_cj u_p'(F_j), of one shared body.
     double hessian_entry(const Contact &c, const Coupling &coupling) const
     {
@@ -321,8 +344,26 @@ namespace softcrystal
     /// The candidates taking part (a law, within reach), and each
     /// candidate's place among them (-1: none; force 0).  Most of the
     /// walk's candidates are out of reach: the solve does not see them.
-    std::vector<Contact>     contacts_;
-    std::vector<long>        slot_;
+    std::vector<Contact> contacts_;
+    std::vector<long>    slot_;
+    /// A candidate beyond reach, watched.
+    struct Watched
+    {
+      std::size_t candidate;
+      int         i, j;
+      double      overlap, angle_i;
+      const Law  *law;
+    };
+    std::vector<Watched> watched_;
+    /// The keys of this configuration's candidates (taking part or watched)
+    /// and of the last one's.
+    std::vector<std::uint64_t> candidate_keys_, last_candidate_keys_;
+    /// The watched candidates taking part because they were closed in the
+    /// last configuration (sorted keys): they take part again.
+    std::vector<std::uint64_t> closed_beyond_reach_;
+    /// Per species, the kernel's lower bound (DiskCompliance::lowest_kernel).
+    std::array<double, 2>    kernel_floor_{};
+    std::vector<double>      bulge_bound_; ///< per body [mm], of the last check
     std::vector<std::size_t> coupling_start_;
     std::vector<Coupling>    couplings_;
     /// Warm start: a contact's pair overlap in the configuration solved

@@ -132,8 +132,10 @@ namespace softcrystal::parameters
                       "holds a contact's own load) or the centre (the first model, less each "
                       "contact's pair-cell opposite load); the same for loads in equilibrium");
     prm.declare_entry("reach", exact_string(k.reach), Patterns::Double(0, 1),
-                      "multi-contact: the largest gap a contact may close across under its "
-                      "disks' other loads, / smallest radius (pairs so close are listed)");
+                      "multi-contact: the gap within which a contact takes part in the coupled "
+                      "solve from the start, / smallest radius; contacts within twice it are "
+                      "watched and take part where their disks' bulge closes them (one that "
+                      "comes into sight already closed is an error)");
   }
 
   void Subsection<ContactSettings>::parse(ParameterHandler &prm, ContactSettings &s,

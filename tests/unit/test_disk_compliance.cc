@@ -10,11 +10,14 @@
 //   - loads in equilibrium give the same rim motion whatever cos term g
 //     carries (the convention does not matter to the model);
 //   - plane strain by E' = E / (1 - nu^2), nu' = nu / (1 - nu); the load's
-//     own point is refused.
+//     own point is refused;
+//   - its lower bound (the largest outward bulge per unit load) lies below
+//     it everywhere and close to its minimum.
 #include "dem/disk_compliance.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <utility>
@@ -190,4 +193,27 @@ TEST(DiskCompliance, SeenFromTheOppositeSupportTheKernelVanishesOppositeItsLoad)
   // g_o(90) = g(90): the bulge of a pair of opposite loads is the same.
   EXPECT_NEAR(disk.kernel_and_derivative(M_PI / 2, KernelFrame::opposite_support).value,
               disk.kernel(M_PI / 2), 1e-15);
+}
+
+TEST(DiskCompliance, ItsLowerBoundLiesBelowTheKernelEverywhereAndCloseToItsMinimum)
+{
+  // The bound of a rim's outward bulge: below g at a scan 25 times finer
+  // than its own (and between its points), within 0.011 of that scan's
+  // minimum; -0.191 near 88 degrees for nu = 0.49 from the opposite
+  // support, -0.274 near 65 degrees from the centre.
+  for (const double nu : {0.0, 0.3, 0.49})
+    for (const KernelFrame frame : {KernelFrame::opposite_support, KernelFrame::centre})
+      {
+        const DiskCompliance disk{2, nu};
+        const double         bound  = disk.lowest_kernel(frame);
+        constexpr int        points = 102400;
+        double               lowest = INFINITY;
+        for (int k = 1; k < points; ++k)
+          lowest = std::min(lowest, disk.kernel_and_derivative(2 * M_PI * k / points, frame).value);
+        EXPECT_LT(bound, lowest) << "nu " << nu;
+        EXPECT_GT(bound, lowest - 0.011) << "nu " << nu;
+      }
+  const DiskCompliance rubber{1, 0.49};
+  EXPECT_NEAR(rubber.lowest_kernel(KernelFrame::opposite_support), -0.191 - 0.01, 2e-3);
+  EXPECT_NEAR(rubber.lowest_kernel(KernelFrame::centre), -0.274 - 0.01, 2e-3);
 }

@@ -12,7 +12,9 @@
 //     test_contact_laws.cc, checks F = -dE/dx and DEM = minimiser for every
 //     law with the model too);
 //   - a contact with a gap closes under the bulging of its disk's other
-//     loads (the model's force where the pair law has none);
+//     loads (the model's force where the pair law has none), beyond the
+//     model's reach too, with an energy continuous across it; one that
+//     comes into sight closed is reported;
 //   - the kernel seen from the opposite support (the default) and from the
 //     centre give the same forces where each disk's loads balance; a
 //     straight chain carries its pair laws exactly in the first at any
@@ -173,6 +175,103 @@ TEST(MultiContact, AContactWithAGapClosesUnderItsDisksOtherLoads)
   DemSystem alone(disks({{1.0 + gap, 1.0 - d, 1.0}}), box, pair_laws, frictionless(), 0.2);
   alone.measure();
   EXPECT_EQ(wall_forces(alone)[0], 0);
+}
+
+namespace
+{
+  /// A disk of radius 1 pressed by the bottom and top walls (overlap d each)
+  /// beside the left wall at `gap`; the model's reach `reach`.
+  struct BulgingDisk
+  {
+    PowerLawContact law{1.0, 0.0, 2};
+    double          modulus = 2.5, d = 0.05;
+    /// The bulge at 90 degrees from the two loads, linear elasticity.
+    double bulge() const
+    {
+      return -2 * DiskCompliance{modulus, 0.49}.kernel(M_PI / 2) * law.force(d) / modulus;
+    }
+    DemSystem at(const double gap, const double reach) const
+    {
+      LawSet laws              = coupled(law, modulus, 0.49);
+      laws.multi_contact.reach = reach;
+      DemSystem system(disks({{1.0 + gap, 1.0 - d, 1.0}}), Domain::box({20.0, 2.0 - 2 * d}), laws,
+                       frictionless(), 0.2);
+      system.measure();
+      return system;
+    }
+  };
+} // namespace
+
+TEST(MultiContact, AContactBeyondReachThatItsDisksBulgeClosesTakesPartAndTheEnergyIsContinuous)
+{
+  // The reach sets which gaps the solve holds from the start; a farther
+  // candidate that the bulge closes must take part too, or the energy jumps
+  // where it crosses the reach (its force from 0 to what the bulge gives)
+  // and the minimiser stalls at that cliff (chi053 at 23.4 %).  Here the
+  // left wall at half the bulge, the reach 0.3 of it: the wall is
+  // pressed as with a reach beyond the gap, and across the reach the
+  // wall's force is continuous and the energy changes by its work.
+  const BulgingDisk disk;
+  const double      bulge = disk.bulge(), gap = 0.5 * bulge;
+  const DemSystem   watched = disk.at(gap, 0.3 * bulge); // within sight, 2 x reach
+  const DemSystem   within  = disk.at(gap, 2 * bulge);
+  const double      pressed = wall_forces(within)[0];
+  EXPECT_GT(pressed, 0.05 * disk.law.force(disk.d)) << "the bulge closes the gap";
+  EXPECT_NEAR(wall_forces(watched)[0], pressed, 1e-12 * pressed);
+  EXPECT_NEAR(watched.summary().elastic_energy, within.summary().elastic_energy,
+              1e-12 * within.summary().elastic_energy);
+  // Across the reach, at the gap the chi053 run stalled at.
+  const double    reach = gap, step = 1e-9 * gap;
+  const DemSystem inside = disk.at(reach - step, reach), outside = disk.at(reach + step, reach);
+  EXPECT_GT(wall_forces(inside)[0], 0);
+  EXPECT_NEAR(wall_forces(outside)[0], wall_forces(inside)[0], 1e-6 * pressed);
+  // The energy falls by the wall's work over the step, F = -dE/dx.
+  const double work = 2 * step * wall_forces(inside)[0];
+  EXPECT_NEAR(inside.summary().elastic_energy - outside.summary().elastic_energy, work,
+              0.01 * work);
+}
+
+TEST(MultiContact, AContactThatComesIntoSightAlreadyClosedIsReported)
+{
+  // A candidate watched in the last configuration takes part where it
+  // closes; one that was not a candidate at all (beyond the neighbour
+  // list) and appears closed would make the energy jump: the solve says
+  // so and names the reach to raise.
+  MultiContactSettings settings;
+  settings.enabled   = true;
+  settings.disk      = {DiskCompliance{2.5, 0.49}, DiskCompliance{2.5, 0.49}};
+  settings.thickness = 1;
+  settings.reach     = 1e-4;
+  const BulgingDisk disk;
+  const double      gap           = 0.5 * disk.bulge();
+  const auto        configuration = [&](MultiContactSolver &solver, const bool side_in_sight) {
+    solver.begin();
+    solver.add(0, -1, disk.d, -M_PI / 2, &disk.law); // bottom
+    solver.add(0, -2, disk.d, M_PI / 2, &disk.law);  // top
+    solver.add(0, -3, side_in_sight ? -gap : -INFINITY, M_PI, &disk.law);
+    solver.solve({0});
+  };
+  MultiContactSolver seen(settings), unseen(settings);
+  configuration(seen, true);
+  EXPECT_GT(seen.response(2).force, 0) << "watched, closed: takes part";
+  configuration(seen, true);
+  EXPECT_GT(seen.response(2).force, 0) << "and again while closed";
+  configuration(unseen, false);
+  EXPECT_EQ(unseen.response(2).force, 0);
+  try
+    {
+      configuration(unseen, true);
+      ADD_FAILURE() << "no error";
+    }
+  catch (const NumericalError &e)
+    {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("contact 0--3 comes into sight at a gap of"), std::string::npos)
+          << message;
+      EXPECT_NE(message.find("raise Contact/reach (now 0.0001 mm, seen to twice it)"),
+                std::string::npos)
+          << message;
+    }
 }
 
 namespace
