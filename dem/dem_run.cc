@@ -18,8 +18,8 @@ namespace softcrystal
       return std::chrono::duration<double>(Clock::now() - start).count();
     }
 
-    /// The laws for a trajectory: the multi-contact model's warm start
-    /// follows it.
+    /// The laws for a trajectory (the DEM's, and the minimiser's steps):
+    /// the multi-contact model's warm start follows it.
     LawSet along_a_trajectory(LawSet laws)
     {
       laws.multi_contact.extrapolate = true;

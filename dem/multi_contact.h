@@ -144,9 +144,11 @@ namespace softcrystal
     /// contacts over this many later configurations (0: afresh for each;
     /// a kept one that gives no descent is refreshed at once).
     unsigned factor_reuse = 8;
-    /// Warm start extrapolated from the last two configurations (a time
-    /// series: the DEM).  Not for the minimiser, whose line search jumps;
-    /// where the coupling has several solutions the start picks one.
+    /// Warm start extrapolated from the last three configurations (a time
+    /// series).  Every DemSystem sets it, the minimiser's too: FIRE's
+    /// steps are a trajectory as well, and where a rejected step or L-BFGS's
+    /// line search jumps, the solve corrects a poor start like any other.
+    /// Where the coupling has several solutions the start picks one.
     bool extrapolate = false;
   };
 
