@@ -63,7 +63,7 @@ namespace softcrystal
       }
       void wall(const WallCandidate &c)
       {
-        if (!(c.overlap > -sight_))
+        if (!(c.overlap > -sight_) && !solver_.closed_beyond_reach(c.i, -1 - c.wall))
           {
             solver_.add(c.i, -1 - c.wall, -INFINITY, 0, nullptr);
             return;

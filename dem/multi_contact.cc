@@ -46,6 +46,7 @@ namespace softcrystal
     contacts_.clear();
     slot_.clear();
     watched_.clear();
+    closed_seen_ = 0;
     std::swap(candidate_keys_, last_candidate_keys_);
     candidate_keys_.clear();
   }
@@ -59,12 +60,15 @@ namespace softcrystal
         return;
       }
     candidate_keys_.push_back(key(i, j));
-    if (!(overlap > -settings_.reach) &&
-        !std::binary_search(closed_beyond_reach_.begin(), closed_beyond_reach_.end(), key(i, j)))
+    if (!(overlap > -settings_.reach))
       {
-        watched_.push_back({slot_.size(), i, j, overlap, angle_i, law});
-        slot_.push_back(-1);
-        return;
+        if (!closed_beyond_reach(i, j))
+          {
+            watched_.push_back({slot_.size(), i, j, overlap, angle_i, law});
+            slot_.push_back(-1);
+            return;
+          }
+        ++closed_seen_;
       }
     slot_.push_back(long(contacts_.size()));
     Contact &c = contacts_.emplace_back();
@@ -932,6 +936,20 @@ namespace softcrystal
   void MultiContactSolver::solve(const std::vector<int> &species, const bool time_step)
   {
     time_step_ = time_step;
+    // A contact closed beyond reach in the last configuration that is no
+    // candidate now has left sight still pressed (the neighbour list
+    // dropped it): its force would fall from its last value to 0.  (Each
+    // one still beyond reach was counted as it came; a search only where
+    // some were not, gone or back within reach.)
+    for (const std::uint64_t id : closed_beyond_reach_)
+      if (closed_seen_ != closed_beyond_reach_.size() &&
+          std::find(candidate_keys_.begin(), candidate_keys_.end(), id) == candidate_keys_.end())
+        throw NumericalError(
+            "multi-contact: contact " + std::to_string(int(std::uint32_t(id >> 32))) + "-" +
+            std::to_string(int(std::uint32_t(id))) +
+            " leaves sight still closed by its disks' bulge: its force would drop to 0; raise "
+            "Contact/reach (now " +
+            short_string(settings_.reach) + " mm, seen to twice it)");
     do
       {
         set_up(species);

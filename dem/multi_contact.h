@@ -81,7 +81,9 @@
 // what the bulge gives), and the minimiser stalls at that cliff (chi053 at
 // 23.4 %: two rubber disks at a gap of 0.675 mm that their bulge closes by
 // 0.22 mm).  A watched candidate that comes into sight already closed (a
-// neighbour-list rebuild adds it) would make that jump: the solve says so.
+// neighbour-list rebuild adds it), or one that leaves it still closed (a
+// rebuild drops it; a wall's stays in sight while closed), would make that
+// jump: the solve says so.
 // The DEM's hot path skips the sweeps: from the warm start (extrapolated
 // quadratically from the last three steps) Newton steps with the kept
 // factorisation alone converge, linearly by |1 - H_old^-1 H| (some 1e-3
@@ -100,6 +102,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -216,6 +219,15 @@ namespace softcrystal
     {
       const Contact *c = taking_part(k);
       return c ? c->angular : 0.0;
+    }
+    /// Whether particle i against j (j = -1 - w: wall w) was closed beyond
+    /// reach in the last configuration: it stays a candidate however far
+    /// it moves (a wall beyond sight too) while it stays closed.
+    bool closed_beyond_reach(const int i, const int j) const
+    {
+      return !closed_beyond_reach_.empty() &&
+             std::binary_search(closed_beyond_reach_.begin(), closed_beyond_reach_.end(),
+                                key(i, j));
     }
     /// Its pair overlap s [mm].
     double pair_overlap(const std::size_t k) const
@@ -363,6 +375,7 @@ namespace softcrystal
     /// The watched candidates taking part because they were closed in the
     /// last configuration (sorted keys): they take part again.
     std::vector<std::uint64_t> closed_beyond_reach_;
+    std::size_t closed_seen_ = 0; ///< how many of them came as candidates beyond reach so far
     /// Per species, the kernel's lower bound (DiskCompliance::lowest_kernel).
     std::array<double, 2>    kernel_floor_{};
     std::vector<double>      bulge_bound_; ///< per body [mm], of the last check

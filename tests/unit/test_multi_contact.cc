@@ -13,8 +13,8 @@
 //     law with the model too);
 //   - a contact with a gap closes under the bulging of its disk's other
 //     loads (the model's force where the pair law has none), beyond the
-//     model's reach too, with an energy continuous across it; one that
-//     comes into sight closed is reported;
+//     model's reach and its sight too, the undamped DEM conserving energy
+//     across both; one that comes into or leaves sight closed is reported;
 //   - the kernel seen from the opposite support (the default) and from the
 //     centre give the same forces where each disk's loads balance; a
 //     straight chain carries its pair laws exactly in the first at any
@@ -231,12 +231,47 @@ TEST(MultiContact, AContactBeyondReachThatItsDisksBulgeClosesTakesPartAndTheEner
               0.01 * work);
 }
 
-TEST(MultiContact, AContactThatComesIntoSightAlreadyClosedIsReported)
+TEST(MultiContact, TheUndampedDemConservesEnergyAsAClosedContactCrossesTheReachAndTheSight)
+{
+  // The bulging disk, inside the reach of the side wall that its bulge
+  // presses, set moving away from it: the contact crosses the reach and
+  // then the sight (twice the reach) still pressed, and opens later.
+  // Velocity Verlet keeps the energy to O((w dt)^2); a contact that left
+  // the solve at the reach or at the sight would take its energy there
+  // with it, some 2e-3 of the total.
+  const BulgingDisk disk;
+  const double      bulge = disk.bulge(), reach = 0.3 * bulge;
+  DemSystem         system = disk.at(0.1 * bulge, reach);
+  ASSERT_GT(wall_forces(system)[0], 0);
+  system.particles().vx[0]   = 1.0; // mm/s: slow against the wave speed
+  const double start         = system.kinetic_energy() + system.elastic_energy();
+  const double dt            = 0.005 * system.critical_step();
+  const auto   gap           = [&] { return system.particles().x[0] - 1.0; };
+  double       largest_error = 0, pressed_beyond_reach = 0, pressed_beyond_sight = 0;
+  for (int step = 0; step < 1000000 && gap() < bulge; ++step)
+    {
+      system.step(dt);
+      system.measure();
+      if (gap() > reach && pressed_beyond_reach == 0)
+        pressed_beyond_reach = wall_forces(system)[0];
+      if (gap() > 2 * reach && pressed_beyond_sight == 0)
+        pressed_beyond_sight = wall_forces(system)[0];
+      largest_error = std::max(largest_error,
+                               std::abs(system.kinetic_energy() + system.elastic_energy() - start));
+    }
+  ASSERT_GT(gap(), bulge) << "the disk left the wall";
+  EXPECT_GT(pressed_beyond_reach, 0) << "the wall is pressed beyond the reach";
+  EXPECT_GT(pressed_beyond_sight, 0) << "and beyond the sight";
+  EXPECT_LT(largest_error, 1e-6 * start);
+}
+
+TEST(MultiContact, AContactThatComesIntoOrLeavesSightClosedIsReported)
 {
   // A candidate watched in the last configuration takes part where it
   // closes; one that was not a candidate at all (beyond the neighbour
-  // list) and appears closed would make the energy jump: the solve says
-  // so and names the reach to raise.
+  // list) and appears closed, or one closed that is no candidate any more,
+  // would make the energy jump: the solve says so and names the reach to
+  // raise.
   MultiContactSettings settings;
   settings.enabled   = true;
   settings.disk      = {DiskCompliance{2.5, 0.49}, DiskCompliance{2.5, 0.49}};
@@ -256,6 +291,20 @@ TEST(MultiContact, AContactThatComesIntoSightAlreadyClosedIsReported)
   EXPECT_GT(seen.response(2).force, 0) << "watched, closed: takes part";
   configuration(seen, true);
   EXPECT_GT(seen.response(2).force, 0) << "and again while closed";
+  EXPECT_TRUE(seen.closed_beyond_reach(0, -3)) << "a candidate however far it goes";
+  // Gone from the candidates while closed (a list rebuild dropped it).
+  try
+    {
+      configuration(seen, false);
+      ADD_FAILURE() << "no error";
+    }
+  catch (const NumericalError &e)
+    {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("contact 0--3 leaves sight still closed"), std::string::npos)
+          << message;
+      EXPECT_NE(message.find("raise Contact/reach"), std::string::npos) << message;
+    }
   configuration(unseen, false);
   EXPECT_EQ(unseen.response(2).force, 0);
   try
