@@ -292,35 +292,29 @@ TEST(MultiContact, AContactThatComesIntoOrLeavesSightClosedIsReported)
   configuration(seen, true);
   EXPECT_GT(seen.response(2).force, 0) << "and again while closed";
   EXPECT_TRUE(seen.closed_beyond_reach(0, -3)) << "a candidate however far it goes";
+  // The solve's error: it names the contact and what happened to it, and
+  // the reach to raise.
+  const auto expect_error = [&](MultiContactSolver &solver, const bool side_in_sight,
+                                const std::string &what) {
+    try
+      {
+        configuration(solver, side_in_sight);
+        ADD_FAILURE() << "no error: " << what;
+      }
+    catch (const NumericalError &e)
+      {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("contact 0--3 " + what), std::string::npos) << message;
+        EXPECT_NE(message.find("raise Contact/reach (now 0.0001 mm, seen to twice it)"),
+                  std::string::npos)
+            << message;
+      }
+  };
   // Gone from the candidates while closed (a list rebuild dropped it).
-  try
-    {
-      configuration(seen, false);
-      ADD_FAILURE() << "no error";
-    }
-  catch (const NumericalError &e)
-    {
-      const std::string message = e.what();
-      EXPECT_NE(message.find("contact 0--3 leaves sight still closed"), std::string::npos)
-          << message;
-      EXPECT_NE(message.find("raise Contact/reach"), std::string::npos) << message;
-    }
+  expect_error(seen, false, "leaves sight still closed");
   configuration(unseen, false);
   EXPECT_EQ(unseen.response(2).force, 0);
-  try
-    {
-      configuration(unseen, true);
-      ADD_FAILURE() << "no error";
-    }
-  catch (const NumericalError &e)
-    {
-      const std::string message = e.what();
-      EXPECT_NE(message.find("contact 0--3 comes into sight at a gap of"), std::string::npos)
-          << message;
-      EXPECT_NE(message.find("raise Contact/reach (now 0.0001 mm, seen to twice it)"),
-                std::string::npos)
-          << message;
-    }
+  expect_error(unseen, true, "comes into sight at a gap of");
 }
 
 namespace
