@@ -60,23 +60,35 @@ namespace softcrystal
         return;
       }
     candidate_keys_.push_back(key(i, j));
+    const Candidate candidate{slot_.size(), i, j, overlap, angle_i, law};
+    slot_.push_back(-1);
     if (!(overlap > -settings_.reach))
       {
         if (!closed_beyond_reach(i, j))
           {
-            watched_.push_back({slot_.size(), i, j, overlap, angle_i, law});
-            slot_.push_back(-1);
+            watched_.push_back(candidate);
             return;
           }
         ++closed_seen_;
       }
-    slot_.push_back(long(contacts_.size()));
-    Contact &c = contacts_.emplace_back();
-    c.i        = i;
-    c.j        = j;
-    c.overlap  = overlap;
-    c.angle_i  = angle_i;
-    c.law      = law;
+    take_part(candidate);
+  }
+
+  void MultiContactSolver::take_part(const Candidate &candidate)
+  {
+    slot_[candidate.index] = long(contacts_.size());
+    Contact &c             = contacts_.emplace_back();
+    c.i                    = candidate.i;
+    c.j                    = candidate.j;
+    c.overlap              = candidate.overlap;
+    c.angle_i              = candidate.angle_i;
+    c.law                  = candidate.law;
+  }
+
+  double MultiContactSolver::compliance_scale(const int kind) const
+  {
+    const DiskCompliance &disk = settings_.disk[kind];
+    return settings_.kappa / (disk.modulus * settings_.thickness);
   }
 
   namespace
@@ -806,7 +818,7 @@ namespace softcrystal
         if (list.empty())
           continue;
         const DiskCompliance &disk        = settings_.disk[species[b]];
-        const double          scale       = settings_.kappa / (disk.modulus * settings_.thickness);
+        const double          scale       = compliance_scale(species[b]);
         const KernelFrame     frame       = settings_.frame;
         const double          self_kernel = disk.opposite_share(frame);
         const auto            side_of     = [&](const std::size_t k) {
@@ -859,10 +871,6 @@ namespace softcrystal
     // Each rim's bulge is at most -min(g) sum_j u_j / (E' t) anywhere: a
     // watched candidate whose gap is wider than its two bodies' bounds stays
     // open without a look at the kernel (most of them, before the pattern).
-    const auto scale_of = [&](const int body) {
-      const DiskCompliance &disk = settings_.disk[species[body]];
-      return settings_.kappa / (disk.modulus * settings_.thickness);
-    };
     bulge_bound_.assign(species.size(), 0.0);
     for (const Contact &c : contacts_)
       if (c.force > 0)
@@ -874,9 +882,9 @@ namespace softcrystal
     for (std::size_t body = 0; body < species.size(); ++body)
       bulge_bound_[body] *= settings_.rigid[species[body]]
                                 ? 0.0
-                                : -kernel_floor_[species[body]] * scale_of(int(body));
+                                : -kernel_floor_[species[body]] * compliance_scale(species[body]);
     bool taken = false;
-    for (const Watched &w : watched_)
+    for (const Candidate &w : watched_)
       {
         const double gap = -w.overlap;
         if (gap >= bulge_bound_[w.i] + (w.j >= 0 ? bulge_bound_[w.j] : 0.0))
@@ -891,7 +899,7 @@ namespace softcrystal
               continue;
             const DiskCompliance &disk  = settings_.disk[species[body]];
             const double          own   = body == w.i ? w.angle_i : w.angle_i + M_PI;
-            const double          scale = scale_of(body);
+            const double          scale = compliance_scale(species[body]);
             for (const auto &[k, angle] : on_body_[body])
               {
                 const Contact &c = contacts_[k];
@@ -917,18 +925,12 @@ namespace softcrystal
                                " mm): its force would jump from 0; raise Contact/reach (now " +
                                short_string(settings_.reach) + " mm, seen to twice it) above " +
                                short_string(0.5 * gap) + " mm");
-        slot_[w.candidate] = long(contacts_.size());
-        Contact &c         = contacts_.emplace_back();
-        c.i                = w.i;
-        c.j                = w.j;
-        c.overlap          = w.overlap;
-        c.angle_i          = w.angle_i;
-        c.law              = w.law;
-        taken              = true;
+        take_part(w);
+        taken = true;
       }
     if (taken)
       watched_.erase(std::remove_if(watched_.begin(), watched_.end(),
-                                    [&](const Watched &w) { return slot_[w.candidate] >= 0; }),
+                                    [&](const Candidate &w) { return slot_[w.index] >= 0; }),
                      watched_.end());
     return taken;
   }
@@ -941,15 +943,15 @@ namespace softcrystal
     // dropped it): its force would fall from its last value to 0.  (Each
     // one still beyond reach was counted as it came; a search only where
     // some were not, gone or back within reach.)
-    for (const std::uint64_t id : closed_beyond_reach_)
-      if (closed_seen_ != closed_beyond_reach_.size() &&
-          std::find(candidate_keys_.begin(), candidate_keys_.end(), id) == candidate_keys_.end())
-        throw NumericalError(
-            "multi-contact: contact " + std::to_string(int(std::uint32_t(id >> 32))) + "-" +
-            std::to_string(int(std::uint32_t(id))) +
-            " leaves sight still closed by its disks' bulge: its force would drop to 0; raise "
-            "Contact/reach (now " +
-            short_string(settings_.reach) + " mm, seen to twice it)");
+    if (closed_seen_ != closed_beyond_reach_.size())
+      for (const std::uint64_t id : closed_beyond_reach_)
+        if (std::find(candidate_keys_.begin(), candidate_keys_.end(), id) == candidate_keys_.end())
+          throw NumericalError(
+              "multi-contact: contact " + std::to_string(int(std::uint32_t(id >> 32))) + "-" +
+              std::to_string(int(std::uint32_t(id))) +
+              " leaves sight still closed by its disks' bulge: its force would drop to 0; raise "
+              "Contact/reach (now " +
+              short_string(settings_.reach) + " mm, seen to twice it)");
     do
       {
         set_up(species);

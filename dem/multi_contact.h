@@ -337,6 +337,18 @@ namespace softcrystal
     /// The warm starts of the last configuration's candidates, put in the
     /// order of this one's (found by key where the candidates changed).
     void carry_warm_starts();
+    /// A candidate as add() had it (index: its place in call order).
+    struct Candidate
+    {
+      std::size_t index;
+      int         i, j;
+      double      overlap, angle_i;
+      const Law  *law;
+    };
+    /// The candidate joins the contacts taking part.
+    void take_part(const Candidate &candidate);
+    /// kappa / (E' t) of a disk species: a unit kernel's compliance [mm/N].
+    double compliance_scale(int kind) const;
     /// Each body's contacts and couplings, the contacts' sides, and the
     /// warm start: what a solve of the contacts taking part starts from.
     void set_up(const std::vector<int> &species);
@@ -360,15 +372,8 @@ namespace softcrystal
     /// walk's candidates are out of reach: the solve does not see them.
     std::vector<Contact> contacts_;
     std::vector<long>    slot_;
-    /// A candidate beyond reach, watched.
-    struct Watched
-    {
-      std::size_t candidate;
-      int         i, j;
-      double      overlap, angle_i;
-      const Law  *law;
-    };
-    std::vector<Watched> watched_;
+    /// The candidates beyond reach, watched.
+    std::vector<Candidate> watched_;
     /// The keys of this configuration's candidates (taking part or watched)
     /// and of the last one's.
     std::vector<std::uint64_t> candidate_keys_, last_candidate_keys_;
