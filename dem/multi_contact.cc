@@ -916,8 +916,9 @@ namespace softcrystal
         if (behind || !(coupled < w.overlap))
           continue;
         const std::uint64_t id = key(w.i, w.j);
-        if (generation_ > 0 && std::find(last_candidate_keys_.begin(), last_candidate_keys_.end(),
-                                         id) == last_candidate_keys_.end())
+        if (time_step_ && generation_ > 0 &&
+            std::find(last_candidate_keys_.begin(), last_candidate_keys_.end(), id) ==
+                last_candidate_keys_.end())
           throw NumericalError("multi-contact: contact " + std::to_string(w.i) + "-" +
                                std::to_string(w.j) + " comes into sight at a gap of " +
                                short_string(gap) + " mm already closed by its disks' bulge (" +
@@ -942,8 +943,12 @@ namespace softcrystal
     // candidate now has left sight still pressed (the neighbour list
     // dropped it): its force would fall from its last value to 0.  (Each
     // one still beyond reach was counted as it came; a search only where
-    // some were not, gone or back within reach.)
-    if (closed_seen_ != closed_beyond_reach_.size())
+    // some were not, gone or back within reach.)  Both sight errors hold
+    // along a trajectory, a DEM step on from the last configuration; the
+    // minimiser's line search jumps, and there the last configuration is
+    // no neighbour of this one (L-BFGS on chi053 stopped at 15.3 % of its
+    // unloading on a trial point's contact).
+    if (time_step_ && closed_seen_ != closed_beyond_reach_.size())
       for (const std::uint64_t id : closed_beyond_reach_)
         if (std::find(candidate_keys_.begin(), candidate_keys_.end(), id) == candidate_keys_.end())
           throw NumericalError(

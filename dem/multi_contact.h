@@ -83,7 +83,8 @@
 // 0.22 mm).  A watched candidate that comes into sight already closed (a
 // neighbour-list rebuild adds it), or one that leaves it still closed (a
 // rebuild drops it; a wall's stays in sight while closed), would make that
-// jump: the solve says so.
+// jump: at a DEM step the solve says so (the minimiser's configurations
+// jump, and its last one is no neighbour of this).
 // The DEM's hot path skips the sweeps: from the warm start (extrapolated
 // quadratically from the last three steps) Newton steps with the kept
 // factorisation alone converge, linearly by |1 - H_old^-1 H| (some 1e-3
@@ -354,7 +355,8 @@ namespace softcrystal
     void set_up(const std::vector<int> &species);
     /// The watched candidates that the solved loads close join the
     /// contacts taking part; whether any did.  NumericalError where one
-    /// was not a candidate in the last configuration (its force would jump).
+    /// was not a candidate in the last configuration, a time step ago (its
+    /// force would jump).
     bool take_in_closed_candidates(const std::vector<int> &species);
     /// d2Psi/dF_c dF_j = sum_p u_p'(F_c) G^p_cj u_p'(F_j), of one shared body.
     double hessian_entry(const Contact &c, const Coupling &coupling) const

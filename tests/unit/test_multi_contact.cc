@@ -270,8 +270,9 @@ TEST(MultiContact, AContactThatComesIntoOrLeavesSightClosedIsReported)
   // A candidate watched in the last configuration takes part where it
   // closes; one that was not a candidate at all (beyond the neighbour
   // list) and appears closed, or one closed that is no candidate any more,
-  // would make the energy jump: the solve says so and names the reach to
-  // raise.
+  // would make the energy jump: at a DEM step the solve says so and names
+  // the reach to raise.  Between the minimiser's configurations, which
+  // jump, the last one is no neighbour: no error, the contact as it is now.
   MultiContactSettings settings;
   settings.enabled   = true;
   settings.disk      = {DiskCompliance{2.5, 0.49}, DiskCompliance{2.5, 0.49}};
@@ -279,16 +280,18 @@ TEST(MultiContact, AContactThatComesIntoOrLeavesSightClosedIsReported)
   settings.reach     = 1e-4;
   const BulgingDisk disk;
   const double      gap           = 0.5 * disk.bulge();
-  const auto        configuration = [&](MultiContactSolver &solver, const bool side_in_sight) {
+  const auto        configuration = [&](MultiContactSolver &solver, const bool side_in_sight,
+                                 const bool time_step = true) {
     solver.begin();
     solver.add(0, -1, disk.d, -M_PI / 2, &disk.law); // bottom
     solver.add(0, -2, disk.d, M_PI / 2, &disk.law);  // top
     solver.add(0, -3, side_in_sight ? -gap : -INFINITY, M_PI, &disk.law);
-    solver.solve({0});
+    solver.solve({0}, time_step);
   };
   MultiContactSolver seen(settings), unseen(settings);
   configuration(seen, true);
-  EXPECT_GT(seen.response(2).force, 0) << "watched, closed: takes part";
+  const double pressed = seen.response(2).force;
+  EXPECT_GT(pressed, 0) << "watched, closed: takes part";
   configuration(seen, true);
   EXPECT_GT(seen.response(2).force, 0) << "and again while closed";
   EXPECT_TRUE(seen.closed_beyond_reach(0, -3)) << "a candidate however far it goes";
@@ -315,6 +318,15 @@ TEST(MultiContact, AContactThatComesIntoOrLeavesSightClosedIsReported)
   configuration(unseen, false);
   EXPECT_EQ(unseen.response(2).force, 0);
   expect_error(unseen, true, "comes into sight at a gap of");
+  // The minimiser's jumps: gone, then back closed, without an error.
+  MultiContactSolver jumping(settings);
+  configuration(jumping, true, false);
+  EXPECT_GT(jumping.response(2).force, 0);
+  configuration(jumping, false, false);
+  EXPECT_EQ(jumping.response(2).force, 0);
+  configuration(jumping, true, false);
+  EXPECT_NEAR(jumping.response(2).force, pressed, 1e-12 * pressed)
+      << "the same contact as in the DEM's first step";
 }
 
 namespace
